@@ -1,0 +1,17 @@
+# Flags every target in the project gets.
+# -ffp-contract=off: no silent fused multiply-add, so host and board round every float operation
+# the same way (the GA must give bit-identical results on both). Never -ffast-math.
+add_compile_options(-Wall -Wextra -Werror -ffp-contract=off -fno-fast-math)
+# x86-64 does float math in SSE registers (no x87 excess precision), as the Cortex-M4F FPU does
+# in its single-precision registers.
+
+if(AHRS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Portable code that must also build for the board: no exceptions, no RTTI, no heap.
+# Applied per target with ahrs_portable(target).
+function(ahrs_portable target)
+  target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>)
+endfunction()

@@ -1,0 +1,40 @@
+# The board's code. Everything here is portable (no heap, exceptions or RTTI) unless it sits in
+# ports/ for the host emulator.
+add_subdirectory(core)
+add_subdirectory(sim)
+foreach(dir app ports/emu ports/mps2)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+# From a host build, build the same sources for the Cortex-M4F as a sub-build, so every host
+# build (and CI) proves the portable code still compiles for the board, and print its size.
+if(NOT CMAKE_CROSSCOMPILING AND AHRS_CROSS_FIRMWARE)
+  find_program(AHRS_ARM_GXX arm-none-eabi-g++ REQUIRED)
+  include(ExternalProject)
+  ExternalProject_Add(firmware-arm
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}
+    BINARY_DIR ${CMAKE_BINARY_DIR}/arm
+    CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/arm-none-eabi.cmake
+               -DCMAKE_BUILD_TYPE=Release -G Ninja
+    BUILD_ALWAYS ON
+    INSTALL_COMMAND ""
+    USES_TERMINAL_BUILD ON)
+endif()
+
+if(CMAKE_CROSSCOMPILING)
+  # Print the size of what the board links, so growth is seen in every build log.
+  set(arm_libs ahrs_core)
+  if(TARGET ahrs_protocol)
+    list(APPEND arm_libs ahrs_protocol)
+  endif()
+  set(arm_files)
+  foreach(lib ${arm_libs})
+    list(APPEND arm_files $<TARGET_FILE:${lib}>)
+  endforeach()
+  add_custom_target(arm-size ALL
+    COMMAND arm-none-eabi-size -t ${arm_files}
+    DEPENDS ${arm_libs}
+    COMMENT "Cortex-M4F object sizes (text = flash, data+bss = RAM)")
+endif()

@@ -1,0 +1,135 @@
+// The genetic algorithm of the paper (section 4, Table 1), runnable in slices so the board keeps
+// answering its host while it calibrates.
+//
+// Scheme (the paper names elitism and cites Obitko's tutorial, whose basic GA is used here):
+//  - population of `population` individuals, each nine genes (see model.hpp), in normalised units;
+//  - each generation draws `subset` distinct samples at random, shared by all individuals, and
+//    evaluates every individual's fitness F on them (fitness.hpp);
+//  - the `elite` best pass unchanged; the rest are children of parents chosen by roulette wheel
+//    (probability proportional to F_worst - F_i, "fitness windowing", since F is minimised and
+//    roulette needs weights that grow with quality) or, optionally, by tournament;
+//  - one-point crossover with probability `crossover_probability` (cut after gene 1..8);
+//  - each gene of a child mutates with probability `mutation_probability` by h_i·u, u uniform in
+//    [-1, 1), and is clamped to its bounds; h_i = h0 - h0·i/(i + a) (hyperbolic decay), where
+//    a = t·i_max/(h0 - t) so the step ends at the target tolerance t (t = 0.018: a = 1646);
+//  - after the last generation every individual is evaluated on the whole dataset and the best
+//    is the result, checked against mirror and degenerate solutions.
+// Everything is float32 with a fixed order of operations and the own PRNG (pcg32.hpp): the same
+// seed, settings and data give bit-identical results on the host and on the board.
+#pragma once
+#include <cstdint>
+
+#include "ahrs/core/dataset.hpp"
+#include "ahrs/core/fitness.hpp"
+#include "ahrs/core/model.hpp"
+#include "ahrs/core/normalise.hpp"
+#include "ahrs/core/pcg32.hpp"
+#include "ahrs/core/status.hpp"
+
+namespace ahrs::core {
+
+inline constexpr uint32_t kMaxSubset = 256;
+
+enum class Selection : uint8_t { roulette = 0, tournament = 1 };
+
+// Symmetric bounds |gene| <= bound, in normalised units. With |k_ii| <= gain < 1 every diagonal
+// element of I - K stays positive, which excludes the mirror solution by construction.
+struct GeneBounds {
+  float bias = 1.0f;
+  float gain = 0.5f;
+  float misalignment = 0.5f;
+};
+
+struct GaSettings {
+  uint32_t population = 32;
+  uint32_t subset = 64;
+  uint32_t generations = 7500;
+  uint32_t elite = 2;
+  float mutation_probability = 1.0f / 9.0f;
+  float crossover_probability = 0.8f;
+  float h0 = 0.1f;          // initial mutation step
+  float tolerance = 0.018f; // t: the step reached at the last generation
+  Selection selection = Selection::roulette;
+  uint32_t tournament_size = 2;
+  GeneBounds bounds{};
+  uint64_t seed = 1;
+};
+
+// Table 1 of the paper.
+GaSettings preset_paper();
+
+// Checks every field against its range; invalid_settings when one is outside.
+[[nodiscard]] Status validate(const GaSettings& s);
+
+// a = t·i_max/(h0 - t), and h_i = h0 - h0·i/(i + a).
+float decay_constant(const GaSettings& s);
+float mutation_step(float h0, float a, uint32_t generation);
+
+struct GaProgress {
+  uint32_t generation;  // generations completed
+  uint32_t generations; // of this many
+  float best_fitness;   // best F on the last generation's subset
+  float step;           // current mutation step h_i
+};
+
+struct GaResult {
+  Genes genes;
+  Normalisation norm;
+  FitnessSummary fitness;  // over the whole dataset
+  uint32_t generations;
+  uint64_t seed;
+};
+
+// Checks a solution (normalised units) against the mirror and degenerate guards on its dataset:
+// mirror_solution when a diagonal element of I - K is not positive, degenerate_solution when
+// I - K is (nearly) singular or the corrected samples collapse towards one direction.
+[[nodiscard]] Status check_solution(const Genes& g, const Dataset& data, const Normalisation& n);
+
+class GaRun {
+ public:
+  // The dataset must stay unchanged and alive until finish().
+  [[nodiscard]] Status start(const Dataset& data, const Normalisation& norm, const GaSettings& s);
+
+  // Runs up to max_generations more generations. Returns true once all are done.
+  bool step(uint32_t max_generations);
+
+  [[nodiscard]] bool done() const { return running_ && generation_ >= settings_.generations; }
+  GaProgress progress() const;
+
+  // After the last step: the best individual over the whole dataset, checked by check_solution.
+  [[nodiscard]] Status finish(GaResult& out);
+
+  void cancel() { running_ = false; }
+
+  // Replaces the scalar fitness kernel by a faster one that gives bit-identical results.
+  void set_kernel(FitnessKernel k) { kernel_ = k; }
+
+ private:
+  void draw_subset();
+  void evaluate(const Genes* pop);
+  uint32_t select_parent();
+  void mutate(Genes& g, float h);
+  void clamp(Genes& g) const;
+  void breed();
+
+  const Dataset* data_ = nullptr;
+  Normalisation norm_{};
+  float inv_scale_ = 1.0f;
+  GaSettings settings_{};
+  Pcg32 rng_{0, 0};
+  float a_ = 0.0f;
+  uint32_t generation_ = 0;
+  bool running_ = false;
+  FitnessKernel kernel_ = fitness_kernel_scalar;
+
+  Genes pop_[kMaxPopulation];
+  Genes next_[kMaxPopulation];
+  float fitness_[kMaxPopulation];
+  float weight_[kMaxPopulation];   // roulette weights, cumulative
+  uint8_t order_[kMaxPopulation];  // individuals sorted by fitness, best first
+  Features features_[kMaxSubset];
+  PopulationForms forms_;
+  uint32_t picked_[kDatasetCapacity / 32];  // bitmap: samples already in this subset
+};
+
+}  // namespace ahrs::core

@@ -1,0 +1,34 @@
+// The magnetometer error model of the paper (section 3):
+//   corrected = D - K·D - ΔX,   K lower-triangular,
+// with the GA solution vector S = {Δx0, Δx1, Δx2, k00, k10, k11, k20, k21, k22}.
+// K and ΔX are correction parameters: what the fit returns, applied to a measurement D.
+#pragma once
+#include <cstdint>
+
+namespace ahrs::core {
+
+inline constexpr int kGeneCount = 9;
+
+// Gene indices in the paper's order.
+enum Gene : int { kDx0 = 0, kDx1, kDx2, kK00, kK10, kK11, kK20, kK21, kK22 };
+
+struct Vec3f {
+  float x, y, z;
+};
+
+struct Genes {
+  float s[kGeneCount];
+};
+
+// The direct form of the model, for output and tests (the GA evaluates the equivalent quadratic
+// form of fitness.hpp, which needs fewer operations per sample).
+inline Vec3f correct(const Genes& g, Vec3f d) {
+  const float* s = g.s;
+  return Vec3f{
+      (1.0f - s[kK00]) * d.x - s[kDx0],
+      (-s[kK10] * d.x + (1.0f - s[kK11]) * d.y) - s[kDx1],
+      ((-s[kK20] * d.x - s[kK21] * d.y) + (1.0f - s[kK22]) * d.z) - s[kDx2],
+  };
+}
+
+}  // namespace ahrs::core

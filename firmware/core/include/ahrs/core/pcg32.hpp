@@ -1,0 +1,46 @@
+// PCG32 (XSH-RR 64/32, M. O'Neill): the GA's own seeded generator. std:: distributions are not
+// used anywhere in the GA because their output differs between standard libraries; every
+// conversion below is exact, so the same seed gives the same numbers on every platform.
+#pragma once
+#include <cstdint>
+
+namespace ahrs::core {
+
+class Pcg32 {
+ public:
+  // Same seeding as the reference pcg32_srandom_r(initstate, initseq).
+  constexpr Pcg32(uint64_t initstate, uint64_t initseq) : state_(0), inc_((initseq << 1u) | 1u) {
+    next();
+    state_ += initstate;
+    next();
+  }
+
+  constexpr uint32_t next() {
+    const uint64_t old = state_;
+    state_ = old * 6364136223846793005ULL + inc_;
+    const uint32_t xorshifted = static_cast<uint32_t>(((old >> 18u) ^ old) >> 27u);
+    const uint32_t rot = static_cast<uint32_t>(old >> 59u);
+    return (xorshifted >> rot) | (xorshifted << ((0u - rot) & 31u));
+  }
+
+  // Uniform integer in [0, bound), bound > 0, without modulo bias (rejection as in the reference).
+  constexpr uint32_t below(uint32_t bound) {
+    const uint32_t threshold = (0u - bound) % bound;
+    for (;;) {
+      const uint32_t r = next();
+      if (r >= threshold) return r % bound;
+    }
+  }
+
+  // Uniform float in [0, 1) on a 2^-24 grid. The top 24 bits convert to float exactly.
+  constexpr float unit() { return static_cast<float>(next() >> 8) * 0x1.0p-24f; }
+
+  // Uniform float in [-1, 1) on a 2^-23 grid; exact for the same reason.
+  constexpr float symmetric() { return static_cast<float>(next() >> 8) * 0x1.0p-23f - 1.0f; }
+
+ private:
+  uint64_t state_;
+  uint64_t inc_;
+};
+
+}  // namespace ahrs::core

@@ -1,0 +1,1 @@
+# Sensor simulation (paper generator, emulator physics): see README.md.

@@ -1,0 +1,1 @@
+# The framed serial protocol library (see PROTOCOL.md). Depends on nothing but libc.
