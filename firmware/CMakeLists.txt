@@ -2,7 +2,7 @@
 # ports/ for the host emulator.
 add_subdirectory(core)
 add_subdirectory(sim)
-foreach(dir app ports/emu ports/mps2)
+foreach(dir physics app ports/emu ports/mps2)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,47 @@
+// Host-side estimators that check and complement the board's GA: the paper's RLS and a
+// Levenberg-Marquardt reference. They work in the same normalised units as the GA (samples
+// n = (counts - centre) / scale from the core's normalisation), so the conversion back to input
+// units is shared with the GA (daemon/hostcal).
+#pragma once
+#include <array>
+#include <span>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace ahrs::est {
+
+using Vec3d = std::array<double, 3>;
+
+// Result of one estimator, in normalised units. genes follow the paper's order
+// {Δx0, Δx1, Δx2, k00, k10, k11, k20, k21, k22}; corrected = n - K·n - ΔX.
+struct Fit {
+  std::string error;  // empty on success; otherwise one sentence saying what went wrong
+  std::array<double, 9> genes{};
+  double sse = 0;       // Σ (1 - |corrected|)² over the samples given
+  double rms = 0;       // sqrt(sse / n)
+  double mean_abs = 0;  // Σ |1 - |corrected|| / n
+  int iterations = 0;
+  nlohmann::json extra = nlohmann::json::object();  // method-specific fields, added to the output
+  [[nodiscard]] bool ok() const { return error.empty(); }
+};
+
+struct RlsOptions {
+  double initial_covariance = 1e3;  // P0 = initial_covariance · I
+  double forgetting = 1.0;          // λ in (0, 1]
+};
+
+struct LmOptions {
+  int max_iterations = 200;
+  double tolerance = 1e-12;  // relative decrease of F that ends the iteration
+};
+
+// The paper's linearised 6-coefficient model (section 1) by recursive least squares, converted
+// back to bias and diagonal gains; misalignment is reported as zero (and said so in `extra`).
+Fit fit_rls(std::span<const Vec3d> normalised, const RlsOptions& options);
+
+// Levenberg-Marquardt over all nine parameters minimising F on the whole dataset, started from a
+// closed-form ellipsoid fit, with the GA's mirror and degeneracy guards.
+Fit fit_lm(std::span<const Vec3d> normalised, const LmOptions& options);
+
+}  // namespace ahrs::est
