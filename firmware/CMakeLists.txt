@@ -2,7 +2,14 @@
 # ports/ for the host emulator.
 add_subdirectory(core)
 add_subdirectory(sim)
-foreach(dir physics app ports/emu ports/mps2)
+# ports/emu is host-only; ports/mps2 exists only in the cross build.
+set(parts physics app)
+if(CMAKE_CROSSCOMPILING)
+  list(APPEND parts ports/mps2)
+else()
+  list(APPEND parts ports/emu)
+endif()
+foreach(dir ${parts})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
