@@ -4,6 +4,7 @@
 // units is shared with the GA (daemon/hostcal).
 #pragma once
 #include <array>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -12,6 +13,7 @@
 namespace ahrs::est {
 
 using Vec3d = std::array<double, 3>;
+using Genes9 = std::array<double, 9>;
 
 // Result of one estimator, in normalised units. genes follow the paper's order
 // {Δx0, Δx1, Δx2, k00, k10, k11, k20, k21, k22}; corrected = n - K·n - ΔX.
@@ -34,6 +36,8 @@ struct RlsOptions {
 struct LmOptions {
   int max_iterations = 200;
   double tolerance = 1e-12;  // relative decrease of F that ends the iteration
+  // Starting genes; when empty, the closed-form ellipsoid fit (or, if that fails, the identity).
+  std::optional<Genes9> start{};
 };
 
 // The paper's linearised 6-coefficient model (section 1) by recursive least squares, converted
@@ -43,5 +47,24 @@ Fit fit_rls(std::span<const Vec3d> normalised, const RlsOptions& options);
 // Levenberg-Marquardt over all nine parameters minimising F on the whole dataset, started from a
 // closed-form ellipsoid fit, with the GA's mirror and degeneracy guards.
 Fit fit_lm(std::span<const Vec3d> normalised, const LmOptions& options);
+
+// Closed-form ellipsoid fit: general quadric by algebraic least squares, then the lower-triangular
+// factor (positive diagonal) of its shape matrix, so the genes follow the model above. Error when
+// the quadric is not a real ellipsoid (partial or planar data, or too much noise).
+Fit fit_ellipsoid(std::span<const Vec3d> normalised);
+
+// The paper's coefficients a0..a5 of
+//   -2x0·a0 + x0²·a1 - 2x1·a2 + x1²·a3 - 2x2·a4 + a5 = -x2²
+// converted to genes (Δx0..2, k00, k11, k22; misalignment zero). Returns an empty string, or the
+// reason the conversion is impossible (a division by zero or the root of a negative number).
+std::string rls_coefficients_to_genes(const std::array<double, 6>& a, Genes9& genes);
+
+// The GA's mirror and degeneracy guards (as ahrs::core::check_solution, in double): empty, or why
+// the solution is rejected. Mirror: a diagonal element of I - K not positive. Degenerate: I - K
+// (nearly) singular, or the corrected samples collapsed towards one direction.
+std::string check_genes(const Genes9& genes, std::span<const Vec3d> normalised);
+
+// n - K·n - ΔX.
+Vec3d correct(const Genes9& genes, const Vec3d& n);
 
 }  // namespace ahrs::est
