@@ -1,0 +1,8 @@
+# The emulator: its sensor physics (unit tests) and ahrs-emu end to end over the pty.
+ahrs_test(emu_physics_test SOURCES physics_test.cpp turntable_test.cpp LIBS ahrs_physics)
+
+# UBSan's vptr check needs the typeinfo of every polymorphic class it meets, and the portable
+# libraries (physics, app) are built without RTTI, so host code using their classes skips it.
+if(AHRS_SANITIZE)
+  target_compile_options(emu_physics_test PRIVATE -fno-sanitize=vptr)
+endif()
