@@ -1,0 +1,280 @@
+// paper_table2: Table 2 of Chekhov et al. reproduced on the paper's simulated data (section 5).
+// For each seed: the data quantised to int16 counts (paper_data.hpp), the core's sphere-fit
+// normalisation, then
+//   ga   the core's GaRun with preset_paper() and that seed (float, as on the board),
+//   rls  the paper's RLS on its 6-coefficient linearised model (daemon/estimators),
+//   lm   Levenberg-Marquardt over all nine parameters (daemon/estimators);
+// every fit converted from normalised units back to the input units, where the truth is the
+// correction K = I/6, ΔX = 5/12·(1,1,1). Prints the mean |error| over the seeds per component
+// and mean |1 - |X||, beside the paper's numbers, and the verdict against the targets.
+// Exit status: 0 all targets met, 1 a target missed, 2 bad options or a failed run.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ahrs/core/ga.hpp"
+#include "ahrs/core/normalise.hpp"
+#include "ahrs/estimators/estimators.hpp"
+#include "paper_data.hpp"
+
+namespace {
+
+using ahrs::est::Genes9;
+using Clock = std::chrono::steady_clock;
+
+// Table rows: bias Δx0..2, gain k00, k11, k22, misalignment k10, k20, k21 (gene indices).
+constexpr int kRowGene[9] = {0, 1, 2, 3, 5, 8, 4, 6, 7};
+constexpr const char* kRowName[9] = {"bias  dx0", "bias  dx1", "bias  dx2",
+                                     "gain  k00", "gain  k11", "gain  k22",
+                                     "misal k10", "misal k20", "misal k21"};
+// The paper's Table 2 (negative: not estimated), then its fitness row.
+constexpr double kPaperRls[10] = {0.001, 0.001, 0.001, 0.020, 0.033, 0.034, -1, -1, -1, 0.031};
+constexpr double kPaperGa[10] = {0.025, 0.023, 0.015, 0.082, 0.018, 0.021,
+                                 0.023, 0.024, 0.025, 0.039};
+
+// A fit in input units: corrected = X - K·X - bias.
+struct InputFit {
+  double K[3][3] = {};
+  double bias[3] = {};
+};
+
+// Normalised genes to input units. The fit works on n = (X/u - c)/s; with A = I - K_g,
+//   A·n - ΔX_g = (A/(s·u))·X - (A·c/s + ΔX_g),  so  K = I - A/(s·u),  bias = A·c/s + ΔX_g.
+InputFit to_input(const Genes9& g, const ahrs::core::Normalisation& norm, double unit) {
+  const double a[3][3] = {{1.0 - g[3], 0.0, 0.0}, {-g[4], 1.0 - g[5], 0.0},
+                          {-g[6], -g[7], 1.0 - g[8]}};
+  const double s = norm.scale;
+  InputFit f;
+  for (int i = 0; i < 3; ++i) {
+    double ac = 0.0;
+    for (int j = 0; j < 3; ++j) {
+      f.K[i][j] = (i == j ? 1.0 : 0.0) - a[i][j] / (s * unit);
+      ac += a[i][j] * norm.centre[j];
+    }
+    f.bias[i] = ac / s + g[i];
+  }
+  return f;
+}
+
+// |fit - truth| per gene, in the paper's order, in input units.
+std::array<double, 9> errors(const InputFit& f) {
+  using ahrs::bench::kTruthBias, ahrs::bench::kTruthGain;
+  return {std::abs(f.bias[0] - kTruthBias), std::abs(f.bias[1] - kTruthBias),
+          std::abs(f.bias[2] - kTruthBias), std::abs(f.K[0][0] - kTruthGain),
+          std::abs(f.K[1][0]),              std::abs(f.K[1][1] - kTruthGain),
+          std::abs(f.K[2][0]),              std::abs(f.K[2][1]),
+          std::abs(f.K[2][2] - kTruthGain)};
+}
+
+double mean_abs_residual(const InputFit& f, const ahrs::core::Dataset& data, double unit) {
+  double sum = 0.0;
+  for (uint32_t i = 0; i < data.count; ++i) {
+    double x[3], c[3];
+    for (int j = 0; j < 3; ++j) x[j] = data.samples[i].mag[j] * unit;
+    for (int r = 0; r < 3; ++r)
+      c[r] = x[r] - (f.K[r][0] * x[0] + f.K[r][1] * x[1] + f.K[r][2] * x[2]) - f.bias[r];
+    sum += std::abs(1.0 - std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]));
+  }
+  return sum / data.count;
+}
+
+// One method's outcome on one seed, in input units.
+struct Run {
+  std::string error;  // empty when the fit succeeded
+  std::array<double, 9> err{};
+  double residual = 0.0;  // mean |1 - |X||
+  double ms = 0.0;
+};
+
+Run failed(std::string why) {
+  Run r;
+  r.error = std::move(why);
+  return r;
+}
+
+Run evaluate(const Genes9& g, const ahrs::core::Normalisation& norm,
+             const ahrs::core::Dataset& data, double unit, double ms) {
+  const InputFit f = to_input(g, norm, unit);
+  Run r;
+  r.err = errors(f);
+  r.residual = mean_abs_residual(f, data, unit);
+  r.ms = ms;
+  return r;
+}
+
+struct Stats {
+  explicit Stats(std::string n) : name(std::move(n)) {}
+  std::string name;
+  std::array<double, 9> error_sum{};
+  double residual_sum = 0.0, ms_sum = 0.0;
+  int runs = 0;
+  std::vector<std::string> failures;
+
+  void add(const Run& r, const std::string& tag) {
+    if (!r.error.empty()) {
+      failures.push_back(tag + r.error);
+      return;
+    }
+    for (int i = 0; i < 9; ++i) error_sum[i] += r.err[i];
+    residual_sum += r.residual;
+    ms_sum += r.ms;
+    ++runs;
+  }
+  double mean(int gene) const { return runs ? error_sum[gene] / runs : NAN; }
+  // Largest mean |error| over table rows [first_row, first_row + rows).
+  double worst(int first_row, int rows) const {
+    double w = 0.0;
+    for (int r = first_row; r < first_row + rows; ++r) w = std::max(w, mean(kRowGene[r]));
+    return w;
+  }
+};
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+std::vector<std::array<double, 3>> normalised_samples(const ahrs::core::Dataset& data,
+                                                      const ahrs::core::Normalisation& n) {
+  std::vector<std::array<double, 3>> out(data.count);
+  for (uint32_t i = 0; i < data.count; ++i)
+    for (int j = 0; j < 3; ++j)
+      out[i][j] = (data.samples[i].mag[j] - static_cast<double>(n.centre[j])) / n.scale;
+  return out;
+}
+
+Run run_ga(ahrs::core::GaRun& run, const ahrs::core::Dataset& data,
+           const ahrs::core::Normalisation& norm, uint64_t seed, double unit) {
+  ahrs::core::GaSettings settings = ahrs::core::preset_paper();
+  settings.seed = seed;
+  const auto t0 = Clock::now();
+  ahrs::core::GaResult result{};
+  ahrs::core::Status st = run.start(data, norm, settings);
+  if (st == ahrs::core::Status::ok) {
+    run.step(settings.generations);
+    st = run.finish(result);
+  }
+  const double ms = ms_since(t0);
+  if (st != ahrs::core::Status::ok) return failed(ahrs::core::status_text(st));
+  Genes9 g;
+  for (int j = 0; j < 9; ++j) g[j] = result.genes.s[j];
+  return evaluate(g, norm, data, unit, ms);
+}
+
+template <class F>
+Run run_estimator(F fit, const ahrs::core::Dataset& data, const ahrs::core::Normalisation& norm,
+                  double unit) {
+  const auto samples = normalised_samples(data, norm);
+  const auto t0 = Clock::now();
+  const ahrs::est::Fit f = fit(samples);
+  const double ms = ms_since(t0);
+  if (!f.ok()) return failed(f.error);
+  return evaluate(f.genes, norm, data, unit, ms);
+}
+
+double largest(const Run& r, int rows) {
+  if (!r.error.empty()) return NAN;
+  double w = 0.0;
+  for (int row = 0; row < rows; ++row) w = std::max(w, r.err[kRowGene[row]]);
+  return w;
+}
+
+void print_cell(double v) {
+  if (v < 0 || std::isnan(v)) std::printf("  %8s", "-");
+  else std::printf("  %8.4f", v);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Table 2 of the paper reproduced: ga, rls and lm on its simulated data"};
+  uint64_t first_seed = 1;
+  int seeds = 20;
+  bool per_seed = false;
+  app.add_option("--first-seed", first_seed, "first seed (data and GA)")->capture_default_str();
+  app.add_option("--seeds", seeds, "number of seeds")->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  app.add_flag("--per-seed", per_seed, "print every seed's largest error per method");
+  CLI11_PARSE(app, argc, argv);
+
+  constexpr uint32_t kSamples = 4096;
+  const double unit = ahrs::bench::kPaperUnit;
+  Stats ga{"ga"}, rls{"rls"}, lm{"lm"};
+  auto data = std::make_unique<ahrs::core::Dataset>();
+  auto run = std::make_unique<ahrs::core::GaRun>();  // ~20 KB: off the stack
+  for (int k = 0; k < seeds; ++k) {
+    const uint64_t seed = first_seed + static_cast<uint64_t>(k);
+    const auto seed_text = std::to_string(seed);
+    if (!ahrs::bench::paper_dataset(seed, kSamples, unit, *data)) {
+      std::fprintf(stderr, "paper_table2: seed %s: simulated value outside int16 counts\n",
+                   seed_text.c_str());
+      return 2;
+    }
+    ahrs::core::Normalisation norm{};
+    if (const auto st = ahrs::core::normalise_sphere_fit(*data, norm);
+        st != ahrs::core::Status::ok) {
+      std::fprintf(stderr, "paper_table2: seed %s: sphere fit: %s\n", seed_text.c_str(),
+                   ahrs::core::status_text(st));
+      return 2;
+    }
+    const Run g = run_ga(*run, *data, norm, seed, unit);
+    const Run r = run_estimator(
+        [](auto s) { return ahrs::est::fit_rls(s, ahrs::est::RlsOptions{}); }, *data, norm, unit);
+    const Run l = run_estimator(
+        [](auto s) { return ahrs::est::fit_lm(s, ahrs::est::LmOptions{}); }, *data, norm, unit);
+    const std::string tag = "seed " + seed_text + ": ";
+    ga.add(g, tag);
+    rls.add(r, tag);
+    lm.add(l, tag);
+    if (per_seed)
+      std::printf("seed %3s largest |error|: ga %.4f  rls (bias) %.4f  lm %.4f\n",
+                  seed_text.c_str(), largest(g, 9), largest(r, 3), largest(l, 9));
+  }
+  if (per_seed) std::printf("\n");
+
+  std::printf("Table 2 reproduced: the paper's simulated data (section 5), %u samples quantised to "
+              "%g per count,\nseeds %llu..%llu; mean |error| over the seeds against the correction "
+              "K = I/6, dX = 5/12*(1,1,1).\n\n",
+              kSamples, unit, static_cast<unsigned long long>(first_seed),
+              static_cast<unsigned long long>(first_seed + seeds - 1));
+  std::printf("%-20s  %8s  %8s  %8s  %8s  %8s\n", "component", "paperRLS", "paperGA", "rls", "ga",
+              "lm");
+  for (int row = 0; row < 9; ++row) {
+    const int g = kRowGene[row];
+    std::printf("%-20s", kRowName[row]);
+    print_cell(kPaperRls[row]);
+    print_cell(kPaperGa[row]);
+    print_cell(row >= 6 ? -1.0 : rls.mean(g));  // rls does not estimate misalignment
+    print_cell(ga.mean(g));
+    print_cell(lm.mean(g));
+    std::printf("\n");
+  }
+  std::printf("%-20s", "fitness mean|1-|X||");
+  print_cell(kPaperRls[9]);
+  print_cell(kPaperGa[9]);
+  for (const Stats* m : {&rls, &ga, &lm}) print_cell(m->runs ? m->residual_sum / m->runs : NAN);
+  std::printf("\n%-20s  %8s  %8s", "time per run (ms)", "", "");
+  for (const Stats* m : {&rls, &ga, &lm}) print_cell(m->runs ? m->ms_sum / m->runs : NAN);
+  std::printf("\n\n");
+
+  bool all = true;
+  auto verdict = [&](const Stats& m, const char* target, double worst, double limit) {
+    const bool pass = m.failures.empty() && worst <= limit;
+    all = all && pass;
+    std::printf("%-4s %-40s largest mean %.5f  %s", m.name.c_str(), target, worst, pass ? "PASS" : "FAIL");
+    if (!m.failures.empty()) std::printf(" (%zu of %d runs failed)", m.failures.size(), seeds);
+    std::printf("\n");
+    for (const std::string& f : m.failures) std::printf("     %s\n", f.c_str());
+  };
+  verdict(ga, "<= 0.006 on every component", ga.worst(0, 9), 0.006);
+  verdict(lm, "<= 0.002 on every component", lm.worst(0, 9), 0.002);
+  // "Near the paper's 0.001": within a factor of two of the printed value.
+  verdict(rls, "bias near the paper's 0.001 (<= 0.002)", rls.worst(0, 3), 0.002);
+  return all ? 0 : 1;
+}
