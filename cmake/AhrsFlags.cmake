@@ -3,7 +3,12 @@
 # the same way (the GA must give bit-identical results on both). Never -ffast-math.
 add_compile_options(-Wall -Wextra -Werror -ffp-contract=off -fno-fast-math)
 # x86-64 does float math in SSE registers (no x87 excess precision), as the Cortex-M4F FPU does
-# in its single-precision registers.
+# in its single-precision registers. The GA's formula uses explicit fused multiply-adds
+# (fitness.hpp): -mfma makes them the FMA3 instruction instead of a libm call, as VFMA.F32 is on
+# the board. Host programs therefore need an x86-64 CPU with FMA3 (2013 or later).
+if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_options(-mfma)
+endif()
 
 if(AHRS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

@@ -48,14 +48,17 @@ Status validate(const GaSettings& s) {
       s.population >= 4 && s.population <= kMaxPopulation && s.elite + 2 <= s.population &&
       s.subset >= static_cast<uint32_t>(kGeneCount) && s.subset <= kMaxSubset &&
       s.generations >= 1 && s.generations <= 10000000 &&
-      s.mutation_probability >= 0.0f && s.mutation_probability <= 1.0f &&
+      // 0 turns mutation off; below 1e-3 the gap draw (draw_gap) would loop for long.
+      (s.mutation_probability == 0.0f ||
+       (s.mutation_probability >= 1e-3f && s.mutation_probability <= 1.0f)) &&
       s.crossover_probability >= 0.0f && s.crossover_probability <= 1.0f &&
       s.h0 > 0.0f && s.h0 <= 1.0f && s.tolerance > 0.0f && s.tolerance < s.h0 &&
       (s.selection == Selection::roulette ||
        (s.selection == Selection::tournament && s.tournament_size >= 2 &&
         s.tournament_size <= s.population)) &&
       s.bounds.bias > 0.0f && s.bounds.bias <= 100.0f && s.bounds.gain > 0.0f &&
-      s.bounds.gain < 1.0f && s.bounds.misalignment > 0.0f && s.bounds.misalignment <= 1.0f;
+      s.bounds.gain < 1.0f && s.bounds.misalignment > 0.0f && s.bounds.misalignment <= 1.0f &&
+      s.archive_interval <= s.generations;
   return ok ? Status::ok : Status::invalid_settings;
 }
 
@@ -81,11 +84,12 @@ Status check_solution(const Genes& g, const Dataset& data, const Normalisation& 
   // A solution that maps every sample to (nearly) one point has a tiny fitness on any data:
   // compare the spread of corrected directions with that of the measured ones.
   SpreadAcc raw, corrected;
+  const Coeffs c = coeffs_of(g);
   const float inv_scale = 1.0f / n.scale;
   for (uint32_t s = 0; s < data.count; ++s) {
     const Vec3f d = normalised(n, inv_scale, data.samples[s]);
     raw.add(d);
-    corrected.add(correct(g, d));
+    corrected.add(ahrs::core::corrected(c, d));
   }
   if (corrected.spread() < 0.25f * raw.spread()) return Status::degenerate_solution;
   return Status::ok;
@@ -102,9 +106,21 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
   norm_ = norm;
   inv_scale_ = 1.0f / norm.scale;
   settings_ = s;
+  for (int j = 0; j < kGeneCount; ++j) bound_[j] = gene_bound(s.bounds, j);
   rng_ = Pcg32(s.seed, kStream);
   a_ = decay_constant(s);
   generation_ = 0;
+  // Geometric distribution of the gap k (genes left unmutated before a mutated one):
+  // P(gap <= k) = 1 - (1 - p)^(k+1), in double (exact IEEE on both targets), as 32-bit thresholds.
+  {
+    const double q = 1.0 - static_cast<double>(s.mutation_probability);
+    double qk = q;
+    for (uint32_t k = 0; k < kGapTable; ++k) {
+      const double t = (1.0 - qk) * 4294967296.0;
+      gap_cdf_[k] = t >= 4294967295.0 ? 0xFFFFFFFFu : static_cast<uint32_t>(t);
+      qk = qk * q;
+    }
+  }
   // Individual 0 is the identity correction: after normalisation it is already close. The others
   // are spread around it by the initial mutation step.
   for (uint32_t i = 0; i < s.population; ++i) {
@@ -116,13 +132,17 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
     fitness_[i] = 0.0f;
     order_[i] = static_cast<uint8_t>(i);
   }
+  until_mutation_ = draw_gap();
+  span_ = 1;
+  while (span_ < s.population) span_ *= 2;
+  has_archive_ = false;
   running_ = true;
   return Status::ok;
 }
 
 void GaRun::clamp(Genes& g) const {
   for (int j = 0; j < kGeneCount; ++j) {
-    const float b = gene_bound(settings_.bounds, j);
+    const float b = bound_[j];
     if (g.s[j] > b) g.s[j] = b;
     if (g.s[j] < -b) g.s[j] = -b;
   }
@@ -132,7 +152,7 @@ void GaRun::draw_subset() {
   const uint32_t n = settings_.subset;
   if (n == data_->count) {
     for (uint32_t k = 0; k < n; ++k)
-      features_[k] = features_of(normalised(norm_, inv_scale_, data_->samples[k]));
+      samples_[k] = table_ ? table_[k] : normalised(norm_, inv_scale_, data_->samples[k]);
     return;
   }
   for (uint32_t& w : picked_) w = 0;
@@ -142,28 +162,37 @@ void GaRun::draw_subset() {
       idx = rng_.below(data_->count);
     } while (picked_[idx >> 5] & (1u << (idx & 31u)));
     picked_[idx >> 5] |= 1u << (idx & 31u);
-    features_[k] = features_of(normalised(norm_, inv_scale_, data_->samples[idx]));
+    samples_[k] = table_ ? table_[idx] : normalised(norm_, inv_scale_, data_->samples[idx]);
   }
 }
 
-void GaRun::evaluate(const Genes* pop) {
+void GaRun::evaluate() {
   const uint32_t p = settings_.population;
-  for (uint32_t i = 0; i < p; ++i) {
-    set_form(forms_, i, quad_form(pop[i]));
-    fitness_[i] = 0.0f;
-  }
-  kernel_(forms_, p, features_, settings_.subset, fitness_);
-  // Insertion sort, best first; ties keep the lower index, so the order is fully determined.
-  for (uint32_t i = 0; i < p; ++i) order_[i] = static_cast<uint8_t>(i);
-  for (uint32_t i = 1; i < p; ++i) {
-    const uint8_t v = order_[i];
-    uint32_t j = i;
-    while (j > 0 && fitness_[v] < fitness_[order_[j - 1]]) {
-      order_[j] = order_[j - 1];
-      --j;
+  for (uint32_t i = 0; i < p; ++i) fitness_[i] = 0.0f;
+  evaluator_(pop_, p, samples_, settings_.subset, fitness_);
+  rank();
+}
+
+// Finds the elite (best first), the best and the worst. Only that is needed, not a full sort.
+// Ties go to the lower index, so every choice is fully determined.
+void GaRun::rank() {
+  const uint32_t p = settings_.population;
+  uint32_t worst = 0;
+  for (uint32_t i = 1; i < p; ++i)
+    if (fitness_[i] > fitness_[worst]) worst = i;
+  worst_ = worst;
+  uint32_t taken = 0;  // bitmask of elite already chosen (population <= 64)
+  uint64_t chosen = 0;
+  for (; taken < settings_.elite || taken == 0; ++taken) {
+    uint32_t best = p;
+    for (uint32_t i = 0; i < p; ++i) {
+      if (chosen & (1ull << i)) continue;
+      if (best == p || fitness_[i] < fitness_[best]) best = i;
     }
-    order_[j] = v;
+    chosen |= 1ull << best;
+    order_[taken] = static_cast<uint8_t>(best);
   }
+  best_ = order_[0];
 }
 
 uint32_t GaRun::select_parent() {
@@ -179,26 +208,61 @@ uint32_t GaRun::select_parent() {
   const float total = weight_[p - 1];
   if (!(total > 0.0f)) return rng_.below(p);  // all equal: every individual as likely
   const float r = rng_.unit() * total;
-  for (uint32_t i = 0; i < p; ++i)
-    if (r < weight_[i]) return i;
-  return order_[0];  // r rounded up to the total: take the best
+  if (!(r < total)) return best_;  // r rounded up to the total: take the best
+  // The first i with r < weight_[i] (the cumulative weights never decrease; entries past the
+  // population hold the total). Branch-free binary search: the comparisons are unpredictable, and
+  // a mispredicted branch costs more than the whole search.
+  uint32_t lo = 0;
+  for (uint32_t half = span_ / 2; half > 0; half /= 2)
+    lo += static_cast<uint32_t>(!(r < weight_[lo + half - 1])) * half;
+  return lo;
 }
 
+uint32_t GaRun::draw_gap() {
+  if (!(settings_.mutation_probability > 0.0f)) return 0x7FFFFFFFu;  // never (see mutate)
+  uint32_t skipped = 0;
+  for (;;) {
+    const uint32_t r = rng_.next();
+    // Smallest k with r < P(gap <= k), by binary search over the thresholds.
+    if (r < gap_cdf_[kGapTable - 1]) {
+      // Branch-free binary search over the 64 thresholds: lo ends at the first k with
+      // r < gap_cdf_[k].
+      uint32_t lo = 0;
+      for (uint32_t half = kGapTable / 2; half > 0; half /= 2)
+        lo += static_cast<uint32_t>(!(r < gap_cdf_[lo + half - 1])) * half;
+      return skipped + lo;
+    }
+    // The gap is at least kGapTable; the distribution is memoryless, so draw the rest afresh.
+    skipped += kGapTable;
+  }
+}
+
+// Only mutated genes can leave their bounds (parents are inside them and crossover only swaps),
+// so only they are clamped.
 void GaRun::mutate(Genes& g, float h) {
-  for (int j = 0; j < kGeneCount; ++j)
-    if (rng_.unit() < settings_.mutation_probability) g.s[j] = g.s[j] + h * rng_.symmetric();
-  clamp(g);
+  if (!(settings_.mutation_probability > 0.0f)) return;
+  uint32_t j = until_mutation_;
+  while (j < static_cast<uint32_t>(kGeneCount)) {
+    const float b = bound_[j];
+    float v = g.s[j] + h * rng_.symmetric();
+    v = v > b ? b : v;
+    v = v < -b ? -b : v;
+    g.s[j] = v;
+    j = j + 1 + draw_gap();
+  }
+  until_mutation_ = j - static_cast<uint32_t>(kGeneCount);
 }
 
 void GaRun::breed() {
   const uint32_t p = settings_.population;
   // Roulette weights F_worst - F_i, cumulative, in index order.
-  const float worst = fitness_[order_[p - 1]];
+  const float worst = fitness_[worst_];
   float cum = 0.0f;
   for (uint32_t i = 0; i < p; ++i) {
     cum = cum + (worst - fitness_[i]);
     weight_[i] = cum;
   }
+  for (uint32_t i = p; i < span_; ++i) weight_[i] = cum;
   const float h = mutation_step(settings_.h0, a_, generation_ + 1);
   uint32_t n = 0;
   for (; n < settings_.elite; ++n) next_[n] = pop_[order_[n]];
@@ -221,11 +285,44 @@ void GaRun::breed() {
   for (uint32_t i = 0; i < p; ++i) pop_[i] = next_[i];
 }
 
+// Sums each individual's fitness over the whole dataset through the evaluator, in chunks of the
+// subset buffer; the evaluator continues each sum, so the result equals one sequential pass
+// (dataset_fitness). Overwrites samples_.
+float GaRun::full_fitness(const Genes* pop, uint32_t count, float* fitness) {
+  for (uint32_t i = 0; i < count; ++i) fitness[i] = 0.0f;
+  for (uint32_t first = 0; first < data_->count; first += kMaxSubset) {
+    uint32_t n = data_->count - first;
+    if (n > kMaxSubset) n = kMaxSubset;
+    if (table_) {
+      evaluator_(pop, count, table_ + first, n, fitness);
+      continue;
+    }
+    for (uint32_t k = 0; k < n; ++k)
+      samples_[k] = normalised(norm_, inv_scale_, data_->samples[first + k]);
+    evaluator_(pop, count, samples_, n, fitness);
+  }
+  return fitness[0];
+}
+
+void GaRun::archive_elite() {
+  const uint32_t iv = settings_.archive_interval;
+  if (iv == 0 || generation_ * 2 < settings_.generations || generation_ % iv != 0) return;
+  const Genes& elite = pop_[best_];
+  float sse;
+  full_fitness(&elite, 1, &sse);
+  if (!has_archive_ || sse < archive_sse_) {
+    archive_ = elite;
+    archive_sse_ = sse;
+    has_archive_ = true;
+  }
+}
+
 bool GaRun::step(uint32_t max_generations) {
   if (!running_) return false;
   for (uint32_t k = 0; k < max_generations && generation_ < settings_.generations; ++k) {
     draw_subset();
-    evaluate(pop_);
+    evaluate();
+    archive_elite();
     breed();
     ++generation_;
   }
@@ -236,7 +333,7 @@ GaProgress GaRun::progress() const {
   GaProgress p{};
   p.generation = generation_;
   p.generations = settings_.generations;
-  p.best_fitness = generation_ == 0 ? 0.0f : fitness_[order_[0]];
+  p.best_fitness = generation_ == 0 ? 0.0f : fitness_[best_];
   p.step = mutation_step(settings_.h0, a_, generation_);
   return p;
 }
@@ -245,23 +342,12 @@ Status GaRun::finish(GaResult& out) {
   if (!done()) return Status::not_running;
   running_ = false;
   const uint32_t p = settings_.population;
-  for (uint32_t i = 0; i < p; ++i) {
-    set_form(forms_, i, quad_form(pop_[i]));
-    fitness_[i] = 0.0f;
-  }
-  // The whole dataset through the same kernel, in chunks of the subset buffer; the kernel
-  // continues each sum, so the result equals one sequential pass (dataset_fitness).
-  for (uint32_t first = 0; first < data_->count; first += kMaxSubset) {
-    uint32_t n = data_->count - first;
-    if (n > kMaxSubset) n = kMaxSubset;
-    for (uint32_t k = 0; k < n; ++k)
-      features_[k] = features_of(normalised(norm_, inv_scale_, data_->samples[first + k]));
-    kernel_(forms_, p, features_, n, fitness_);
-  }
+  full_fitness(pop_, p, fitness_);
   uint32_t best = 0;
   for (uint32_t i = 1; i < p; ++i)
     if (fitness_[i] < fitness_[best]) best = i;
   out.genes = pop_[best];
+  if (has_archive_ && archive_sse_ < fitness_[best]) out.genes = archive_;
   out.norm = norm_;
   out.fitness = dataset_fitness(out.genes, *data_, norm_);
   out.generations = generation_;

@@ -3,16 +3,15 @@
 // (the paper prints signed deviations; squared ones are meant). During the search F is taken over
 // the generation's random subset, for the final result over the whole dataset.
 //
-// How it is evaluated, on the board and on the host alike: with A = I - K,
-//   |A·d - b|² = dᵀ(AᵀA)d - 2(Aᵀb)·d + bᵀb = Σ_j w_j·f_j + c
-// where f = (dx², dy², dz², dx·dy, dx·dz, dy·dz, dx, dy, dz) depends only on the sample and
-// (w, c) only on the individual. Features are computed once per generation for the subset and
-// the nine weights once per individual, so one residual costs nine multiply-adds, a square root
-// and three operations, instead of the direct form's matrix product. Every residual is computed
-// in exactly this order of operations, which is what makes host fast paths bit-identical.
+// The one formula, shared by the board and every host path, operation for operation:
+//   x = fma(a00, dx, -Δx0)
+//   y = fma(a11, dy, fma(a10, dx, -Δx1))
+//   z = fma(a22, dz, fma(a21, dy, fma(a20, dx, -Δx2)))          with A = I - K
+//   r = 1 - sqrt(fma(z, z, fma(y, y, x·x)));   F = fma(r, r, F)
+// fma is the fused multiply-add, exactly rounded by IEEE 754: VFMA.F32 on the Cortex-M4F and
+// FMA3 on x86-64, so the bits agree everywhere. It is also the cheapest form on the board (about
+// 20 instructions per residual), and the sum of squares cannot round below zero.
 #pragma once
-#include <math.h>
-
 #include <cstdint>
 
 #include "ahrs/core/dataset.hpp"
@@ -21,59 +20,51 @@
 
 namespace ahrs::core {
 
-inline constexpr int kFeatureCount = 9;
-inline constexpr uint32_t kMaxPopulation = 64;
-
-struct Features {
-  float f[kFeatureCount];
+// An individual's genes in the form the formula uses: A = I - K (lower-triangular) and -ΔX.
+struct Coeffs {
+  float a00, a10, a11, a20, a21, a22;
+  float nb0, nb1, nb2;
 };
 
-inline Features features_of(Vec3f d) {
-  return Features{{d.x * d.x, d.y * d.y, d.z * d.z, d.x * d.y, d.x * d.z, d.y * d.z, d.x, d.y,
-                   d.z}};
+inline Coeffs coeffs_of(const Genes& g) {
+  const float* s = g.s;
+  return Coeffs{1.0f - s[kK00], -s[kK10], 1.0f - s[kK11], -s[kK20], -s[kK21], 1.0f - s[kK22],
+                -s[kDx0],       -s[kDx1], -s[kDx2]};
 }
 
-// The individual's quadratic form: |A·d - b|² = Σ_j w[j]·f[j] + c.
-struct QuadForm {
-  float w[kFeatureCount];
-  float c;
-};
-
-QuadForm quad_form(const Genes& g);
-
-// The residual 1 - |A·d - b| in the one order of operations every path uses.
-inline float residual(const QuadForm& q, const Features& f) {
-  float s = q.w[0] * f.f[0];
-  s = s + q.w[1] * f.f[1];
-  s = s + q.w[2] * f.f[2];
-  s = s + q.w[3] * f.f[3];
-  s = s + q.w[4] * f.f[4];
-  s = s + q.w[5] * f.f[5];
-  s = s + q.w[6] * f.f[6];
-  s = s + q.w[7] * f.f[7];
-  s = s + q.w[8] * f.f[8];
-  s = s + q.c;
-  // Rounding can take a tiny |A·d - b|² below zero; the norm is then zero.
-  s = s < 0.0f ? 0.0f : s;
-  return 1.0f - sqrtf(s);
+// corrected = A·d - ΔX, in the one order of operations.
+inline Vec3f corrected(const Coeffs& c, Vec3f d) {
+  const float x = __builtin_fmaf(c.a00, d.x, c.nb0);
+  const float y = __builtin_fmaf(c.a11, d.y, __builtin_fmaf(c.a10, d.x, c.nb1));
+  const float z =
+      __builtin_fmaf(c.a22, d.z, __builtin_fmaf(c.a21, d.y, __builtin_fmaf(c.a20, d.x, c.nb2)));
+  return Vec3f{x, y, z};
 }
 
-// The population's forms, one row per coefficient (w[0..8], then c), one column per individual,
-// so that a vector lane on the host can serve one individual.
-struct PopulationForms {
-  float row[kFeatureCount + 1][kMaxPopulation];
-};
+inline float norm2(Vec3f v) {
+  return __builtin_fmaf(v.z, v.z, __builtin_fmaf(v.y, v.y, v.x * v.x));
+}
 
-void set_form(PopulationForms& p, uint32_t individual, const QuadForm& q);
+// The residual 1 - |A·d - ΔX|.
+inline float residual(const Coeffs& c, Vec3f d) {
+  return 1.0f - __builtin_sqrtf(norm2(corrected(c, d)));
+}
 
-// Adds Σ_s residual²(individual i, sample s), in sample order, to fitness[i] for i < population.
-// Starting from the value passed in lets a long dataset be evaluated in chunks with the same
-// result as in one pass. Every kernel must give bit-identical results to the scalar one.
-using FitnessKernel = void (*)(const PopulationForms& forms, uint32_t population,
-                               const Features* features, uint32_t count, float* fitness);
+// Adds Σ_s residual²(individual i, sample s), in sample order (acc = fma(r, r, acc)), to
+// fitness[i] for every individual. Starting from the value passed in lets a long dataset be
+// evaluated in chunks with the same result as in one pass. Host fast paths (daemon/fastga)
+// implement the same signature and must give bit-identical results: every vector lane performs
+// exactly the scalar sequence of operations.
+using PopulationEvaluator = void (*)(const Genes* population, uint32_t count_population,
+                                     const Vec3f* samples, uint32_t count_samples,
+                                     float* fitness);
 
-void fitness_kernel_scalar(const PopulationForms& forms, uint32_t population,
-                           const Features* features, uint32_t count, float* fitness);
+void evaluate_population_scalar(const Genes* population, uint32_t count_population,
+                                const Vec3f* samples, uint32_t count_samples, float* fitness);
+
+// Every sample of a dataset normalised, in the one way the GA computes it (for host paths that
+// precompute them once instead of per generation). out must hold data.count entries.
+void dataset_normalised(const Dataset& data, const Normalisation& norm, Vec3f* out);
 
 // Fitness of one individual over the whole dataset.
 struct FitnessSummary {

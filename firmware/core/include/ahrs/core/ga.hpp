@@ -10,10 +10,19 @@
 //    roulette needs weights that grow with quality) or, optionally, by tournament;
 //  - one-point crossover with probability `crossover_probability` (cut after gene 1..8);
 //  - each gene of a child mutates with probability `mutation_probability` by h_i·u, u uniform in
-//    [-1, 1), and is clamped to its bounds; h_i = h0 - h0·i/(i + a) (hyperbolic decay), where
+//    [-1, 1), and is clamped to its bounds. The genes of a generation's children are taken as one
+//    sequence and the gap to the next mutated gene is drawn from its geometric distribution (one
+//    random number per mutation instead of one per gene: the same Bernoulli(p) per gene, with
+//    p resolved to 2^-32); h_i = h0 - h0·i/(i + a) (hyperbolic decay), where
 //    a = t·i_max/(h0 - t) so the step ends at the target tolerance t (t = 0.018: a = 1646);
 //  - after the last generation every individual is evaluated on the whole dataset and the best
 //    is the result, checked against mirror and degenerate solutions.
+// One addition to the paper's scheme, because a 64-sample subset makes the elite's fitness noisy
+// and so the elite wanders around the optimum: in the second half of the run, every
+// `archive_interval` generations the generation's best is also scored on the whole dataset, and
+// the best so scored competes with the final population (bench/README.md: it halves the mean
+// parameter error and the seed-to-seed spread, at ~10% more work). archive_interval = 0 gives
+// the paper's scheme alone.
 // Everything is float32 with a fixed order of operations and the own PRNG (pcg32.hpp): the same
 // seed, settings and data give bit-identical results on the host and on the board.
 #pragma once
@@ -28,7 +37,10 @@
 
 namespace ahrs::core {
 
+inline constexpr uint32_t kMaxPopulation = 64;
 inline constexpr uint32_t kMaxSubset = 256;
+// Mutation gaps are drawn from a table of this many entries (see GaRun::draw_gap).
+inline constexpr uint32_t kGapTable = 64;
 
 enum class Selection : uint8_t { roulette = 0, tournament = 1 };
 
@@ -52,6 +64,7 @@ struct GaSettings {
   Selection selection = Selection::roulette;
   uint32_t tournament_size = 2;
   GeneBounds bounds{};
+  uint32_t archive_interval = 10;  // 0: off
   uint64_t seed = 1;
 };
 
@@ -101,15 +114,24 @@ class GaRun {
 
   void cancel() { running_ = false; }
 
-  // Replaces the scalar fitness kernel by a faster one that gives bit-identical results.
-  void set_kernel(FitnessKernel k) { kernel_ = k; }
+  // Replaces the scalar evaluator by a faster one that gives bit-identical results.
+  void set_evaluator(PopulationEvaluator e) { evaluator_ = e; }
+
+  // Host only: every sample normalised, precomputed with dataset_normalised() for the dataset
+  // given to start() (data.count entries, alive until finish()). Gathering them is bit-identical
+  // to normalising them per generation; the board keeps only the int16 dataset in its RAM.
+  void set_sample_table(const Vec3f* table) { table_ = table; }
 
  private:
   void draw_subset();
-  void evaluate(const Genes* pop);
+  void evaluate();
+  float full_fitness(const Genes* pop, uint32_t count, float* fitness);
+  void archive_elite();
   uint32_t select_parent();
+  uint32_t draw_gap();
   void mutate(Genes& g, float h);
   void clamp(Genes& g) const;
+  void rank();
   void breed();
 
   const Dataset* data_ = nullptr;
@@ -120,15 +142,24 @@ class GaRun {
   float a_ = 0.0f;
   uint32_t generation_ = 0;
   bool running_ = false;
-  FitnessKernel kernel_ = fitness_kernel_scalar;
+  PopulationEvaluator evaluator_ = evaluate_population_scalar;
+  const Vec3f* table_ = nullptr;
+  uint32_t until_mutation_ = 0;  // genes left before the next mutated one
+  Genes archive_{};              // best elite scored on the whole dataset so far
+  float archive_sse_ = 0.0f;
+  bool has_archive_ = false;
 
   Genes pop_[kMaxPopulation];
   Genes next_[kMaxPopulation];
   float fitness_[kMaxPopulation];
   float weight_[kMaxPopulation];   // roulette weights, cumulative
-  uint8_t order_[kMaxPopulation];  // individuals sorted by fitness, best first
-  Features features_[kMaxSubset];
-  PopulationForms forms_;
+  uint8_t order_[kMaxPopulation];  // the elite, best first (only `elite` entries are kept)
+  uint32_t span_ = 1;              // population rounded up to a power of two (roulette search)
+  float bound_[kGeneCount];        // |gene| bound per gene
+  uint32_t best_ = 0;              // best and worst individual of the last evaluation
+  uint32_t worst_ = 0;
+  Vec3f samples_[kMaxSubset];     // the generation's subset, normalised
+  uint32_t gap_cdf_[kGapTable];  // P(gap <= k) in units of 2^-32
   uint32_t picked_[kDatasetCapacity / 32];  // bitmap: samples already in this subset
 };
 

@@ -20,8 +20,8 @@ struct Genes {
   float s[kGeneCount];
 };
 
-// The direct form of the model, for output and tests (the GA evaluates the equivalent quadratic
-// form of fitness.hpp, which needs fewer operations per sample).
+// The model evaluated plainly (separate products and sums), as a reference for tests and tools.
+// The GA's own evaluation, with fused multiply-adds in a fixed order, is in fitness.hpp.
 inline Vec3f correct(const Genes& g, Vec3f d) {
   const float* s = g.s;
   return Vec3f{

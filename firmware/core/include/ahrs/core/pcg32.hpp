@@ -23,13 +23,19 @@ class Pcg32 {
     return (xorshifted >> rot) | (xorshifted << ((0u - rot) & 31u));
   }
 
-  // Uniform integer in [0, bound), bound > 0, without modulo bias (rejection as in the reference).
+  // Uniform integer in [0, bound), bound > 0, without bias: Lemire's multiply-and-shift with
+  // rejection. The division happens only in the rare case that needs it (no divide per draw).
   constexpr uint32_t below(uint32_t bound) {
-    const uint32_t threshold = (0u - bound) % bound;
-    for (;;) {
-      const uint32_t r = next();
-      if (r >= threshold) return r % bound;
+    uint64_t m = static_cast<uint64_t>(next()) * bound;
+    uint32_t low = static_cast<uint32_t>(m);
+    if (low < bound) {
+      const uint32_t threshold = (0u - bound) % bound;
+      while (low < threshold) {
+        m = static_cast<uint64_t>(next()) * bound;
+        low = static_cast<uint32_t>(m);
+      }
     }
+    return static_cast<uint32_t>(m >> 32);
   }
 
   // Uniform float in [0, 1) on a 2^-24 grid. The top 24 bits convert to float exactly.

@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED)
+add_executable(ga_speed ga_speed.cpp)
+target_link_libraries(ga_speed PRIVATE ahrs_fastga benchmark::benchmark)
+target_include_directories(ga_speed PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+target_compile_options(ga_speed PRIVATE -fno-math-errno)

@@ -1,0 +1,110 @@
+// GA speed on the host: one full paper-preset run (7500 generations × 32 individuals × 64
+// samples = 15.36 M residuals in the search, plus the archive and the final whole-dataset
+// selection) on the paper's simulated data, for:
+//   direct_scalar  the plain scalar GA: the paper's formula coded straight (D - K·D - ΔX, then the
+//                  norm) in the same GA loop. A baseline only: not the board's formula.
+//   board_scalar   the board's code compiled for the host: quadratic-form residual, scalar.
+//   <isa>_table    the fastest host paths: the board's GA loop with a vectorised evaluator and the
+//                  precomputed table of normalised samples; bit-identical to board_scalar
+//                  (tests/fastga).
+// Counters: residuals/s counts the 15.36 M search residuals of the paper's figure; `ratio` is
+// the speed-up over direct_scalar measured in the same run.
+//   build/bench/ga_speed/ga_speed --benchmark_min_time=2
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "ahrs/fastga/fastga.hpp"
+#include "paper_data.hpp"
+
+using namespace ahrs;
+
+namespace {
+
+// The paper's formula coded straight: corrected = D - K·D - ΔX with K read from the genes for
+// every sample, separate products and sums, residual 1 - |corrected|.
+void evaluate_direct(const core::Genes* pop, uint32_t np, const core::Vec3f* x, uint32_t nx,
+                     float* fit) {
+  for (uint32_t i = 0; i < np; ++i) {
+    float acc = fit[i];
+    for (uint32_t s = 0; s < nx; ++s) {
+      const core::Vec3f c = core::correct(pop[i], x[s]);
+      const float r = 1.0f - sqrtf((c.x * c.x + c.y * c.y) + c.z * c.z);
+      acc = acc + r * r;
+    }
+    fit[i] = acc;
+  }
+}
+
+const test::PaperData& data() {
+  static const test::PaperData d = test::paper_data(1);
+  return d;
+}
+
+void run(benchmark::State& state, const std::string& name, core::PopulationEvaluator e,
+         bool table) {
+  const core::Dataset& d = *data().data;
+  core::Normalisation n{};
+  if (core::normalise_sphere_fit(d, n) != core::Status::ok) {
+    state.SkipWithError("normalisation failed");
+    return;
+  }
+  const core::GaSettings s = core::preset_paper();
+  fastga::RunOptions o;
+  o.evaluator = {name.c_str(), e};
+  o.sample_table = table;
+  core::GaResult r{};
+  for (auto _ : state) {
+    if (fastga::run_ga(d, n, s, r, o) != core::Status::ok) {
+      state.SkipWithError("GA failed");
+      return;
+    }
+    benchmark::DoNotOptimize(r);
+  }
+  const double search = double(s.generations) * s.population * s.subset;
+  state.counters["residuals/s"] =
+      benchmark::Counter(search * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["sse"] = r.fitness.sse;
+}
+
+// Ratio against direct_scalar, filled in once the baseline has run (it is registered first).
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    std::vector<Run> copy = runs;
+    for (Run& r : copy) {
+      const double t = r.GetAdjustedRealTime();
+      const std::string name = r.benchmark_name();
+      if (name.find("direct_scalar") != std::string::npos) baseline_ = t;
+      if (baseline_ > 0) r.counters["ratio"] = baseline_ / t;
+    }
+    ConsoleReporter::ReportRuns(copy);
+  }
+
+ private:
+  double baseline_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::RegisterBenchmark("paper_preset/direct_scalar", run, "direct", evaluate_direct,
+                               false)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("paper_preset/board_scalar", run, "scalar",
+                               core::evaluate_population_scalar, false)
+      ->Unit(benchmark::kMillisecond);
+  for (const auto& e : fastga::available_evaluators()) {
+    if (std::string(e.name) == "scalar") continue;
+    benchmark::RegisterBenchmark(("paper_preset/" + std::string(e.name) + "_table").c_str(), run,
+                                 e.name, e.function, true)
+        ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::Initialize(&argc, argv);
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,38 @@
+#include "ahrs/fastga/fastga.hpp"
+
+#include "lanes.hpp"
+
+namespace ahrs::fastga {
+
+std::vector<Evaluator> available_evaluators() {
+  std::vector<Evaluator> out{{"scalar", core::evaluate_population_scalar}};
+#if defined(__x86_64__)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+    out.push_back({"avx2", detail::eval_avx2});
+  if (__builtin_cpu_supports("avx512f")) out.push_back({"avx512", detail::eval_avx512});
+#endif
+  return out;
+}
+
+Evaluator fastest_evaluator() { return available_evaluators().back(); }
+
+core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,
+                    const core::GaSettings& settings, core::GaResult& out,
+                    const RunOptions& options) {
+  auto run = std::make_unique<core::GaRun>();  // ~30 KB: not for the stack
+  std::vector<core::Vec3f> table;
+  if (options.sample_table) {
+    table.resize(data.count);
+    core::dataset_normalised(data, norm, table.data());
+    run->set_sample_table(table.data());
+  }
+  run->set_evaluator(options.evaluator.function);
+  const core::Status st = run->start(data, norm, settings);
+  if (st != core::Status::ok) return st;
+  while (!run->step(1000)) {
+  }
+  return run->finish(out);
+}
+
+}  // namespace ahrs::fastga

@@ -1,0 +1,3 @@
+ahrs_test(core_tests
+  SOURCES pcg32_test.cpp model_test.cpp normalise_test.cpp ga_test.cpp guards_test.cpp
+  LIBS ahrs_core)

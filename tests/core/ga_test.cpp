@@ -1,0 +1,218 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+#include "ahrs/core/ga.hpp"
+#include "convert.hpp"
+#include "paper_data.hpp"
+
+using namespace ahrs::core;
+using ahrs::test::paper_data;
+
+namespace {
+
+struct Outcome {
+  Status status;
+  GaResult result;
+};
+
+Outcome run_ga(const Dataset& d, const GaSettings& s, uint32_t slice = 100000) {
+  Normalisation n{};
+  Outcome out{};
+  out.status = normalise_sphere_fit(d, n);
+  if (out.status != Status::ok) return out;
+  auto ga = std::make_unique<GaRun>();
+  out.status = ga->start(d, n, s);
+  if (out.status != Status::ok) return out;
+  while (!ga->step(slice)) {
+  }
+  out.status = ga->finish(out.result);
+  return out;
+}
+
+GaSettings paper(uint64_t seed, uint32_t generations = 7500) {
+  GaSettings s = preset_paper();
+  s.seed = seed;
+  s.generations = generations;
+  return s;
+}
+
+}  // namespace
+
+TEST(Ga, PaperPresetIsTable1) {
+  const GaSettings s = preset_paper();
+  EXPECT_EQ(s.population, 32u);
+  EXPECT_EQ(s.subset, 64u);
+  EXPECT_EQ(s.generations, 7500u);
+  EXPECT_EQ(s.elite, 2u);
+  EXPECT_FLOAT_EQ(s.mutation_probability, 1.0f / 9.0f);
+  EXPECT_FLOAT_EQ(s.crossover_probability, 0.8f);
+  EXPECT_FLOAT_EQ(s.h0, 0.1f);
+  EXPECT_EQ(s.selection, Selection::roulette);
+  EXPECT_EQ(validate(s), Status::ok);
+}
+
+TEST(Ga, DecayConstantIsThePapersAndTheStepEndsAtTheTolerance) {
+  const GaSettings s = preset_paper();
+  const float a = decay_constant(s);
+  EXPECT_NEAR(a, 1646.3, 0.1);  // a = 0.018·7500/(0.1 - 0.018)
+  EXPECT_FLOAT_EQ(mutation_step(s.h0, a, 0), 0.1f);
+  EXPECT_NEAR(mutation_step(s.h0, a, s.generations), s.tolerance, 1e-6);
+  // Hyperbolic: halfway through, the step is already well below the linear schedule's.
+  EXPECT_LT(mutation_step(s.h0, a, s.generations / 2), 0.5f * (s.h0 + s.tolerance));
+}
+
+TEST(Ga, RejectsSettingsOutOfRange) {
+  const GaSettings good = preset_paper();
+  auto bad = [&](auto change) {
+    GaSettings s = good;
+    change(s);
+    return validate(s) == Status::invalid_settings;
+  };
+  EXPECT_TRUE(bad([](GaSettings& s) { s.population = 3; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.population = kMaxPopulation + 1; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.elite = 31; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.subset = 8; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.subset = kMaxSubset + 1; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.generations = 0; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.mutation_probability = 1.5f; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.mutation_probability = 1e-5f; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.crossover_probability = -0.1f; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.h0 = 0.0f; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.tolerance = 0.2f; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.bounds.gain = 1.0f; }));  // would allow a mirror
+  EXPECT_TRUE(bad([](GaSettings& s) { s.selection = Selection::tournament; s.tournament_size = 1; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.archive_interval = 10000; }));
+  auto d = paper_data(1, 100);
+  GaSettings s = good;
+  s.population = 2;
+  GaRun ga;
+  Normalisation n{};
+  ASSERT_EQ(normalise_sphere_fit(*d.data, n), Status::ok);
+  EXPECT_EQ(ga.start(*d.data, n, s), Status::invalid_settings);
+  GaResult r{};
+  EXPECT_EQ(ga.finish(r), Status::not_running);
+}
+
+TEST(Ga, SameSeedGivesIdenticalBitsWhateverTheSlicing) {
+  auto d = paper_data(2);
+  const Outcome a = run_ga(*d.data, paper(5, 1500));
+  const Outcome b = run_ga(*d.data, paper(5, 1500), 7);  // cooperative slices of 7 generations
+  ASSERT_EQ(a.status, Status::ok);
+  ASSERT_EQ(b.status, Status::ok);
+  EXPECT_EQ(std::memcmp(&a.result.genes, &b.result.genes, sizeof a.result.genes), 0);
+  EXPECT_EQ(std::memcmp(&a.result.norm, &b.result.norm, sizeof a.result.norm), 0);
+  EXPECT_EQ(std::memcmp(&a.result.fitness, &b.result.fitness, sizeof a.result.fitness), 0);
+  EXPECT_EQ(a.result.generations, 1500u);
+  EXPECT_EQ(a.result.seed, 5u);
+}
+
+TEST(Ga, OtherSeedsGiveOtherButCloseSolutions) {
+  auto d = paper_data(3);
+  const Outcome a = run_ga(*d.data, paper(1));
+  const Outcome b = run_ga(*d.data, paper(2));
+  ASSERT_EQ(a.status, Status::ok);
+  ASSERT_EQ(b.status, Status::ok);
+  EXPECT_NE(std::memcmp(&a.result.genes, &b.result.genes, sizeof a.result.genes), 0);
+  // Close: within 0.02 in normalised units at the paper's noise (σ = 0.024; the paper's own GA
+  // errors were 0.015-0.082). Over 12 seeds the measured range is about 0.01 (bench/README.md).
+  for (int j = 0; j < kGeneCount; ++j)
+    EXPECT_NEAR(a.result.genes.s[j], b.result.genes.s[j], 0.02) << "gene " << j;
+}
+
+TEST(Ga, PaperPresetReachesTheNoiseFloorOnThePapersData) {
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    auto d = paper_data(seed);
+    const Outcome r = run_ga(*d.data, paper(seed));
+    ASSERT_EQ(r.status, Status::ok);
+    // The true correction: K = I/6, ΔX = 5/12 (in units of the field, here the input units).
+    Genes truth_in_norm{};
+    {
+      // Express the truth in the GA's normalised units: A_n = A·s·u, ΔX_n = ΔX - A·c·u.
+      const double a = (1.0 - 1.0 / 6.0) * r.result.norm.scale * d.unit;
+      for (int j = 0; j < 3; ++j)
+        truth_in_norm.s[j] = static_cast<float>(5.0 / 12.0 - (1.0 - 1.0 / 6.0) *
+                                                                 r.result.norm.centre[j] * d.unit);
+      truth_in_norm.s[kK00] = truth_in_norm.s[kK11] = truth_in_norm.s[kK22] =
+          static_cast<float>(1.0 - a);
+    }
+    const FitnessSummary floor = dataset_fitness(truth_in_norm, *d.data, r.result.norm);
+    EXPECT_LE(r.result.fitness.mean_abs, 1.10f * floor.mean_abs) << "seed " << seed;
+    EXPECT_NEAR(r.result.fitness.rms, std::sqrt(r.result.fitness.sse / 4096), 1e-6);
+    // And the parameters themselves, converted back, are close to the truth.
+    const auto c = ahrs::test::to_field_units(r.result.genes, r.result.norm, d.unit, d.field);
+    EXPECT_LT(ahrs::test::max_paper_error(c), 0.015) << "seed " << seed;
+  }
+}
+
+TEST(Ga, RawUnitDataCalibratesAsWellAsUnitData) {
+  // The same physical data as µT (field 48, 0.01 µT per count) and as counts (field 2000).
+  const auto unit = paper_data(4, 4096, 0.024, 1.0, 1e-4);
+  const auto micro = paper_data(4, 4096, 0.024, 48.0, 0.01);
+  const auto counts = paper_data(4, 4096, 0.024, 2000.0, 1.0);
+  double errs[3];
+  int k = 0;
+  for (const auto* d : {&unit, &micro, &counts}) {
+    const Outcome r = run_ga(*d->data, paper(4));
+    ASSERT_EQ(r.status, Status::ok);
+    errs[k++] = ahrs::test::max_paper_error(
+        ahrs::test::to_field_units(r.result.genes, r.result.norm, d->unit, d->field));
+  }
+  EXPECT_LT(errs[0], 0.015);
+  EXPECT_LT(errs[1], 0.015);
+  EXPECT_LT(errs[2], 0.015);
+}
+
+TEST(Ga, ArchiveOffIsThePapersSchemeAndStillConverges) {
+  auto d = paper_data(5);
+  GaSettings s = paper(5);
+  s.archive_interval = 0;
+  const Outcome r = run_ga(*d.data, s);
+  ASSERT_EQ(r.status, Status::ok);
+  EXPECT_LT(ahrs::test::max_paper_error(
+                ahrs::test::to_field_units(r.result.genes, r.result.norm, d.unit, d.field)),
+            0.03);
+}
+
+TEST(Ga, TournamentSelectionAlsoConverges) {
+  auto d = paper_data(6);
+  GaSettings s = paper(6);
+  s.selection = Selection::tournament;
+  s.tournament_size = 2;
+  const Outcome r = run_ga(*d.data, s);
+  ASSERT_EQ(r.status, Status::ok);
+  EXPECT_LT(ahrs::test::max_paper_error(
+                ahrs::test::to_field_units(r.result.genes, r.result.norm, d.unit, d.field)),
+            0.015);
+}
+
+TEST(Ga, ProgressReportsGenerationsAndADecayingStep) {
+  auto d = paper_data(7, 1000);
+  Normalisation n{};
+  ASSERT_EQ(normalise_sphere_fit(*d.data, n), Status::ok);
+  auto ga = std::make_unique<GaRun>();
+  ASSERT_EQ(ga->start(*d.data, n, paper(7, 200)), Status::ok);
+  EXPECT_FALSE(ga->step(50));
+  const GaProgress p = ga->progress();
+  EXPECT_EQ(p.generation, 50u);
+  EXPECT_EQ(p.generations, 200u);
+  EXPECT_GT(p.best_fitness, 0.0f);
+  EXPECT_LT(p.step, 0.1f);
+  EXPECT_FALSE(ga->done());
+  ga->cancel();
+  EXPECT_FALSE(ga->step(1000));
+  GaResult r{};
+  EXPECT_EQ(ga->finish(r), Status::not_running);
+}
+
+TEST(Ga, SubsetAsLargeAsTheDatasetUsesEverySample) {
+  auto d = paper_data(8, 200);
+  GaSettings s = paper(8, 300);
+  s.subset = 200;
+  const Outcome r = run_ga(*d.data, s);
+  EXPECT_EQ(r.status, Status::ok);
+  s.subset = 201;
+  EXPECT_EQ(run_ga(*d.data, s).status, Status::too_few_samples);
+}

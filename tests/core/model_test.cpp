@@ -1,0 +1,112 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ahrs/core/fitness.hpp"
+#include "ahrs/core/model.hpp"
+#include "ahrs/core/pcg32.hpp"
+
+using namespace ahrs::core;
+
+namespace {
+Genes random_genes(Pcg32& rng) {
+  Genes g;
+  for (float& v : g.s) v = 0.3f * rng.symmetric();
+  return g;
+}
+}  // namespace
+
+TEST(Model, CorrectionUndoesALowerTriangularDistortion) {
+  // Distortion D = (I + Kd)·X + b with Kd lower-triangular; its correction A = (I + Kd)^-1 is
+  // lower-triangular too, so the model's nine genes can represent it exactly.
+  const double kd[3][3] = {{0.2, 0, 0}, {0.05, -0.1, 0}, {-0.03, 0.04, 0.15}};
+  const double b[3] = {0.3, -0.2, 0.5};
+  // Invert the lower-triangular I + Kd by forward substitution.
+  double m[3][3], inv[3][3] = {};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m[i][j] = (i == j) + kd[i][j];
+  for (int col = 0; col < 3; ++col)
+    for (int i = 0; i < 3; ++i) {
+      double acc = (i == col);
+      for (int k = 0; k < i; ++k) acc -= m[i][k] * inv[k][col];
+      inv[i][col] = acc / m[i][i];
+    }
+  Genes g{};
+  g.s[kK00] = static_cast<float>(1 - inv[0][0]);
+  g.s[kK10] = static_cast<float>(-inv[1][0]);
+  g.s[kK11] = static_cast<float>(1 - inv[1][1]);
+  g.s[kK20] = static_cast<float>(-inv[2][0]);
+  g.s[kK21] = static_cast<float>(-inv[2][1]);
+  g.s[kK22] = static_cast<float>(1 - inv[2][2]);
+  for (int i = 0; i < 3; ++i) {
+    double acc = 0;
+    for (int j = 0; j < 3; ++j) acc += inv[i][j] * b[j];
+    g.s[i] = static_cast<float>(acc);
+  }
+  Pcg32 rng(1, 2);
+  for (int n = 0; n < 100; ++n) {
+    double x[3] = {rng.symmetric(), rng.symmetric(), rng.symmetric()};
+    const double len = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    for (double& v : x) v /= len;
+    double d[3];
+    for (int i = 0; i < 3; ++i) {
+      d[i] = b[i];
+      for (int j = 0; j < 3; ++j) d[i] += m[i][j] * x[j];
+    }
+    const Vec3f c = correct(g, Vec3f{static_cast<float>(d[0]), static_cast<float>(d[1]),
+                                     static_cast<float>(d[2])});
+    EXPECT_NEAR(c.x, x[0], 2e-6);
+    EXPECT_NEAR(c.y, x[1], 2e-6);
+    EXPECT_NEAR(c.z, x[2], 2e-6);
+  }
+}
+
+TEST(Model, TheGaFormulaEqualsThePlainModel) {
+  // The GA's fused form and the plain form agree to rounding; the fused one is exact to within
+  // one rounding of each fused operation.
+  Pcg32 rng(3, 4);
+  for (int n = 0; n < 1000; ++n) {
+    const Genes g = random_genes(rng);
+    const Vec3f d{1.5f * rng.symmetric(), 1.5f * rng.symmetric(), 1.5f * rng.symmetric()};
+    const Vec3f plain = correct(g, d);
+    const Vec3f fused = corrected(coeffs_of(g), d);
+    EXPECT_NEAR(fused.x, plain.x, 1e-6);
+    EXPECT_NEAR(fused.y, plain.y, 1e-6);
+    EXPECT_NEAR(fused.z, plain.z, 1e-6);
+    const double direct =
+        std::sqrt(double(plain.x) * plain.x + double(plain.y) * plain.y + double(plain.z) * plain.z);
+    EXPECT_NEAR(residual(coeffs_of(g), d), 1.0 - direct, 2e-6) << "sample " << n;
+  }
+}
+
+TEST(Model, ResidualOfTheIdentityIsOneMinusTheNorm) {
+  const Coeffs id = coeffs_of(Genes{});
+  EXPECT_FLOAT_EQ(residual(id, Vec3f{0.6f, 0.0f, 0.8f}), 0.0f);
+  EXPECT_FLOAT_EQ(residual(id, Vec3f{2.0f, 0.0f, 0.0f}), -1.0f);
+  // A sample corrected onto the origin has norm zero: the sum of squares never rounds negative.
+  Genes shift{};
+  shift.s[kDx0] = 0.3f;
+  EXPECT_FLOAT_EQ(residual(coeffs_of(shift), Vec3f{0.3f, 0.0f, 0.0f}), 1.0f);
+}
+
+TEST(Model, EvaluatorSumsInSampleOrderAndContinuesFromTheGivenValue) {
+  Pcg32 rng(5, 6);
+  Genes pop[3] = {random_genes(rng), random_genes(rng), random_genes(rng)};
+  Vec3f x[10];
+  for (Vec3f& v : x) v = Vec3f{rng.symmetric(), rng.symmetric(), rng.symmetric()};
+  float whole[3] = {0, 0, 0};
+  evaluate_population_scalar(pop, 3, x, 10, whole);
+  float chunked[3] = {0, 0, 0};
+  evaluate_population_scalar(pop, 3, x, 4, chunked);
+  evaluate_population_scalar(pop, 3, x + 4, 6, chunked);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(whole[i], chunked[i]);  // bit-identical, not just close
+    float acc = 0;
+    const Coeffs c = coeffs_of(pop[i]);
+    for (const Vec3f& v : x) {
+      const float r = residual(c, v);
+      acc = __builtin_fmaf(r, r, acc);
+    }
+    EXPECT_EQ(whole[i], acc);
+  }
+}
