@@ -1,0 +1,86 @@
+#include "options.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <stdexcept>
+
+namespace ahrs::emu {
+namespace {
+
+int usage_error(const std::string& what) {
+  std::fprintf(stderr, "ahrs-emu: %s (see ahrs-emu --help)\n", what.c_str());
+  return 2;
+}
+
+}  // namespace
+
+int parse_options(int argc, char** argv, EmuOptions& o) {
+  CLI::App cli{
+      "ahrs-emu: the AHRS board firmware on a simulated sensor, reached over a pseudo-terminal.\n"
+      "Prints the pty's path as the first line on stdout, runs until SIGINT/SIGTERM, exits 0."};
+  cli.add_option("--link", o.link, "make PATH a symlink to the pty (removed at exit)");
+  cli.add_option("--serial", o.serial, "board serial number (up to 24 characters)")
+      ->capture_default_str();
+  cli.add_option("--seed", o.seed, "seed of the sensor noise and the link faults")
+      ->capture_default_str();
+  cli.add_option("--preset", o.preset, "sensor and distortion preset")
+      ->check(CLI::IsMember({"clean", "paper", "rouv"}))
+      ->capture_default_str();
+  cli.add_option("--envelope", o.envelope_deg,
+                 "pitch/roll envelope of the calibration manoeuvre in degrees; 180 = full "
+                 "sphere (hand-held), 30 = a vehicle that cannot tumble")
+      ->check(CLI::Range(1.0f, 180.0f))
+      ->capture_default_str();
+  cli.add_option("--mount-yaw", o.mount_yaw_deg,
+                 "board turned clockwise on its mount by DEG (heading reads mount + DEG)")
+      ->check(CLI::Range(-180.0f, 180.0f))
+      ->capture_default_str();
+  cli.add_option("--speed", o.speed, "device time runs X times faster than wall time")
+      ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
+  cli.add_option("--nv", o.nv, "non-volatile memory file (created erased if missing)");
+  cli.add_option("--truth", o.truth, "write the truth JSON (distortion, correction, field, "
+                                     "attitude model) to FILE");
+  cli.add_option("--fault", o.fault,
+                 "inject faults, e.g. flip=0.001,drop=0.001,garbage=0.001,delay=0.001:50ms,"
+                 "hangup=30s,power-loss-store=1,wrong-result");
+  cli.add_option("--rate", o.rate_hz, "sensor sample rate at boot in Hz")
+      ->check(CLI::Range(1u, 1000u))
+      ->capture_default_str();
+  cli.add_option("--field", o.field_ut, "earth field strength in uT")
+      ->check(CLI::Range(1.0f, 1000.0f))
+      ->capture_default_str();
+  cli.add_option("--inclination", o.inclination_deg, "field inclination (dip) in degrees")
+      ->check(CLI::Range(-90.0f, 90.0f))
+      ->capture_default_str();
+  cli.add_option("--declination", o.declination_deg, "magnetic declination in degrees, east +")
+      ->check(CLI::Range(-180.0f, 180.0f))
+      ->capture_default_str();
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return usage_error(e.what());
+  }
+  if (o.serial.empty() || o.serial.size() > 24) return usage_error("--serial: 1 to 24 characters");
+  const ahrs::physics::EarthField field{o.field_ut, o.inclination_deg, o.declination_deg};
+  ahrs::physics::ConfigError e = physics_preset(o.preset.c_str(), field, o.physics);
+  if (e == ahrs::physics::ConfigError::ok) {
+    o.physics.manoeuvre.envelope_deg = o.envelope_deg;
+    o.physics.mount_yaw_deg = o.mount_yaw_deg;
+    e = validate(o.physics);
+  }
+  if (e != ahrs::physics::ConfigError::ok)
+    return usage_error(std::string("--preset ") + o.preset + ": " + config_error_text(e));
+  try {
+    o.faults = parse_fault_spec(o.fault);
+  } catch (const std::invalid_argument& ex) {
+    return usage_error(std::string("--fault: ") + ex.what());
+  }
+  if (o.faults.hangup_after_s >= 0.0 && o.link.empty())
+    return usage_error("--fault hangup needs --link: the host finds the new pty through it");
+  return -1;
+}
+
+}  // namespace ahrs::emu
