@@ -136,6 +136,7 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
   span_ = 1;
   while (span_ < s.population) span_ *= 2;
   has_archive_ = false;
+  pending_count_ = 0;
   running_ = true;
   return Status::ok;
 }
@@ -304,17 +305,29 @@ float GaRun::full_fitness(const Genes* pop, uint32_t count, float* fitness) {
   return fitness[0];
 }
 
+// The archive never feeds back into the population, so snapshots can wait and be scored in
+// batches: each snapshot's sum is the same sequence whatever the batch (and a vector evaluator
+// scores a batch in one pass), and taking them in order with a strict comparison keeps the
+// earliest of equal scores, exactly as scoring them one at a time would.
 void GaRun::archive_elite() {
   const uint32_t iv = settings_.archive_interval;
   if (iv == 0 || generation_ * 2 < settings_.generations || generation_ % iv != 0) return;
-  const Genes& elite = pop_[best_];
-  float sse;
-  full_fitness(&elite, 1, &sse);
-  if (!has_archive_ || sse < archive_sse_) {
-    archive_ = elite;
-    archive_sse_ = sse;
-    has_archive_ = true;
+  pending_[pending_count_++] = pop_[best_];
+  if (pending_count_ == kArchiveBatch) score_pending();
+}
+
+void GaRun::score_pending() {
+  if (pending_count_ == 0) return;
+  float sse[kArchiveBatch];
+  full_fitness(pending_, pending_count_, sse);
+  for (uint32_t k = 0; k < pending_count_; ++k) {
+    if (!has_archive_ || sse[k] < archive_sse_) {
+      archive_ = pending_[k];
+      archive_sse_ = sse[k];
+      has_archive_ = true;
+    }
   }
+  pending_count_ = 0;
 }
 
 bool GaRun::step(uint32_t max_generations) {
@@ -342,6 +355,7 @@ Status GaRun::finish(GaResult& out) {
   if (!done()) return Status::not_running;
   running_ = false;
   const uint32_t p = settings_.population;
+  score_pending();
   full_fitness(pop_, p, fitness_);
   uint32_t best = 0;
   for (uint32_t i = 1; i < p; ++i)

@@ -41,6 +41,8 @@ inline constexpr uint32_t kMaxPopulation = 64;
 inline constexpr uint32_t kMaxSubset = 256;
 // Mutation gaps are drawn from a table of this many entries (see GaRun::draw_gap).
 inline constexpr uint32_t kGapTable = 64;
+// Archive snapshots are scored on the whole dataset in batches of this many (see archive_elite).
+inline constexpr uint32_t kArchiveBatch = 16;
 
 enum class Selection : uint8_t { roulette = 0, tournament = 1 };
 
@@ -127,6 +129,7 @@ class GaRun {
   void evaluate();
   float full_fitness(const Genes* pop, uint32_t count, float* fitness);
   void archive_elite();
+  void score_pending();
   uint32_t select_parent();
   uint32_t draw_gap();
   void mutate(Genes& g, float h);
@@ -148,6 +151,8 @@ class GaRun {
   Genes archive_{};              // best elite scored on the whole dataset so far
   float archive_sse_ = 0.0f;
   bool has_archive_ = false;
+  Genes pending_[kArchiveBatch];  // snapshots not yet scored
+  uint32_t pending_count_ = 0;
 
   Genes pop_[kMaxPopulation];
   Genes next_[kMaxPopulation];
