@@ -267,7 +267,8 @@ int main(int argc, char** argv) {
   auto verdict = [&](const Stats& m, const char* target, double worst, double limit) {
     const bool pass = m.failures.empty() && worst <= limit;
     all = all && pass;
-    std::printf("%-4s %-40s largest mean %.5f  %s", m.name.c_str(), target, worst, pass ? "PASS" : "FAIL");
+    std::printf("%-4s %-40s largest mean %.5f  %s", m.name.c_str(), target, worst,
+                pass ? "PASS" : "FAIL");
     if (!m.failures.empty()) std::printf(" (%zu of %d runs failed)", m.failures.size(), seeds);
     std::printf("\n");
     for (const std::string& f : m.failures) std::printf("     %s\n", f.c_str());

@@ -114,7 +114,7 @@ TEST(Lm, NarrowCapWithNoiseIsAnErrorNotAnAnswer) {
   s.min_z = 0.8;
   const est::Fit fit = est::fit_lm(simulate(s), {});
   ASSERT_FALSE(fit.ok());
-  EXPECT_NE(fit.error.find("lm: "), std::string::npos);
+  EXPECT_EQ(fit.error.rfind("lm: degenerate solution: ", 0), 0u) << fit.error;
   for (double g : fit.genes) EXPECT_TRUE(std::isfinite(g));
 }
 

@@ -59,8 +59,11 @@ TEST(Rls, SaysMisalignmentIsNotEstimated) {
 }
 
 // The paper's Table 2 case: RLS on the diagonal-only distortion with σ = 0.024 noise. The
-// linearised model is fitted by algebraic least squares, whose noise-induced bias is of order σ²
-// per coefficient; the bias stays within a few thousandths (the paper reports 0.001).
+// linearised model is fitted by algebraic least squares, whose regressors (x0², x1²) and
+// left-hand side (-x2²) carry the noise too: that biases the estimate by O(σ²) (measured over 40
+// seeds: +0.0023 on Δx2, -0.0045 on k22, four times less at σ/2), on top of a statistical spread
+// of about 0.001. Bias within 0.005 and gains within 0.01 cover both with margin; lm, which has
+// no such bias, is held to its own standard errors.
 TEST(Rls, PaperDataBiasWithinAFewThousandths) {
   const Genes9 truth = paper_truth();
   for (uint64_t seed = 1; seed <= 3; ++seed) {

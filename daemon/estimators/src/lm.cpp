@@ -18,6 +18,9 @@ namespace {
 using Vec9 = Eigen::Matrix<double, 9, 1>;
 using Mat9 = Eigen::Matrix<double, 9, 9>;
 
+// |1 - k_ii| below this is a (nearly) singular I - K; the same threshold as check_genes.
+constexpr double kSingularBand = 0.05;
+
 struct Normal {
   Mat9 h = Mat9::Zero();  // JᵀJ
   Vec9 g = Vec9::Zero();  // Jᵀr
@@ -100,6 +103,7 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   double mu = 1e-3 * ne.h.diagonal().maxCoeff();
   double nu = 2.0;
   const char* termination = nullptr;
+  int collapsed = -1;  // gene of the diagonal element that entered the singular band
   double last_decrease = 0;
   while (fit.iterations < options.max_iterations && termination == nullptr) {
     ++fit.iterations;
@@ -129,7 +133,14 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
       ne = normal_equations(to_genes(theta), samples);
       mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3));
       nu = 2.0;
-      if (last_decrease <= options.tolerance) termination = "relative decrease of F below tolerance";
+      if (last_decrease <= options.tolerance)
+        termination = "relative decrease of F below tolerance";
+      // F has an infimum of zero at I - K -> 0 with |ΔX| = 1 (every sample corrected to one
+      // point), which LM follows on poorly covered data. Stop as soon as a diagonal element of
+      // I - K enters the band the guards reject, instead of chasing the collapse to rounding.
+      for (int d : {3, 5, 8})
+        if (std::abs(1.0 - theta[d]) < kSingularBand) collapsed = d;
+      if (collapsed >= 0) break;
     } else {
       mu *= nu;
       nu *= 2.0;
@@ -138,6 +149,14 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   }
   fit.genes = to_genes(theta);
   fit.extra["mu"] = mu;
+  if (collapsed >= 0) {
+    static const char* const names[9] = {"", "", "", "1 - k00", "", "1 - k11", "", "", "1 - k22"};
+    fit.error = std::string("lm: degenerate solution: ") + names[collapsed] + " fell to " +
+                detail::num(1.0 - theta[collapsed]) +
+                " (F decreases towards I - K singular, every sample corrected to one point)";
+    detail::summarise(fit, samples);
+    return fit;
+  }
   if (termination == nullptr) {
     fit.error = "lm: did not converge in " + std::to_string(fit.iterations) +
                 " iterations (last relative decrease of F " + detail::num(last_decrease) + ")";

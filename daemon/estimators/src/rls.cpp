@@ -30,7 +30,8 @@ constexpr double kTiny = 1e-12;
 // √v of a divisor-to-be: the reason when v is zero (division by zero) or negative.
 std::string check_root_divisor(double v, const char* what) {
   if (!detail::finite(v)) return std::string(what) + " is not finite";
-  if (v < -kTiny) return std::string("root of a negative number: ") + what + " = " + detail::num(v);
+  if (v < -kTiny)
+    return std::string("root of a negative number: ") + what + " = " + detail::num(v);
   if (v <= kTiny) return std::string("division by zero: ") + what + " = " + detail::num(v);
   return {};
 }
@@ -65,7 +66,8 @@ Fit fit_rls(std::span<const Vec3d> samples, const RlsOptions& options) {
     return fit;
   }
   if (!(options.forgetting > 0.0 && options.forgetting <= 1.0)) {
-    fit.error = "rls: the forgetting factor must be in (0, 1], not " + detail::num(options.forgetting);
+    fit.error =
+        "rls: the forgetting factor must be in (0, 1], not " + detail::num(options.forgetting);
     return fit;
   }
   if (auto e = detail::check_samples(samples, 6); !e.empty()) {
