@@ -8,3 +8,11 @@ ahrs_test(emu_hal_test SOURCES hal_test.cpp LIBS ahrs_emu_hal)
 if(AHRS_SANITIZE)
   target_compile_options(emu_physics_test PRIVATE -fno-sanitize=vptr)
 endif()
+
+# End to end: ahrs-emu started as a child process on a temporary --link path.
+if(TARGET ahrs-emu)
+  find_package(nlohmann_json REQUIRED)
+  ahrs_test(emu_e2e_test SOURCES e2e_test.cpp emu_client.cpp LIBS ahrs_protocol ahrs_core
+            nlohmann_json::nlohmann_json)
+  add_dependencies(emu_e2e_test ahrs-emu)
+endif()

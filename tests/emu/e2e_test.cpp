@@ -1,0 +1,533 @@
+// ahrs-emu end to end over its pty, with the test client of emu_client.hpp: every test starts
+// its own emulator on a temporary --link path and the EmuProcess destructor kills it, also when
+// the test fails.
+#include <signal.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "ahrs/core/ga.hpp"
+#include "emu_client.hpp"
+
+namespace fs = std::filesystem;
+namespace core = ahrs::core;
+using namespace emu_test;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name) {
+    path = fs::temp_directory_path() / ("ahrs-e2e-" + name + "-" + std::to_string(getpid()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// cal_start with the paper's Table 1 (the message defaults) and a smaller run when asked.
+proto::CalStart cal_start(uint16_t samples = 4096, uint32_t generations = 7500, uint64_t seed = 1) {
+  proto::CalStart s;
+  s.dataset_size = samples;
+  s.generations = generations;
+  s.seed = seed;
+  return s;
+}
+
+// Waits for the run's cal_result event. The board keeps answering meanwhile: every 0.5 s of
+// wall time a cal_status request checks that it does.
+proto::CalResult wait_result(Client& c, uint32_t dataset_id, double timeout_s) {
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    proto::CalResult r;
+    if (c.wait_event(r, 0.5) && r.dataset_id == dataset_id) return r;
+    proto::CalProgress p;
+    proto::Nack n;
+    EXPECT_TRUE(c.call(proto::CalStatus{}, p, n)) << "cal_status refused";
+    if (p.phase == proto::CalPhase::done || p.phase == proto::CalPhase::failed ||
+        p.phase == proto::CalPhase::cancelled) {
+      // The result event may have been lost on a faulty link: ask for it.
+      proto::CalResult got;
+      if (c.call(proto::CalResultGet{}, got, n) && got.dataset_id == dataset_id) return got;
+    }
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
+        timeout_s)
+      throw ClientError("no cal_result in time");
+  }
+}
+
+struct Download {
+  proto::DatasetInfo info;
+  core::Dataset data;
+  uint32_t crc = 0;  // computed here over the bytes received
+};
+
+// dataset_info and every sample in chunks of 20, the CRC computed over the received bytes.
+void download(Client& c, Download& d) {
+  proto::Nack n;
+  ASSERT_TRUE(c.call(proto::DatasetInfoGet{}, d.info, n)) << proto::error_code_text(n.code);
+  d.data.count = d.info.count;
+  d.data.mag_scale = d.info.mag_scale;
+  d.data.acc_scale = d.info.acc_scale;
+  uint32_t crc = 0;
+  for (uint32_t off = 0; off < d.info.count; off += proto::kMaxChunkSamples) {
+    proto::DatasetRead rq;
+    rq.dataset_id = d.info.dataset_id;
+    rq.offset = off;
+    rq.count = static_cast<uint8_t>(std::min<uint32_t>(proto::kMaxChunkSamples, d.info.count - off));
+    proto::DatasetChunk ch;
+    ASSERT_TRUE(c.call(rq, ch, n)) << "dataset_read " << off << ": " << proto::error_code_text(n.code);
+    ASSERT_EQ(ch.offset, off);
+    ASSERT_EQ(ch.count, rq.count);
+    for (uint32_t i = 0; i < ch.count; ++i) {
+      core::RawSample& s = d.data.samples[off + i];
+      for (int k = 0; k < 3; ++k) {
+        s.mag[k] = ch.samples[i].mag[k];
+        s.acc[k] = ch.samples[i].acc[k];
+      }
+      crc = proto::crc32c_sample(crc, s.mag, s.acc);
+    }
+  }
+  d.crc = crc;
+}
+
+// The host replay of the board's run: same core code, settings, seed and samples.
+struct Replay {
+  core::Normalisation norm;
+  core::GaResult result;
+  core::Status status;
+};
+
+Replay replay(const Download& d) {
+  const proto::CalStart& m = d.info.settings;
+  core::GaSettings s;
+  s.population = m.population;
+  s.subset = m.subset;
+  s.generations = m.generations;
+  s.elite = m.elite;
+  s.mutation_probability = m.mutation_probability;
+  s.crossover_probability = m.crossover_probability;
+  s.h0 = m.h0;
+  s.tolerance = m.tolerance;
+  s.selection = m.selection == proto::Selection::tournament ? core::Selection::tournament
+                                                            : core::Selection::roulette;
+  s.tournament_size = m.tournament_size;
+  s.bounds.bias = m.bound_bias;
+  s.bounds.gain = m.bound_gain;
+  s.bounds.misalignment = m.bound_misalignment;
+  s.seed = m.seed;
+  Replay r{};
+  EXPECT_EQ(m.field_ut, 0.0f) << "replay implemented for the sphere fit only";
+  r.status = core::normalise_sphere_fit(d.data, r.norm);
+  if (r.status != core::Status::ok) return r;
+  core::GaRun run;
+  r.status = run.start(d.data, r.norm, s);
+  if (r.status != core::Status::ok) return r;
+  while (!run.step(100)) {
+  }
+  r.status = run.finish(r.result);
+  return r;
+}
+
+// RMS angle (degrees) between the true field direction and the board's calibration applied to
+// the noise-free distorted field, over directions covering the sphere.
+double direction_error_rms(const nlohmann::json& truth, const proto::CalResult& r) {
+  const auto& d = truth["distortion"];
+  const double scale = d["scale"].get<double>();
+  const double mag_scale = truth["sensor"]["mag"]["scale"].get<double>();
+  core::Genes g;
+  for (int i = 0; i < 9; ++i) g.s[i] = r.genes[i];
+  double sum = 0;
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) {
+    const double z = 1 - (2.0 * i + 1) / n, rr = std::sqrt(1 - z * z), ph = i * 2.399963229728653;
+    const double x[3] = {rr * std::cos(ph), rr * std::sin(ph), z};
+    double counts[3];
+    for (int a = 0; a < 3; ++a) {
+      double v = x[a];
+      for (int b = 0; b < 3; ++b) v += d["K"][a][b].get<double>() * x[b];
+      counts[a] = (scale * v + d["bias"][a].get<double>()) / mag_scale;
+    }
+    const core::Vec3f nrm{float((counts[0] - r.centre[0]) / r.scale),
+                          float((counts[1] - r.centre[1]) / r.scale),
+                          float((counts[2] - r.centre[2]) / r.scale)};
+    const core::Vec3f c = core::correct(g, nrm);
+    const double len = std::sqrt(double(c.x) * c.x + double(c.y) * c.y + double(c.z) * c.z);
+    const double cosang = (c.x * x[0] + c.y * x[1] + c.z * x[2]) / len;
+    const double ang = std::acos(std::fmin(1.0, cosang)) * 180.0 / M_PI;
+    sum += ang * ang;
+  }
+  return std::sqrt(sum / n);
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+TEST(EmuE2E, InfoAndPing) {
+  TempDir dir("info");
+  EmuProcess emu({"--link", dir / "board", "--serial", "EMU-E2E-1", "--speed", "10"});
+  EXPECT_EQ(fs::read_symlink(dir / "board").string(), emu.pty());
+  Client c(dir / "board");
+  const proto::Info info = c.hello();
+  EXPECT_STREQ(info.serial, "EMU-E2E-1");
+  EXPECT_STREQ(info.sensor_model, "emu-rouv");
+  EXPECT_EQ(info.protocol_version, proto::kProtocolVersion);
+  EXPECT_EQ(info.mag_scale, 0.015f);
+  EXPECT_EQ(info.mag_full_scale, 400.0f);
+  EXPECT_EQ(info.acc_scale, 1.0f / 8192.0f);
+  EXPECT_EQ(info.gyro_scale, 1.0f / 64.0f);
+  EXPECT_EQ(info.sample_rate_hz, 100);
+  EXPECT_EQ(info.dataset_capacity, 4096);
+  EXPECT_NE(info.capabilities & proto::capability::turntable, 0u);
+  EXPECT_EQ(info.cal_state, proto::CalState::none);
+  EXPECT_NE(info.boot_id, 0u);
+  proto::PingReply a, b;
+  proto::Nack n;
+  ASSERT_TRUE(c.call(proto::Ping{}, a, n));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(c.call(proto::Ping{}, b, n));
+  // 0.1 s of wall time at ×10 is at least 1 s of device time.
+  EXPECT_GE(b.device_time_us - a.device_time_us, 1000000u);
+  EXPECT_EQ(emu.stop(SIGTERM), 0);
+}
+
+TEST(EmuE2E, Streams1000SamplesWithoutAGap) {
+  TempDir dir("stream");
+  EmuProcess emu({"--link", dir / "board", "--speed", "10", "--preset", "clean"});
+  Client c(dir / "board");
+  c.hello();
+  proto::RawStream on;
+  on.enable = true;
+  c.command(on);
+  proto::RawSample first, prev, s;
+  ASSERT_TRUE(c.wait_event(first, 5.0));
+  prev = first;
+  for (int i = 1; i < 1000; ++i) {
+    ASSERT_TRUE(c.wait_event(s, 5.0)) << "sample " << i;
+    ASSERT_EQ(s.sequence, prev.sequence + 1) << "gap after " << prev.sequence;
+    ASSERT_EQ(s.device_time_us - prev.device_time_us, 10000u);  // 100 Hz, device time
+    // A still reading of the clean board: gravity 1 g, field 50 µT (no distortion).
+    const double acc = std::sqrt(double(s.acc[0]) * s.acc[0] + double(s.acc[1]) * s.acc[1] +
+                                 double(s.acc[2]) * s.acc[2]) * s.acc_scale;
+    const double mag = std::sqrt(double(s.mag[0]) * s.mag[0] + double(s.mag[1]) * s.mag[1] +
+                                 double(s.mag[2]) * s.mag[2]) * s.mag_scale;
+    EXPECT_NEAR(acc, 1.0, 0.01);
+    EXPECT_NEAR(mag, 50.0, 0.5);
+    prev = s;
+  }
+  EXPECT_EQ(c.stats().event_gaps, 0u);
+  on.enable = false;
+  c.command(on);
+  EXPECT_EQ(emu.stop(SIGTERM), 0);
+}
+
+TEST(EmuE2E, OnDeviceCalibrationOnRouvMatchesTheTruthAndReplaysBitForBit) {
+  TempDir dir("calibrate");
+  EmuProcess emu({"--link", dir / "board", "--speed", "20", "--preset", "rouv", "--truth",
+                  dir / "truth.json", "--seed", "3"});
+  const nlohmann::json truth = read_json(dir / "truth.json");
+  Client c(dir / "board");
+  c.hello();
+  const uint32_t id = c.command(cal_start());
+  ASSERT_NE(id, 0u);
+  const proto::CalResult r = wait_result(c, id, 300.0);
+  ASSERT_EQ(r.status, proto::ErrorCode::ok) << proto::error_code_text(r.status);
+  EXPECT_EQ(r.generations, 7500u);
+  EXPECT_EQ(r.dataset_count, 4096);
+  EXPECT_LT(r.rms, 0.03f);
+  const double err = direction_error_rms(truth, r);
+  std::printf("rouv full sphere, paper GA: corrected field direction %.3f deg RMS from the truth\n",
+              err);
+  EXPECT_LT(err, 0.5);
+
+  // The dataset the board used, downloaded: its CRC matches the result's.
+  Download d;
+  download(c, d);
+  ASSERT_FALSE(testing::Test::HasFatalFailure());
+  EXPECT_EQ(d.info.dataset_id, id);
+  EXPECT_EQ(d.info.count, 4096);
+  EXPECT_EQ(d.info.crc, r.dataset_crc);
+  EXPECT_EQ(d.crc, r.dataset_crc);
+  // The host replay: normalisation, genes and fitness bit for bit.
+  const Replay h = replay(d);
+  ASSERT_EQ(h.status, core::Status::ok);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(same_bits(h.norm.centre[i], r.centre[i])) << i;
+  EXPECT_TRUE(same_bits(h.norm.scale, r.scale));
+  for (int i = 0; i < 9; ++i)
+    EXPECT_TRUE(same_bits(h.result.genes.s[i], r.genes[i]))
+        << "gene " << i << ": host " << h.result.genes.s[i] << " board " << r.genes[i];
+  EXPECT_TRUE(same_bits(h.result.fitness.sse, r.sse));
+  EXPECT_TRUE(same_bits(h.result.fitness.rms, r.rms));
+  EXPECT_TRUE(same_bits(h.result.fitness.mean_abs, r.mean_abs));
+
+  // And it is what the board now applies.
+  proto::CalStateReply st;
+  proto::Nack n;
+  ASSERT_TRUE(c.call(proto::CalGet{}, st, n));
+  EXPECT_EQ(st.state, proto::CalState::active);
+  for (int i = 0; i < 9; ++i) EXPECT_TRUE(same_bits(st.params.genes[i], r.genes[i])) << i;
+  EXPECT_EQ(emu.stop(SIGTERM), 0);
+}
+
+TEST(EmuE2E, WrongResultFaultChangesOneGeneAfterTheRun) {
+  TempDir dir("wrong");
+  EmuProcess emu({"--link", dir / "board", "--speed", "20", "--fault", "wrong-result"});
+  Client c(dir / "board");
+  c.hello();
+  const uint32_t id = c.command(cal_start(1024, 400));
+  const proto::CalResult r = wait_result(c, id, 120.0);
+  ASSERT_EQ(r.status, proto::ErrorCode::ok) << proto::error_code_text(r.status);
+  Download d;
+  download(c, d);
+  ASSERT_FALSE(testing::Test::HasFatalFailure());
+  EXPECT_EQ(d.crc, r.dataset_crc);  // the dataset itself is intact
+  const Replay h = replay(d);
+  ASSERT_EQ(h.status, core::Status::ok);
+  int differ = 0;
+  for (int i = 0; i < 9; ++i) differ += !same_bits(h.result.genes.s[i], r.genes[i]);
+  EXPECT_EQ(differ, 1);
+  EXPECT_FALSE(same_bits(h.result.genes.s[core::kDx0], r.genes[core::kDx0]));
+  EXPECT_NEAR(r.genes[core::kDx0] - h.result.genes.s[core::kDx0], 0.004f, 1e-6f);
+  EXPECT_EQ(emu.stop(SIGTERM), 0);
+}
+
+TEST(EmuE2E, EveryCommandSurvivesFlipsAndDropsAtOneIn1000Bytes) {
+  TempDir dir("faults");
+  EmuProcess emu({"--link", dir / "board", "--speed", "20", "--seed", "11", "--fault",
+                  "flip=0.001,drop=0.001"});
+  Client c(dir / "board");
+  const proto::Info info = c.hello();
+  EXPECT_STREQ(info.serial, "EMU0001");
+  proto::Nack n;
+  for (int i = 0; i < 20; ++i) {
+    proto::PingReply p;
+    ASSERT_TRUE(c.call(proto::Ping{}, p, n));
+  }
+  proto::SetSampleRate rate;
+  rate.rate_hz = 100;
+  EXPECT_EQ(c.command(rate), 100u);
+  // Streams: events may be lost on this link, but none that arrives is corrupt.
+  proto::RawStream on;
+  on.enable = true;
+  c.command(on);
+  proto::RawSample s;
+  uint32_t last = 0;
+  for (int i = 0; i < 300; ++i) {
+    ASSERT_TRUE(c.wait_event(s, 5.0));
+    EXPECT_EQ(s.mag_scale, 0.015f);
+    EXPECT_EQ(s.acc_scale, 1.0f / 8192.0f);
+    EXPECT_GT(s.sequence, last);
+    last = s.sequence;
+  }
+  on.enable = false;
+  c.command(on);
+  proto::HeadingStream hs;
+  hs.enable = true;
+  c.command(hs);
+  proto::HeadingSample h;
+  ASSERT_TRUE(c.wait_event(h, 5.0));
+  EXPECT_FALSE(h.calibrated);
+  hs.enable = false;
+  c.command(hs);
+  proto::Turntable table;
+  table.heading_deg = 90;
+  c.command(table);
+  table.mode = proto::TurntableMode::resume_manoeuvre;
+  c.command(table);
+
+  // A calibration run, its dataset downloaded under faults and replayed bit for bit: no
+  // corrupted value was accepted anywhere on the way.
+  const uint32_t id = c.command(cal_start(640, 300));
+  const proto::CalResult r = wait_result(c, id, 120.0);
+  ASSERT_EQ(r.status, proto::ErrorCode::ok) << proto::error_code_text(r.status);
+  proto::CalResult again;
+  ASSERT_TRUE(c.call(proto::CalResultGet{}, again, n));
+  EXPECT_EQ(std::memcmp(again.genes, r.genes, sizeof r.genes), 0);
+  Download d;
+  download(c, d);
+  ASSERT_FALSE(testing::Test::HasFatalFailure());
+  EXPECT_EQ(d.crc, r.dataset_crc);
+  const Replay rep = replay(d);
+  ASSERT_EQ(rep.status, core::Status::ok);
+  for (int i = 0; i < 9; ++i) EXPECT_TRUE(same_bits(rep.result.genes.s[i], r.genes[i])) << i;
+  proto::CalStored stored;
+  ASSERT_TRUE(c.call(proto::CalStore{}, stored, n)) << proto::error_code_text(n.code);
+  proto::CalStateReply st;
+  ASSERT_TRUE(c.call(proto::CalGet{}, st, n));
+  EXPECT_EQ(st.state, proto::CalState::stored);
+  EXPECT_EQ(st.slots[stored.slot].state, proto::SlotState::valid);
+  c.command(proto::CalErase{});
+  ASSERT_TRUE(c.call(proto::CalGet{}, st, n));
+  EXPECT_EQ(st.state, proto::CalState::active);
+
+  // The faults did happen, and were recovered from.
+  std::printf("faulty link: %u requests, %u retries, %u offline recoveries, %u CRC errors, "
+              "%u event gaps\n",
+              c.stats().requests, c.stats().retries, c.stats().offline, c.decoder().crc_errors,
+              c.stats().event_gaps);
+  EXPECT_GT(c.stats().retries, 0u);
+  EXPECT_GT(c.decoder().crc_errors + c.decoder().short_frames, 0u);
+  EXPECT_EQ(emu.stop(SIGTERM), 0);
+}
+
+TEST(EmuE2E, SigtermAndSigintExitZeroAndRemoveTheLink) {
+  for (int sig : {SIGTERM, SIGINT}) {
+    TempDir dir("signal");
+    EmuProcess emu({"--link", dir / "board", "--speed", "5"});
+    Client c(dir / "board");
+    c.hello();
+    EXPECT_EQ(emu.stop(sig), 0) << emu.stderr_text();
+    EXPECT_FALSE(fs::exists(fs::symlink_status(dir / "board")));
+  }
+}
+
+TEST(EmuE2E, BadOptionsFailWithOneLine) {
+  TempDir dir("bad");
+  std::ofstream(dir / "nv.bin") << "short";
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--preset", "tumble"},
+           {"--fault", "flip=2"},
+           {"--nv", dir / "nv.bin"},
+           {"--truth", dir / "missing/truth.json"}}) {
+    try {
+      EmuProcess emu(args);
+      ADD_FAILURE() << "ahrs-emu started with " << args[0] << " " << args[1];
+    } catch (const ClientError& e) {
+      const std::string msg = e.what();
+      const std::string err = msg.substr(msg.find("stderr: ") + 8);
+      EXPECT_EQ(err.rfind("ahrs-emu: ", 0), 0u) << err;
+      EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir / "missing"));
+}
+
+TEST(EmuE2E, HangUpFaultClosesThePortAndComesBackOnTheLink) {
+  TempDir dir("hangup");
+  EmuProcess emu({"--link", dir / "board", "--speed", "5", "--fault", "hangup=1s:500ms"});
+  Client c(dir / "board");
+  const proto::Info before = c.hello();
+  const std::string first = fs::read_symlink(dir / "board").string();
+  proto::PingReply p;
+  proto::Nack n;
+  ASSERT_TRUE(c.call(proto::Ping{}, p, n));
+  for (int i = 0; i < 300 && !c.hung_up(); ++i) c.pump(0.01);
+  ASSERT_TRUE(c.hung_up()) << "no hang-up seen";
+  // The link returns, pointing at a new pty; the board did not reboot.
+  std::string now;
+  for (int i = 0; i < 300; ++i) {
+    std::error_code ec;
+    now = fs::read_symlink(dir / "board", ec).string();
+    if (!ec && now != first && fs::exists(now)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_NE(now, first);
+  c.reopen();
+  const proto::Info after = c.hello();
+  EXPECT_EQ(after.boot_id, before.boot_id);
+  ASSERT_TRUE(c.call(proto::Ping{}, p, n));
+  EXPECT_EQ(emu.stop(SIGTERM), 0);
+}
+
+proto::CalParams params(float dx0) {
+  proto::CalParams p;
+  p.source = proto::CalSource::host_upload;
+  p.method = proto::FitMethod::lm;
+  p.genes[0] = dx0;
+  p.genes[3] = 0.05f;
+  p.centre[0] = -8000.0f;
+  p.centre[1] = 2000.0f;
+  p.centre[2] = -2600.0f;
+  p.scale = 4000.0f;
+  p.rms = 0.02f;
+  return p;
+}
+
+TEST(EmuE2E, PowerLossDuringAStoreKeepsThePreviousCalibration) {
+  TempDir dir("power");
+  {
+    EmuProcess emu({"--link", dir / "board", "--speed", "5", "--nv", dir / "nv.bin", "--fault",
+                    "power-loss-store=2"});
+    Client c(dir / "board");
+    c.hello();
+    c.command(proto::CalSet{params(0.01f)});
+    proto::CalStored stored;
+    proto::Nack n;
+    ASSERT_TRUE(c.call(proto::CalStore{}, stored, n));  // store 1
+    c.command(proto::CalSet{params(0.02f)});
+    // Store 2: the power fails half-way, the board never answers.
+    c.retries = 0;
+    c.recover_offline = false;
+    EXPECT_THROW(c.call(proto::CalStore{}, stored, n), ClientError);
+    EXPECT_EQ(emu.wait(10.0), 3);
+    EXPECT_NE(emu.stderr_text().find("power lost during store 2"), std::string::npos)
+        << emu.stderr_text();
+  }
+  EXPECT_EQ(fs::file_size(dir / "nv.bin"), 4096u);
+  // Power back on: the first calibration is active and stored, the half-written slot corrupt.
+  EmuProcess emu({"--link", dir / "board", "--speed", "5", "--nv", dir / "nv.bin"});
+  Client c(dir / "board");
+  const proto::Info info = c.hello();
+  EXPECT_EQ(info.cal_state, proto::CalState::stored);
+  int valid = 0, corrupt = 0;
+  for (const auto& s : info.slots) {
+    valid += s.state == proto::SlotState::valid;
+    corrupt += s.state == proto::SlotState::corrupt;
+  }
+  EXPECT_EQ(valid, 1);
+  EXPECT_EQ(corrupt, 1);
+  proto::CalStateReply st;
+  proto::Nack n;
+  ASSERT_TRUE(c.call(proto::CalGet{}, st, n));
+  EXPECT_EQ(st.params.genes[0], 0.01f);
+  EXPECT_EQ(st.params.scale, 4000.0f);
+  EXPECT_EQ(emu.stop(SIGTERM), 0);
+}
+
+TEST(EmuE2E, TurntableHoldsTheCommandedHeadingPlusTheMountYaw) {
+  TempDir dir("turntable");
+  EmuProcess emu({"--link", dir / "board", "--speed", "10", "--preset", "clean", "--mount-yaw",
+                  "2"});
+  Client c(dir / "board");
+  c.hello();
+  proto::Turntable t;
+  t.mode = proto::TurntableMode::hold;
+  t.heading_deg = 123.0f;
+  c.command(t);
+  proto::HeadingStream hs;
+  hs.enable = true;
+  c.command(hs);
+  proto::HeadingSample h;
+  ASSERT_TRUE(c.wait_event(h, 5.0));
+  const uint64_t t0 = h.device_time_us;
+  // The slew takes at most about 10 s and the settling 2 s of device time; then average 1 s.
+  double sum = 0, rate = 0;
+  int count = 0;
+  while (true) {
+    ASSERT_TRUE(c.wait_event(h, 5.0));
+    if (h.device_time_us < t0 + 14000000) continue;
+    sum += h.heading_deg;
+    rate = std::fmax(rate, h.gyro_rate_dps);
+    if (++count == 100) break;
+  }
+  EXPECT_NEAR(sum / count, 125.0, 0.1);
+  EXPECT_LT(rate, 0.5);
+  EXPECT_EQ(emu.stop(SIGTERM), 0);
+}
+
+}  // namespace
