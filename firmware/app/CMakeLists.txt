@@ -6,11 +6,14 @@ add_library(ahrs_app STATIC
   src/cal_store.cpp
   src/cal_job.cpp
   src/sampler.cpp
-  src/heading.cpp)
+  src/heading.cpp
+  src/quality.cpp
+  src/tx_queue.cpp
+  src/app.cpp
+  src/commands.cpp
+  src/calibrate.cpp)
 target_include_directories(ahrs_app PUBLIC include)
-target_link_libraries(ahrs_app PUBLIC ahrs_core)
-if(TARGET ahrs_protocol)
-  target_link_libraries(ahrs_app PUBLIC ahrs_protocol)
-endif()
+target_link_libraries(ahrs_app PUBLIC ahrs_core ahrs_protocol)
 ahrs_portable(ahrs_app)
+# sqrtf/atan2f without errno (changes no result; never -ffast-math).
 target_compile_options(ahrs_app PRIVATE -fno-math-errno)

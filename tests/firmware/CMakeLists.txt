@@ -1,4 +1,6 @@
-# The board's firmware application against small fake hardware (fakes.hpp).
+# The board's firmware application against small fake hardware (fakes.hpp) and a minimal host
+# on the protocol library (host.hpp).
 ahrs_test(firmware_tests
-  SOURCES store_test.cpp heading_test.cpp
+  SOURCES store_test.cpp heading_test.cpp app_link_test.cpp app_stream_test.cpp
+          app_calibration_test.cpp app_control_test.cpp quality_test.cpp
   LIBS ahrs_app)

@@ -36,6 +36,7 @@ class ScriptedSensors : public ahrs::app::Sensors {
     return i;
   }
   bool read(uint64_t now_us, ahrs::app::SensorReading& out) override {
+    if (fail) return false;
     ++reads;
     last_read_us = now_us;
     out = script_(now_us);
@@ -44,6 +45,7 @@ class ScriptedSensors : public ahrs::app::Sensors {
   void set(Script s) { script_ = std::move(s); }
   uint64_t reads = 0;
   uint64_t last_read_us = 0;
+  bool fail = false;  // every read fails (a sensor that stopped answering)
 
  private:
   Script script_;

@@ -3,6 +3,7 @@
 // calibration.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "ahrs/app/cal_store.hpp"
@@ -29,7 +30,7 @@ CalibrationRecord make_record(float tag) {
   r.dataset_id = static_cast<uint32_t>(tag);
   r.dataset_crc = 0xCAFEF00Du;
   r.sample_count = 4096;
-  r.source = CalSource::on_device;
+  r.source = CalSource::on_device_ga;
   return r;
 }
 
@@ -87,7 +88,7 @@ TEST(FirmwareStore, RecordRoundTripsEveryField) {
   CalStore s(nv);
   s.scan();
   CalibrationRecord rec = make_record(7.0f);
-  rec.source = CalSource::host;
+  rec.source = CalSource::host_upload;
   rec.seed = 0xFEDCBA9876543210ull;
   ASSERT_EQ(s.store(rec), StoreStatus::ok);
   Boot b(nv);
@@ -151,6 +152,15 @@ TEST(FirmwareStore, PowerLossAtEveryByteOfAStoreKeepsThePreviousCalibration) {
       for (int k = 1; k <= existing; ++k) ASSERT_EQ(s.store(make_record(static_cast<float>(k))), StoreStatus::ok);
     }
     const CalibrationRecord next = make_record(9);
+    const uint32_t target = existing == 1 ? kSlotBytes : 0;  // the slot not holding the newest
+    // The memory after a complete store, to tell a cut that still left every byte right.
+    fw_test::MemNv complete = base;
+    {
+      CalStore s(complete);
+      s.scan();
+      ASSERT_EQ(s.store(next), StoreStatus::ok);
+    }
+    const ahrs::app::SlotInfo before = Boot(base).store.slot(target / kSlotBytes);
     for (uint32_t cut = 0; cut <= kSlotUsedBytes; ++cut) {
       fw_test::MemNv nv = base;
       nv.cut_after = cut;
@@ -161,30 +171,32 @@ TEST(FirmwareStore, PowerLossAtEveryByteOfAStoreKeepsThePreviousCalibration) {
       nv.dead = false;  // power back: boot
       Boot b(nv);
       CalibrationRecord r;
-      if (cut < kSlotUsedBytes) {
-        EXPECT_EQ(st, StoreStatus::write_failed) << "cut " << cut;
-        if (existing == 0) {
-          EXPECT_FALSE(b.store.load(r)) << "cut " << cut;
-        } else {
-          ASSERT_TRUE(b.store.load(r)) << "cut " << cut;
-          EXPECT_TRUE(same(r, make_record(static_cast<float>(existing)))) << "cut " << cut;
-        }
-        // The interrupted slot is corrupt, or, when the cut came before the first byte that
-        // differs, exactly what it held before (empty, or the older record with its sequence).
-        const int target = existing == 1 ? 1 : 0;
-        const ahrs::app::SlotInfo& now = b.store.slot(target);
-        const ahrs::app::SlotInfo before = Boot(base).store.slot(target);
-        if (now.state != SlotState::corrupt) {
-          EXPECT_EQ(now.state, before.state) << "cut " << cut;
-          EXPECT_EQ(now.sequence, before.sequence) << "cut " << cut;
-        }
-        if (cut > 12) {
-          EXPECT_EQ(now.state, SlotState::corrupt) << "cut " << cut;
-        }
+      EXPECT_EQ(st, cut < kSlotUsedBytes ? StoreStatus::write_failed : StoreStatus::ok) << "cut " << cut;
+      // Bytes after the cut that already held their new value (e.g. a CRC byte equal to the
+      // erased 0xFF) make the store complete in effect; only then may the new record load.
+      const bool effectively_complete =
+          std::equal(base.mem.begin() + target + cut, base.mem.begin() + target + kSlotUsedBytes,
+                     complete.mem.begin() + target + cut);
+      if (effectively_complete) {
+        ASSERT_TRUE(b.store.load(r)) << "cut " << cut;
+        EXPECT_TRUE(same(r, next)) << "cut " << cut;
+        continue;
+      }
+      if (existing == 0) {
+        EXPECT_FALSE(b.store.load(r)) << "cut " << cut;
       } else {
-        EXPECT_EQ(st, StoreStatus::ok);
-        ASSERT_TRUE(b.store.load(r));
-        EXPECT_TRUE(same(r, next));
+        ASSERT_TRUE(b.store.load(r)) << "cut " << cut;
+        EXPECT_TRUE(same(r, make_record(static_cast<float>(existing)))) << "cut " << cut;
+      }
+      // The interrupted slot is corrupt, or, when the cut came before the first byte that
+      // differs, exactly what it held before (empty, or the older record with its sequence).
+      const ahrs::app::SlotInfo& now = b.store.slot(target / kSlotBytes);
+      if (now.state != SlotState::corrupt) {
+        EXPECT_EQ(now.state, before.state) << "cut " << cut;
+        EXPECT_EQ(now.sequence, before.sequence) << "cut " << cut;
+      }
+      if (cut > 12) {
+        EXPECT_EQ(now.state, SlotState::corrupt) << "cut " << cut;
       }
     }
   }

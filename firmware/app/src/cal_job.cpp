@@ -2,35 +2,29 @@
 
 #include <math.h>
 
-#include "crc.hpp"
+#include "ahrs/protocol/crc32c.hpp"
 
 namespace ahrs::app {
 
 using ahrs::core::Status;
 
-void sample_encode(const ahrs::core::RawSample& s, uint8_t out[12]) {
-  for (int i = 0; i < 3; ++i) {
-    const uint16_t m = static_cast<uint16_t>(s.mag[i]);
-    const uint16_t a = static_cast<uint16_t>(s.acc[i]);
-    out[2 * i] = static_cast<uint8_t>(m);
-    out[2 * i + 1] = static_cast<uint8_t>(m >> 8);
-    out[6 + 2 * i] = static_cast<uint8_t>(a);
-    out[6 + 2 * i + 1] = static_cast<uint8_t>(a >> 8);
-  }
+namespace {
+
+uint32_t one_percent(uint32_t n) { return n >= 100 ? n / 100 : 1; }
+
+}  // namespace
+
+void CalJob::set_phase(CalPhase p) {
+  phase_ = p;
+  phase_changed_ = true;
+  if (p == CalPhase::done || p == CalPhase::failed || p == CalPhase::cancelled) ended_ = true;
 }
 
-uint32_t dataset_crc32c(const ahrs::core::Dataset& d) {
-  uint32_t crc = 0;
-  uint8_t b[12];
-  for (uint32_t i = 0; i < d.count; ++i) {
-    sample_encode(d.samples[i], b);
-    crc = crc32c(crc, b, sizeof b);
-  }
-  return crc;
-}
-
-Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t dataset_id) {
-  if (ahrs::core::validate(s.ga) != Status::ok) return Status::invalid_settings;
+Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t dataset_id,
+                     uint64_t now_us) {
+  if (ahrs::core::validate(s.ga) != Status::ok || s.sample_divider == 0 ||
+      !(s.coverage_target >= 0.0f && s.coverage_target <= 1.0f) || !(s.field_counts >= 0.0f))
+    return Status::invalid_settings;
   if (s.sample_count > ahrs::core::kDatasetCapacity) return Status::capacity_exceeded;
   if (s.sample_count < static_cast<uint32_t>(ahrs::core::kGeneCount) || s.sample_count < s.ga.subset)
     return Status::too_few_samples;
@@ -39,23 +33,29 @@ Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t d
   data_.count = 0;
   data_.mag_scale = info.mag_scale;
   data_.acc_scale = info.acc_scale;
-  dataset_ready_ = false;
   outcome_ = CalOutcome{};
-  outcome_.dataset_id = dataset_id;
+  dataset_id_ = dataset_id;
+  crc_ = 0;
+  offered_ = 0;
+  start_us_ = now_us;
+  reported_us_ = now_us;
   reported_generation_ = 0;
   reported_samples_ = 0;
   cells_ = 0;
+  ended_ = false;
   set_phase(CalPhase::collecting);
   return Status::ok;
 }
 
 bool CalJob::add_sample(const SensorReading& r) {
   if (phase_ != CalPhase::collecting) return false;
+  if (offered_++ % settings_.sample_divider != 0) return false;
   ahrs::core::RawSample& s = data_.samples[data_.count];
   for (int i = 0; i < 3; ++i) {
     s.mag[i] = r.mag[i];
     s.acc[i] = r.acc[i];
   }
+  crc_ = ahrs::protocol::crc32c_sample(crc_, s.mag, s.acc);
   if (data_.count == 0) {
     for (int i = 0; i < 3; ++i) lo_[i] = hi_[i] = r.mag[i];
   }
@@ -64,12 +64,13 @@ bool CalJob::add_sample(const SensorReading& r) {
     if (r.mag[i] > hi_[i]) hi_[i] = r.mag[i];
   }
   ++data_.count;
-  uint32_t percent = settings_.sample_count / 100;
-  if (percent == 0) percent = 1;
-  if (data_.count % percent == 0 || data_.count == settings_.sample_count) cover();
-  if (data_.count < settings_.sample_count) return false;
-  outcome_.dataset_crc = dataset_crc32c(data_);
-  dataset_ready_ = true;
+  const bool full = data_.count >= settings_.sample_count;
+  if (data_.count % one_percent(settings_.sample_count) == 0 || full) cover();
+  // A coverage target ends collection early, but never below what the GA needs.
+  const bool covered = settings_.coverage_target > 0.0f && coverage() >= settings_.coverage_target &&
+                       data_.count >= settings_.ga.subset &&
+                       data_.count >= static_cast<uint32_t>(ahrs::core::kGeneCount);
+  if (!full && !covered) return false;
   set_phase(CalPhase::normalising);
   return true;
 }
@@ -90,7 +91,7 @@ void CalJob::cover() {
     const float len = sqrtf(x * x + y * y + z * z);
     if (!(len > 0.0f)) continue;
     const float uz = z / len;
-    uint32_t band = uz < -0.5f ? 0u : uz < 0.0f ? 1u : uz < 0.5f ? 2u : 3u;
+    const uint32_t band = uz < -0.5f ? 0u : uz < 0.0f ? 1u : uz < 0.5f ? 2u : 3u;
     const float ax = x < 0.0f ? -x : x;
     const float ay = y < 0.0f ? -y : y;
     const uint32_t quadrant = (x < 0.0f ? 1u : 0u) * 2u + (y < 0.0f ? 1u : 0u);
@@ -100,46 +101,62 @@ void CalJob::cover() {
   cells_ = cells;
 }
 
+float CalJob::coverage() const {
+  uint32_t hit = 0;
+  for (uint32_t c = cells_; c != 0; c &= c - 1) ++hit;
+  return static_cast<float>(hit) / static_cast<float>(kCoverageCells);
+}
+
 uint32_t CalJob::slice_generations() const {
-  const uint32_t per_gen = settings_.ga.population * settings_.ga.subset;
-  uint32_t n = kSliceResiduals / per_gen;
+  uint32_t n = kSliceResiduals / (settings_.ga.population * settings_.ga.subset);
   if (n == 0) n = 1;
   // Stop at the next 1 % boundary so that progress can be reported there.
   const ahrs::core::GaProgress p = ga_.progress();
-  uint32_t percent = p.generations / 100;
-  if (percent == 0) percent = 1;
+  const uint32_t percent = one_percent(p.generations);
   const uint32_t next = (p.generation / percent + 1) * percent;
   if (p.generation + n > next) n = next - p.generation;
   return n;
 }
 
-void CalJob::fail(Status s) {
-  outcome_.status = s;
-  set_phase(CalPhase::failed);
-}
-
 bool CalJob::work(uint64_t now_us) {
   switch (phase_) {
+    case CalPhase::collecting:
+      if (settings_.collect_timeout_us != 0 && now_us - start_us_ >= settings_.collect_timeout_us) {
+        outcome_.timed_out = true;
+        set_phase(CalPhase::failed);
+      }
+      return false;
     case CalPhase::normalising: {
-      // Sphere fit over 4096 samples: one piece (about 40 ms of software double on the M4F).
-      const Status st = ahrs::core::normalise_sphere_fit(data_, norm_);
-      if (st != Status::ok) { fail(st); return false; }
-      ga_start_us_ = now_us;
-      const Status g = ga_.start(data_, norm_, settings_.ga);
-      if (g != Status::ok) { fail(g); return false; }
+      // Sphere fit over the whole dataset: one piece (some tens of ms of software double on the
+      // M4F; it is not part of the GA's elapsed time).
+      Status st = settings_.field_counts > 0.0f
+                      ? ahrs::core::normalise_with_field(data_, settings_.field_counts, norm_)
+                      : ahrs::core::normalise_sphere_fit(data_, norm_);
+      if (st == Status::ok) {
+        ga_start_us_ = now_us;
+        st = ga_.start(data_, norm_, settings_.ga);
+      }
+      if (st != Status::ok) {
+        outcome_.status = st;
+        set_phase(CalPhase::failed);
+        return false;
+      }
       set_phase(CalPhase::running);
       return true;
     }
     case CalPhase::running:
       if (ga_.step(slice_generations())) set_phase(CalPhase::finishing);
       return true;
-    case CalPhase::finishing: {
-      // The whole dataset through all individuals once: the largest single piece (~30 ms).
+    case CalPhase::finishing:
+      // The whole dataset through every individual once: the largest single piece.
       outcome_.status = ga_.finish(outcome_.result);
       outcome_.elapsed_us = now_us - ga_start_us_;
-      set_phase(outcome_.status == Status::ok ? CalPhase::done : CalPhase::failed);
+      // finish() reports check_solution's verdict with the result: the quality gate's business.
+      set_phase(outcome_.status == Status::ok || outcome_.status == Status::mirror_solution ||
+                        outcome_.status == Status::degenerate_solution
+                    ? CalPhase::done
+                    : CalPhase::failed);
       return false;
-    }
     default:
       return false;
   }
@@ -151,24 +168,28 @@ void CalJob::cancel() {
   set_phase(CalPhase::cancelled);
 }
 
-CalProgress CalJob::progress() const {
+bool CalJob::take_ended() {
+  const bool e = ended_;
+  ended_ = false;
+  return e;
+}
+
+CalProgress CalJob::progress(uint64_t now_us) const {
   CalProgress p{};
   p.phase = phase_;
   p.samples = data_.count;
   p.sample_count = settings_.sample_count;
-  uint32_t hit = 0;
-  for (uint32_t c = cells_; c != 0; c &= c - 1) ++hit;
-  p.coverage = static_cast<float>(hit) / static_cast<float>(kCoverageCells);
-  if (phase_ >= CalPhase::running) {
+  p.coverage = coverage();
+  p.generations = settings_.ga.generations;
+  if (phase_ >= CalPhase::running && phase_ != CalPhase::failed) {
     const ahrs::core::GaProgress g = ga_.progress();
     p.generation = g.generation;
-    p.generations = g.generations;
     p.best_fitness = g.best_fitness;
     p.step = g.step;
-  } else {
-    p.generations = settings_.ga.generations;
   }
-  if (phase_ == CalPhase::done || phase_ == CalPhase::finishing) p.generation = p.generations;
+  if (phase_ == CalPhase::finishing || phase_ == CalPhase::done) p.generation = p.generations;
+  if (phase_ == CalPhase::done) p.best_fitness = outcome_.result.fitness.sse;  // whole dataset
+  p.elapsed_us = phase_ == CalPhase::idle ? 0 : now_us - start_us_;
   return p;
 }
 
@@ -176,17 +197,10 @@ bool CalJob::progress_due(uint64_t now_us) const {
   if (phase_changed_) return true;
   if (!active()) return false;
   if (now_us - reported_us_ >= kProgressIntervalUs) return true;
-  if (phase_ == CalPhase::collecting) {
-    uint32_t percent = settings_.sample_count / 100;
-    if (percent == 0) percent = 1;
-    return data_.count >= reported_samples_ + percent;
-  }
-  if (phase_ == CalPhase::running) {
-    const ahrs::core::GaProgress g = ga_.progress();
-    uint32_t percent = g.generations / 100;
-    if (percent == 0) percent = 1;
-    return g.generation >= reported_generation_ + percent;
-  }
+  if (phase_ == CalPhase::collecting)
+    return data_.count >= reported_samples_ + one_percent(settings_.sample_count);
+  if (phase_ == CalPhase::running)
+    return ga_.progress().generation >= reported_generation_ + one_percent(settings_.ga.generations);
   return false;
 }
 
@@ -194,7 +208,7 @@ void CalJob::mark_reported(uint64_t now_us) {
   phase_changed_ = false;
   reported_us_ = now_us;
   reported_samples_ = data_.count;
-  reported_generation_ = phase_ >= CalPhase::running ? ga_.progress().generation : 0;
+  reported_generation_ = phase_ == CalPhase::running ? ga_.progress().generation : 0;
 }
 
 }  // namespace ahrs::app

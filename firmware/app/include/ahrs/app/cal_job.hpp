@@ -1,16 +1,16 @@
 // The on-device calibration run: collect a dataset from the live sensor while the board is
-// turned, normalise it (sphere fit), run the GA cooperatively in bounded slices, finish.
+// turned, normalise it (sphere fit, or a given field strength), run the GA cooperatively in
+// bounded slices, finish.
 //
 // Nothing here blocks or waits: the App calls add_sample() from its sampling loop while
-// collecting and work() once per poll() while fitting; each work() call does one bounded piece
-// (the sphere fit, one GA slice, or the final whole-dataset evaluation), so the board answers
-// ping and cancel between pieces. A GA slice is at most kSliceResiduals residual evaluations
-// (paper preset: 8 generations of 32 × 64 ≈ 5 ms on a 100 MHz Cortex-M4F), and never crosses the
+// collecting and work() once per poll(); each work() call does one bounded piece (the
+// normalisation, one GA slice, or the final whole-dataset evaluation), so the board answers ping
+// and cancel between pieces. A GA slice is at most kSliceResiduals residual evaluations (paper
+// preset: 8 generations of 32 × 64, a few ms on a 100 MHz Cortex-M4F), and never crosses the
 // next 1 % of the generations, so progress can be reported exactly at every 1 %.
 #pragma once
 #include <cstdint>
 
-#include "ahrs/app/calibration.hpp"
 #include "ahrs/app/hal.hpp"
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
@@ -28,97 +28,107 @@ enum class CalPhase : uint8_t {
   normalising = 2,
   running = 3,    // GA generations
   finishing = 4,  // whole-dataset evaluation and checks
-  done = 5,
-  failed = 6,
+  done = 5,       // the GA finished (its result still has to pass the quality gate)
+  failed = 6,     // see CalOutcome: collection timed out or the fit could not run
   cancelled = 7,
 };
 
 struct CalJobSettings {
   ahrs::core::GaSettings ga{};
   uint32_t sample_count = ahrs::core::kDatasetCapacity;
+  uint32_t sample_divider = 1;     // keep one sensor sample in this many
+  uint64_t collect_timeout_us = 0; // 0: no timeout
+  float field_counts = 0.0f;       // > 0: normalise by this field strength instead of a sphere fit
+  float coverage_target = 0.0f;    // (0, 1]: stop collecting once covered; 0: by size only
 };
 
 struct CalProgress {
   CalPhase phase;
-  uint32_t samples;      // collected so far
-  uint32_t sample_count; // of this many
-  float coverage;        // 0..1, share of the coverage cells hit (live indicator, see cal_job.cpp)
+  uint32_t samples;       // collected so far
+  uint32_t sample_count;  // of this many
+  float coverage;         // 0..1, share of the coverage cells hit (live indicator, see cal_job.cpp)
   uint32_t generation;
   uint32_t generations;
   float best_fitness;
-  float step;            // mutation step h_i
+  float step;             // mutation step h_i
+  uint64_t elapsed_us;    // device time since start()
 };
 
-// What finished runs report; valid when phase() == done (and, with status, when failed).
 struct CalOutcome {
+  // Status of the fit: ok, a check_solution code from GaRun::finish, or why it could not run
+  // (degenerate_data from the normalisation, invalid_settings, ...).
   ahrs::core::Status status = ahrs::core::Status::ok;
-  ahrs::core::GaResult result{};
-  uint64_t elapsed_us = 0;  // device time of the GA phase only (GaRun start to finish)
-  uint32_t dataset_id = 0;
-  uint32_t dataset_crc = 0;
+  bool timed_out = false;          // failed: collection did not complete in time
+  ahrs::core::GaResult result{};   // phase done
+  uint64_t elapsed_us = 0;         // device time of the GA phase only (GaRun start to finish)
 };
-
-// CRC-32C over the dataset's samples as little-endian int16: mx my mz ax ay az, 12 bytes each.
-uint32_t dataset_crc32c(const ahrs::core::Dataset& d);
-
-// Serialised sample (12 bytes, little-endian), the form of the CRC and of dataset download.
-void sample_encode(const ahrs::core::RawSample& s, uint8_t out[12]);
 
 class CalJob {
  public:
-  // Starts collecting. Any previous dataset is dropped. invalid_settings / capacity_exceeded /
-  // too_few_samples when the settings cannot work (checked before anything is collected).
+  // Starts collecting at device time now_us. Any previous dataset is dropped.
+  // invalid_settings / capacity_exceeded / too_few_samples when the settings cannot work
+  // (checked before anything is touched).
   [[nodiscard]] ahrs::core::Status start(const CalJobSettings& s, const SensorInfo& info,
-                                         uint32_t dataset_id);
+                                         uint32_t dataset_id, uint64_t now_us);
 
-  // Collecting: stores one reading. Returns true when this sample completed the dataset.
+  // Collecting: offers one sensor reading (the divider decides whether it is kept). Returns
+  // true when this sample completed the dataset.
   bool add_sample(const SensorReading& r);
 
-  // Fitting: does one bounded piece of work at device time now_us. Returns true while more
-  // fitting work remains (the caller must not sleep).
+  // Does one bounded piece of work at device time now_us (collect timeout, normalisation, a GA
+  // slice, the finish). Returns true while fitting work remains (the caller must not sleep).
   bool work(uint64_t now_us);
 
   void cancel();
   bool active() const { return phase_ >= CalPhase::collecting && phase_ <= CalPhase::finishing; }
   bool collecting() const { return phase_ == CalPhase::collecting; }
+  bool fitting() const { return phase_ >= CalPhase::normalising && phase_ <= CalPhase::finishing; }
   CalPhase phase() const { return phase_; }
-  CalProgress progress() const;
+  CalProgress progress(uint64_t now_us) const;
 
-  // True when a progress report is due at now_us (every 250 ms, every 1 % of the generations or
-  // samples, and on every phase change); mark_reported() restarts both counters.
+  // True when a progress report is due at now_us: on every phase change, 250 ms after the last
+  // report, or 1 % of the samples / generations after it. mark_reported() restarts the counters.
   bool progress_due(uint64_t now_us) const;
   void mark_reported(uint64_t now_us);
 
+  // True once, when the run ended (done, failed, cancelled) and its end was not yet taken.
+  bool take_ended();
+
   const CalOutcome& outcome() const { return outcome_; }
-  // Lets a caller alter the result before it is reported (the emulator's wrong-result fault).
+  // Lets the App alter the result before it is checked and reported (the emulator's
+  // wrong-result fault).
   ahrs::core::GaResult& mutable_result() { return outcome_.result; }
 
-  // The dataset of the last run and its settings, complete once collection ended.
-  bool dataset_ready() const { return dataset_ready_; }
+  // The dataset of the last run: its samples so far while collecting, complete after.
+  bool has_dataset() const { return phase_ != CalPhase::idle; }
   const ahrs::core::Dataset& dataset() const { return data_; }
+  uint32_t dataset_id() const { return dataset_id_; }
+  uint32_t dataset_crc() const { return crc_; }  // CRC-32C of the samples so far
+  float coverage() const;
   const CalJobSettings& settings() const { return settings_; }
-  uint32_t dataset_id() const { return outcome_.dataset_id; }
-  uint32_t dataset_crc() const { return outcome_.dataset_crc; }
 
  private:
-  void set_phase(CalPhase p) { phase_ = p; phase_changed_ = true; }
-  void fail(ahrs::core::Status s);
+  void set_phase(CalPhase p);
   void cover();
   uint32_t slice_generations() const;
 
   CalPhase phase_ = CalPhase::idle;
   bool phase_changed_ = false;
-  bool dataset_ready_ = false;
+  bool ended_ = false;
   CalJobSettings settings_{};
   ahrs::core::Dataset data_{};  // the one dataset buffer: 4096 × 12 B = 48 KB
   ahrs::core::Normalisation norm_{};
   ahrs::core::GaRun ga_{};      // population, subset features, forms: about 17 KB
   CalOutcome outcome_{};
+  uint32_t dataset_id_ = 0;
+  uint32_t crc_ = 0;
+  uint32_t offered_ = 0;        // readings offered while collecting (for the divider)
+  uint64_t start_us_ = 0;
   uint64_t ga_start_us_ = 0;
   uint64_t reported_us_ = 0;
   uint32_t reported_generation_ = 0;
   uint32_t reported_samples_ = 0;
-  // Live coverage: running min/max of the counts give a provisional centre.
+  // Live coverage: the bounding box of the counts so far gives a provisional centre.
   int16_t lo_[3]{};
   int16_t hi_[3]{};
   uint32_t cells_ = 0;  // bitmap of coverage cells hit, kCoverageCells bits

@@ -21,10 +21,12 @@
 
 #include "ahrs/app/calibration.hpp"
 #include "ahrs/app/hal.hpp"
+#include "ahrs/protocol/types.hpp"
 
 namespace ahrs::app {
 
 inline constexpr uint32_t kSlotCount = 2;
+inline constexpr int kAnySlot = -1;
 inline constexpr uint32_t kSlotBytes = 128;
 inline constexpr uint32_t kStoreMagic = 0x4C434841u;  // "AHCL"
 inline constexpr uint16_t kStoreVersion = 1;
@@ -32,7 +34,7 @@ inline constexpr uint32_t kSlotHeaderBytes = 12;
 inline constexpr uint32_t kSlotUsedBytes = kSlotHeaderBytes + kRecordBytes + 4;
 static_assert(kSlotUsedBytes <= kSlotBytes, "a calibration record fits in one slot");
 
-enum class SlotState : uint8_t { empty = 0, valid = 1, corrupt = 2 };
+using ahrs::protocol::SlotState;  // empty, valid, corrupt
 
 // Why a slot is corrupt, for the boot report.
 enum class SlotFault : uint8_t {
@@ -44,6 +46,9 @@ enum class SlotFault : uint8_t {
   bad_payload = 5,  // CRC right but a value out of range (e.g. scale not positive)
   unreadable = 6,   // NvStorage::read failed
 };
+
+// Short English text for a fault ("CRC mismatch"), for the boot log (static, never null).
+const char* slot_fault_text(SlotFault f);
 
 struct SlotInfo {
   SlotState state = SlotState::empty;
@@ -73,8 +78,17 @@ class CalStore {
   [[nodiscard]] bool load(CalibrationRecord& out) const;
   uint32_t corrupt_slots() const;
 
-  [[nodiscard]] StoreStatus store(const CalibrationRecord& rec);
-  [[nodiscard]] StoreStatus erase();
+  // slot kAnySlot: the slot not holding the newest valid record (power-loss safe). An explicit
+  // slot is written as asked, even over the newest valid record (the host's choice).
+  [[nodiscard]] StoreStatus store(const CalibrationRecord& rec, int slot = kAnySlot);
+  // Blanks one slot, or both with kAnySlot (older first). erased: bit i set for slot i blanked.
+  [[nodiscard]] StoreStatus erase(int slot, uint32_t& erased);
+  [[nodiscard]] StoreStatus erase() {
+    uint32_t erased = 0;
+    return erase(kAnySlot, erased);
+  }
+  // The slot the last store or erase wrote (or was writing when it failed).
+  uint32_t last_target() const { return last_target_; }
 
  private:
   bool fits() const { return nv_.size() >= kSlotCount * kSlotBytes; }
@@ -84,6 +98,7 @@ class CalStore {
   SlotInfo slots_[kSlotCount]{};
   CalibrationRecord records_[kSlotCount]{};  // decoded payload of each valid slot
   int newest_ = -1;
+  uint32_t last_target_ = 0;
   uint8_t buf_[kSlotBytes]{};  // one slot image, 128 B
 };
 

@@ -7,14 +7,12 @@
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/model.hpp"
 #include "ahrs/core/normalise.hpp"
+#include "ahrs/protocol/types.hpp"
 
 namespace ahrs::app {
 
-enum class CalSource : uint8_t {
-  none = 0,       // no calibration: heading from raw counts
-  on_device = 1,  // the board's own GA run (dataset_id, crc, seed identify it)
-  host = 2,       // uploaded by the host (calibration set)
-};
+using ahrs::protocol::CalSource;  // none, on_device_ga (dataset_id, crc, seed identify it), host_upload
+using ahrs::protocol::FitMethod;
 
 struct CalibrationRecord {
   ahrs::core::Genes genes{};
@@ -26,6 +24,8 @@ struct CalibrationRecord {
   uint32_t dataset_crc = 0;    // CRC-32C of its little-endian 12-byte samples
   uint32_t sample_count = 0;   // samples in that dataset
   CalSource source = CalSource::none;
+  FitMethod method = FitMethod::unknown;  // estimator that produced it
+  uint16_t gene_mask = 0x01ff; // bit i: gene i fitted; the others are 0 and not calibrated
 };
 
 // Counts to the calibrated field in normalised units (≈ unit length):
@@ -38,11 +38,12 @@ inline ahrs::core::Vec3f apply_calibration(const CalibrationRecord& c, const int
 }
 
 // Serialised size of a record (see record_encode); the NV slot and the protocol carry this form.
-inline constexpr uint32_t kRecordBytes = 9 * 4 + 4 * 4 + 4 + 4 + 8 + 4 + 4 + 4 + 1;
+inline constexpr uint32_t kRecordBytes = 9 * 4 + 4 * 4 + 4 + 4 + 8 + 4 + 4 + 4 + 1 + 1 + 2;
 
 // Little-endian, field by field in declaration order, independent of the compiler's layout.
 void record_encode(const CalibrationRecord& c, uint8_t out[kRecordBytes]);
-// False when a float is not finite, the scale not positive or the source unknown.
+// False when a float is not finite, the scale not positive, the source unknown or the gene mask
+// has bits beyond the nine genes.
 [[nodiscard]] bool record_decode(const uint8_t in[kRecordBytes], CalibrationRecord& out);
 
 }  // namespace ahrs::app

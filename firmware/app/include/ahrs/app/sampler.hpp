@@ -5,6 +5,7 @@
 // taken one by one at their own scheduled times, so streams stay gap-free and evenly spaced in
 // device time; only when the loop falls more than kMaxCatchUpUs behind are ticks skipped (and
 // counted), since a sample that old is of no use to anyone.
+// (The emulator, running device time faster than wall time, relies on the catch-up.)
 #pragma once
 #include <cstdint>
 
@@ -13,7 +14,7 @@ namespace ahrs::app {
 inline constexpr uint32_t kDefaultRateHz = 100;
 inline constexpr uint32_t kMinRateHz = 1;
 inline constexpr uint32_t kMaxRateHz = 1000;
-inline constexpr uint64_t kMaxCatchUpUs = 200000;  // 0.2 s
+inline constexpr uint64_t kMaxCatchUpUs = 500000;  // 0.5 s
 
 class Sampler {
  public:
