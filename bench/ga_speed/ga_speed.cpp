@@ -26,16 +26,17 @@ namespace {
 
 // The paper's formula coded straight: corrected = D - K·D - ΔX with K read from the genes for
 // every sample, separate products and sums, residual 1 - |corrected|.
-void evaluate_direct(const core::Genes* pop, uint32_t np, const core::Vec3f* x, uint32_t nx,
-                     float* fit) {
+// (Magnitude term only: the paper preset has no accelerometer term.)
+void evaluate_direct(const core::Genes* pop, uint32_t np, const core::Vec3f* x,
+                     const core::Vec3f*, uint32_t nx, core::Accum* acc) {
   for (uint32_t i = 0; i < np; ++i) {
-    float acc = fit[i];
+    float sse = acc[i].sse;
     for (uint32_t s = 0; s < nx; ++s) {
       const core::Vec3f c = core::correct(pop[i], x[s]);
       const float r = 1.0f - sqrtf((c.x * c.x + c.y * c.y) + c.z * c.z);
-      acc = acc + r * r;
+      sse = sse + r * r;
     }
-    fit[i] = acc;
+    acc[i].sse = sse;
   }
 }
 

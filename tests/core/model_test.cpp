@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "ahrs/core/fitness.hpp"
 #include "ahrs/core/model.hpp"
@@ -94,19 +95,37 @@ TEST(Model, EvaluatorSumsInSampleOrderAndContinuesFromTheGivenValue) {
   Genes pop[3] = {random_genes(rng), random_genes(rng), random_genes(rng)};
   Vec3f x[10];
   for (Vec3f& v : x) v = Vec3f{rng.symmetric(), rng.symmetric(), rng.symmetric()};
-  float whole[3] = {0, 0, 0};
-  evaluate_population_scalar(pop, 3, x, 10, whole);
-  float chunked[3] = {0, 0, 0};
-  evaluate_population_scalar(pop, 3, x, 4, chunked);
-  evaluate_population_scalar(pop, 3, x + 4, 6, chunked);
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_EQ(whole[i], chunked[i]);  // bit-identical, not just close
-    float acc = 0;
-    const Coeffs c = coeffs_of(pop[i]);
-    for (const Vec3f& v : x) {
-      const float r = residual(c, v);
-      acc = __builtin_fmaf(r, r, acc);
+  Vec3f g[10];
+  for (Vec3f& v : g) v = Vec3f{rng.symmetric(), rng.symmetric(), rng.symmetric()};
+  g[3] = Vec3f{0, 0, 0};  // a sample without gravity adds nothing to the dip sums
+  for (const Vec3f* gravity : {static_cast<const Vec3f*>(nullptr), static_cast<const Vec3f*>(g)}) {
+    Accum whole[3] = {}, chunked[3] = {};
+    evaluate_population_scalar(pop, 3, x, gravity, 10, whole);
+    evaluate_population_scalar(pop, 3, x, gravity, 4, chunked);
+    evaluate_population_scalar(pop, 3, x + 4, gravity ? gravity + 4 : nullptr, 6, chunked);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(std::memcmp(&whole[i], &chunked[i], sizeof(Accum)), 0);  // bit-identical
+      float sse = 0, s1 = 0, s2 = 0;
+      const Coeffs c = coeffs_of(pop[i]);
+      for (int k = 0; k < 10; ++k) {
+        const Vec3f v = corrected(c, x[k]);
+        const float len = std::sqrt(norm2(v));
+        const float r = 1.0f - len;
+        EXPECT_EQ(r, residual(c, x[k]));
+        sse = __builtin_fmaf(r, r, sse);
+        if (gravity) {
+          const float d = dip_cosine(v, len, g[k]);
+          s1 = s1 + d;
+          s2 = __builtin_fmaf(d, d, s2);
+        }
+      }
+      EXPECT_EQ(whole[i].sse, sse);
+      EXPECT_EQ(whole[i].s1, s1);
+      EXPECT_EQ(whole[i].s2, s2);
+      if (!gravity) {
+        EXPECT_EQ(whole[i].s1, 0.0f);
+        EXPECT_EQ(whole[i].s2, 0.0f);
+      }
     }
-    EXPECT_EQ(whole[i], acc);
   }
 }

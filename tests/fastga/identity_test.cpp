@@ -3,6 +3,7 @@
 // table. Several seeds and presets, odd population sizes (vector remainders) included.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <memory>
 
@@ -40,7 +41,29 @@ std::vector<Case> cases() {
   big.archive_interval = 0;
   big.seed = 42;
   out.push_back({"big", big});
+  core::GaSettings dip = paper;  // the accelerometer term
+  dip.dip_weight = 1.0f;
+  dip.seed = 17;
+  out.push_back({"dip", dip});
+  core::GaSettings dip_odd = odd;
+  dip_odd.dip_weight = 3.0f;
+  dip_odd.accel_tolerance = 0.05f;
+  out.push_back({"dip-odd", dip_odd});
   return out;
+}
+
+// Accelerometer readings for the identity test: unit vectors of 1 g with noise, some too far from
+// 1 g (excluded) and some zero (marked as moving). Any values serve: only the bits are compared.
+void add_accelerometer(core::Dataset& d, uint64_t seed) {
+  core::Pcg32 rng(seed, 5);
+  d.acc_scale = 1.0f / 16384.0f;
+  for (uint32_t i = 0; i < d.count; ++i) {
+    float v[3] = {rng.symmetric(), rng.symmetric(), rng.symmetric()};
+    const float len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + 1e-3f;
+    const float g = i % 17 == 0 ? 1.3f : 1.0f + 0.02f * rng.symmetric();
+    for (int j = 0; j < 3; ++j)
+      d.samples[i].acc[j] = i % 23 == 0 ? 0 : static_cast<int16_t>(16384.0f * g * v[j] / len);
+  }
 }
 
 }  // namespace
@@ -49,7 +72,8 @@ TEST(FastGa, EveryEvaluatorGivesTheBoardsBits) {
   const auto evaluators = fastga::available_evaluators();
   ASSERT_GE(evaluators.size(), 1u);
   for (uint64_t data_seed : {1u, 2u, 3u}) {
-    const auto d = test::paper_data(data_seed, data_seed == 3 ? 1000 : 4096);
+    auto d = test::paper_data(data_seed, data_seed == 3 ? 1000 : 4096);
+    add_accelerometer(*d.data, data_seed);
     core::Normalisation n{};
     ASSERT_EQ(core::normalise_sphere_fit(*d.data, n), core::Status::ok);
     for (const Case& c : cases()) {
@@ -85,20 +109,22 @@ TEST(FastGa, EvaluatorsAgreeBitForBitOnRandomPopulations) {
   // Directly on the evaluator: random genes (inside and outside the GA's bounds) and samples.
   core::Pcg32 rng(77, 1);
   std::vector<core::Genes> pop(64);
-  std::vector<core::Vec3f> feats(300);
+  std::vector<core::Vec3f> feats(300), grav(300);
   for (int round = 0; round < 20; ++round) {
+    for (auto& g : grav) g = core::Vec3f{rng.symmetric(), rng.symmetric(), rng.symmetric()};
     for (auto& g : pop)
       for (float& v : g.s) v = (round % 2 ? 0.9f : 0.2f) * rng.symmetric();
     for (auto& f : feats)
       f = core::Vec3f{2 * rng.symmetric(), 2 * rng.symmetric(), 2 * rng.symmetric()};
     const uint32_t np = 1 + rng.below(64);
-    std::vector<float> ref(np, 0.5f);
-    core::evaluate_population_scalar(pop.data(), np, feats.data(), 300, ref.data());
+    const core::Vec3f* gravity = round % 3 == 0 ? nullptr : grav.data();
+    std::vector<core::Accum> ref(np, core::Accum{0.5f, 0.25f, 0.125f});
+    core::evaluate_population_scalar(pop.data(), np, feats.data(), gravity, 300, ref.data());
     for (const auto& e : fastga::available_evaluators()) {
-      std::vector<float> got(np, 0.5f);
-      e.function(pop.data(), np, feats.data(), 300, got.data());
-      EXPECT_EQ(std::memcmp(got.data(), ref.data(), np * sizeof(float)), 0)
-          << e.name << " population " << np;
+      std::vector<core::Accum> got(np, core::Accum{0.5f, 0.25f, 0.125f});
+      e.function(pop.data(), np, feats.data(), gravity, 300, got.data());
+      EXPECT_EQ(std::memcmp(got.data(), ref.data(), np * sizeof(core::Accum)), 0)
+          << e.name << " population " << np << (gravity ? " with gravity" : "");
     }
   }
 }

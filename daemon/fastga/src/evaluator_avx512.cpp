@@ -13,6 +13,8 @@ struct Avx512 {
   static void store(float* p, V v) { _mm512_storeu_ps(p, v); }
   static V mul(V a, V b) { return _mm512_mul_ps(a, b); }
   static V sub(V a, V b) { return _mm512_sub_ps(a, b); }
+  static V add(V a, V b) { return _mm512_add_ps(a, b); }
+  static V div(V a, V b) { return _mm512_div_ps(a, b); }
   static V fma(V a, V b, V c) { return _mm512_fmadd_ps(a, b, c); }
   static V neg(V a) {  // a sign flip, as the scalar unary minus
     return _mm512_castsi512_ps(
@@ -24,9 +26,9 @@ struct Avx512 {
 };
 }  // namespace
 
-void eval_avx512(const core::Genes* pop, uint32_t np, const core::Vec3f* x, uint32_t nx,
-                 float* fit) {
-  evaluate_lanes<Avx512>(pop, np, x, nx, fit);
+void eval_avx512(const core::Genes* pop, uint32_t np, const core::Vec3f* x, const core::Vec3f* g,
+                 uint32_t nx, core::Accum* acc) {
+  evaluate_lanes<Avx512>(pop, np, x, g, nx, acc);
 }
 
 }  // namespace ahrs::fastga::detail

@@ -21,11 +21,15 @@ core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,
                     const core::GaSettings& settings, core::GaResult& out,
                     const RunOptions& options) {
   auto run = std::make_unique<core::GaRun>();  // ~30 KB: not for the stack
-  std::vector<core::Vec3f> table;
+  std::vector<core::Vec3f> field, gravity;
   if (options.sample_table) {
-    table.resize(data.count);
-    core::dataset_normalised(data, norm, table.data());
-    run->set_sample_table(table.data());
+    field.resize(data.count);
+    core::dataset_normalised(data, norm, field.data());
+    if (settings.dip_weight > 0.0f) {
+      gravity.resize(data.count);
+      core::dataset_gravity(data, settings.accel_tolerance, gravity.data());
+    }
+    run->set_sample_table(field.data(), gravity.empty() ? nullptr : gravity.data());
   }
   run->set_evaluator(options.evaluator.function);
   const core::Status st = run->start(data, norm, settings);

@@ -1,9 +1,9 @@
 // Internal: the population evaluator written once for any vector width. Lane l serves individual
-// i + l and runs the scalar sequence of core::coeffs_of() and core::residual() operation for
+// i + l and runs the scalar sequence of core::evaluate_population_scalar() operation for
 // operation: the same fused multiply-adds in the same nesting, the unary minus as a sign flip,
-// each individual's sum over the samples in order. Each instantiation lives in its own
-// translation unit compiled for its instruction set (evaluator_avx2.cpp, evaluator_avx512.cpp)
-// and is only called where the CPU has it.
+// the same division, each individual's sums over the samples in order. Each instantiation lives
+// in its own translation unit compiled for its instruction set (evaluator_avx2.cpp,
+// evaluator_avx512.cpp) and is only called where the CPU has it.
 #pragma once
 #include <cstdint>
 
@@ -11,11 +11,11 @@
 
 namespace ahrs::fastga::detail {
 
-// Ops supplies: V (vector of N floats), broadcast(float), fma(a, b, c) = a·b + c fused,
-// sqrt(v), load/store of N floats.
+// Ops supplies: V (vector of N floats), broadcast(float), fma(a, b, c) = a·b + c fused, mul,
+// add, sub, div, neg (sign flip), sqrt, load/store of N floats.
 template <typename Ops>
-void evaluate_lanes(const core::Genes* pop, uint32_t np, const core::Vec3f* x, uint32_t nx,
-                    float* fit) {
+void evaluate_lanes(const core::Genes* pop, uint32_t np, const core::Vec3f* x,
+                    const core::Vec3f* g, uint32_t nx, core::Accum* acc) {
   using V = typename Ops::V;
   constexpr int N = Ops::N;
   using core::kDx0, core::kDx1, core::kDx2, core::kK00, core::kK10, core::kK11, core::kK20,
@@ -37,26 +37,45 @@ void evaluate_lanes(const core::Genes* pop, uint32_t np, const core::Vec3f* x, u
     const V nb0 = Ops::neg(gene(kDx0));
     const V nb1 = Ops::neg(gene(kDx1));
     const V nb2 = Ops::neg(gene(kDx2));
-    V acc = Ops::load(fit + i);
+    float sums[3][N];
+    for (int l = 0; l < N; ++l) {
+      sums[0][l] = acc[i + l].sse;
+      sums[1][l] = acc[i + l].s1;
+      sums[2][l] = acc[i + l].s2;
+    }
+    V sse = Ops::load(sums[0]), s1 = Ops::load(sums[1]), s2 = Ops::load(sums[2]);
+    const V tiny = Ops::broadcast(1e-30f);
     for (uint32_t s = 0; s < nx; ++s) {
-      // core::residual, lane by lane.
+      // core::corrected and core::residual, lane by lane.
       const V dx = Ops::broadcast(x[s].x), dy = Ops::broadcast(x[s].y),
               dz = Ops::broadcast(x[s].z);
       const V cx = Ops::fma(a00, dx, nb0);
       const V cy = Ops::fma(a11, dy, Ops::fma(a10, dx, nb1));
       const V cz = Ops::fma(a22, dz, Ops::fma(a21, dy, Ops::fma(a20, dx, nb2)));
-      const V n2 = Ops::fma(cz, cz, Ops::fma(cy, cy, Ops::mul(cx, cx)));
-      const V r = Ops::sub(one, Ops::sqrt(n2));
-      acc = Ops::fma(r, r, acc);
+      const V len = Ops::sqrt(Ops::fma(cz, cz, Ops::fma(cy, cy, Ops::mul(cx, cx))));
+      const V r = Ops::sub(one, len);
+      sse = Ops::fma(r, r, sse);
+      if (g != nullptr) {
+        // core::dip_cosine.
+        const V gx = Ops::broadcast(g[s].x), gy = Ops::broadcast(g[s].y),
+                gz = Ops::broadcast(g[s].z);
+        const V dot = Ops::fma(gz, cz, Ops::fma(gy, cy, Ops::mul(gx, cx)));
+        const V c = Ops::div(dot, Ops::add(len, tiny));
+        s1 = Ops::add(s1, c);
+        s2 = Ops::fma(c, c, s2);
+      }
     }
-    Ops::store(fit + i, acc);
+    Ops::store(sums[0], sse);
+    Ops::store(sums[1], s1);
+    Ops::store(sums[2], s2);
+    for (int l = 0; l < N; ++l) acc[i + l] = core::Accum{sums[0][l], sums[1][l], sums[2][l]};
   }
-  if (i < np) core::evaluate_population_scalar(pop + i, np - i, x, nx, fit + i);
+  if (i < np) core::evaluate_population_scalar(pop + i, np - i, x, g, nx, acc + i);
 }
 
-void eval_avx512(const core::Genes* pop, uint32_t np, const core::Vec3f* x, uint32_t nx,
-                 float* fit);
-void eval_avx2(const core::Genes* pop, uint32_t np, const core::Vec3f* x, uint32_t nx,
-               float* fit);
+void eval_avx512(const core::Genes* pop, uint32_t np, const core::Vec3f* x, const core::Vec3f* g,
+                 uint32_t nx, core::Accum* acc);
+void eval_avx2(const core::Genes* pop, uint32_t np, const core::Vec3f* x, const core::Vec3f* g,
+               uint32_t nx, core::Accum* acc);
 
 }  // namespace ahrs::fastga::detail

@@ -3,18 +3,31 @@
 namespace ahrs::core {
 
 void evaluate_population_scalar(const Genes* population, uint32_t count_population,
-                                const Vec3f* samples, uint32_t count_samples, float* fitness) {
+                                const Vec3f* field, const Vec3f* gravity, uint32_t count_samples,
+                                Accum* acc) {
   for (uint32_t i = 0; i < count_population; ++i) {
     // The individual's nine coefficients stay in registers across the sample loop (on the
     // Cortex-M4F too: nine of its 32 single-precision registers).
     const Coeffs c = coeffs_of(population[i]);
-    float acc = fitness[i];
-    for (const Vec3f* p = samples; p != samples + count_samples; ++p) {
-      // Field by field: copying the struct whole makes GCC bounce it through the stack.
-      const float r = residual(c, Vec3f{p->x, p->y, p->z});
-      acc = __builtin_fmaf(r, r, acc);
+    Accum a = acc[i];
+    if (gravity == nullptr) {
+      for (const Vec3f* p = field; p != field + count_samples; ++p) {
+        // Field by field: copying the struct whole makes GCC bounce it through the stack.
+        const float r = residual(c, Vec3f{p->x, p->y, p->z});
+        a.sse = __builtin_fmaf(r, r, a.sse);
+      }
+    } else {
+      for (uint32_t s = 0; s < count_samples; ++s) {
+        const Vec3f x = corrected(c, Vec3f{field[s].x, field[s].y, field[s].z});
+        const float len = __builtin_sqrtf(norm2(x));
+        const float r = 1.0f - len;
+        a.sse = __builtin_fmaf(r, r, a.sse);
+        const float dip = dip_cosine(x, len, Vec3f{gravity[s].x, gravity[s].y, gravity[s].z});
+        a.s1 = a.s1 + dip;
+        a.s2 = __builtin_fmaf(dip, dip, a.s2);
+      }
     }
-    fitness[i] = acc;
+    acc[i] = a;
   }
 }
 
@@ -23,23 +36,67 @@ void dataset_normalised(const Dataset& data, const Normalisation& norm, Vec3f* o
   for (uint32_t s = 0; s < data.count; ++s) out[s] = normalised(norm, inv_scale, data.samples[s]);
 }
 
-FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normalisation& norm) {
+Vec3f gravity_direction(const Dataset& data, uint32_t i, float tolerance) {
+  const RawSample& s = data.samples[i];
+  if (!(data.acc_scale > 0.0f) || (s.acc[0] == 0 && s.acc[1] == 0 && s.acc[2] == 0))
+    return Vec3f{0.0f, 0.0f, 0.0f};
+  const Vec3f a{static_cast<float>(s.acc[0]) * data.acc_scale,
+                static_cast<float>(s.acc[1]) * data.acc_scale,
+                static_cast<float>(s.acc[2]) * data.acc_scale};
+  const float len = __builtin_sqrtf(norm2(a));
+  const float off = len - 1.0f;
+  if (!(off <= tolerance && -off <= tolerance)) return Vec3f{0.0f, 0.0f, 0.0f};
+  const float inv = 1.0f / len;
+  return Vec3f{a.x * inv, a.y * inv, a.z * inv};
+}
+
+uint32_t dataset_gravity(const Dataset& data, float tolerance, Vec3f* out) {
+  uint32_t n = 0;
+  for (uint32_t s = 0; s < data.count; ++s) {
+    out[s] = gravity_direction(data, s, tolerance);
+    n += (out[s].x != 0.0f || out[s].y != 0.0f || out[s].z != 0.0f) ? 1u : 0u;
+  }
+  return n;
+}
+
+FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normalisation& norm,
+                               float dip_weight, float accel_tolerance) {
   const Coeffs c = coeffs_of(g);
   const float inv_scale = 1.0f / norm.scale;
-  float sse = 0.0f;
+  const bool dip = accel_tolerance > 0.0f && data.acc_scale > 0.0f;
+  Accum a{0.0f, 0.0f, 0.0f};
   float sum_abs = 0.0f;
+  uint32_t n_gravity = 0;
   for (uint32_t s = 0; s < data.count; ++s) {
-    const float r = residual(c, normalised(norm, inv_scale, data.samples[s]));
-    sse = __builtin_fmaf(r, r, sse);
+    // Exactly the evaluator's sequence, so `sse` and `total` equal what the GA computed.
+    const Vec3f x = corrected(c, normalised(norm, inv_scale, data.samples[s]));
+    const float len = __builtin_sqrtf(norm2(x));
+    const float r = 1.0f - len;
+    a.sse = __builtin_fmaf(r, r, a.sse);
     sum_abs = sum_abs + (r < 0.0f ? -r : r);
+    if (dip) {
+      const Vec3f gdir = gravity_direction(data, s, accel_tolerance);
+      const float d = dip_cosine(x, len, gdir);
+      a.s1 = a.s1 + d;
+      a.s2 = __builtin_fmaf(d, d, a.s2);
+      n_gravity += (gdir.x != 0.0f || gdir.y != 0.0f || gdir.z != 0.0f) ? 1u : 0u;
+    }
   }
   FitnessSummary out{};
   out.count = data.count;
   if (data.count == 0) return out;
   const float n = static_cast<float>(data.count);  // exact: count <= 4096
-  out.sse = sse;
-  out.rms = __builtin_sqrtf(sse / n);
+  out.sse = a.sse;
+  out.rms = __builtin_sqrtf(a.sse / n);
   out.mean_abs = sum_abs / n;
+  out.dip_count = n_gravity;
+  out.total = combined_fitness(a, n_gravity, dip_weight);
+  if (n_gravity > 0) {
+    const float ng = static_cast<float>(n_gravity);
+    out.dip_mean = a.s1 / ng;
+    const float var = (a.s2 - (a.s1 * a.s1) / ng) / ng;
+    out.dip_spread = var > 0.0f ? __builtin_sqrtf(var) : 0.0f;
+  }
   return out;
 }
 

@@ -58,7 +58,8 @@ Status validate(const GaSettings& s) {
         s.tournament_size <= s.population)) &&
       s.bounds.bias > 0.0f && s.bounds.bias <= 100.0f && s.bounds.gain > 0.0f &&
       s.bounds.gain < 1.0f && s.bounds.misalignment > 0.0f && s.bounds.misalignment <= 1.0f &&
-      s.archive_interval <= s.generations;
+      s.archive_interval <= s.generations && s.dip_weight >= 0.0f && s.dip_weight <= 1000.0f &&
+      s.accel_tolerance > 0.0f && s.accel_tolerance <= 1.0f;
   return ok ? Status::ok : Status::invalid_settings;
 }
 
@@ -137,6 +138,14 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
   while (span_ < s.population) span_ *= 2;
   has_archive_ = false;
   pending_count_ = 0;
+  dip_ = s.dip_weight > 0.0f && data.acc_scale > 0.0f;
+  data_gravity_ = 0;
+  if (dip_) {
+    for (uint32_t k = 0; k < data.count; ++k) {
+      const Vec3f g = gravity_direction(data, k, s.accel_tolerance);
+      data_gravity_ += (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1u : 0u;
+    }
+  }
   running_ = true;
   return Status::ok;
 }
@@ -151,9 +160,17 @@ void GaRun::clamp(Genes& g) const {
 
 void GaRun::draw_subset() {
   const uint32_t n = settings_.subset;
+  subset_gravity_ = 0;
+  auto take = [this](uint32_t k, uint32_t idx) {
+    samples_[k] = table_ ? table_[idx] : normalised(norm_, inv_scale_, data_->samples[idx]);
+    if (!dip_) return;
+    const Vec3f g = gravity_table_ ? gravity_table_[idx]
+                                   : gravity_direction(*data_, idx, settings_.accel_tolerance);
+    gravity_[k] = g;
+    subset_gravity_ += (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1u : 0u;
+  };
   if (n == data_->count) {
-    for (uint32_t k = 0; k < n; ++k)
-      samples_[k] = table_ ? table_[k] : normalised(norm_, inv_scale_, data_->samples[k]);
+    for (uint32_t k = 0; k < n; ++k) take(k, k);
     return;
   }
   for (uint32_t& w : picked_) w = 0;
@@ -163,14 +180,16 @@ void GaRun::draw_subset() {
       idx = rng_.below(data_->count);
     } while (picked_[idx >> 5] & (1u << (idx & 31u)));
     picked_[idx >> 5] |= 1u << (idx & 31u);
-    samples_[k] = table_ ? table_[idx] : normalised(norm_, inv_scale_, data_->samples[idx]);
+    take(k, idx);
   }
 }
 
 void GaRun::evaluate() {
   const uint32_t p = settings_.population;
-  for (uint32_t i = 0; i < p; ++i) fitness_[i] = 0.0f;
-  evaluator_(pop_, p, samples_, settings_.subset, fitness_);
+  for (uint32_t i = 0; i < p; ++i) acc_[i] = Accum{0.0f, 0.0f, 0.0f};
+  evaluator_(pop_, p, samples_, dip_ ? gravity_ : nullptr, settings_.subset, acc_);
+  for (uint32_t i = 0; i < p; ++i)
+    fitness_[i] = combined_fitness(acc_[i], subset_gravity_, settings_.dip_weight);
   rank();
 }
 
@@ -286,23 +305,26 @@ void GaRun::breed() {
   for (uint32_t i = 0; i < p; ++i) pop_[i] = next_[i];
 }
 
-// Sums each individual's fitness over the whole dataset through the evaluator, in chunks of the
+// Each individual's fitness over the whole dataset through the evaluator, in chunks of the
 // subset buffer; the evaluator continues each sum, so the result equals one sequential pass
-// (dataset_fitness). Overwrites samples_.
-float GaRun::full_fitness(const Genes* pop, uint32_t count, float* fitness) {
-  for (uint32_t i = 0; i < count; ++i) fitness[i] = 0.0f;
+// (dataset_fitness). Overwrites samples_ and gravity_. count <= kMaxPopulation.
+void GaRun::full_fitness(const Genes* pop, uint32_t count, float* fitness) {
+  for (uint32_t i = 0; i < count; ++i) acc_[i] = Accum{0.0f, 0.0f, 0.0f};
   for (uint32_t first = 0; first < data_->count; first += kMaxSubset) {
     uint32_t n = data_->count - first;
     if (n > kMaxSubset) n = kMaxSubset;
-    if (table_) {
-      evaluator_(pop, count, table_ + first, n, fitness);
+    if (table_ && (!dip_ || gravity_table_)) {
+      evaluator_(pop, count, table_ + first, dip_ ? gravity_table_ + first : nullptr, n, acc_);
       continue;
     }
-    for (uint32_t k = 0; k < n; ++k)
+    for (uint32_t k = 0; k < n; ++k) {
       samples_[k] = normalised(norm_, inv_scale_, data_->samples[first + k]);
-    evaluator_(pop, count, samples_, n, fitness);
+      if (dip_) gravity_[k] = gravity_direction(*data_, first + k, settings_.accel_tolerance);
+    }
+    evaluator_(pop, count, samples_, dip_ ? gravity_ : nullptr, n, acc_);
   }
-  return fitness[0];
+  for (uint32_t i = 0; i < count; ++i)
+    fitness[i] = combined_fitness(acc_[i], data_gravity_, settings_.dip_weight);
 }
 
 // The archive never feeds back into the population, so snapshots can wait and be scored in
@@ -363,7 +385,10 @@ Status GaRun::finish(GaResult& out) {
   out.genes = pop_[best];
   if (has_archive_ && archive_sse_ < fitness_[best]) out.genes = archive_;
   out.norm = norm_;
-  out.fitness = dataset_fitness(out.genes, *data_, norm_);
+  // Dip statistics are reported whenever the data have an accelerometer (the quality gates use
+  // them), whether or not the GA minimised them.
+  out.fitness = dataset_fitness(out.genes, *data_, norm_, dip_ ? settings_.dip_weight : 0.0f,
+                                settings_.accel_tolerance);
   out.generations = generation_;
   out.seed = settings_.seed;
   return check_solution(out.genes, *data_, norm_);

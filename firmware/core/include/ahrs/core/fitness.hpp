@@ -11,6 +11,13 @@
 // fma is the fused multiply-add, exactly rounded by IEEE 754: VFMA.F32 on the Cortex-M4F and
 // FMA3 on x86-64, so the bits agree everywhere. It is also the cheapest form on the board (about
 // 20 instructions per residual), and the sum of squares cannot round below zero.
+//
+// The accelerometer term (optional, for data from a vehicle that cannot tumble, where the
+// magnitude alone does not determine the calibration): the angle between gravity and the true
+// field (the dip) is constant for a still board, so the spread of
+//   c = (ĝ · X) / |X|,   ĝ the unit gravity direction, X the corrected field,
+// is added:  F = Σ r² + λ·(Σ c² - (Σ c)²/n_g)  over the n_g samples that have a gravity
+// direction (ĝ = 0 marks a sample taken while the board moved; it adds nothing to Σ c, Σ c²).
 #pragma once
 #include <cstdint>
 
@@ -50,21 +57,53 @@ inline float residual(const Coeffs& c, Vec3f d) {
   return 1.0f - __builtin_sqrtf(norm2(corrected(c, d)));
 }
 
-// Adds Σ_s residual²(individual i, sample s), in sample order (acc = fma(r, r, acc)), to
-// fitness[i] for every individual. Starting from the value passed in lets a long dataset be
-// evaluated in chunks with the same result as in one pass. Host fast paths (daemon/fastga)
-// implement the same signature and must give bit-identical results: every vector lane performs
-// exactly the scalar sequence of operations.
+// The dip cosine of one sample: c = (ĝ · X) / |X|. The tiny constant keeps a sample corrected onto
+// the origin finite without a branch; it changes no other result.
+inline float dip_cosine(Vec3f x, float length, Vec3f g) {
+  const float dot = __builtin_fmaf(g.z, x.z, __builtin_fmaf(g.y, x.y, g.x * x.x));
+  return dot / (length + 1e-30f);
+}
+
+// One individual's running sums over the samples evaluated so far.
+struct Accum {
+  float sse;  // Σ r²        acc = fma(r, r, acc)
+  float s1;   // Σ c         s1 = s1 + c          (accelerometer term only)
+  float s2;   // Σ c²        s2 = fma(c, c, s2)   (accelerometer term only)
+};
+
+// The fitness from the sums: sse + weight·(s2 - s1²/n_gravity); just sse without the term.
+inline float combined_fitness(const Accum& a, uint32_t n_gravity, float weight) {
+  if (!(weight > 0.0f) || n_gravity == 0) return a.sse;
+  const float spread = a.s2 - (a.s1 * a.s1) / static_cast<float>(n_gravity);
+  return __builtin_fmaf(weight, spread, a.sse);
+}
+
+// Adds, for every individual i, the sums over the samples (field[s], gravity[s]) in sample order
+// to acc[i]; gravity == nullptr evaluates the magnitude term only (s1, s2 untouched). Continuing
+// from the sums passed in lets a long dataset be evaluated in chunks with the same result as in
+// one pass. Host fast paths (daemon/fastga) implement the same signature and must give
+// bit-identical results: every vector lane performs exactly the scalar sequence of operations.
 using PopulationEvaluator = void (*)(const Genes* population, uint32_t count_population,
-                                     const Vec3f* samples, uint32_t count_samples,
-                                     float* fitness);
+                                     const Vec3f* field, const Vec3f* gravity,
+                                     uint32_t count_samples, Accum* acc);
 
 void evaluate_population_scalar(const Genes* population, uint32_t count_population,
-                                const Vec3f* samples, uint32_t count_samples, float* fitness);
+                                const Vec3f* field, const Vec3f* gravity, uint32_t count_samples,
+                                Accum* acc);
 
 // Every sample of a dataset normalised, in the one way the GA computes it (for host paths that
 // precompute them once instead of per generation). out must hold data.count entries.
 void dataset_normalised(const Dataset& data, const Normalisation& norm, Vec3f* out);
+
+// The unit gravity direction of sample i: the accelerometer reading scaled to g, divided by its
+// length; zero when the dataset has no accelerometer or the length is more than `tolerance` g
+// away from 1 g (the board was accelerating, so the reading is not gravity). Samples whose
+// accelerometer counts are all zero are excluded too: the board stores them so for samples taken
+// while it turned fast (gyro rate above its limit).
+Vec3f gravity_direction(const Dataset& data, uint32_t i, float tolerance);
+
+// Every sample's gravity direction; returns how many are non-zero. out holds data.count entries.
+uint32_t dataset_gravity(const Dataset& data, float tolerance, Vec3f* out);
 
 // Fitness of one individual over the whole dataset.
 struct FitnessSummary {
@@ -72,8 +111,17 @@ struct FitnessSummary {
   float rms;       // sqrt(sse / n)
   float mean_abs;  // Σ |1 - |X|| / n
   uint32_t count;  // n
+  // The accelerometer term (zeros without one): the dip cosine's mean and standard deviation over
+  // the samples with a gravity direction, their count, and the combined fitness.
+  float dip_mean;
+  float dip_spread;
+  uint32_t dip_count;
+  float total;  // sse + weight·(Σc² - (Σc)²/n_g): what the GA minimised
 };
 
-FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normalisation& norm);
+// Magnitude term only (and dip statistics if tolerance > 0 and the dataset has an accelerometer;
+// `weight` only enters `total`).
+FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normalisation& norm,
+                               float dip_weight = 0.0f, float accel_tolerance = 0.0f);
 
 }  // namespace ahrs::core

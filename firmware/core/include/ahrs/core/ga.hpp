@@ -67,6 +67,10 @@ struct GaSettings {
   uint32_t tournament_size = 2;
   GeneBounds bounds{};
   uint32_t archive_interval = 10;  // 0: off
+  // The accelerometer term (fitness.hpp): its weight λ (0: off, the paper's fitness) and how far
+  // from 1 g the accelerometer's magnitude may be for a sample to count as still.
+  float dip_weight = 0.0f;
+  float accel_tolerance = 0.1f;
   uint64_t seed = 1;
 };
 
@@ -119,15 +123,21 @@ class GaRun {
   // Replaces the scalar evaluator by a faster one that gives bit-identical results.
   void set_evaluator(PopulationEvaluator e) { evaluator_ = e; }
 
-  // Host only: every sample normalised, precomputed with dataset_normalised() for the dataset
-  // given to start() (data.count entries, alive until finish()). Gathering them is bit-identical
-  // to normalising them per generation; the board keeps only the int16 dataset in its RAM.
-  void set_sample_table(const Vec3f* table) { table_ = table; }
+  // Host only: every sample normalised and its gravity direction, precomputed with
+  // dataset_normalised() and dataset_gravity() for the dataset and settings given to start()
+  // (data.count entries each, alive until finish(); gravity may be null without the
+  // accelerometer term). Gathering them is bit-identical to computing them per generation; the
+  // board keeps only the int16 dataset in its RAM.
+  void set_sample_table(const Vec3f* field, const Vec3f* gravity) {
+    table_ = field;
+    gravity_table_ = gravity;
+  }
 
  private:
   void draw_subset();
   void evaluate();
-  float full_fitness(const Genes* pop, uint32_t count, float* fitness);
+  void full_fitness(const Genes* pop, uint32_t count, float* fitness);
+  bool uses_dip() const { return dip_; }
   void archive_elite();
   void score_pending();
   uint32_t select_parent();
@@ -147,6 +157,10 @@ class GaRun {
   bool running_ = false;
   PopulationEvaluator evaluator_ = evaluate_population_scalar;
   const Vec3f* table_ = nullptr;
+  const Vec3f* gravity_table_ = nullptr;
+  bool dip_ = false;            // accelerometer term on (weight > 0 and the data have one)
+  uint32_t subset_gravity_ = 0;  // samples of the current subset with a gravity direction
+  uint32_t data_gravity_ = 0;    // samples of the whole dataset with a gravity direction
   uint32_t until_mutation_ = 0;  // genes left before the next mutated one
   Genes archive_{};              // best elite scored on the whole dataset so far
   float archive_sse_ = 0.0f;
@@ -164,6 +178,8 @@ class GaRun {
   uint32_t best_ = 0;              // best and worst individual of the last evaluation
   uint32_t worst_ = 0;
   Vec3f samples_[kMaxSubset];     // the generation's subset, normalised
+  Vec3f gravity_[kMaxSubset];     // and its gravity directions (accelerometer term only)
+  Accum acc_[kMaxPopulation];
   uint32_t gap_cdf_[kGapTable];  // P(gap <= k) in units of 2^-32
   uint32_t picked_[kDatasetCapacity / 32];  // bitmap: samples already in this subset
 };
