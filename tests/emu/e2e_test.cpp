@@ -198,11 +198,16 @@ TEST(EmuE2E, InfoAndPing) {
   EXPECT_NE(info.boot_id, 0u);
   proto::PingReply a, b;
   proto::Nack n;
+  const auto sent = std::chrono::steady_clock::now();
   ASSERT_TRUE(c.call(proto::Ping{}, a, n));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_TRUE(c.call(proto::Ping{}, b, n));
-  // 0.1 s of wall time at ×10 is at least 1 s of device time.
-  EXPECT_GE(b.device_time_us - a.device_time_us, 1000000u);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  // Device time runs at most 10 times faster than wall time, and pauses (at 0.1 s of device
+  // time per loop turn) rather than jumps when the machine is busy, so over 0.1 s of wall time
+  // it moves between 0.1 s and 10 × the wall time that passed.
+  EXPECT_GE(b.device_time_us - a.device_time_us, 100000u);
+  EXPECT_LE(b.device_time_us - a.device_time_us, uint64_t(wall * 10e6) + 1000);
   EXPECT_EQ(emu.stop(SIGTERM), 0);
 }
 
@@ -233,6 +238,22 @@ TEST(EmuE2E, Streams1000SamplesWithoutAGap) {
   EXPECT_EQ(c.stats().event_gaps, 0u);
   on.enable = false;
   c.command(on);
+  EXPECT_EQ(emu.stop(SIGTERM), 0);
+}
+
+TEST(EmuE2E, RateOptionSetsTheBootSampleRate) {
+  TempDir dir("rate");
+  EmuProcess emu({"--link", dir / "board", "--speed", "10", "--rate", "50"});
+  Client c(dir / "board");
+  EXPECT_EQ(c.hello().sample_rate_hz, 50);
+  proto::RawStream on;
+  on.enable = true;
+  c.command(on);
+  proto::RawSample a, b;
+  ASSERT_TRUE(c.wait_event(a, 5.0));
+  ASSERT_TRUE(c.wait_event(b, 5.0));
+  EXPECT_EQ(b.sequence, a.sequence + 1);
+  EXPECT_EQ(b.device_time_us - a.device_time_us, 20000u);
   EXPECT_EQ(emu.stop(SIGTERM), 0);
 }
 

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -303,10 +304,13 @@ TEST(EmuNv, PowerLossCutsTheNthStoreHalfWay) {
 TEST(EmuClock, RunsAtSpeedAndPausesRatherThanJumping) {
   emu::SpeedClock slow(2.0);
   slow.tick();
+  const auto t0 = std::chrono::steady_clock::now();
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   const uint64_t t = slow.now_us();
-  EXPECT_GE(t, 40000u);  // at least 2 × 20 ms
-  EXPECT_LE(t, emu::kMaxStepUs);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GE(t, slow.turn_start_us() + std::min<uint64_t>(40000u, emu::kMaxStepUs));  // 2 × 20 ms
+  EXPECT_LE(t, slow.turn_start_us() + uint64_t(2e6 * wall) + 1);
+  EXPECT_LE(t, slow.turn_start_us() + emu::kMaxStepUs);
   EXPECT_GE(slow.now_us(), t);  // monotonic
 
   // 30 ms of wall time at ×100 would be 3 s: a loop turn that long moves device time only
@@ -320,12 +324,9 @@ TEST(EmuClock, RunsAtSpeedAndPausesRatherThanJumping) {
   EXPECT_GE(fast.slipped_us(), 3000000u - emu::kMaxStepUs - start);
   // The next turn carries on from there: no jump to catch up with the lost time.
   fast.tick();
-  EXPECT_GE(fast.turn_start_us(), capped);
-  EXPECT_LT(fast.turn_start_us(), capped + 20000);  // well under the 3 s lost
+  EXPECT_EQ(fast.turn_start_us(), capped);
   std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  const uint64_t later = fast.now_us();
-  EXPECT_GE(later, capped + 100000);  // 1 ms × 100
-  EXPECT_LE(later, fast.turn_start_us() + emu::kMaxStepUs);
+  EXPECT_EQ(fast.now_us(), capped + emu::kMaxStepUs);  // 1 ms × 100 reaches the cap again
 }
 
 TEST(EmuTruth, CorrectionUndoesTheDistortion) {
