@@ -8,12 +8,13 @@
 //                  precomputed table of normalised samples; bit-identical to board_scalar
 //                  (tests/fastga).
 // Counters: residuals/s counts the 15.36 M search residuals of the paper's figure; `ratio` is
-// the speed-up over direct_scalar measured in the same run.
+// the speed-up over direct_scalar measured in the same run (CPU time).
 //   build/bench/ga_speed/ga_speed --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -71,22 +72,24 @@ void run(benchmark::State& state, const std::string& name, core::PopulationEvalu
   state.counters["sse"] = r.fitness.sse;
 }
 
-// Ratio against direct_scalar, filled in once the baseline has run (it is registered first).
+// Speed-up over direct_scalar (registered first), by CPU time so that other load on the machine
+// does not distort it, per aggregate (mean, median, ...) when repetitions are asked for.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     std::vector<Run> copy = runs;
     for (Run& r : copy) {
-      const double t = r.GetAdjustedRealTime();
-      const std::string name = r.benchmark_name();
-      if (name.find("direct_scalar") != std::string::npos) baseline_ = t;
-      if (baseline_ > 0) r.counters["ratio"] = baseline_ / t;
+      const double t = r.GetAdjustedCPUTime();
+      const std::string kind = r.aggregate_name;
+      if (r.benchmark_name().find("direct_scalar") != std::string::npos) baseline_[kind] = t;
+      const auto it = baseline_.find(kind);
+      if (it != baseline_.end() && t > 0) r.counters["ratio"] = it->second / t;
     }
     ConsoleReporter::ReportRuns(copy);
   }
 
  private:
-  double baseline_ = 0;
+  std::map<std::string, double> baseline_;
 };
 
 }  // namespace
