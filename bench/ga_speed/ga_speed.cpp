@@ -7,6 +7,8 @@
 //   <isa>_table    the fastest host paths: the board's GA loop with a vectorised evaluator and the
 //                  precomputed table of normalised samples; bit-identical to board_scalar
 //                  (tests/fastga).
+//   bookkeeping_only  the GA loop with an evaluator that computes nothing: the floor under any
+//                  evaluator, since the bookkeeping is the same serial code on every path.
 // Counters: residuals/s counts the 15.36 M search residuals of the paper's figure; `ratio` is
 // the speed-up over direct_scalar measured in the same run (CPU time).
 //   build/bench/ga_speed/ga_speed --benchmark_min_time=2
@@ -39,6 +41,14 @@ void evaluate_direct(const core::Genes* pop, uint32_t np, const core::Vec3f* x,
     }
     acc[i].sse = sse;
   }
+}
+
+// No arithmetic at all: each individual gets a fixed fitness by its index. What remains is the
+// GA's own bookkeeping (subset draws, selection, crossover, mutation, elite), the serial part that
+// every path shares and that bounds any evaluator's speed-up (Amdahl).
+void evaluate_nothing(const core::Genes*, uint32_t np, const core::Vec3f*, const core::Vec3f*,
+                      uint32_t nx, core::Accum* acc) {
+  for (uint32_t i = 0; i < np; ++i) acc[i].sse += static_cast<float>(nx) * (1.0f + 0.01f * i);
 }
 
 const test::PaperData& data() {
@@ -106,6 +116,9 @@ int main(int argc, char** argv) {
                                  e.name, e.function, true)
         ->Unit(benchmark::kMillisecond);
   }
+  benchmark::RegisterBenchmark("paper_preset/bookkeeping_only", run, "none", evaluate_nothing,
+                               true)
+      ->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
