@@ -3,6 +3,7 @@
 // the dip between gravity and the corrected field pins it down.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <memory>
 
@@ -38,6 +39,9 @@ TEST(AccelTerm, FixesTheHeadingOfAVehicleThatCannotTumble) {
   const Fit dip = fit(*d, 4.0f, 1);
   const double e_mag = board.heading_rms(magnitude.result.genes, magnitude.norm, 30);
   const double e_dip = board.heading_rms(dip.result.genes, dip.norm, 30);
+  std::printf("+-30 deg envelope: heading RMS %.2f deg magnitude-only (field rms %.4f), "
+              "%.2f deg with the accelerometer term (field rms %.4f)\n",
+              e_mag, magnitude.result.fitness.rms, e_dip, dip.result.fitness.rms);
   // The magnitude fit's residual is as small as the dip fit's (a good fitness), its heading not.
   EXPECT_LT(magnitude.result.fitness.rms, 1.05f * dip.result.fitness.rms);
   EXPECT_GT(e_mag, 3.0) << "magnitude-only heading error";
