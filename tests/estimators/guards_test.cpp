@@ -55,7 +55,7 @@ TEST(Guards, LmRejectsAMirrorOptimum) {
   o.start = start;
   const est::Fit fit = est::fit_lm(simulate(s), o);
   ASSERT_FALSE(fit.ok());
-  EXPECT_EQ(fit.error.rfind("lm: mirror solution: 1 - k00 = ", 0), 0u) << fit.error;
+  EXPECT_EQ(fit.error.rfind("mirror solution: 1 - k00 = ", 0), 0u) << fit.error;
 }
 
 // Started near the collapse, LM follows F down to I - K ≈ 0 and the guard rejects it.
@@ -66,7 +66,7 @@ TEST(Guards, LmRejectsACollapsedOptimum) {
   o.start = Genes9{-1.0, 0, 0, 0.99, 0, 0.99, 0, 0, 0.99};
   const est::Fit fit = est::fit_lm(simulate(s), o);
   ASSERT_FALSE(fit.ok());
-  EXPECT_NE(fit.error.find("lm: degenerate solution"), std::string::npos) << fit.error;
+  EXPECT_NE(fit.error.find("degenerate solution"), std::string::npos) << fit.error;
 }
 
 // A single great circle leaves directions of the nine parameters in which F does not change.

@@ -114,7 +114,7 @@ TEST(Lm, NarrowCapWithNoiseIsAnErrorNotAnAnswer) {
   s.min_z = 0.8;
   const est::Fit fit = est::fit_lm(simulate(s), {});
   ASSERT_FALSE(fit.ok());
-  EXPECT_EQ(fit.error.rfind("lm: degenerate solution: ", 0), 0u) << fit.error;
+  EXPECT_EQ(fit.error.rfind("degenerate solution: ", 0), 0u) << fit.error;
   for (double g : fit.genes) EXPECT_TRUE(std::isfinite(g));
 }
 
@@ -134,9 +134,9 @@ TEST(Lm, RejectsBadInputNamingTheSample) {
   auto data = simulate(s);
   data[17][1] = NAN;
   est::Fit fit = est::fit_lm(data, {});
-  EXPECT_EQ(fit.error, "lm: sample 17 axis 1 is not finite");
+  EXPECT_EQ(fit.error, "sample 17 axis 1 is not finite");
   fit = est::fit_lm(std::span(data).first(8), {});
-  EXPECT_EQ(fit.error, "lm: too few samples: 8 given, at least 9 needed");
+  EXPECT_EQ(fit.error, "too few samples: 8 given, at least 9 needed");
   est::LmOptions o;
   o.max_iterations = 0;
   EXPECT_FALSE(est::fit_lm(simulate(s), o).ok());

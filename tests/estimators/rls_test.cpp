@@ -120,7 +120,7 @@ TEST(Rls, ConversionReportsDivisionByZeroAndNegativeRoots) {
 TEST(Rls, HyperboloidDataIsAConversionErrorNotNaN) {
   const est::Fit fit = est::fit_rls(hyperboloid(500, 3), {});
   ASSERT_FALSE(fit.ok());
-  EXPECT_NE(fit.error.find("rls: cannot convert the linearised coefficients: root of a negative "
+  EXPECT_NE(fit.error.find("cannot convert the linearised coefficients: root of a negative "
                            "number: a1"),
             std::string::npos)
       << fit.error;
@@ -131,15 +131,15 @@ TEST(Rls, RejectsBadOptionsAndSamples) {
   Scenario s;
   auto data = simulate(s);
   EXPECT_EQ(est::fit_rls(data, {0.0, 1.0}).error,
-            "rls: the initial covariance must be positive and finite, not 0");
+            "the initial covariance must be positive and finite, not 0");
   EXPECT_EQ(est::fit_rls(data, {1e3, 0.0}).error,
-            "rls: the forgetting factor must be in (0, 1], not 0");
+            "the forgetting factor must be in (0, 1], not 0");
   EXPECT_EQ(est::fit_rls(data, {1e3, 1.5}).error,
-            "rls: the forgetting factor must be in (0, 1], not 1.5");
+            "the forgetting factor must be in (0, 1], not 1.5");
   data[3][2] = INFINITY;
-  EXPECT_EQ(est::fit_rls(data, {}).error, "rls: sample 3 axis 2 is not finite");
+  EXPECT_EQ(est::fit_rls(data, {}).error, "sample 3 axis 2 is not finite");
   EXPECT_EQ(est::fit_rls(std::span(data).first(5), {}).error,
-            "rls: too few samples: 5 given, at least 6 needed");
+            "too few samples: 5 given, at least 6 needed");
 }
 
 }  // namespace

@@ -68,11 +68,11 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   Fit fit;
   if (options.max_iterations < 1 || !(options.tolerance >= 0.0) ||
       !detail::finite(options.tolerance)) {
-    fit.error = "lm: max_iterations must be at least 1 and the tolerance finite and >= 0";
+    fit.error = "max_iterations must be at least 1 and the tolerance finite and >= 0";
     return fit;
   }
   if (auto e = detail::check_samples(samples, 9); !e.empty()) {
-    fit.error = "lm: " + e;
+    fit.error = e;
     return fit;
   }
 
@@ -87,12 +87,12 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
       fit.extra["start"] = "ellipsoid fit";
     } else {
       // Normalised samples lie near the unit sphere, so the identity is a reasonable start.
-      fit.extra["start"] = "identity (" + ell.error + ")";
+      fit.extra["start"] = "identity (ellipsoid fit failed: " + ell.error + ")";
     }
   }
   for (double v : start)
     if (!detail::finite(v)) {
-      fit.error = "lm: the start is not finite";
+      fit.error = "the start is not finite";
       return fit;
     }
   fit.extra["start_genes"] = start;
@@ -151,14 +151,14 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   fit.extra["mu"] = mu;
   if (collapsed >= 0) {
     static const char* const names[9] = {"", "", "", "1 - k00", "", "1 - k11", "", "", "1 - k22"};
-    fit.error = std::string("lm: degenerate solution: ") + names[collapsed] + " fell to " +
+    fit.error = std::string("degenerate solution: ") + names[collapsed] + " fell to " +
                 detail::num(1.0 - theta[collapsed]) +
                 " (F decreases towards I - K singular, every sample corrected to one point)";
     detail::summarise(fit, samples);
     return fit;
   }
   if (termination == nullptr) {
-    fit.error = "lm: did not converge in " + std::to_string(fit.iterations) +
+    fit.error = "did not converge in " + std::to_string(fit.iterations) +
                 " iterations (last relative decrease of F " + detail::num(last_decrease) + ")";
     detail::summarise(fit, samples);
     return fit;
@@ -166,7 +166,7 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   fit.extra["termination"] = termination;
   detail::summarise(fit, samples);
   if (auto e = check_genes(fit.genes, samples); !e.empty()) {
-    fit.error = "lm: " + e;
+    fit.error = e;
     return fit;
   }
   // Every gene must be determined by the data: JᵀJ at the optimum must have full rank. Planar
@@ -174,7 +174,7 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   const Eigen::SelfAdjointEigenSolver<Mat9> eig(ne.h);
   const Vec9 ev = eig.eigenvalues();
   if (!(ev[0] > 1e-12 * ev[8])) {
-    fit.error = "lm: degenerate solution: the samples do not determine all nine parameters "
+    fit.error = "degenerate solution: the samples do not determine all nine parameters "
                 "(JᵀJ condition " + detail::num(ev[0] / ev[8]) + "); cover more of the sphere";
     return fit;
   }
