@@ -5,6 +5,7 @@ add_library(ahrs_app STATIC
   src/calibration.cpp
   src/cal_store.cpp
   src/cal_job.cpp
+  src/coverage.cpp
   src/sampler.cpp
   src/heading.cpp
   src/quality.cpp

@@ -183,6 +183,37 @@ TEST(FirmwareControl, SampleDividerKeepsEveryNthReading) {
     ASSERT_EQ(manoeuvre_reading((k0 + 3 * i) * 10000, Distortion{}).mag[1], d.samples[i].mag[1]) << i;
 }
 
+TEST(FirmwareControl, CoverageTargetEndsCollectionEarly) {
+  // The scripted manoeuvre spirals from pole to pole: after about half of its 4096 points the
+  // lower hemisphere is still missing, so a target of 100 % needs nearly all of them while
+  // 50 % is reached about halfway.
+  Bench b = manoeuvre_bench();
+  b.hello();
+  proto::CalStart s = settings(4096, 20);
+  s.coverage_target = 0.5f;
+  expect_ack(b.request(s));
+  const auto r = poll_until_result(b, 10000);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, ErrorCode::ok) << proto::error_code_text(r->status);
+  EXPECT_LT(r->dataset_count, 4096 * 3 / 4);
+  EXPECT_GT(r->dataset_count, 4096 / 4);
+  EXPECT_GE(r->coverage, 0.5f);
+  EXPECT_EQ(b.app->job().dataset().count, r->dataset_count);
+}
+
+TEST(FirmwareControl, GivenFieldStrengthSetsTheScale) {
+  Bench b = manoeuvre_bench();
+  b.hello();
+  proto::CalStart s = settings(512, 20);
+  s.field_ut = 50.0f;  // 500 counts at 0.1 µT per count
+  expect_ack(b.request(s));
+  const auto r = poll_until_result(b, 10000);
+  ASSERT_TRUE(r);
+  EXPECT_FLOAT_EQ(r->scale, 500.0f);
+  s.field_ut = -1.0f;
+  expect_nack(b.request(s), ErrorCode::bad_value);
+}
+
 TEST(FirmwareControl, DatasetRequestsOutOfRange) {
   Bench b = manoeuvre_bench();
   b.hello();

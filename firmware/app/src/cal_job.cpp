@@ -1,7 +1,5 @@
 #include "ahrs/app/cal_job.hpp"
 
-#include <math.h>
-
 #include "ahrs/protocol/crc32c.hpp"
 
 namespace ahrs::app {
@@ -41,7 +39,7 @@ Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t d
   reported_us_ = now_us;
   reported_generation_ = 0;
   reported_samples_ = 0;
-  cells_ = 0;
+  coverage_.reset();
   ended_ = false;
   set_phase(CalPhase::collecting);
   return Status::ok;
@@ -56,16 +54,11 @@ bool CalJob::add_sample(const SensorReading& r) {
     s.acc[i] = r.acc[i];
   }
   crc_ = ahrs::protocol::crc32c_sample(crc_, s.mag, s.acc);
-  if (data_.count == 0) {
-    for (int i = 0; i < 3; ++i) lo_[i] = hi_[i] = r.mag[i];
-  }
-  for (int i = 0; i < 3; ++i) {
-    if (r.mag[i] < lo_[i]) lo_[i] = r.mag[i];
-    if (r.mag[i] > hi_[i]) hi_[i] = r.mag[i];
-  }
+  coverage_.add(r.mag);
   ++data_.count;
   const bool full = data_.count >= settings_.sample_count;
-  if (data_.count % one_percent(settings_.sample_count) == 0 || full) cover();
+  // Re-binned at every 1 % of the collection: about 0.4 M sample visits for 4096 samples.
+  if (data_.count % one_percent(settings_.sample_count) == 0 || full) coverage_.refresh(data_);
   // A coverage target ends collection early, but never below what the GA needs.
   const bool covered = settings_.coverage_target > 0.0f && coverage() >= settings_.coverage_target &&
                        data_.count >= settings_.ga.subset &&
@@ -73,38 +66,6 @@ bool CalJob::add_sample(const SensorReading& r) {
   if (!full && !covered) return false;
   set_phase(CalPhase::normalising);
   return true;
-}
-
-// Coverage as a live hint for the technician: the direction of each sample from the centre of the
-// bounding box so far, binned into 4 bands of equal z (equal area, Archimedes) × 8 sectors of 45°.
-// Recomputed over all samples at every 1 % of the collection, so cells follow the centre as it
-// settles (about 0.4 M sample visits over a whole 4096-sample collection).
-void CalJob::cover() {
-  float c[3];
-  for (int i = 0; i < 3; ++i) c[i] = 0.5f * (static_cast<float>(lo_[i]) + static_cast<float>(hi_[i]));
-  uint32_t cells = 0;
-  for (uint32_t k = 0; k < data_.count; ++k) {
-    const int16_t* m = data_.samples[k].mag;
-    const float x = static_cast<float>(m[0]) - c[0];
-    const float y = static_cast<float>(m[1]) - c[1];
-    const float z = static_cast<float>(m[2]) - c[2];
-    const float len = sqrtf(x * x + y * y + z * z);
-    if (!(len > 0.0f)) continue;
-    const float uz = z / len;
-    const uint32_t band = uz < -0.5f ? 0u : uz < 0.0f ? 1u : uz < 0.5f ? 2u : 3u;
-    const float ax = x < 0.0f ? -x : x;
-    const float ay = y < 0.0f ? -y : y;
-    const uint32_t quadrant = (x < 0.0f ? 1u : 0u) * 2u + (y < 0.0f ? 1u : 0u);
-    const uint32_t sector = quadrant * 2u + (ay > ax ? 1u : 0u);
-    cells |= 1u << (band * 8u + sector);
-  }
-  cells_ = cells;
-}
-
-float CalJob::coverage() const {
-  uint32_t hit = 0;
-  for (uint32_t c = cells_; c != 0; c &= c - 1) ++hit;
-  return static_cast<float>(hit) / static_cast<float>(kCoverageCells);
 }
 
 uint32_t CalJob::slice_generations() const {

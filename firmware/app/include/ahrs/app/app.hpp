@@ -15,8 +15,9 @@
 // poll() returns true while calibration work is pending: the main loop must then call it again
 // at once (never idle or sleep while the GA runs; its cost is measured on the board).
 //
-// Memory: the App holds about 75 KB (the 48 KB dataset, the GA's ~17 KB, link buffers), so the
-// ports give it static storage (e.g. `static ahrs::app::App app(...)`), never a small stack.
+// Memory: the App holds about 66 KB (the 48 KB dataset, the GA's ~14 KB, 2 KB transmit queue,
+// frame buffers), so the ports give it static storage (e.g. `static ahrs::app::App app(...)`),
+// never a small stack.
 #pragma once
 #include <cstddef>
 #include <cstdint>

@@ -11,6 +11,7 @@
 #pragma once
 #include <cstdint>
 
+#include "ahrs/app/coverage.hpp"
 #include "ahrs/app/hal.hpp"
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
@@ -20,7 +21,6 @@ namespace ahrs::app {
 
 inline constexpr uint32_t kSliceResiduals = 16384;
 inline constexpr uint64_t kProgressIntervalUs = 250000;  // report at least every 250 ms
-inline constexpr uint32_t kCoverageCells = 32;           // 4 bands of equal area × 8 sectors
 
 enum class CalPhase : uint8_t {
   idle = 0,
@@ -46,7 +46,7 @@ struct CalProgress {
   CalPhase phase;
   uint32_t samples;       // collected so far
   uint32_t sample_count;  // of this many
-  float coverage;         // 0..1, share of the coverage cells hit (live indicator, see cal_job.cpp)
+  float coverage;         // 0..1, share of the coverage cells hit (coverage.hpp)
   uint32_t generation;
   uint32_t generations;
   float best_fitness;
@@ -104,12 +104,11 @@ class CalJob {
   const ahrs::core::Dataset& dataset() const { return data_; }
   uint32_t dataset_id() const { return dataset_id_; }
   uint32_t dataset_crc() const { return crc_; }  // CRC-32C of the samples so far
-  float coverage() const;
+  float coverage() const { return coverage_.coverage(); }
   const CalJobSettings& settings() const { return settings_; }
 
  private:
   void set_phase(CalPhase p);
-  void cover();
   uint32_t slice_generations() const;
 
   CalPhase phase_ = CalPhase::idle;
@@ -128,10 +127,7 @@ class CalJob {
   uint64_t reported_us_ = 0;
   uint32_t reported_generation_ = 0;
   uint32_t reported_samples_ = 0;
-  // Live coverage: the bounding box of the counts so far gives a provisional centre.
-  int16_t lo_[3]{};
-  int16_t hi_[3]{};
-  uint32_t cells_ = 0;  // bitmap of coverage cells hit, kCoverageCells bits
+  CoverageMeter coverage_{};
 };
 
 }  // namespace ahrs::app
