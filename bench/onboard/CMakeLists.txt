@@ -1,0 +1,17 @@
+# On-board cost of the GA: the Cortex-M4F image under QEMU (-icount shift=3), driven over its
+# pty by a small protocol client; see bench/README.md. The client library is shared with
+# tests/qemu.
+include(firmware_image.cmake)
+find_package(CLI11 REQUIRED)
+
+add_library(ahrs_onboard STATIC qemu_process.cpp board_link.cpp replay.cpp)
+target_include_directories(ahrs_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ahrs_onboard PUBLIC ahrs_protocol ahrs_core ahrs_fastga)
+target_compile_definitions(ahrs_onboard PUBLIC AHRS_RUN_QEMU="${AHRS_RUN_QEMU}"
+                                               AHRS_FIRMWARE_ELF="${AHRS_FIRMWARE_ELF}")
+
+add_executable(ahrs-onboard-bench main.cpp)
+target_link_libraries(ahrs-onboard-bench PRIVATE ahrs_onboard CLI11::CLI11)
+if(AHRS_FIRMWARE_TARGET)
+  add_dependencies(ahrs-onboard-bench ${AHRS_FIRMWARE_TARGET})
+endif()

@@ -1,0 +1,257 @@
+// ahrs-onboard-bench: what the GA costs on the Cortex-M4F. Runs each preset on the firmware image
+// under QEMU (scripts/run-qemu: -icount shift=3, sleep=off), reads the board's own device time
+// of the GA phase from cal_result, and converts it:
+//
+//   instructions = elapsed_us × 125
+//     -icount shift=3: QEMU advances its virtual clock by 2^3 ns per guest instruction, so the
+//     25 MHz timer (40 ns per tick) moves one tick per 5 instructions and 1 µs of device time is
+//     125 instructions; exact while the CPU executes (the App never sleeps during the GA), to
+//     the 1 µs resolution of the report (±125 instructions). The count covers everything the
+//     CPU did in that phase: the GA, and the App's sampling at its rate (100 Hz) and link work.
+//
+//   cycles on a real Cortex-M4F ≈ inner-loop instructions × its cycles per instruction
+//                                 + all other instructions × 1.3
+//     The inner loop is the one formula of every residual (fitness.hpp). Its instruction mix is
+//     read from the image's disassembly (arm-none-eabi-objdump) and costed with the Cortex-M4
+//     TRM's timings: VSQRT 14 cycles, VFMA/VMLA 3, VLDR/VSTR 2 (no credit for pipelining),
+//     taken branch 1 + 2 (pipeline refill), other FP and integer instructions 1. The residuals
+//     evaluated come from the host replay of the same run, which counts them. The rest (subset
+//     draw, selection, mutation, sorting, the App) is integer code, costed at 1.3 cycles per
+//     instruction (loads, stores and branches above 1). Time = cycles / 100 MHz.
+//
+// With --verify (default) every run's dataset is downloaded and replayed on the host
+// (daemon/fastga): the table says whether the result was bit-identical.
+#include <CLI/CLI.hpp>
+#include <array>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "ahrs/core/normalise.hpp"
+#include "ahrs/fastga/fastga.hpp"
+#include "board_link.hpp"
+#include "qemu_process.hpp"
+#include "replay.hpp"
+
+namespace {
+
+using namespace onboard;
+namespace core = ahrs::core;
+
+constexpr double kInstructionsPerUs = 125.0;  // 1000 ns / 2^3 ns
+constexpr double kOtherCpi = 1.3;
+constexpr double kClockHz = 100e6;
+
+// Residuals counted by the host replay: every individual × sample the evaluator sees. The
+// evaluator's signature is (population, count, <sample arrays>, count_samples, <sums>): the one
+// uint32_t after the population count is the number of samples.
+uint64_t g_residuals = 0;
+core::PopulationEvaluator g_inner = nullptr;
+
+template <class T>
+uint64_t samples_of(T v) {
+  if constexpr (std::is_same_v<T, uint32_t>) return v;
+  else return 0;
+}
+
+template <class F>
+struct Counting;
+template <class... A>
+struct Counting<void (*)(const core::Genes*, uint32_t, A...)> {
+  static void call(const core::Genes* pop, uint32_t n, A... rest) {
+    g_residuals += n * (samples_of(rest) + ...);
+    g_inner(pop, n, rest...);
+  }
+};
+
+// Cycles of one instruction on a Cortex-M4F (see the header).
+double cycles_of(const std::string& mnemonic) {
+  const auto starts = [&](const char* p) { return mnemonic.rfind(p, 0) == 0; };
+  if (starts("vsqrt") || starts("vdiv")) return 14;
+  if (starts("vfma") || starts("vfms") || starts("vfnm") || starts("vmla") || starts("vmls") ||
+      starts("vnml"))
+    return 3;
+  if (starts("vldr") || starts("vstr")) return 2;
+  if (mnemonic == "b" || starts("b.") || starts("bne") || starts("beq") || starts("bcc") ||
+      starts("bcs") || starts("bhi") || starts("bls") || starts("bgt") || starts("blt") ||
+      starts("bge") || starts("ble") || starts("bmi") || starts("bpl") || starts("cbz") ||
+      starts("cbnz"))
+    return 3;
+  return 1;
+}
+
+struct LoopMix {
+  std::vector<std::string> mnemonics;  // the loop body, in order
+  double cycles = 0;
+};
+
+// The innermost loop (the shortest backward branch) of the core's scalar evaluator.
+LoopMix inner_loop(const std::string& elf) {
+  const std::string cmd = "arm-none-eabi-objdump -d --no-show-raw-insn '" + elf + "'";
+  std::unique_ptr<FILE, int (*)(FILE*)> p(::popen(cmd.c_str(), "r"), ::pclose);
+  if (!p) throw std::runtime_error("cannot run arm-none-eabi-objdump");
+  std::vector<std::pair<uint32_t, std::string>> body;
+  bool in_function = false;
+  char line[512];
+  static const std::regex insn(R"(^\s*([0-9a-f]+):\s+([a-z0-9.]+)\s*([^@;]*))");
+  static const std::regex target(R"(^([0-9a-f]+) <)");
+  std::vector<std::array<uint32_t, 2>> back_branches;  // {from, to}
+  while (std::fgets(line, sizeof line, p.get())) {
+    const std::string s(line);
+    if (s.find(">:") != std::string::npos) {
+      in_function = s.find("evaluate_population_scalar") != std::string::npos;
+      continue;
+    }
+    if (!in_function) continue;
+    std::smatch m;
+    if (!std::regex_search(s, m, insn)) continue;
+    const uint32_t addr = std::stoul(m[1], nullptr, 16);
+    const std::string mnem = m[2];
+    body.emplace_back(addr, mnem);
+    std::smatch t;
+    const std::string ops = m[3];
+    if (mnem[0] == 'b' && std::regex_search(ops, t, target)) {
+      const uint32_t to = std::stoul(t[1], nullptr, 16);
+      if (to < addr) back_branches.push_back({addr, to});
+    }
+  }
+  if (back_branches.empty())
+    throw std::runtime_error("no loop found in evaluate_population_scalar of " + elf);
+  auto best = back_branches.front();
+  for (const auto& b : back_branches)
+    if (b[0] - b[1] < best[0] - best[1]) best = b;
+  LoopMix mix;
+  for (const auto& [addr, mnem] : body)
+    if (addr >= best[1] && addr <= best[0]) {
+      mix.mnemonics.push_back(mnem);
+      mix.cycles += cycles_of(mnem);
+    }
+  return mix;
+}
+
+struct Row {
+  std::string preset;
+  proto::CalStart start;
+  proto::CalResult result;
+  uint64_t residuals = 0;
+  std::string verify;  // "bit-identical", the first difference, or "-"
+  uint32_t stack = 0;
+};
+
+Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t generations,
+               uint32_t rate_hz, bool verify, double timeout_s) {
+  Row row;
+  row.preset = preset;
+  row.start = cal_start_preset(preset, generations);
+  QemuBoard board(paths, {"--seed", "1"});
+  BoardLink link(board.pty());
+  link.hello();
+  if (rate_hz != 100) {
+    proto::SetSampleRate r;
+    r.rate_hz = static_cast<uint16_t>(rate_hz);
+    link.command(r);
+  }
+  std::fprintf(stderr, "onboard: %s: %u generations of %u x %u on the board...\n", preset.c_str(),
+               row.start.generations, row.start.population, row.start.subset);
+  row.result = calibrate(link, row.start, timeout_s);
+  row.verify = "-";
+  const Download d = download(link);
+  if (d.crc != row.result.dataset_crc) throw std::runtime_error(preset + ": dataset CRC mismatch");
+  // Counting replay on the host: the residuals of this run (and a first bit-identity check).
+  {
+    core::Normalisation norm{};
+    if (core::normalise_sphere_fit(*d.data, norm) != core::Status::ok)
+      throw std::runtime_error(preset + ": host normalisation failed");
+    core::GaResult r{};
+    g_residuals = 0;
+    ahrs::fastga::RunOptions o;
+    g_inner = ahrs::fastga::fastest_evaluator().function;
+    o.evaluator = {"counting", &Counting<core::PopulationEvaluator>::call};
+    if (ahrs::fastga::run_ga(*d.data, norm, ga_settings(d.info.settings), r, o) !=
+        core::Status::ok)
+      throw std::runtime_error(preset + ": host replay failed");
+    row.residuals = g_residuals;
+  }
+  if (verify) {
+    const std::string diff = compare(row.result, replay(d));
+    row.verify = diff.empty() ? "bit-identical" : "DIFFERS: " + diff;
+  }
+  board.stop();
+  if (const auto s = board.stack_high_water()) row.stack = s->first;
+  return row;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"On-board cost of the GA: the Cortex-M4F image under QEMU (-icount shift=3)"};
+  std::vector<std::string> presets{"paper", "fast", "small"};
+  uint32_t generations = 0;
+  uint32_t rate_hz = 100;
+  bool no_verify = false;
+  double timeout_s = 1800;
+  QemuPaths paths{AHRS_RUN_QEMU, AHRS_FIRMWARE_ELF};
+  cli.add_option("--presets", presets, "presets to run: paper (7500 x 32 x 64), fast, small")
+      ->delimiter(',');
+  cli.add_option("--generations", generations, "override every preset's generation count");
+  cli.add_option("--rate", rate_hz, "sensor sample rate of the board during the run, Hz")
+      ->check(CLI::Range(1, 1000));
+  cli.add_flag("--no-verify", no_verify, "skip the bit-identity check of the host replay");
+  cli.add_option("--timeout", timeout_s, "wall-clock seconds allowed per run");
+  cli.add_option("--elf", paths.elf, "firmware image")->check(CLI::ExistingFile);
+  cli.add_option("--run-qemu", paths.run_qemu, "scripts/run-qemu")->check(CLI::ExistingFile);
+  CLI11_PARSE(cli, argc, argv);
+  for (const auto& p : presets)
+    if (p != "paper" && p != "fast" && p != "small") {
+      std::fprintf(stderr, "ahrs-onboard-bench: --presets: unknown preset '%s'\n", p.c_str());
+      return 2;
+    }
+
+  try {
+    const LoopMix loop = inner_loop(paths.elf);
+    const double loop_n = static_cast<double>(loop.mnemonics.size());
+    std::vector<Row> rows;
+    for (const auto& p : presets)
+      rows.push_back(run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s));
+
+    std::printf("Cortex-M4F image %s\n", paths.elf.c_str());
+    std::printf("inner loop (one residual): %zu instructions, %.0f cycles (%.2f per instruction):",
+                loop.mnemonics.size(), loop.cycles, loop.cycles / loop_n);
+    std::map<std::string, int> count;
+    for (const auto& m : loop.mnemonics) ++count[m];
+    for (const auto& [m, n] : count) std::printf(" %s×%d", m.c_str(), n);
+    std::printf("\nsample rate during the GA: %u Hz\n\n", rate_hz);
+    std::printf("%-6s %-13s %10s %12s %14s %9s %8s %12s %9s %7s  %s\n", "preset",
+                "gen×pop×sub", "residuals", "GA µs", "instructions", "instr/res", "loop %",
+                "est. cycles", "s@100MHz", "stack", "host replay");
+    for (const Row& r : rows) {
+      const double instr = static_cast<double>(r.result.elapsed_us) * kInstructionsPerUs;
+      const double res = static_cast<double>(r.residuals);
+      const double in_loop = res * loop_n;
+      const double other = instr > in_loop ? instr - in_loop : 0.0;
+      const double cycles = res * loop.cycles + other * kOtherCpi;
+      char shape[32];
+      std::snprintf(shape, sizeof shape, "%u×%u×%u", r.start.generations, r.start.population,
+                    r.start.subset);
+      std::printf("%-6s %-13s %10.4g %12llu %14.4g %9.1f %7.1f%% %12.4g %9.2f %7u  %s\n",
+                  r.preset.c_str(), shape, res, static_cast<unsigned long long>(r.result.elapsed_us),
+                  instr, instr / res, 100.0 * in_loop / instr, cycles, cycles / kClockHz, r.stack,
+                  r.verify.c_str());
+    }
+    std::printf("\ninstructions = GA µs × 125 (exact with -icount shift=3, ±125); "
+                "cycles = residuals × %.0f + other instructions × %.1f; target: paper preset "
+                "<= 5e8 instructions\n",
+                loop.cycles, kOtherCpi);
+    for (const Row& r : rows)
+      if (r.verify.rfind("DIFFERS", 0) == 0) return 1;
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ahrs-onboard-bench: %s\n", e.what());
+    return 1;
+  }
+}

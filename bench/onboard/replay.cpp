@@ -1,0 +1,153 @@
+#include "replay.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <sstream>
+
+#include "ahrs/core/normalise.hpp"
+#include "ahrs/fastga/fastga.hpp"
+#include "ahrs/protocol/crc32c.hpp"
+
+namespace onboard {
+
+namespace core = ahrs::core;
+
+proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) {
+  proto::CalStart m;  // the defaults are the paper's Table 1
+  m.preset = proto::Preset::paper;
+  if (name == "paper") {
+  } else if (name == "fast") {
+    m.preset = proto::Preset::custom;
+    m.generations = 1500;
+  } else if (name == "small") {
+    m.preset = proto::Preset::custom;
+    m.population = 16;
+    m.subset = 32;
+  } else {
+    throw LinkError("unknown preset '" + name + "' (paper, fast, small)");
+  }
+  if (generations > 0) {
+    m.generations = generations;
+    if (generations != 7500) m.preset = proto::Preset::custom;
+  }
+  m.seed = 42;
+  return m;
+}
+
+core::GaSettings ga_settings(const proto::CalStart& m) {
+  core::GaSettings s;
+  s.population = m.population;
+  s.subset = m.subset;
+  s.generations = m.generations;
+  s.elite = m.elite;
+  s.mutation_probability = m.mutation_probability;
+  s.crossover_probability = m.crossover_probability;
+  s.h0 = m.h0;
+  s.tolerance = m.tolerance;
+  s.selection = m.selection == proto::Selection::tournament ? core::Selection::tournament
+                                                            : core::Selection::roulette;
+  s.tournament_size = m.tournament_size;
+  s.bounds.bias = m.bound_bias;
+  s.bounds.gain = m.bound_gain;
+  s.bounds.misalignment = m.bound_misalignment;
+  s.seed = m.seed;
+  return s;
+}
+
+proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start, double timeout_s) {
+  const uint32_t id = link.command(start);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    const double left =
+        timeout_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (left <= 0) throw LinkError("no cal_result for run " + std::to_string(id) + " in time");
+    proto::CalResult r;
+    if (link.wait_event(r, std::min(left, 1.0))) {
+      if (r.dataset_id == id) return r;
+      continue;
+    }
+    link.take_events();  // progress and other events are not needed here
+    // The result event is lost if the host did not read in time (the board drops events when
+    // the link backs up): once the run has ended, ask for the result.
+    const auto p = link.get<proto::CalStatus, proto::CalProgress>(proto::CalStatus{});
+    if (p.dataset_id == id && (p.phase == proto::CalPhase::done ||
+                               p.phase == proto::CalPhase::failed ||
+                               p.phase == proto::CalPhase::cancelled)) {
+      r = link.get<proto::CalResultGet, proto::CalResult>(proto::CalResultGet{});
+      if (r.dataset_id == id) return r;
+    }
+  }
+}
+
+Download download(BoardLink& link) {
+  Download d;
+  d.info = link.get<proto::DatasetInfoGet, proto::DatasetInfo>(proto::DatasetInfoGet{});
+  if (d.info.count > core::kDatasetCapacity)
+    throw LinkError("dataset_info: count " + std::to_string(d.info.count) + " above capacity");
+  d.data->count = d.info.count;
+  d.data->mag_scale = d.info.mag_scale;
+  d.data->acc_scale = d.info.acc_scale;
+  uint32_t crc = 0;
+  for (uint32_t off = 0; off < d.info.count; off += proto::kMaxChunkSamples) {
+    proto::DatasetRead rq;
+    rq.dataset_id = d.info.dataset_id;
+    rq.offset = off;
+    rq.count = static_cast<uint8_t>(std::min<uint32_t>(proto::kMaxChunkSamples, d.info.count - off));
+    const auto ch = link.get<proto::DatasetRead, proto::DatasetChunk>(rq);
+    if (ch.offset != off || ch.count != rq.count || ch.dataset_id != rq.dataset_id)
+      throw LinkError("dataset_chunk at " + std::to_string(off) + ": not the chunk asked for");
+    for (uint32_t i = 0; i < ch.count; ++i) {
+      core::RawSample& s = d.data->samples[off + i];
+      std::memcpy(s.mag, ch.samples[i].mag, sizeof s.mag);
+      std::memcpy(s.acc, ch.samples[i].acc, sizeof s.acc);
+      crc = proto::crc32c_sample(crc, s.mag, s.acc);
+    }
+  }
+  d.crc = crc;
+  return d;
+}
+
+Replay replay(const Download& d) {
+  const proto::CalStart& m = d.info.settings;
+  Replay r;
+  r.status = m.field_ut > 0.0f
+                 ? core::normalise_with_field(*d.data, m.field_ut / d.info.mag_scale, r.norm)
+                 : core::normalise_sphere_fit(*d.data, r.norm);
+  if (r.status != core::Status::ok) return r;
+  r.status = ahrs::fastga::run_ga(*d.data, r.norm, ga_settings(m), r.result);
+  return r;
+}
+
+namespace {
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+std::string compare(const proto::CalResult& board, const Replay& host) {
+  std::ostringstream out;
+  out.precision(9);
+  if (host.status != core::Status::ok) {
+    out << "host replay failed: " << core::status_text(host.status);
+    return out.str();
+  }
+  auto check = [&](const char* what, float b, float h) {
+    if (out.tellp() == 0 && !same_bits(b, h)) out << what << ": board " << b << ", host " << h;
+  };
+  for (int i = 0; i < 9; ++i) check(("gene " + std::to_string(i)).c_str(), board.genes[i],
+                                    host.result.genes.s[i]);
+  for (int i = 0; i < 3; ++i) check(("centre " + std::to_string(i)).c_str(), board.centre[i],
+                                    host.norm.centre[i]);
+  check("scale", board.scale, host.norm.scale);
+  check("sse", board.sse, host.result.fitness.sse);
+  check("rms", board.rms, host.result.fitness.rms);
+  check("mean_abs", board.mean_abs, host.result.fitness.mean_abs);
+  if (out.tellp() == 0 && board.generations != host.result.generations)
+    out << "generations: board " << board.generations << ", host " << host.result.generations;
+  if (out.tellp() == 0 && board.seed != host.result.seed)
+    out << "seed: board " << board.seed << ", host " << host.result.seed;
+  return out.str();
+}
+
+}  // namespace onboard

@@ -1,0 +1,49 @@
+// The host side of an on-board calibration: start it, wait for its result, download the exact
+// dataset the board used and replay the GA on the host (daemon/fastga, the core's own GA with a
+// vectorised evaluator) to compare with the board's result bit for bit.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "ahrs/core/dataset.hpp"
+#include "ahrs/core/ga.hpp"
+#include "board_link.hpp"
+
+namespace onboard {
+
+// cal_start for a preset: "paper" (Table 1 of the paper: 4096 samples, population 32, subset
+// 64, 7500 generations) and "fast" / "small" (fewer generations / a smaller population and
+// subset, same dataset). generations > 0 overrides the preset's count.
+proto::CalStart cal_start_preset(const std::string& name, uint32_t generations = 0);
+
+// The GA settings the board runs for a cal_start (the mapping of firmware/app's commands.cpp;
+// archive_interval keeps the core's default, as on the board).
+ahrs::core::GaSettings ga_settings(const proto::CalStart& m);
+
+// Sends cal_start, then waits up to timeout_s (wall time) for the run's cal_result event.
+proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start, double timeout_s);
+
+struct Download {
+  proto::DatasetInfo info;
+  std::unique_ptr<ahrs::core::Dataset> data = std::make_unique<ahrs::core::Dataset>();
+  uint32_t crc = 0;  // computed here over the samples received
+};
+
+// dataset_info and every sample, 20 per dataset_read.
+Download download(BoardLink& link);
+
+struct Replay {
+  ahrs::core::Status status = ahrs::core::Status::ok;
+  ahrs::core::Normalisation norm{};
+  ahrs::core::GaResult result{};
+};
+
+// The host replay: the normalisation the board computes (sphere fit, or field_ut) and the GA.
+Replay replay(const Download& d);
+
+// Empty when the board's result equals the replay bit for bit (genes, centre, scale, sse, rms,
+// mean_abs, generations, seed), else a description of the first difference.
+std::string compare(const proto::CalResult& board, const Replay& host);
+
+}  // namespace onboard

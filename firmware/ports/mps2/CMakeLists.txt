@@ -1,0 +1,28 @@
+# The Cortex-M4F image for QEMU's mps2-an386 board (cross build only; see firmware/CMakeLists.txt).
+# Run it with scripts/run-qemu; tests/qemu and bench/onboard drive it over its serial port.
+# Output: firmware.elf and firmware.map; the link prints the use of the flash and RAM budget
+# (mps2.ld: 256 KB / 96 KB, the link fails beyond it), then arm-none-eabi-size, then a check that
+# no heap was linked in.
+if(NOT CMAKE_CROSSCOMPILING)
+  return()
+endif()
+# The App class is being finished in firmware/app; the image needs it.
+if(NOT TARGET ahrs_app OR NOT EXISTS ${PROJECT_SOURCE_DIR}/firmware/app/src/app.cpp)
+  message(STATUS "firmware/ports/mps2: no App yet, firmware.elf not built")
+  return()
+endif()
+
+set(ld_script ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
+add_executable(firmware.elf startup.cpp main.cpp uart.cpp clock.cpp semihost.cpp console.cpp
+                            nv_semihost.cpp stack.cpp boot_args.cpp)
+set_target_properties(firmware.elf PROPERTIES SUFFIX "" LINK_DEPENDS ${ld_script})
+target_link_libraries(firmware.elf PRIVATE ahrs_app ahrs_physics ahrs_core ahrs_protocol m)
+ahrs_portable(firmware.elf)
+target_compile_options(firmware.elf PRIVATE -fno-math-errno)
+target_link_options(firmware.elf PRIVATE -T${ld_script} -nostartfiles
+                    -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/firmware.map -Wl,--print-memory-usage)
+add_custom_command(TARGET firmware.elf POST_BUILD
+  COMMAND arm-none-eabi-size $<TARGET_FILE:firmware.elf>
+  COMMAND ${CMAKE_COMMAND} -DNM=arm-none-eabi-nm -DELF=$<TARGET_FILE:firmware.elf>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap.cmake
+  COMMENT "firmware.elf: flash = text + data, RAM = data + bss (stack included)")
