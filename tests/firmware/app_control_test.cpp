@@ -129,6 +129,7 @@ TEST(FirmwareControl, CalStartFieldsAreCheckedAndNamedByOffset) {
       {[](proto::CalStart& s) { s.tolerance = 0.2f; }, "tolerance"},
       {[](proto::CalStart& s) { s.bound_gain = 1.0f; }, "bound_gain"},
       {[](proto::CalStart& s) { s.use_accelerometer = true; }, "use_accelerometer"},
+      {[](proto::CalStart& s) { s.accel_weight = -1; }, "accel_weight"},
       {[](proto::CalStart& s) { s.min_angle_deg = 5; }, "min_angle_deg"},
       {[](proto::CalStart& s) { s.coverage_target = 1.5f; }, "coverage_target"},
   };

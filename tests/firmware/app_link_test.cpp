@@ -55,6 +55,7 @@ TEST(FirmwareLink, BootAnnouncesItselfWithALogEvent) {
   const auto logs = b.events_of<proto::Log>();
   ASSERT_FALSE(logs.empty());
   EXPECT_EQ(logs[0].code, proto::log_code::boot);
+  EXPECT_STREQ(logs[0].text, "ahrs firmware 0.1.0");
   EXPECT_EQ(b.events[0].header.seq, 0u);  // event counter: 0 for the first event after reset
   EXPECT_EQ(b.events[0].header.session, 0u);  // before any hello
 }
@@ -250,6 +251,11 @@ TEST(FirmwareLink, GarbageBetweenFramesIsSurvived) {
   r = b.await_reply(50);
   ASSERT_TRUE(r);
   EXPECT_TRUE(r->is<proto::PingReply>());
+  // The board said so, once (rate limited to one warning a second).
+  b.run_for(1100000, 10000);
+  int link_logs = 0;
+  for (const auto& l : b.events_of<proto::Log>()) link_logs += l.code == proto::log_code::link_error;
+  EXPECT_EQ(link_logs, 1);
 }
 
 TEST(FirmwareLink, TurntableOnlyWhenTheBoardHasOne) {

@@ -75,7 +75,13 @@ void App::boot() {
   }
   next_dataset_id_ = boot_id_;
   (void)sampler_.set_rate(kDefaultRateHz, now);
-  log(proto::LogLevel::info, proto::log_code::boot, "ahrs firmware 0.1.0", 0, false);
+  char version[proto::kLogTextMax + 1] = "ahrs firmware ";
+  append_number(version, sizeof version, kFirmwareMajor);
+  append(version, sizeof version, ".");
+  append_number(version, sizeof version, kFirmwareMinor);
+  append(version, sizeof version, ".");
+  append_number(version, sizeof version, kFirmwarePatch);
+  log(proto::LogLevel::info, proto::log_code::boot, version, 0, false);
   for (uint32_t s = 0; s < kSlotCount; ++s) {
     if (store_.slot(s).state != SlotState::corrupt) continue;
     char text[proto::kLogTextMax + 1] = "slot ";
@@ -283,6 +289,11 @@ void App::stream(const SensorReading& r, uint64_t t_us, uint32_t seq) {
   }
 }
 
+uint32_t App::link_rejects() const {
+  const proto::DecoderCounters& d = decoder_.counters();
+  return d.crc_errors + d.oversize + d.short_frames + d.bad_header;
+}
+
 void App::warn_rate_limited(uint64_t now_us) {
   // At most one warning per second for each kind of loss, carrying the running total.
   if (now_us - last_warning_us_ < kLogIntervalUs) return;
@@ -291,6 +302,11 @@ void App::warn_rate_limited(uint64_t now_us) {
     last_warning_us_ = now_us;
     log(proto::LogLevel::warning, proto::log_code::stream_overrun, "link too slow, frames dropped: ",
         dropped_logged_, true);
+  } else if (link_rejects() != link_rejects_logged_) {
+    link_rejects_logged_ = link_rejects();
+    last_warning_us_ = now_us;
+    log(proto::LogLevel::warning, proto::log_code::link_error, "frames rejected (CRC, size), total: ",
+        link_rejects_logged_, true);
   } else if (counters_.sensor_failures != sensor_failures_logged_) {
     sensor_failures_logged_ = counters_.sensor_failures;
     last_warning_us_ = now_us;

@@ -65,6 +65,7 @@ const void* bad_cal_start_field(const proto::CalStart& m) {
   if (!(m.bound_misalignment > 0.0f && m.bound_misalignment <= 1.0f)) return &m.bound_misalignment;
   if (!(m.field_ut >= 0.0f)) return &m.field_ut;
   if (m.use_accelerometer) return &m.use_accelerometer;
+  if (!(m.accel_weight >= 0.0f)) return &m.accel_weight;
   if (m.min_angle_deg != 0.0f) return &m.min_angle_deg;
   if (!in(m.coverage_target, 0.0f, 1.0f)) return &m.coverage_target;
   return nullptr;

@@ -138,6 +138,7 @@ class App {
   void sample(uint64_t now_us);
   void stream(const SensorReading& r, uint64_t t_us, uint32_t seq);
   void warn_rate_limited(uint64_t now_us);
+  uint32_t link_rejects() const;
 
   // Calibration (calibrate.cpp).
   void calibration_work(uint64_t now_us);
@@ -191,6 +192,7 @@ class App {
   AppCounters counters_{};
   uint32_t dropped_logged_ = 0;
   uint32_t sensor_failures_logged_ = 0;
+  uint32_t link_rejects_logged_ = 0;
   uint64_t last_warning_us_ = 0;
 };
 
