@@ -49,7 +49,7 @@ struct RawSample {
   uint64_t device_time_us = 0;
   uint32_t sequence = 0;  // +1 per sensor sample (not per event): gaps show lost samples
   int16_t mag[3] = {};    // counts; × mag_scale = µT
-  int16_t acc[3] = {};    // counts; × acc_scale = g (specific force: +1 g on z when level)
+  int16_t acc[3] = {};    // counts; × acc_scale = g, along gravity: (0, 0, +1 g) when level
   int16_t gyro[3] = {};   // counts; × gyro_scale = °/s
   int16_t temperature_centi = 0;  // °C × 100
   float mag_scale = 0;   // µT per count
