@@ -4,8 +4,9 @@
 //
 // Chosen over CRC-16 because at the link fault rates tested (1 flip and 1 drop per 1000 bytes)
 // a 16-bit check would let about two corrupted frames per million through; a 32-bit one lets
-// through about one in four billion. Table-driven, one byte per step with a 1 KB table in flash
-// (about 6 cycles per byte on a Cortex-M4: a 48 KB dataset in well under 1 ms at 168 MHz).
+// through about one in four billion. Table-driven, one byte per step with a 1 KB table in flash:
+// 7 instructions per byte, about 10 cycles on a Cortex-M4 (a 48 KB dataset in about 3 ms at
+// 168 MHz, and the board extends it sample by sample while collecting); ~120 MB/s on a PC.
 #pragma once
 #include <cstddef>
 #include <cstdint>
