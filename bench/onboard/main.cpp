@@ -26,7 +26,6 @@
 #include <cstdio>
 #include <map>
 #include <memory>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -90,48 +89,52 @@ struct LoopMix {
   double cycles = 0;
 };
 
-// The innermost loop (the shortest backward branch) of the core's scalar evaluator.
+// The residual loop of the core's scalar evaluator, from the image's disassembly.
 LoopMix inner_loop(const std::string& elf) {
   const std::string cmd = "arm-none-eabi-objdump -d --no-show-raw-insn '" + elf + "'";
   std::unique_ptr<FILE, int (*)(FILE*)> p(::popen(cmd.c_str(), "r"), ::pclose);
   if (!p) throw std::runtime_error("cannot run arm-none-eabi-objdump");
   std::vector<std::pair<uint32_t, std::string>> body;
-  bool in_function = false;
-  char line[512];
-  static const std::regex insn(R"(^\s*([0-9a-f]+):\s+([a-z0-9.]+)\s*([^@;]*))");
-  static const std::regex target(R"(^([0-9a-f]+) <)");
   std::vector<std::array<uint32_t, 2>> back_branches;  // {from, to}
+  bool in_function = false;
+  char line[1024];
   while (std::fgets(line, sizeof line, p.get())) {
     const std::string s(line);
-    if (s.find(">:") != std::string::npos) {
+    if (s.find(">:") != std::string::npos) {  // "00010d30 <name>:" starts a function
       in_function = s.find("evaluate_population_scalar") != std::string::npos;
       continue;
     }
     if (!in_function) continue;
-    std::smatch m;
-    if (!std::regex_search(s, m, insn)) continue;
-    const uint32_t addr = std::stoul(m[1], nullptr, 16);
-    const std::string mnem = m[2];
+    // "   10e5a:\tvldr\ts12, [r1]" and "   10ea6:\tbne.n\t10e5a <...>"
+    unsigned addr = 0;
+    char mnem[32] = {}, operands[256] = {};
+    const int n = std::sscanf(line, " %x: %31s %255[^\n]", &addr, mnem, operands);
+    if (n < 2) continue;
     body.emplace_back(addr, mnem);
-    std::smatch t;
-    const std::string ops = m[3];
-    if (mnem[0] == 'b' && std::regex_search(ops, t, target)) {
-      const uint32_t to = std::stoul(t[1], nullptr, 16);
-      if (to < addr) back_branches.push_back({addr, to});
-    }
+    unsigned to = 0;
+    char lt = 0;
+    if (mnem[0] == 'b' && n == 3 && std::sscanf(operands, "%x %c", &to, &lt) == 2 && lt == '<' &&
+        to < addr)
+      back_branches.push_back({addr, to});
   }
-  if (back_branches.empty())
-    throw std::runtime_error("no loop found in evaluate_population_scalar of " + elf);
-  auto best = back_branches.front();
-  for (const auto& b : back_branches)
-    if (b[0] - b[1] < best[0] - best[1]) best = b;
-  LoopMix mix;
-  for (const auto& [addr, mnem] : body)
-    if (addr >= best[1] && addr <= best[0]) {
-      mix.mnemonics.push_back(mnem);
-      mix.cycles += cycles_of(mnem);
-    }
-  return mix;
+  // The residual loop: the shortest loop with a square root in it (the evaluator also has the
+  // loop of the accelerometer term, longer, and the loop over individuals around both).
+  LoopMix best;
+  for (const auto& b : back_branches) {
+    LoopMix mix;
+    bool has_sqrt = false;
+    for (const auto& [addr, mnem] : body)
+      if (addr >= b[1] && addr <= b[0]) {
+        mix.mnemonics.push_back(mnem);
+        mix.cycles += cycles_of(mnem);
+        has_sqrt = has_sqrt || mnem.rfind("vsqrt", 0) == 0;
+      }
+    if (has_sqrt && (best.mnemonics.empty() || mix.mnemonics.size() < best.mnemonics.size()))
+      best = mix;
+  }
+  if (best.mnemonics.empty())
+    throw std::runtime_error("no residual loop found in evaluate_population_scalar of " + elf);
+  return best;
 }
 
 struct Row {
@@ -226,9 +229,9 @@ int main(int argc, char** argv) {
     for (const auto& m : loop.mnemonics) ++count[m];
     for (const auto& [m, n] : count) std::printf(" %s×%d", m.c_str(), n);
     std::printf("\nsample rate during the GA: %u Hz\n\n", rate_hz);
-    std::printf("%-6s %-13s %10s %12s %14s %9s %8s %12s %9s %7s  %s\n", "preset",
+    std::printf("%-6s %-13s %10s %12s %14s %9s %8s %10s %12s %9s %7s  %s\n", "preset",
                 "gen×pop×sub", "residuals", "GA µs", "instructions", "instr/res", "loop %",
-                "est. cycles", "s@100MHz", "stack", "host replay");
+                "other/gen", "est. cycles", "s@100MHz", "stack", "host replay");
     for (const Row& r : rows) {
       const double instr = static_cast<double>(r.result.elapsed_us) * kInstructionsPerUs;
       const double res = static_cast<double>(r.residuals);
@@ -238,15 +241,16 @@ int main(int argc, char** argv) {
       char shape[32];
       std::snprintf(shape, sizeof shape, "%u×%u×%u", r.start.generations, r.start.population,
                     r.start.subset);
-      std::printf("%-6s %-13s %10.4g %12llu %14.4g %9.1f %7.1f%% %12.4g %9.2f %7u  %s\n",
+      std::printf("%-6s %-13s %10.4g %12llu %14.4g %9.1f %7.1f%% %10.0f %12.4g %9.2f %7u  %s\n",
                   r.preset.c_str(), shape, res, static_cast<unsigned long long>(r.result.elapsed_us),
-                  instr, instr / res, 100.0 * in_loop / instr, cycles, cycles / kClockHz, r.stack,
-                  r.verify.c_str());
+                  instr, instr / res, 100.0 * in_loop / instr, other / r.start.generations,
+                  cycles, cycles / kClockHz, r.stack, r.verify.c_str());
     }
-    std::printf("\ninstructions = GA µs × 125 (exact with -icount shift=3, ±125); "
-                "cycles = residuals × %.0f + other instructions × %.1f; target: paper preset "
-                "<= 5e8 instructions\n",
-                loop.cycles, kOtherCpi);
+    std::printf("\ninstructions = GA µs × 125 (exact with -icount shift=3, ±125); loop %% = "
+                "residuals × %zu / instructions; other/gen = the rest (GA bookkeeping, App) per "
+                "generation;\ncycles = residuals × %.0f + other instructions × %.1f; stack = "
+                "high-water mark in bytes; target: paper preset <= 5e8 instructions\n",
+                loop.mnemonics.size(), loop.cycles, kOtherCpi);
     for (const Row& r : rows)
       if (r.verify.rfind("DIFFERS", 0) == 0) return 1;
     return 0;

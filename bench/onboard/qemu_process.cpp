@@ -10,7 +10,7 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
-#include <regex>
+#include <cstdio>
 #include <sstream>
 #include <thread>
 
@@ -139,13 +139,14 @@ bool QemuBoard::wait_for_message(const std::string& text, double timeout_s) cons
 }
 
 std::optional<std::pair<uint32_t, uint32_t>> QemuBoard::stack_high_water() const {
-  static const std::regex re(R"(ahrs-mps2: stack high-water (\d+) of (\d+) bytes)");
+  static const std::string kTag = "ahrs-mps2: stack high-water ";
   const std::string text = messages();
   std::optional<std::pair<uint32_t, uint32_t>> last;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator();
-       ++it)
-    last = std::make_pair(static_cast<uint32_t>(std::stoul((*it)[1])),
-                          static_cast<uint32_t>(std::stoul((*it)[2])));
+  for (size_t at = text.find(kTag); at != std::string::npos; at = text.find(kTag, at + 1)) {
+    unsigned used = 0, size = 0;
+    if (std::sscanf(text.c_str() + at + kTag.size(), "%u of %u bytes", &used, &size) == 2)
+      last = std::make_pair(static_cast<uint32_t>(used), static_cast<uint32_t>(size));
+  }
   return last;
 }
 
