@@ -22,6 +22,7 @@
 #include "ahrs/physics/board.hpp"
 #include "faults.hpp"
 #include "link_uart.hpp"
+#include "nmea_out.hpp"
 #include "nv_file.hpp"
 #include "options.hpp"
 #include "pty.hpp"
@@ -386,6 +387,32 @@ TEST(EmuTruth, WrittenAtomically) {
   EXPECT_EQ(files, 1u);
   EXPECT_THROW(emu::write_atomic((dir / "missing" / "t.json").string(), "{}"), std::runtime_error);
   fs::remove_all(dir);
+}
+
+unsigned xor_of(const std::string& s) {
+  unsigned x = 0;
+  for (char c : s) x ^= static_cast<unsigned char>(c);
+  return x;
+}
+
+// "$BODY*hh\r\n" with hh the XOR of BODY.
+void expect_sentence(const std::string& got, const std::string& body) {
+  char sum[3];
+  std::snprintf(sum, sizeof sum, "%02X", xor_of(body));
+  EXPECT_EQ(got, "$" + body + "*" + sum + "\r\n");
+}
+
+TEST(EmuNmea, SentencesCarryTheHeadingAndAValidChecksum) {
+  expect_sentence(emu::nmea_sentence(emu::NmeaSentence::hdm, 123.44, 0.0), "HCHDM,123.4,M");
+  expect_sentence(emu::nmea_sentence(emu::NmeaSentence::hdm, -0.04, 0.0), "HCHDM,0.0,M");
+  expect_sentence(emu::nmea_sentence(emu::NmeaSentence::hdm, 359.97, 0.0), "HCHDM,0.0,M");
+  expect_sentence(emu::nmea_sentence(emu::NmeaSentence::hdm, 725.0, 0.0), "HCHDM,5.0,M");
+  expect_sentence(emu::nmea_sentence(emu::NmeaSentence::hdg, 80.0, -3.5), "HCHDG,80.0,0.0,E,3.5,W");
+  expect_sentence(emu::nmea_sentence(emu::NmeaSentence::hdg, 80.0, 2.0), "HCHDG,80.0,0.0,E,2.0,E");
+  // HDT is true heading: magnetic + declination.
+  expect_sentence(emu::nmea_sentence(emu::NmeaSentence::hdt, 358.0, 4.0), "HEHDT,2.0,T");
+  // One checksum worked out by hand, not by the XOR above: H^E^H^D^T^,^2^7^1^.^1^,^T = 0x2A.
+  EXPECT_EQ(emu::nmea_sentence(emu::NmeaSentence::hdt, 271.1, 0.0), "$HEHDT,271.1,T*2A\r\n");
 }
 
 int parse(std::vector<std::string> args, emu::EmuOptions& o) {

@@ -104,6 +104,10 @@ TEST(Physics, DistortionIsSoftIronTimesFieldPlusHardIron) {
     EXPECT_NEAR(norm(tr.mag_ut - expect), 0.0, 1e-3);
     ahrs::app::SensorReading r{};
     ASSERT_TRUE(b.read(t, r));
+    // What other instruments see is the truth of that last reading.
+    EXPECT_EQ(b.last_truth().t_us, t);
+    EXPECT_EQ(b.last_truth().mag_ut.x, tr.mag_ut.x);
+    EXPECT_EQ(b.last_truth().mount.heading, tr.mount.heading);
     // Counts are the value rounded at the stated sensitivity: within half a count.
     EXPECT_NEAR(r.mag[0] * c.mag.scale, tr.mag_ut.x, 0.5 * c.mag.scale + 1e-4);
     EXPECT_NEAR(r.mag[1] * c.mag.scale, tr.mag_ut.y, 0.5 * c.mag.scale + 1e-4);

@@ -70,6 +70,7 @@ BoardTruth SimulatedBoard::truth(uint64_t now_us) {
 
 bool SimulatedBoard::read(uint64_t now_us, ahrs::app::SensorReading& out) {
   const BoardTruth t = truth(now_us);
+  last_ = t;
   const float m[3] = {t.mag_ut.x, t.mag_ut.y, t.mag_ut.z};
   const float a[3] = {t.gravity_g.x, t.gravity_g.y, t.gravity_g.z};
   const float g[3] = {t.rate_dps.x, t.rate_dps.y, t.rate_dps.z};

@@ -14,10 +14,12 @@
 #include <exception>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ahrs/app/app.hpp"
 #include "ahrs/physics/board.hpp"
 #include "link_uart.hpp"
+#include "nmea_out.hpp"
 #include "nv_file.hpp"
 #include "options.hpp"
 #include "pty.hpp"
@@ -33,26 +35,18 @@ constexpr int kPowerLossExit = 3;  // --fault power-loss-store: the board lost p
 volatile sig_atomic_t g_stop = 0;  // the only global: a signal handler cannot take a context
 void on_signal(int) { g_stop = 1; }
 
-std::string g_link;  // removed at exit, and by the power-loss handler
+// Symlinks made (--link, --nmea-link), removed at exit and by the power-loss handler, which
+// ends the process without unwinding.
+std::vector<std::string> g_links;
 
-void remove_link() {
-  if (!g_link.empty()) ::unlink(g_link.c_str());
+void remove_links() {
+  for (const std::string& l : g_links) ::unlink(l.c_str());
 }
 
 // wrong-result fault: one gene changed after the run, before the board checks, reports and
 // applies it. 0.004 in normalised units is far above any replay difference (there is none: the
 // replay is bit-identical) yet small enough to pass the quality gates.
 void corrupt_result(void*, core::GaResult& r) { r.genes.s[core::kDx0] += 0.004f; }
-
-// --rate: applied through the App's sample-rate setter when the firmware has one.
-template <class A>
-bool set_boot_rate(A& app, uint32_t hz) {
-  if constexpr (requires { app.set_sample_rate(hz); }) {
-    return app.set_sample_rate(hz);
-  } else {
-    return hz == app::kDefaultRateHz;
-  }
-}
 
 uint32_t random_boot_id() {
   uint32_t id = 0;
@@ -67,7 +61,7 @@ int run(emu::EmuOptions& o) {
   pty.open();
   if (!o.link.empty()) {
     emu::point_link(o.link, pty.slave_path());
-    g_link = o.link;
+    g_links.push_back(o.link);
   }
   if (!o.truth.empty()) {
     const emu::BoardIdentity id{o.serial, o.rate_hz, o.speed};
@@ -85,7 +79,7 @@ int run(emu::EmuOptions& o) {
     nv.cut_power_at_store(o.faults.power_loss_store, [](uint32_t n, uint32_t wrote, uint32_t of) {
       std::fprintf(stderr, "ahrs-emu: power lost during store %u (%u of %u bytes written)\n", n,
                    wrote, of);
-      remove_link();
+      remove_links();
       std::_Exit(kPowerLossExit);
     });
   }
@@ -93,9 +87,18 @@ int run(emu::EmuOptions& o) {
                                              o.serial.c_str(), random_boot_id());
   if (o.faults.wrong_result) firmware->set_result_hook(corrupt_result, nullptr);
   firmware->boot();
-  if (!set_boot_rate(*firmware, o.rate_hz))
-    throw std::runtime_error("--rate " + std::to_string(o.rate_hz) +
-                             ": this firmware cannot set its rate at boot");
+  if (!firmware->set_sample_rate(o.rate_hz))
+    throw std::runtime_error("--rate " + std::to_string(o.rate_hz) + ": refused by the firmware");
+
+  std::unique_ptr<emu::NmeaCompass> compass;
+  if (!o.nmea_link.empty()) {
+    const emu::NmeaSentence type = o.nmea_sentence == "HDG"   ? emu::NmeaSentence::hdg
+                                   : o.nmea_sentence == "HDT" ? emu::NmeaSentence::hdt
+                                                              : emu::NmeaSentence::hdm;
+    compass = std::make_unique<emu::NmeaCompass>(o.nmea_link, type, o.nmea_rate_hz,
+                                                 o.declination_deg);
+    g_links.push_back(o.nmea_link);
+  }
 
   // Ready: the path is the first line on stdout, once everything it leads to exists.
   std::printf("%s\n", pty.slave_path().c_str());
@@ -116,6 +119,11 @@ int run(emu::EmuOptions& o) {
     uart.service(clock.wall_s());
     const bool busy = firmware->poll();
     uart.service(clock.wall_s());
+    if (compass) {
+      // The mount's heading at the last sample (the compass does not move the physics' clock).
+      const physics::BoardTruth& t = board->last_truth();
+      compass->service(t.t_us, t.mount.heading * physics::kDegPerRad);
+    }
     // Wait for the host, the pty draining, or the next sample (at most 2 ms of wall time):
     // the firmware takes every sample due at its scheduled device time, so waking late never
     // loses one. While calibration work is pending, only look (timeout 0).
@@ -143,7 +151,7 @@ int run(emu::EmuOptions& o) {
                (unsigned long long)rx.delays, (unsigned long long)tx.flipped,
                (unsigned long long)tx.dropped, (unsigned long long)tx.garbage,
                (unsigned long long)tx.delays, lc.hangups, clock.slipped_us() * 1e-6);
-  remove_link();
+  remove_links();
   return 0;
 }
 
@@ -163,7 +171,7 @@ int main(int argc, char** argv) {
     return run(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ahrs-emu: %s\n", e.what());
-    remove_link();
+    remove_links();
     return 1;
   }
 }

@@ -56,6 +56,15 @@ int parse_options(int argc, char** argv, EmuOptions& o) {
   cli.add_option("--declination", o.declination_deg, "magnetic declination in degrees, east +")
       ->check(CLI::Range(-180.0f, 180.0f))
       ->capture_default_str();
+  cli.add_option("--nmea-link", o.nmea_link,
+                 "also simulate a reference compass on the mount: NMEA 0183 on a second pty, "
+                 "PATH a symlink to it");
+  cli.add_option("--nmea-sentence", o.nmea_sentence, "the compass's sentence")
+      ->check(CLI::IsMember({"HDM", "HDG", "HDT"}))
+      ->capture_default_str();
+  cli.add_option("--nmea-rate", o.nmea_rate_hz, "sentences per second of device time")
+      ->check(CLI::Range(0.1, 100.0))
+      ->capture_default_str();
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

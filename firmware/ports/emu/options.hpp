@@ -23,6 +23,9 @@ struct EmuOptions {
   float field_ut = 50.0f;
   float inclination_deg = 70.0f;
   float declination_deg = 0.0f;
+  std::string nmea_link;        // reference compass pty; empty: none
+  std::string nmea_sentence = "HDM";
+  double nmea_rate_hz = 10.0;
 
   // Filled by parse_options from the above.
   ahrs::physics::PhysicsConfig physics{};

@@ -54,6 +54,9 @@ class SimulatedBoard final : public ahrs::app::Sensors, public ahrs::app::Turnta
 
   // Advances the motion to now_us exactly as read() does, without drawing noise.
   BoardTruth truth(uint64_t now_us);
+  // The truth at the last read() (all zero before the first): what other simulated instruments
+  // (the emulator's reference compass) report without moving the motion's clock.
+  const BoardTruth& last_truth() const { return last_; }
 
   const PhysicsConfig& config() const { return cfg_; }
   // B_n, µT, magnetic NED.
@@ -70,6 +73,7 @@ class SimulatedBoard final : public ahrs::app::Sensors, public ahrs::app::Turnta
   Gaussian mag_noise_;
   Gaussian acc_noise_;
   Gaussian gyro_noise_;
+  BoardTruth last_{};
 };
 
 }  // namespace ahrs::physics
