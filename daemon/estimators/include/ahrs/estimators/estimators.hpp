@@ -42,10 +42,17 @@ struct LmOptions {
 
 // The paper's linearised 6-coefficient model (section 1) by recursive least squares, converted
 // back to bias and diagonal gains; misalignment is reported as zero (and said so in `extra`).
+// The filter starts from the identity correction; one update per sample (iterations = n).
+// extra: misalignment, initial_covariance, forgetting, coefficients (a0..a5).
 Fit fit_rls(std::span<const Vec3d> normalised, const RlsOptions& options);
 
 // Levenberg-Marquardt over all nine parameters minimising F on the whole dataset, started from a
-// closed-form ellipsoid fit, with the GA's mirror and degeneracy guards.
+// closed-form ellipsoid fit, with the GA's mirror and degeneracy guards. Errors: no convergence
+// within max_iterations; a diagonal element of I - K entering |1 - k_ii| < 0.05 on the way (F's
+// infimum is the collapse of every sample onto one point, which LM follows on poorly covered
+// data); the guards of check_genes on the result; JᵀJ rank-deficient at the optimum (the data do
+// not determine all nine genes, e.g. one plane). extra: start, start_genes, termination, mu and
+// std_error (the nine standard errors from σ²(JᵀJ)⁻¹, σ² = F/(n - 9)).
 Fit fit_lm(std::span<const Vec3d> normalised, const LmOptions& options);
 
 // Closed-form ellipsoid fit: general quadric by algebraic least squares, then the lower-triangular
