@@ -136,15 +136,28 @@ bool BoardLink::exchange(const proto::EncodedFrame& req, proto::MsgType type, ui
   return false;
 }
 
-proto::Info BoardLink::hello() {
+proto::Info BoardLink::hello(double timeout_s) {
   static std::mt19937 rng{std::random_device{}()};
-  uint32_t id = 0;
-  while (id == 0) id = rng();
-  session_ = id;
-  proto::Hello h;
-  h.min_version = 1;
-  h.max_version = 1;
-  return get<proto::Hello, proto::Info>(h);
+  const auto t0 = Clock::now();
+  for (;;) {
+    uint32_t id = 0;
+    while (id == 0) id = rng();
+    session_ = id;
+    proto::Hello h;
+    h.min_version = 1;
+    h.max_version = 1;
+    proto::Info info;
+    proto::Nack nack;
+    try {
+      if (!call(h, info, nack))
+        throw LinkError(std::string("hello: nack ") + proto::error_code_text(nack.code));
+      return info;
+    } catch (const LinkError& e) {
+      if (std::string(e.what()).find("no reply") == std::string::npos || since(t0) > timeout_s)
+        throw;
+    }
+    pump(1.0);
+  }
 }
 
 }  // namespace onboard

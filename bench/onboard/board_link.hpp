@@ -35,8 +35,10 @@ class BoardLink {
   BoardLink(const BoardLink&) = delete;
   BoardLink& operator=(const BoardLink&) = delete;
 
-  // Opens a new session (random id) and returns the board's info.
-  proto::Info hello();
+  // Opens a new session (random id) and returns the board's info. A board that does not answer
+  // (still booting, or offline) gets a hello with a new session id every second
+  // (PROTOCOL.md section 8) until timeout_s has passed; then LinkError.
+  proto::Info hello(double timeout_s = 20.0);
 
   // Sends req and waits for its reply: true with reply filled, false with nack filled. Throws
   // LinkError when the board does not answer 4 attempts.
@@ -62,6 +64,8 @@ class BoardLink {
   uint32_t retries() const { return retries_; }
   const proto::DecoderCounters& decoder() const { return decoder_.counters(); }
 
+  // PROTOCOL.md section 8. The tests and the bench, which share a busy machine with QEMU, allow
+  // more (the retries are safe: the board answers a repeated request from its reply cache).
   double reply_timeout_s = 0.2;
   int max_retries = 3;
 

@@ -153,6 +153,8 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
   row.start = cal_start_preset(preset, generations);
   QemuBoard board(paths, {"--seed", "1"});
   BoardLink link(board.pty());
+  link.reply_timeout_s = 0.5;  // QEMU shares the machine: allow late replies (retries are safe)
+  link.max_retries = 10;
   link.hello();
   if (rate_hz != 100) {
     proto::SetSampleRate r;

@@ -32,6 +32,13 @@ struct TempDir {
   ~TempDir() { fs::remove_all(path); }
 };
 
+// The test shares a busy machine with QEMU: a reply may come late. Retries are safe (the board
+// answers a repeated request from its reply cache), so allow 5 s instead of 0.8 s.
+void be_patient(BoardLink& link) {
+  link.reply_timeout_s = 0.5;
+  link.max_retries = 10;
+}
+
 uint64_t ping(BoardLink& link) {
   return link.get<proto::Ping, proto::PingReply>(proto::Ping{}).device_time_us;
 }
@@ -42,6 +49,7 @@ uint64_t ping(BoardLink& link) {
 TEST(QemuBoard, InfoAndGapFreeStream) {
   QemuBoard board(paths(), {"--serial", "QEMU-E2E", "--seed", "7", "--realtime"});
   BoardLink link(board.pty());
+  be_patient(link);
   const proto::Info info = link.hello();
   EXPECT_EQ(info.protocol_version, 1);
   EXPECT_EQ(info.firmware_major, 0);
@@ -106,6 +114,7 @@ TEST(QemuBoard, CalibrateReplayStoreRestart) {
   {
     QemuBoard board(paths(), {"--nv", nv, "--seed", "3"});
     BoardLink link(board.pty());
+    be_patient(link);
     boot1 = link.hello().boot_id;
     result = calibrate(link, start, 300.0);
     ASSERT_EQ(result.status, proto::ErrorCode::ok)
@@ -135,6 +144,7 @@ TEST(QemuBoard, CalibrateReplayStoreRestart) {
 
   QemuBoard board(paths(), {"--nv", nv, "--seed", "3"});
   BoardLink link(board.pty());
+  be_patient(link);
   const proto::Info info = link.hello();
   EXPECT_NE(info.boot_id, boot1) << "a restarted board has a new boot id";
   EXPECT_EQ(info.cal_state, proto::CalState::stored);
