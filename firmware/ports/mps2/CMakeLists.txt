@@ -26,3 +26,8 @@ add_custom_command(TARGET firmware.elf POST_BUILD
   COMMAND ${CMAKE_COMMAND} -DNM=arm-none-eabi-nm -DELF=$<TARGET_FILE:firmware.elf>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap.cmake
   COMMENT "firmware.elf: flash = text + data, RAM = data + bss (stack included)")
+# The budget line at every build, not only when the image relinks.
+add_custom_target(firmware-budget ALL
+  COMMAND ${CMAKE_COMMAND} -DSIZE=arm-none-eabi-size -DELF=$<TARGET_FILE:firmware.elf>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/print_budget.cmake
+  DEPENDS firmware.elf)
