@@ -262,6 +262,35 @@ TEST(EmuE2E, SigtermAndSigintExitZeroAndRemoveTheLink) {
   }
 }
 
+TEST(EmuE2E, HostClosingAndReopeningThePortIsHarmless) {
+  TempDir dir("reopen");
+  EmuProcess emu({"--link", dir / "board", "--speed", "10"});
+  {
+    Client c(dir / "board");
+    c.hello();
+    proto::RawStream on;
+    on.enable = true;
+    c.command(on);  // left running: the board keeps sending while nobody reads
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  for (int i = 0; i < 3; ++i) {
+    Client c(dir / "board");
+    c.hello();  // stale bytes in the tty buffer are skipped by the decoder
+    proto::PingReply p;
+    proto::Nack n;
+    ASSERT_TRUE(c.call(proto::Ping{}, p, n));
+  }
+  // SIGTERM while the GA runs (the loop never sleeps then) still shuts down cleanly.
+  Client c(dir / "board");
+  c.hello();
+  c.command(cal_start(256, 200000));
+  proto::CalProgress p;
+  do {
+    ASSERT_TRUE(c.wait_event(p, 10.0)) << "no progress";
+  } while (p.phase != proto::CalPhase::fitting);
+  EXPECT_EQ(emu.stop(SIGTERM, 5.0), 0);
+}
+
 TEST(EmuE2E, BadOptionsFailWithOneLine) {
   TempDir dir("bad");
   std::ofstream(dir / "nv.bin") << "short";
