@@ -1,0 +1,10 @@
+# ahrsctl: the command-line client of ahrsd. Talks JSON over the control socket (POSIX, no
+# Asio); lists serial ports itself with libserialport (ahrs_link's ports.cpp).
+if(NOT TARGET ahrs_link)
+  return()
+endif()
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+add_executable(ahrsctl main.cpp client.cpp progress.cpp cmd_board.cpp cmd_stream.cpp
+                       cmd_calibrate.cpp)
+target_link_libraries(ahrsctl PRIVATE ahrs_link CLI11::CLI11 nlohmann_json::nlohmann_json)

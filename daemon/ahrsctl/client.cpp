@@ -1,0 +1,91 @@
+#include "client.hpp"
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+
+namespace ahrs::ahrsctl {
+
+std::string default_socket() {
+  if (const char* s = std::getenv("AHRSD_SOCKET"); s != nullptr && s[0] != '\0') return s;
+  if (const char* x = std::getenv("XDG_RUNTIME_DIR"); x != nullptr && x[0] != '\0')
+    return std::string(x) + "/ahrsd.sock";
+  if (const char* x = std::getenv("XDG_DATA_HOME"); x != nullptr && x[0] != '\0')
+    return std::string(x) + "/ahrsd/ahrsd.sock";
+  if (const char* h = std::getenv("HOME"); h != nullptr && h[0] != '\0')
+    return std::string(h) + "/.local/share/ahrsd/ahrsd.sock";
+  return "./ahrsd-data/ahrsd.sock";
+}
+
+Client::Client(std::string socket_path) : path_(std::move(socket_path)) {
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (path_.size() >= sizeof addr.sun_path)
+    throw CtlError(kExitNoDaemon, "no daemon at " + path_ + " (path too long for a socket)");
+  std::memcpy(addr.sun_path, path_.c_str(), path_.size() + 1);
+  fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) throw CtlError(kExitNoDaemon, std::string("socket: ") + std::strerror(errno));
+  if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(fd_);
+    fd_ = -1;
+    throw CtlError(kExitNoDaemon, "no daemon at " + path_ + " (" + why + ")");
+  }
+}
+
+Client::~Client() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::string Client::read_line() {
+  for (;;) {
+    const size_t nl = buffer_.find('\n');
+    if (nl != std::string::npos) {
+      std::string line = buffer_.substr(0, nl);
+      buffer_.erase(0, nl + 1);
+      return line;
+    }
+    char buf[65536];
+    const ssize_t n = ::read(fd_, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw CtlError(kExitNoDaemon, "the daemon at " + path_ + " closed the connection");
+    buffer_.append(buf, static_cast<size_t>(n));
+  }
+}
+
+ojson Client::call(const std::string& cmd, ojson params,
+                   const std::function<void(const ojson&)>& on_event) {
+  const long id = next_id_++;
+  ojson req{{"id", id}, {"cmd", cmd}};
+  for (auto& [k, v] : params.items())
+    if (!v.is_null()) req[k] = v;
+  const std::string line = req.dump() + "\n";
+  size_t done = 0;
+  while (done < line.size()) {
+    const ssize_t w = ::send(fd_, line.data() + done, line.size() - done, MSG_NOSIGNAL);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) throw CtlError(kExitNoDaemon, "the daemon at " + path_ + " closed the connection");
+    done += static_cast<size_t>(w);
+  }
+  for (;;) {
+    const std::string text = read_line();
+    ojson msg = ojson::parse(text, nullptr, false);
+    if (msg.is_discarded() || !msg.is_object())
+      throw CtlError(kExitFailed, "the daemon sent a line that is not a JSON object");
+    if (msg.value("id", ojson()) != ojson(id)) continue;  // not ours (cannot happen: one request)
+    if (msg.contains("event")) {
+      if (on_event) on_event(msg);
+      continue;
+    }
+    if (msg.value("ok", false)) return msg.value("result", ojson::object());
+    const ojson err = msg.value("error", ojson::object());
+    last_error_code_ = err.value("code", "error");
+    throw CtlError(kExitFailed, err.value("message", "the daemon reported an error"));
+  }
+}
+
+}  // namespace ahrs::ahrsctl

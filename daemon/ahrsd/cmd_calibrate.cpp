@@ -1,0 +1,391 @@
+// calibrate: on the device (the board collects its dataset and runs the GA; the daemon follows
+// its progress and records the run) or on the host (the daemon collects by streaming, fits with
+// ga, lm or rls, checks the host gate, uploads with cal_set and reads it back).
+#include <random>
+#include <variant>
+
+#include "ahrs/core/ga.hpp"
+#include "board.hpp"
+#include "commands.hpp"
+#include "daemon.hpp"
+#include "gates.hpp"
+#include "json_msg.hpp"
+#include "replay.hpp"
+#include "run_files.hpp"
+
+namespace ahrs::ahrsd {
+namespace {
+
+constexpr Millis kPatience{15000};
+constexpr Millis kRebootWait{60000};
+
+struct Busy {
+  Board& b;
+  Busy(Board& board, std::string what) : b(board) { b.set_busy(std::move(what)); }
+  ~Busy() { b.set_busy(""); }
+};
+
+uint64_t random_seed() {
+  static std::random_device device;
+  return 1 + (static_cast<uint64_t>(device()) % 0xfffffffeu);
+}
+
+// The GA settings of the request: the preset, then the options given.
+core::GaSettings ga_request(CommandContext& ctx, uint32_t samples) {
+  core::GaSettings g = core::preset_paper();
+  g.seed = ctx.has("seed") ? ctx.get_uint("seed", 1, 0, UINT64_MAX) : random_seed();
+  g.generations = static_cast<uint32_t>(ctx.get_uint("generations", g.generations, 1, 10000000));
+  g.population = static_cast<uint32_t>(ctx.get_uint("population", g.population, 4, core::kMaxPopulation));
+  g.subset = static_cast<uint32_t>(ctx.get_uint("subset", g.subset, 9, core::kMaxSubset));
+  g.elite = static_cast<uint32_t>(ctx.get_uint("elite", g.elite, 0, 62));
+  if (g.subset > samples)
+    throw CommandError("bad_parameter", "calibrate: subset " + std::to_string(g.subset) +
+                                            " is larger than samples " + std::to_string(samples));
+  if (core::validate(g) != core::Status::ok)
+    throw CommandError("bad_parameter", "calibrate: the GA settings are out of range "
+                                        "(elite must be at most population - 2)");
+  return g;
+}
+
+ojson progress_json(const proto::CalProgress& p) {
+  return ojson{{"phase", enum_name(p.phase)},
+               {"dataset_id", p.dataset_id},
+               {"samples", p.samples_collected},
+               {"samples_target", p.samples_target},
+               {"coverage", p.coverage},
+               {"generation", p.generation},
+               {"generations", p.generations},
+               {"best_fitness", p.best_fitness},
+               {"mutation_step", p.mutation_step},
+               {"elapsed_s", p.elapsed_us * 1e-6}};
+}
+
+bool ended(proto::CalPhase p) {
+  return p == proto::CalPhase::done || p == proto::CalPhase::failed ||
+         p == proto::CalPhase::cancelled;
+}
+
+ojson run_json(const RunRecord& rec, const Board& b, const std::string& started,
+               const std::string& status, ojson more) {
+  ojson o{{"run_id", rec.run_id}, {"kind", rec.kind}, {"board", rec.serial},
+          {"port", b.port()},     {"started_utc", started}, {"status", status}};
+  for (auto& [k, v] : more.items()) o[k] = v;
+  return o;
+}
+
+// --- On the device --------------------------------------------------------------------------
+
+asio::awaitable<proto::CalProgress> cal_status(Board& b) {
+  const link::Response r = co_await b.call_patiently(proto::CalStatus{}, kPatience);
+  require_reply(b, "cal_status", r);
+  proto::CalProgress p;
+  std::string why;
+  if (!r.decode(p, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  co_return p;
+}
+
+// Sends cal_start and returns the new run's dataset_id. When the board drops out before the
+// ack arrives, the start may or may not have happened: the daemon asks the board when it is
+// back, and adopts the run it finds running instead of starting a second one.
+asio::awaitable<uint32_t> start_run(Board& b, const proto::CalStart& start) {
+  const uint32_t before = (co_await cal_status(b)).dataset_id;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const link::Response r = co_await b.call(start);
+    if (r.ok()) {
+      proto::Ack ack;
+      (void)r.decode(ack);
+      co_return ack.value;
+    }
+    if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::busy)
+      throw CommandError("board_busy", "board " + b.id() + ": a calibration is already running on it");
+    if (r.outcome != link::Outcome::offline && r.outcome != link::Outcome::closed)
+      require_reply(b, "cannot start the calibration", r);
+    if (!co_await b.wait_online(kPatience)) require_reply(b, "cannot start the calibration", r);
+    const proto::CalProgress p = co_await cal_status(b);
+    if (p.dataset_id != before && !ended(p.phase) && p.phase != proto::CalPhase::idle)
+      co_return p.dataset_id;
+  }
+  throw CommandError("board_offline", "board " + b.id() + ": cal_start got no answer");
+}
+
+asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
+  ctx.allow({"mode", "preset", "seed", "generations", "samples", "divider", "population",
+             "subset", "elite", "timeout_s", "field_ut"});
+  (void)ctx.get_string("preset", "paper", {"paper"});
+  const auto samples =
+      static_cast<uint16_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));
+  const core::GaSettings ga = ga_request(ctx, samples);
+  proto::CalStart start;
+  start.preset = proto::Preset::paper;
+  start.dataset_size = samples;
+  start.sample_divider = static_cast<uint16_t>(ctx.get_uint("divider", 1, 1, 65535));
+  start.collect_timeout_s = static_cast<uint16_t>(ctx.get_uint("timeout_s", 0, 0, 65535));
+  start.field_ut = static_cast<float>(ctx.get_number("field_ut", 0.0, 0.0, 10000.0));
+  start = cal_start_of(ga, start);
+
+  auto b = ctx.online_board(true);
+  Busy busy(*b, "on-device calibration");
+  Records& records = ctx.daemon.records();
+  const std::string serial = b->info().serial;
+  const RunRecord rec = records.begin_run(serial, "on_device");
+  const std::string started = utc_now();
+  records.write_json(rec, "run.json", run_json(rec, *b, started, "running", {}));
+  records.write_json(rec, "board.json", board_json(*b));
+  ojson settings = to_json(start);
+  settings["preset_name"] = "paper";
+  records.write_json(rec, "settings.json", settings);
+
+  auto watcher = b->watch_calibration();
+  const uint32_t boot = b->info().boot_id;
+  const uint32_t id = co_await start_run(*b, start);
+  RunUpdate u;
+  u.dataset_id = id;
+  u.boot_id = boot;
+  u.seed = static_cast<int64_t>(start.seed);
+  u.method = "ga";
+  records.update(rec, u);
+  ctx.event("started", {{"board", b->id()}, {"run_id", rec.run_id}, {"dataset_id", id},
+                        {"seed", start.seed}, {"samples", samples}, {"generations", start.generations}});
+
+  std::optional<proto::CalResult> result;
+  while (!result) {
+    auto ev = co_await watcher->pop(std::chrono::seconds(1));
+    if (watcher->closed()) throw CommandError("shutting_down", "ahrsd is shutting down");
+    if (ev) {
+      if (const auto* p = std::get_if<proto::CalProgress>(&*ev)) {
+        if (p->dataset_id == id) ctx.event("progress", progress_json(*p));
+      } else if (const auto* r = std::get_if<proto::CalResult>(&*ev)) {
+        if (r->dataset_id == id) result = *r;
+      }
+      continue;
+    }
+    // No event for a second (lost, or the board dropped out): ask.
+    if (!b->online() && !co_await b->wait_online(kRebootWait))
+      throw CommandError("board_offline", "board " + b->id() + " went offline during the run");
+    if (b->info().boot_id != boot)
+      throw CommandError("board_rebooted", "board " + b->id() + " rebooted during the run: it is lost");
+    const proto::CalProgress p = co_await cal_status(*b);
+    if (p.dataset_id != id)
+      throw CommandError("failed", "board " + b->id() + ": another run replaced run " + std::to_string(id));
+    ctx.event("progress", progress_json(p));
+    if (ended(p.phase)) {
+      const link::Response r = co_await b->call_patiently(proto::CalResultGet{}, kPatience);
+      require_reply(*b, "cal_result_get", r);
+      proto::CalResult res;
+      std::string why;
+      if (!r.decode(res, &why)) throw CommandError("internal", "board " + b->id() + ": " + why);
+      if (res.dataset_id == id) result = res;
+    }
+  }
+  const proto::CalResult& res = *result;
+  const bool ok = res.status == proto::ErrorCode::ok;
+  ojson board_result = to_json(res);
+  board_result["quality_reasons_names"] = quality_reason_names(res.quality_reasons);
+
+  // The dataset, for the record and for a later replay.
+  ctx.event("progress", {{"phase", "download"}, {"samples", 0}, {"samples_target", res.dataset_count}});
+  std::optional<FetchedDataset> fetched;
+  std::string fetch_error;
+  try {
+    // Named, not a temporary: GCC 12 mishandles non-trivial temporaries in co_await
+    // expressions (destroyed twice), so none is ever written there.
+    const std::function<void(uint32_t, uint32_t)> report = [&](uint32_t n, uint32_t total) {
+      if (n == total || n % 400 < 20)
+        ctx.event("progress", {{"phase", "download"}, {"samples", n}, {"samples_target", total}});
+    };
+    fetched = co_await fetch_dataset(*b, id, report);
+    records.write_text(rec, "dataset.csv", dataset_csv(*fetched->data));
+  } catch (const CommandError& e) {
+    fetch_error = e.what();
+  }
+  ojson result_file;
+  const double unit = b->info().mag_scale;
+  if (res.scale > 0.0f) {
+    core::Genes g{};
+    for (int i = 0; i < 9; ++i) g.s[i] = res.genes[i];
+    const core::Normalisation n{{res.centre[0], res.centre[1], res.centre[2]}, res.scale};
+    core::FitnessSummary f{};
+    f.sse = res.sse;
+    f.rms = res.rms;
+    f.mean_abs = res.mean_abs;
+    f.count = res.dataset_count;
+    result_file = result_json("ga", g, n, unit, f, res.dataset_count, res.generations, res.seed,
+                              res.elapsed_us * 1e-3, {{"board_result", board_result}});
+    if (!ok) result_file["status"] = enum_name(res.status);
+  } else {
+    result_file = {{"method", "ga"}, {"status", enum_name(res.status)}, {"board_result", board_result}};
+  }
+  records.write_json(rec, "result.json", result_file);
+  RunUpdate fin;
+  fin.status = enum_name(res.status);
+  fin.finished = true;
+  records.update(rec, fin);
+  records.write_json(rec, "run.json",
+                     run_json(rec, *b, started, enum_name(res.status),
+                              {{"finished_utc", utc_now()}, {"dataset_id", id}, {"seed", start.seed},
+                               {"dataset_file", fetched ? ojson("dataset.csv") : ojson(nullptr)},
+                               {"dataset_error", fetch_error.empty() ? ojson(nullptr) : ojson(fetch_error)}}));
+  if (!ok) {
+    std::string why = gate_sentence(res.status);
+    if (proto::is_quality_gate(res.status)) why = "quality gate: " + why;
+    throw CommandError("calibration_failed", "board " + b->id() + ": calibration failed: " + why +
+                                                 " (run " + rec.run_id + ")");
+  }
+  ojson out{{"board", b->id()}, {"mode", "device"}, {"run_id", rec.run_id}, {"record", rec.dir},
+            {"dataset_id", id}, {"status", "ok"}, {"result", result_file}};
+  if (!fetch_error.empty()) out["dataset_error"] = fetch_error;
+  co_return out;
+}
+
+// --- On the host ----------------------------------------------------------------------------
+
+asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
+  ctx.allow({"mode", "method", "preset", "seed", "generations", "samples", "divider",
+             "population", "subset", "elite", "timeout_s"});
+  const std::string method = ctx.get_string("method", "ga", {"ga", "lm", "rls"});
+  (void)ctx.get_string("preset", "paper", {"paper"});
+  const auto samples =
+      static_cast<uint32_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));
+  const auto divider = static_cast<uint16_t>(ctx.get_uint("divider", 1, 1, 65535));
+  const double timeout_s = ctx.get_number("timeout_s", 5.0, 0.1, 3600.0);
+  const core::GaSettings ga = ga_request(ctx, samples);
+
+  auto b = ctx.online_board(true);
+  Busy busy(*b, "host calibration");
+  Records& records = ctx.daemon.records();
+  const std::string serial = b->info().serial;
+  const RunRecord rec = records.begin_run(serial, "host");
+  const std::string started = utc_now();
+  records.write_json(rec, "run.json", run_json(rec, *b, started, "running", {}));
+  records.write_json(rec, "board.json", board_json(*b));
+  ojson settings{{"method", method}, {"samples", samples}, {"divider", divider}};
+  if (method == "ga") {
+    settings["preset_name"] = "paper";
+    settings["ga"] = to_json(cal_start_of(ga, proto::CalStart{}));
+  }
+  records.write_json(rec, "settings.json", settings);
+  RunUpdate u;
+  u.method = method;
+  u.boot_id = b->info().boot_id;
+  if (method == "ga") u.seed = static_cast<int64_t>(ga.seed);
+  records.update(rec, u);
+  ctx.event("started", {{"board", b->id()}, {"run_id", rec.run_id}, {"method", method},
+                        {"samples", samples}});
+
+  // Collect by streaming.
+  auto data = make_dataset();
+  data->mag_scale = b->info().mag_scale;
+  data->acc_scale = b->info().acc_scale;
+  {
+    auto mb = co_await b->subscribe_raw(divider);
+    struct Release {
+      Board& b;
+      std::shared_ptr<Mailbox<proto::RawSample>> m;
+      ~Release() { b.release_raw(m); }
+    } release{*b, mb};
+    const auto wait = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(timeout_s));
+    const auto t0 = std::chrono::steady_clock::now();
+    auto last_report = t0;
+    while (data->count < samples) {
+      auto s = co_await mb->pop(wait);
+      if (!s)
+        throw CommandError(mb->closed() ? "shutting_down" : "board_offline",
+                           "board " + b->id() + ": no samples for " +
+                               std::to_string(static_cast<int>(timeout_s)) + " s while collecting");
+      core::RawSample& d = data->samples[data->count++];
+      for (int k = 0; k < 3; ++k) {
+        d.mag[k] = s->mag[k];
+        d.acc[k] = s->acc[k];
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_report > std::chrono::milliseconds(250) || data->count == samples) {
+        last_report = now;
+        ctx.event("progress", {{"phase", "collecting"}, {"samples", data->count},
+                               {"samples_target", samples},
+                               {"elapsed_s", std::chrono::duration<double>(now - t0).count()}});
+      }
+    }
+  }
+  records.write_text(rec, "dataset.csv", dataset_csv(*data));
+
+  // Fit on the worker pool: the io thread keeps serving the other boards.
+  ctx.event("progress", {{"phase", "fitting"}, {"method", method}, {"generation", 0},
+                         {"generations", method == "ga" ? ga.generations : 0}});
+  const core::Dataset& dref = *data;
+  const auto job = [&dref, &method, &ga]() { return host_fit(dref, method, ga); };
+  const HostFit fit = co_await ctx.daemon.compute<HostFit>(job);
+  auto fail = [&](const std::string& status, const std::string& code, const std::string& why) {
+    records.write_json(rec, "result.json", {{"method", method}, {"status", status}, {"error", why}});
+    RunUpdate f;
+    f.status = status;
+    f.finished = true;
+    records.update(rec, f);
+    records.write_json(rec, "run.json", run_json(rec, *b, started, status, {{"finished_utc", utc_now()}}));
+    throw CommandError(code, "board " + b->id() + ": " + why + " (run " + rec.run_id + ")");
+  };
+  if (!fit.error.empty()) fail("fit_failed", "calibration_failed", "host " + method + " fit failed: " + fit.error);
+  const GateResult gate = check_host_calibration(fit.genes, fit.norm, *data);
+  if (!gate.ok())
+    fail(enum_name(gate.code), "calibration_failed", "calibration failed: quality gate: " + gate.reason);
+
+  // Upload, then read back what the board applies.
+  proto::CalSet set;
+  set.params.source = proto::CalSource::host_upload;
+  set.params.method = method == "ga" ? proto::FitMethod::ga
+                      : method == "lm" ? proto::FitMethod::lm
+                                       : proto::FitMethod::rls;
+  set.params.gene_mask = proto::kAllGenes;
+  for (int i = 0; i < 9; ++i) set.params.genes[i] = fit.genes.s[i];
+  for (int i = 0; i < 3; ++i) set.params.centre[i] = fit.norm.centre[i];
+  set.params.scale = fit.norm.scale;
+  set.params.rms = fit.fitness.rms;
+  set.params.dataset_id = static_cast<uint32_t>(rec.number);
+  const link::Response r = co_await b->call_patiently(set, kPatience);
+  if (!r.ok()) {
+    try {
+      require_reply(*b, "cannot upload the calibration", r);
+    } catch (const CommandError& e) {
+      fail(r.outcome == link::Outcome::nack ? enum_name(r.nack.code) : "failed", e.code(), e.what());
+    }
+  }
+  const link::Response g = co_await b->call_patiently(proto::CalGet{}, kPatience);
+  require_reply(*b, "cannot read the calibration back", g);
+  proto::CalStateReply back;
+  std::string why;
+  if (!g.decode(back, &why)) throw CommandError("internal", "board " + b->id() + ": " + why);
+  uint8_t sent[proto::kMaxPayload], got[proto::kMaxPayload];
+  size_t ns = 0, ng = 0;
+  proto::CalSet echo;
+  echo.params = back.params;
+  const bool same = proto::encode_payload(set, sent, sizeof sent, ns) == proto::Status::ok &&
+                    proto::encode_payload(echo, got, sizeof got, ng) == proto::Status::ok &&
+                    ns == ng && std::equal(sent, sent + ns, got);
+  if (!same) fail("readback_mismatch", "failed", "the calibration read back differs from the one uploaded");
+
+  ojson result_file = result_json(method, fit.genes, fit.norm, data->mag_scale, fit.fitness,
+                                  data->count, fit.generations, fit.seed, fit.elapsed_ms,
+                                  {{"uploaded", to_json(set.params)}, {"host_gate", "passed"},
+                                   {"method_details", fit.extra}});
+  records.write_json(rec, "result.json", result_file);
+  RunUpdate fin;
+  fin.status = "ok";
+  fin.finished = true;
+  records.update(rec, fin);
+  records.write_json(rec, "run.json", run_json(rec, *b, started, "ok", {{"finished_utc", utc_now()}}));
+  co_return ojson{{"board", b->id()}, {"mode", "host"}, {"method", method}, {"run_id", rec.run_id},
+                  {"record", rec.dir}, {"status", "ok"}, {"read_back", "identical"},
+                  {"calibration", to_json(back)}, {"result", result_file}};
+}
+
+asio::awaitable<ojson> cmd_calibrate(CommandContext& ctx) {
+  const std::string mode = ctx.get_string("mode", "device", {"device", "host"});
+  if (mode == "host") co_return co_await calibrate_on_host(ctx);
+  co_return co_await calibrate_on_device(ctx);
+}
+
+}  // namespace
+
+void register_calibrate_commands(CommandTable& t) { t["calibrate"] = cmd_calibrate; }
+
+}  // namespace ahrs::ahrsd

@@ -1,0 +1,114 @@
+#include "daemon.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <set>
+
+#include "ahrs/link/ports.hpp"
+#include "control.hpp"
+#include "errors.hpp"
+
+namespace ahrs::ahrsd {
+
+Daemon::Daemon(asio::io_context& io, DaemonOptions options)
+    : io_(io), options_(std::move(options)), watch_timer_(io) {}
+
+Daemon::~Daemon() {
+  if (pool_) pool_->join();
+}
+
+link::LinkOptions Daemon::link_options(const std::string& path) const {
+  link::LinkOptions o;
+  o.path = path;
+  o.baud = options_.baud;
+  o.reply_timeout = Millis(options_.reply_timeout_ms);
+  o.retries = static_cast<int>(options_.retries);
+  return o;
+}
+
+void Daemon::start() {
+  records_ = std::make_unique<Records>(options_.data_dir);
+  pool_ = std::make_unique<asio::thread_pool>(2);
+  control_ = std::make_unique<ControlServer>(io_, *this, options_.socket, options_.max_request_bytes);
+  control_->start();
+  spdlog::info("ahrsd: control socket {}, data in {}", options_.socket, records_->data_dir());
+  for (const std::string& p : options_.ports) add_board(p, false);
+  if (options_.watch) poll_ports();
+}
+
+std::shared_ptr<Board> Daemon::add_board(const std::string& path, bool watched) {
+  for (const auto& b : boards_)
+    if (b->port() == path) return b;
+  auto b = std::make_shared<Board>(io_, link_options(path), *this, watched);
+  boards_.push_back(b);
+  spdlog::info("board on {}{}: opening", path, watched ? " (plugged in)" : "");
+  b->start();
+  return b;
+}
+
+// --watch: libserialport's list of USB serial ports, every watch interval. A new port gets a
+// board; a watched board whose port is gone from the list is dropped (its link is stopped, so
+// the operations using it end with board_offline).
+void Daemon::poll_ports() {
+  if (stopping_) return;
+  try {
+    std::set<std::string> present;
+    for (const link::PortInfo& p : link::list_ports()) {
+      if (!p.usb) continue;
+      present.insert(p.name);
+      add_board(p.name, true);
+    }
+    for (auto it = boards_.begin(); it != boards_.end();) {
+      if ((*it)->watched() && present.count((*it)->port()) == 0) {
+        spdlog::info("board {} on {}: port removed", (*it)->id(), (*it)->port());
+        (*it)->stop();
+        if (control_)
+          control_->broadcast({{"event", "board"}, {"board", (*it)->id()},
+                               {"port", (*it)->port()}, {"state", "removed"}});
+        it = boards_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  } catch (const std::exception& e) {
+    spdlog::warn("--watch: {}", e.what());
+  }
+  watch_timer_.expires_after(Millis(options_.watch_interval_ms));
+  watch_timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec) poll_ports();
+  });
+}
+
+void Daemon::shutdown(const std::string& why) {
+  if (stopping_) return;
+  stopping_ = true;
+  spdlog::info("ahrsd: shutting down ({})", why);
+  watch_timer_.cancel();
+  if (control_) control_->stop();
+  for (const auto& b : boards_) b->stop();
+}
+
+std::shared_ptr<Board> Daemon::select(const std::optional<std::string>& id) const {
+  if (boards_.empty()) throw CommandError("no_board", "no board: ahrsd has no port open");
+  if (!id || id->empty()) {
+    if (boards_.size() == 1) return boards_.front();
+    std::string names;
+    for (const auto& b : boards_) names += (names.empty() ? "" : ", ") + b->id();
+    throw CommandError("ambiguous_board",
+                       "several boards (" + names + "): choose one with --board ID");
+  }
+  for (const auto& b : boards_)
+    if (b->matches(*id)) return b;
+  throw CommandError("board_not_found", "board not found: " + *id);
+}
+
+void Daemon::board_changed(const Board& board, const std::string& what) {
+  if (!control_) return;
+  ojson e{{"event", "board"}, {"board", board.id()}, {"port", board.port()}, {"state", what}};
+  if (!board.online() && !board.link().last_error().empty())
+    e["reason"] = board.link().last_error();
+  control_->broadcast(e);
+}
+
+}  // namespace ahrs::ahrsd

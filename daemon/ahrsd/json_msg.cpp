@@ -1,0 +1,137 @@
+#include "json_msg.hpp"
+
+namespace ahrs::ahrsd {
+
+const char* enum_name(proto::Kind v) {
+  switch (v) {
+    case proto::Kind::request: return "request";
+    case proto::Kind::reply: return "reply";
+    case proto::Kind::event: return "event";
+  }
+  return "unknown";
+}
+
+const char* enum_name(proto::LogLevel v) {
+  switch (v) {
+    case proto::LogLevel::debug: return "debug";
+    case proto::LogLevel::info: return "info";
+    case proto::LogLevel::warning: return "warning";
+    case proto::LogLevel::error: return "error";
+  }
+  return "unknown";
+}
+
+const char* enum_name(proto::CalState v) {
+  switch (v) {
+    case proto::CalState::none: return "none";
+    case proto::CalState::active: return "active";
+    case proto::CalState::stored: return "stored";
+  }
+  return "unknown";
+}
+
+const char* enum_name(proto::SlotState v) {
+  switch (v) {
+    case proto::SlotState::empty: return "empty";
+    case proto::SlotState::valid: return "valid";
+    case proto::SlotState::corrupt: return "corrupt";
+  }
+  return "unknown";
+}
+
+const char* enum_name(proto::CalPhase v) {
+  switch (v) {
+    case proto::CalPhase::idle: return "idle";
+    case proto::CalPhase::collecting: return "collecting";
+    case proto::CalPhase::fitting: return "fitting";
+    case proto::CalPhase::done: return "done";
+    case proto::CalPhase::failed: return "failed";
+    case proto::CalPhase::cancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+const char* enum_name(proto::CalMethod v) {
+  return v == proto::CalMethod::on_device_ga ? "on_device_ga" : "unknown";
+}
+
+const char* enum_name(proto::Preset v) {
+  switch (v) {
+    case proto::Preset::custom: return "custom";
+    case proto::Preset::paper: return "paper";
+  }
+  return "unknown";
+}
+
+const char* enum_name(proto::Selection v) {
+  return v == proto::Selection::tournament ? "tournament" : "roulette";
+}
+
+const char* enum_name(proto::CalSource v) {
+  switch (v) {
+    case proto::CalSource::none: return "none";
+    case proto::CalSource::on_device_ga: return "on_device_ga";
+    case proto::CalSource::host_upload: return "host_upload";
+  }
+  return "unknown";
+}
+
+const char* enum_name(proto::FitMethod v) {
+  switch (v) {
+    case proto::FitMethod::unknown: return "unknown";
+    case proto::FitMethod::ga: return "ga";
+    case proto::FitMethod::lm: return "lm";
+    case proto::FitMethod::rls: return "rls";
+  }
+  return "unknown";
+}
+
+const char* enum_name(proto::HeadingReference v) {
+  return v == proto::HeadingReference::true_north ? "true" : "magnetic";
+}
+
+const char* enum_name(proto::TurntableMode v) {
+  return v == proto::TurntableMode::hold ? "hold" : "resume_manoeuvre";
+}
+
+const char* enum_name(proto::ErrorCode v) {
+  using E = proto::ErrorCode;
+  switch (v) {
+    case E::ok: return "ok";
+    case E::unknown_message: return "unknown_message";
+    case E::bad_length: return "bad_length";
+    case E::bad_value: return "bad_value";
+    case E::busy: return "busy";
+    case E::not_calibrated: return "not_calibrated";
+    case E::storage_failure: return "storage_failure";
+    case E::cancelled: return "cancelled";
+    case E::unsupported_version: return "unsupported_version";
+    case E::bad_session: return "bad_session";
+    case E::sequence_reused: return "sequence_reused";
+    case E::not_running: return "not_running";
+    case E::no_dataset: return "no_dataset";
+    case E::collect_timeout: return "collect_timeout";
+    case E::fit_failed: return "fit_failed";
+    case E::field_radius: return "field_radius";
+    case E::gain_range: return "gain_range";
+    case E::off_diagonal: return "off_diagonal";
+    case E::residual: return "residual";
+    case E::coverage: return "coverage";
+    case E::dip_spread: return "dip_spread";
+    case E::mirror_solution: return "mirror_solution";
+    case E::degenerate_solution: return "degenerate_solution";
+  }
+  return "unknown";
+}
+
+ojson quality_reason_names(uint32_t reasons) {
+  ojson out = ojson::array();
+  for (uint32_t bit = 0; bit < 32; ++bit) {
+    if ((reasons & (1u << bit)) == 0) continue;
+    const auto code = static_cast<proto::ErrorCode>(proto::kFirstQualityCode + bit);
+    out.push_back(proto::is_quality_gate(code) ? enum_name(code) : "unknown");
+  }
+  return out;
+}
+
+}  // namespace ahrs::ahrsd

@@ -1,0 +1,265 @@
+#include "records.hpp"
+
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+
+#include "ahrs/hostcal/atomic_file.hpp"
+#include "ahrs/hostcal/error.hpp"
+
+namespace ahrs::ahrsd {
+namespace fs = std::filesystem;
+
+namespace {
+
+// The rename of an atomic write is durable only once its directory is on disk too.
+void sync_dir(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  (void)::fsync(fd);
+  ::close(fd);
+}
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &st_, nullptr) != SQLITE_OK)
+      throw std::runtime_error(std::string("index: ") + sqlite3_errmsg(db));
+  }
+  ~Statement() { sqlite3_finalize(st_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  void bind(int i, const std::string& s) {
+    sqlite3_bind_text(st_, i, s.c_str(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+  }
+  void bind(int i, int64_t v) { sqlite3_bind_int64(st_, i, v); }
+  // SQLITE_ROW or SQLITE_DONE; throws on an error.
+  int step() {
+    const int rc = sqlite3_step(st_);
+    if (rc != SQLITE_ROW && rc != SQLITE_DONE)
+      throw std::runtime_error(std::string("index: ") + sqlite3_errmsg(db_));
+    return rc;
+  }
+  std::string text(int col) {
+    const unsigned char* t = sqlite3_column_text(st_, col);
+    return t != nullptr ? reinterpret_cast<const char*>(t) : "";
+  }
+  int64_t integer(int col) { return sqlite3_column_int64(st_, col); }
+  bool null(int col) { return sqlite3_column_type(st_, col) == SQLITE_NULL; }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* st_ = nullptr;
+};
+
+RunRecord row_record(Statement& s, const std::string& data_dir) {
+  RunRecord r;
+  r.number = s.integer(0);
+  r.run_id = s.text(1);
+  r.serial = s.text(2);
+  r.kind = s.text(3);
+  r.dir = data_dir + "/" + s.text(4);
+  return r;
+}
+
+}  // namespace
+
+std::string utc_now() {
+  using namespace std::chrono;
+  const auto now = system_clock::now();
+  const std::time_t t = system_clock::to_time_t(now);
+  const auto ms = duration_cast<milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+std::string safe_name(const std::string& s) {
+  std::string out = s.empty() ? std::string("unknown") : s;
+  for (char& c : out)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '_';
+  if (out == "." || out == "..") out = "_";
+  return out;
+}
+
+std::string dataset_csv(const core::Dataset& d) {
+  std::string out = "mx,my,mz,ax,ay,az\n";
+  out.reserve(out.size() + d.count * 40);
+  char line[96];
+  for (uint32_t i = 0; i < d.count; ++i) {
+    const core::RawSample& s = d.samples[i];
+    std::snprintf(line, sizeof line, "%d,%d,%d,%d,%d,%d\n", s.mag[0], s.mag[1], s.mag[2], s.acc[0],
+                  s.acc[1], s.acc[2]);
+    out += line;
+  }
+  return out;
+}
+
+Records::Records(std::string data_dir) : dir_(std::move(data_dir)) {
+  std::error_code ec;
+  fs::create_directories(dir_ + "/boards", ec);
+  if (ec) throw std::runtime_error("data dir " + dir_ + ": " + ec.message());
+  dir_ = fs::absolute(dir_).lexically_normal().string();
+  if (!dir_.empty() && dir_.back() == '/') dir_.pop_back();
+  const std::string db = dir_ + "/index.sqlite";
+  if (sqlite3_open(db.c_str(), &db_) != SQLITE_OK) {
+    const std::string why = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw std::runtime_error("index " + db + ": " + why);
+  }
+  sqlite3_busy_timeout(db_, 2000);
+  exec("PRAGMA journal_mode=WAL");
+  exec("PRAGMA synchronous=FULL");
+  exec("CREATE TABLE IF NOT EXISTS runs ("
+       " number INTEGER PRIMARY KEY AUTOINCREMENT,"
+       " run_id TEXT NOT NULL UNIQUE, serial TEXT NOT NULL, kind TEXT NOT NULL,"
+       " dir TEXT NOT NULL, started_utc TEXT NOT NULL, finished_utc TEXT,"
+       " status TEXT NOT NULL, method TEXT, dataset_id INTEGER, boot_id INTEGER, seed INTEGER,"
+       " verified TEXT, stored_utc TEXT)");
+  exec("CREATE INDEX IF NOT EXISTS runs_board ON runs(serial, boot_id, dataset_id)");
+}
+
+Records::~Records() { sqlite3_close(db_); }
+
+void Records::exec(const std::string& sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string why = err != nullptr ? err : "unknown error";
+    sqlite3_free(err);
+    throw std::runtime_error("index " + dir_ + "/index.sqlite: " + why);
+  }
+}
+
+RunRecord Records::begin_run(const std::string& serial, const std::string& kind) {
+  static std::random_device device;
+  const std::string now = utc_now();
+  std::string stamp;  // 20261214T051800Z
+  for (char c : now.substr(0, 19))
+    if (c != '-' && c != ':') stamp += c;
+  char tag[16];
+  std::snprintf(tag, sizeof tag, "%06x", device() & 0xffffffu);
+  RunRecord r;
+  r.run_id = stamp + "Z-" + tag;
+  r.serial = serial;
+  r.kind = kind;
+  const std::string rel = "boards/" + safe_name(serial) + "/" + r.run_id;
+  r.dir = dir_ + "/" + rel;
+  std::error_code ec;
+  fs::create_directories(r.dir, ec);
+  if (ec) throw std::runtime_error(r.dir + ": cannot create: " + ec.message());
+  sync_dir(fs::path(r.dir).parent_path().string());
+  Statement s(db_, "INSERT INTO runs(run_id, serial, kind, dir, started_utc, status) "
+                   "VALUES(?, ?, ?, ?, ?, 'running')");
+  s.bind(1, r.run_id);
+  s.bind(2, serial);
+  s.bind(3, kind);
+  s.bind(4, rel);
+  s.bind(5, now);
+  s.step();
+  r.number = sqlite3_last_insert_rowid(db_);
+  return r;
+}
+
+void Records::update(const RunRecord& r, const RunUpdate& u) {
+  std::string sql = "UPDATE runs SET number = number";
+  if (u.status) sql += ", status = :status";
+  if (u.method) sql += ", method = :method";
+  if (u.dataset_id) sql += ", dataset_id = :dataset_id";
+  if (u.boot_id) sql += ", boot_id = :boot_id";
+  if (u.seed) sql += ", seed = :seed";
+  if (u.verified) sql += ", verified = :verified";
+  if (u.stored_utc) sql += ", stored_utc = :stored_utc";
+  if (u.finished) sql += ", finished_utc = :finished";
+  sql += " WHERE number = :number";
+  Statement s(db_, sql.c_str());
+  int i = 1;
+  if (u.status) s.bind(i++, *u.status);
+  if (u.method) s.bind(i++, *u.method);
+  if (u.dataset_id) s.bind(i++, *u.dataset_id);
+  if (u.boot_id) s.bind(i++, *u.boot_id);
+  if (u.seed) s.bind(i++, *u.seed);
+  if (u.verified) s.bind(i++, *u.verified);
+  if (u.stored_utc) s.bind(i++, *u.stored_utc);
+  if (u.finished) s.bind(i++, utc_now());
+  s.bind(i, r.number);
+  s.step();
+}
+
+void Records::write_text(const RunRecord& r, const std::string& name, const std::string& text) {
+  try {
+    hostcal::write_file_atomic(r.dir + "/" + name, text);
+  } catch (const hostcal::UserError& e) {
+    throw std::runtime_error(e.what());
+  }
+  sync_dir(r.dir);
+}
+
+void Records::write_json(const RunRecord& r, const std::string& name, const ojson& j) {
+  write_text(r, name, j.dump(2) + "\n");
+}
+
+std::optional<RunRecord> Records::find(const std::string& serial, uint32_t boot_id,
+                                       uint32_t dataset_id, const std::string& kind) {
+  Statement s(db_, "SELECT number, run_id, serial, kind, dir FROM runs WHERE serial = ? AND "
+                   "boot_id = ? AND dataset_id = ? AND kind = ? ORDER BY number DESC LIMIT 1");
+  s.bind(1, serial);
+  s.bind(2, static_cast<int64_t>(boot_id));
+  s.bind(3, static_cast<int64_t>(dataset_id));
+  s.bind(4, kind);
+  if (s.step() != SQLITE_ROW) return std::nullopt;
+  return row_record(s, dir_);
+}
+
+std::optional<RunRecord> Records::find_number(const std::string& serial, int64_t number) {
+  Statement s(db_, "SELECT number, run_id, serial, kind, dir FROM runs WHERE serial = ? AND "
+                   "number = ?");
+  s.bind(1, serial);
+  s.bind(2, number);
+  if (s.step() != SQLITE_ROW) return std::nullopt;
+  return row_record(s, dir_);
+}
+
+ojson Records::list(const std::string& serial, int limit) {
+  Statement s(db_, serial.empty()
+                       ? "SELECT number, run_id, serial, kind, dir, started_utc, finished_utc, "
+                         "status, method, dataset_id, seed, verified, stored_utc FROM runs "
+                         "WHERE ? = '' ORDER BY number DESC LIMIT ?"
+                       : "SELECT number, run_id, serial, kind, dir, started_utc, finished_utc, "
+                         "status, method, dataset_id, seed, verified, stored_utc FROM runs "
+                         "WHERE serial = ? ORDER BY number DESC LIMIT ?");
+  s.bind(1, serial);
+  s.bind(2, static_cast<int64_t>(limit));
+  ojson out = ojson::array();
+  auto opt_text = [&](int c) { return s.null(c) ? ojson(nullptr) : ojson(s.text(c)); };
+  auto opt_int = [&](int c) { return s.null(c) ? ojson(nullptr) : ojson(s.integer(c)); };
+  while (s.step() == SQLITE_ROW) {
+    out.push_back({{"number", s.integer(0)},
+                   {"run_id", s.text(1)},
+                   {"serial", s.text(2)},
+                   {"kind", s.text(3)},
+                   {"dir", dir_ + "/" + s.text(4)},
+                   {"started_utc", s.text(5)},
+                   {"finished_utc", opt_text(6)},
+                   {"status", s.text(7)},
+                   {"method", opt_text(8)},
+                   {"dataset_id", opt_int(9)},
+                   {"seed", opt_int(10)},
+                   {"verified", opt_text(11)},
+                   {"stored_utc", opt_text(12)}});
+  }
+  return out;
+}
+
+}  // namespace ahrs::ahrsd

@@ -1,0 +1,210 @@
+#include "replay.hpp"
+
+#include <bit>
+#include <cmath>
+#include <chrono>
+#include <cstdio>
+
+#include "ahrs/core/fitness.hpp"
+#include "ahrs/core/normalise.hpp"
+#include "ahrs/estimators/estimators.hpp"
+#include "ahrs/fastga/fastga.hpp"
+#include "ahrs/hostcal/dataset.hpp"
+
+namespace ahrs::ahrsd {
+namespace {
+
+const char* kGeneNames[core::kGeneCount] = {"dx0", "dx1", "dx2", "k00", "k10",
+                                            "k11", "k20", "k21", "k22"};
+
+std::string hex(float v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%08x", std::bit_cast<uint32_t>(v));
+  return buf;
+}
+
+// One compared value: board and host side by side, with their bits.
+ojson compare(const char* name, float board, float host, bool& identical, ojson& differences) {
+  const bool same = std::bit_cast<uint32_t>(board) == std::bit_cast<uint32_t>(host);
+  if (!same) {
+    identical = false;
+    differences.push_back(name);
+  }
+  return ojson{{"name", name},          {"board", static_cast<double>(board)},
+               {"host", static_cast<double>(host)}, {"board_bits", hex(board)},
+               {"host_bits", hex(host)}, {"identical", same}};
+}
+
+double elapsed_ms(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+core::GaSettings ga_settings_of(const proto::CalStart& m) {
+  core::GaSettings s;
+  s.population = m.population;
+  s.subset = m.subset;
+  s.generations = m.generations;
+  s.elite = m.elite;
+  s.mutation_probability = m.mutation_probability;
+  s.crossover_probability = m.crossover_probability;
+  s.h0 = m.h0;
+  s.tolerance = m.tolerance;
+  s.selection = m.selection == proto::Selection::tournament ? core::Selection::tournament
+                                                            : core::Selection::roulette;
+  s.tournament_size = m.tournament_size;
+  s.bounds.bias = m.bound_bias;
+  s.bounds.gain = m.bound_gain;
+  s.bounds.misalignment = m.bound_misalignment;
+  s.seed = m.seed;
+  // The accelerometer term, once the board offers it (capability accel_term).
+  if (m.use_accelerometer) s.dip_weight = m.accel_weight;
+  return s;
+}
+
+proto::CalStart cal_start_of(const core::GaSettings& g, proto::CalStart m) {
+  m.population = static_cast<uint16_t>(g.population);
+  m.subset = static_cast<uint16_t>(g.subset);
+  m.generations = g.generations;
+  m.elite = static_cast<uint16_t>(g.elite);
+  m.mutation_probability = g.mutation_probability;
+  m.crossover_probability = g.crossover_probability;
+  m.h0 = g.h0;
+  m.tolerance = g.tolerance;
+  m.selection = g.selection == core::Selection::tournament ? proto::Selection::tournament
+                                                           : proto::Selection::roulette;
+  m.tournament_size = static_cast<uint16_t>(g.tournament_size);
+  m.bound_bias = g.bounds.bias;
+  m.bound_gain = g.bounds.gain;
+  m.bound_misalignment = g.bounds.misalignment;
+  m.seed = g.seed;
+  return m;
+}
+
+core::Status board_normalisation(const core::Dataset& data, const proto::CalStart& settings,
+                                 core::Normalisation& out) {
+  if (settings.field_ut > 0.0f)
+    return core::normalise_with_field(data, settings.field_ut / data.mag_scale, out);
+  return core::normalise_sphere_fit(data, out);
+}
+
+std::unique_ptr<core::Dataset> make_dataset() { return std::make_unique<core::Dataset>(); }
+
+Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& info,
+                        const proto::CalResult& board) {
+  Verification v;
+  ojson& out = v.report;
+  const core::GaSettings settings = ga_settings_of(info.settings);
+  core::Normalisation norm{};
+  const auto t0 = std::chrono::steady_clock::now();
+  const core::Status ns = board_normalisation(data, info.settings, norm);
+  core::GaResult host{};
+  core::Status gs = ns;
+  if (ns == core::Status::ok) gs = fastga::run_ga(data, norm, settings, host);
+  out["replay"] = {{"status", core::status_text(gs)},
+                   {"evaluator", fastga::fastest_evaluator().name},
+                   {"elapsed_ms", elapsed_ms(t0)}};
+  // The board's finish() reports mirror and degenerate solutions with their result (its gate
+  // refuses them): the replay compares those too.
+  const bool ran = gs == core::Status::ok || gs == core::Status::mirror_solution ||
+                   gs == core::Status::degenerate_solution;
+  if (!ran) {
+    out["identical"] = false;
+    out["differences"] = ojson::array({"replay"});
+    out["error"] = std::string("the host replay could not run: ") + core::status_text(gs);
+    return v;
+  }
+  bool identical = true;
+  ojson differences = ojson::array();
+  ojson genes = ojson::array();
+  for (int i = 0; i < core::kGeneCount; ++i)
+    genes.push_back(compare(kGeneNames[i], board.genes[i], host.genes.s[i], identical, differences));
+  ojson normalisation = ojson::array();
+  const char* centre_names[3] = {"centre_x", "centre_y", "centre_z"};
+  for (int i = 0; i < 3; ++i)
+    normalisation.push_back(
+        compare(centre_names[i], board.centre[i], host.norm.centre[i], identical, differences));
+  normalisation.push_back(compare("scale", board.scale, host.norm.scale, identical, differences));
+  ojson fitness = ojson::array();
+  fitness.push_back(compare("sse", board.sse, host.fitness.sse, identical, differences));
+  fitness.push_back(compare("rms", board.rms, host.fitness.rms, identical, differences));
+  fitness.push_back(
+      compare("mean_abs", board.mean_abs, host.fitness.mean_abs, identical, differences));
+  if (board.generations != host.generations || board.seed != host.seed) {
+    identical = false;
+    differences.push_back("settings");
+  }
+  v.identical = identical;
+  out["identical"] = identical;
+  out["differences"] = differences;
+  out["genes"] = genes;
+  out["normalisation"] = normalisation;
+  out["fitness"] = fitness;
+  out["generations"] = {{"board", board.generations}, {"host", host.generations}};
+  out["seed"] = {{"board", board.seed}, {"host", host.seed}};
+
+  // The reference optimum on the same data: how far the board's GA is from it.
+  const auto t1 = std::chrono::steady_clock::now();
+  const auto samples = hostcal::normalised_samples(data, host.norm);
+  const est::Fit lm = est::fit_lm(samples, est::LmOptions{});
+  ojson ref{{"method", "lm"}, {"elapsed_ms", elapsed_ms(t1)}};
+  if (lm.ok()) {
+    const double board_sse = static_cast<double>(board.sse);
+    double max_gene_diff = 0.0;
+    for (int i = 0; i < core::kGeneCount; ++i) {
+      const double d = std::abs(static_cast<double>(board.genes[i]) - lm.genes[i]);
+      if (d > max_gene_diff) max_gene_diff = d;
+    }
+    ref["sse"] = lm.sse;
+    ref["rms"] = lm.rms;
+    ref["solution"] = lm.genes;
+    ref["board_sse"] = board_sse;
+    ref["sse_ratio"] = lm.sse > 0.0 ? ojson(board_sse / lm.sse) : ojson(nullptr);
+    ref["sse_excess_percent"] =
+        lm.sse > 0.0 ? ojson((board_sse / lm.sse - 1.0) * 100.0) : ojson(nullptr);
+    ref["max_gene_difference"] = max_gene_diff;
+  } else {
+    ref["error"] = lm.error;
+  }
+  out["reference"] = ref;
+  return v;
+}
+
+HostFit host_fit(const core::Dataset& data, const std::string& method, const core::GaSettings& ga) {
+  HostFit f;
+  f.method = method;
+  const auto t0 = std::chrono::steady_clock::now();
+  const core::Status ns = core::normalise_sphere_fit(data, f.norm);
+  if (ns != core::Status::ok) {
+    f.error = std::string("cannot normalise the samples: ") + core::status_text(ns);
+    return f;
+  }
+  if (method == "ga") {
+    core::GaResult r{};
+    const core::Status st = fastga::run_ga(data, f.norm, ga, r);
+    if (st != core::Status::ok) {
+      f.error = std::string("the GA failed: ") + core::status_text(st);
+      return f;
+    }
+    f.genes = r.genes;
+    f.generations = r.generations;
+    f.seed = r.seed;
+  } else {
+    const auto samples = hostcal::normalised_samples(data, f.norm);
+    const est::Fit fit = method == "lm" ? est::fit_lm(samples, est::LmOptions{})
+                                        : est::fit_rls(samples, est::RlsOptions{});
+    if (!fit.ok()) {
+      f.error = method + " failed: " + fit.error;
+      return f;
+    }
+    for (int i = 0; i < core::kGeneCount; ++i) f.genes.s[i] = static_cast<float>(fit.genes[i]);
+    f.extra = fit.extra;
+    f.extra["iterations"] = fit.iterations;
+  }
+  f.fitness = core::dataset_fitness(f.genes, data, f.norm);
+  f.elapsed_ms = elapsed_ms(t0);
+  return f;
+}
+
+}  // namespace ahrs::ahrsd

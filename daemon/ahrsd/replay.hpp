@@ -1,0 +1,61 @@
+// The daemon's computations on a board's dataset, free of I/O so they can run on a worker
+// thread and be unit-tested: the host replay of an on-device run (verify), and the host fits
+// of `calibrate --host`.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "ahrs/core/dataset.hpp"
+#include "ahrs/core/ga.hpp"
+#include "ahrs/protocol/protocol.hpp"
+
+namespace ahrs::ahrsd {
+
+namespace proto = ahrs::protocol;
+using ojson = nlohmann::ordered_json;
+
+// cal_start as the board turns it into the GA's settings (firmware/app/src/commands.cpp); the
+// fields the message does not carry keep the core's defaults on both sides.
+core::GaSettings ga_settings_of(const proto::CalStart& s);
+
+// The GA fields of a cal_start from GA settings (the rest of `base` is kept).
+proto::CalStart cal_start_of(const core::GaSettings& g, proto::CalStart base);
+
+// The normalisation exactly as the board computes it for this run: the sphere fit, or the
+// field strength field_ut / mag_scale (in float, as on the board).
+[[nodiscard]] core::Status board_normalisation(const core::Dataset& data,
+                                               const proto::CalStart& settings,
+                                               core::Normalisation& out);
+
+// The dataset as received, in core form (heap: 48 KB).
+std::unique_ptr<core::Dataset> make_dataset();
+
+struct Verification {
+  bool identical = false;  // every compared bit equal
+  ojson report;            // what verification.json and the reply hold
+};
+
+// Replays the board's run on the host (daemon/fastga, the same code, settings and seed) and
+// compares the 9 genes, the normalisation and the final fitness bit for bit with the board's
+// result; also fits lm on the same data and says how far the board's fitness is from it.
+Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& info,
+                        const proto::CalResult& board);
+
+struct HostFit {
+  std::string method;  // ga, lm, rls
+  std::string error;   // empty on success
+  core::Genes genes{};
+  core::Normalisation norm{};
+  core::FitnessSummary fitness{};  // of the float genes the board will apply
+  uint32_t generations = 0;
+  uint64_t seed = 0;
+  double elapsed_ms = 0.0;
+  ojson extra = ojson::object();  // method-specific fields (iterations, ...)
+};
+
+// Fits the dataset on the host with `method`; ga uses `ga` (the paper preset and the options).
+HostFit host_fit(const core::Dataset& data, const std::string& method, const core::GaSettings& ga);
+
+}  // namespace ahrs::ahrsd

@@ -1,0 +1,116 @@
+#include "run_files.hpp"
+
+#include <algorithm>
+
+#include "ahrs/hostcal/result.hpp"
+#include "errors.hpp"
+#include "json_msg.hpp"
+
+namespace ahrs::ahrsd {
+
+namespace {
+constexpr Millis kPatience{15000};
+}
+
+asio::awaitable<FetchedDataset> fetch_dataset(
+    Board& b, std::optional<uint32_t> expect_id,
+    const std::function<void(uint32_t, uint32_t)>& progress) {
+  FetchedDataset out;
+  const link::Response r = co_await b.call_patiently(proto::DatasetInfoGet{}, kPatience);
+  if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::no_dataset)
+    throw CommandError("no_dataset", "board " + b.id() + " has no dataset: run a calibration first");
+  if (!r.ok()) throw CommandError("board_offline", "board " + b.id() + ": dataset_info: " + r.error);
+  std::string why;
+  if (!r.decode(out.info, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  const proto::DatasetInfo& info = out.info;
+  if (expect_id && info.dataset_id != *expect_id)
+    throw CommandError("no_dataset", "board " + b.id() + ": its dataset is of run " +
+                                         std::to_string(info.dataset_id) + ", not of run " +
+                                         std::to_string(*expect_id));
+  if (info.count > core::kDatasetCapacity)
+    throw CommandError("internal", "board " + b.id() + ": dataset of " +
+                                       std::to_string(info.count) + " samples is above capacity");
+  out.data = std::make_unique<core::Dataset>();
+  core::Dataset& d = *out.data;
+  d.count = info.count;
+  d.mag_scale = info.mag_scale;
+  d.acc_scale = info.acc_scale;
+  // Chunks shrink after a lost reply (a shorter frame is less likely to be hit by a link fault)
+  // and grow back after a run of good ones.
+  uint32_t chunk = proto::kMaxChunkSamples;
+  uint32_t good = 0;
+  uint32_t offset = 0;
+  while (offset < info.count) {
+    proto::DatasetRead req;
+    req.dataset_id = info.dataset_id;
+    req.offset = offset;
+    req.count = static_cast<uint8_t>(std::min<uint32_t>(chunk, info.count - offset));
+    const uint64_t retries_before = b.link().stats().retries;
+    const link::Response c = co_await b.call_patiently(req, kPatience);
+    ++out.requests;
+    if (c.outcome == link::Outcome::nack && c.nack.code == proto::ErrorCode::no_dataset)
+      throw CommandError("no_dataset", "board " + b.id() + ": a new run replaced dataset " +
+                                           std::to_string(info.dataset_id) + " during the download");
+    if (!c.ok())
+      throw CommandError(c.outcome == link::Outcome::nack ? "nack" : "board_offline",
+                         "board " + b.id() + ": dataset_read at sample " + std::to_string(offset) +
+                             ": " + c.error);
+    proto::DatasetChunk ch;
+    if (!c.decode(ch, &why) || ch.dataset_id != req.dataset_id || ch.offset != req.offset ||
+        ch.count != req.count)
+      throw CommandError("internal", "board " + b.id() + ": bad dataset_chunk at sample " +
+                                         std::to_string(offset) + (why.empty() ? "" : ": " + why));
+    for (uint32_t i = 0; i < ch.count; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        d.samples[offset + i].mag[k] = ch.samples[i].mag[k];
+        d.samples[offset + i].acc[k] = ch.samples[i].acc[k];
+      }
+    }
+    offset += ch.count;
+    if (b.link().stats().retries != retries_before) {
+      chunk = std::max<uint32_t>(4, chunk / 2);
+      good = 0;
+    } else if (++good >= 8 && chunk < proto::kMaxChunkSamples) {
+      chunk = std::min<uint32_t>(proto::kMaxChunkSamples, chunk * 2);
+      good = 0;
+    }
+    if (progress) progress(offset, info.count);
+  }
+  uint32_t crc = 0;
+  for (uint32_t i = 0; i < d.count; ++i) crc = proto::crc32c_sample(crc, d.samples[i].mag, d.samples[i].acc);
+  if (crc != info.crc) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "CRC-32C 0x%08x of the samples read, the board says 0x%08x",
+                  crc, info.crc);
+    throw CommandError("dataset_corrupt", "board " + b.id() + ": dataset " +
+                                              std::to_string(info.dataset_id) + ": " + buf);
+  }
+  co_return out;
+}
+
+ojson board_json(const Board& b) {
+  ojson o = b.describe();
+  if (b.has_info()) o["info"] = to_json(b.info());
+  return o;
+}
+
+ojson result_json(const std::string& method, const core::Genes& genes,
+                  const core::Normalisation& norm, double unit, const core::FitnessSummary& f,
+                  uint32_t samples, uint32_t generations, uint64_t seed, double elapsed_ms,
+                  ojson extra) {
+  hostcal::FitReport r;
+  r.method = method;
+  for (int i = 0; i < 9; ++i) r.genes[i] = genes.s[i];
+  r.norm = norm;
+  r.unit = unit;
+  r.fitness = f;
+  r.samples = samples;
+  r.input_samples = samples;
+  r.generations = generations;
+  r.seed = seed;
+  r.elapsed_ms = elapsed_ms;
+  r.extra = nlohmann::json(extra);
+  return hostcal::fit_result_json(r);
+}
+
+}  // namespace ahrs::ahrsd

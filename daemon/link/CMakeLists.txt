@@ -1,0 +1,12 @@
+# The host's board link: one serial port per board on Boost.Asio, sessions, retries, offline
+# detection and reconnection (board_link), and the machine's serial ports (libserialport).
+# Shared by ahrsd and the tests.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+
+add_library(ahrs_link STATIC src/board_link.cpp src/ports.cpp)
+target_include_directories(ahrs_link PUBLIC include)
+target_link_libraries(ahrs_link PUBLIC ahrs_protocol Boost::headers Threads::Threads
+                                PRIVATE PkgConfig::SERIALPORT)

@@ -1,0 +1,540 @@
+#include "ahrs/link/board_link.hpp"
+
+#include <boost/asio/post.hpp>
+#include <boost/asio/write.hpp>
+#include <random>
+
+namespace ahrs::link {
+
+using Clock = std::chrono::steady_clock;
+using boost::system::error_code;
+
+const char* state_name(LinkState s) {
+  switch (s) {
+    case LinkState::closed: return "closed";
+    case LinkState::connecting: return "connecting";
+    case LinkState::online: return "online";
+    case LinkState::offline: return "offline";
+    case LinkState::stopped: return "stopped";
+  }
+  return "unknown";
+}
+
+const char* outcome_name(Outcome o) {
+  switch (o) {
+    case Outcome::reply: return "reply";
+    case Outcome::nack: return "nack";
+    case Outcome::offline: return "offline";
+    case Outcome::closed: return "closed";
+    case Outcome::stopped: return "stopped";
+    case Outcome::error: return "error";
+  }
+  return "unknown";
+}
+
+proto::Frame Response::frame() const {
+  proto::Frame f;
+  f.header = header;
+  f.payload = payload.data();
+  f.payload_size = payload.size();
+  return f;
+}
+
+uint32_t random_session_id() {
+  static std::random_device device;
+  uint32_t id = 0;
+  while (id == proto::kNoSession) id = device();
+  return id;
+}
+
+BoardLink::BoardLink(asio::io_context& io, LinkOptions options, LinkObserver& observer)
+    : io_(io),
+      options_(std::move(options)),
+      observer_(observer),
+      port_(io),
+      reply_timer_(io),
+      reopen_timer_(io),
+      hello_timer_(io),
+      ping_timer_(io),
+      rx_buf_(4096),
+      alive_(std::make_shared<bool>(true)) {}
+
+BoardLink::~BoardLink() {
+  *alive_ = false;
+  error_code ec;
+  port_.close(ec);
+}
+
+void BoardLink::start() {
+  stopping_ = false;
+  open_port();
+}
+
+void BoardLink::stop() {
+  if (state_ == LinkState::stopped) return;
+  stopping_ = true;
+  close_port();
+  reopen_timer_.cancel();
+  if (current_) {
+    InFlight f = std::move(*current_);
+    current_.reset();
+    complete(f.pending, Response{Outcome::stopped, {}, {}, {}, "the daemon is shutting down"});
+  }
+  fail_queue(Outcome::stopped, "the daemon is shutting down");
+  set_state(LinkState::stopped, "stopped");
+}
+
+// --- Port ---------------------------------------------------------------------------------
+
+void BoardLink::open_port() {
+  if (stopping_) return;
+  error_code ec;
+  port_.open(options_.path, ec);
+  using P = asio::serial_port;
+  if (!ec) port_.set_option(P::baud_rate(options_.baud), ec);
+  if (!ec) port_.set_option(P::character_size(8), ec);
+  if (!ec) port_.set_option(P::parity(P::parity::none), ec);
+  if (!ec) port_.set_option(P::stop_bits(P::stop_bits::one), ec);
+  if (!ec) port_.set_option(P::flow_control(P::flow_control::none), ec);
+  if (ec) {
+    error_code ignored;
+    port_.close(ignored);
+    set_state(LinkState::closed, options_.path + ": " + ec.message());
+    last_error_ = options_.path + ": " + ec.message();
+    schedule_reopen();
+    return;
+  }
+  ++port_generation_;
+  ++stats_.port_opens;
+  decoder_.reset();
+  set_state(LinkState::connecting, "port open, opening a session");
+  // Ends any partial frame the board holds (PROTOCOL.md section 2).
+  write({proto::kDelimiter});
+  read_more();
+  send_hello();
+}
+
+void BoardLink::schedule_reopen() {
+  if (stopping_) return;
+  reopen_timer_.expires_after(options_.reopen_interval);
+  reopen_timer_.async_wait([this, alive = alive_](const error_code& ec) {
+    if (!*alive || ec || stopping_) return;
+    open_port();
+  });
+}
+
+void BoardLink::close_port() {
+  ++port_generation_;
+  ++timer_token_;
+  error_code ec;
+  port_.cancel(ec);
+  port_.close(ec);
+  writes_.clear();
+  writing_ = false;
+  reply_timer_.cancel();
+  hello_timer_.cancel();
+  ping_timer_.cancel();
+  hello_pending_ = false;
+  session_ = proto::kNoSession;
+}
+
+void BoardLink::port_lost(const std::string& why) {
+  ++stats_.port_losses;
+  close_port();
+  set_state(LinkState::closed, why);
+  if (current_) {
+    InFlight f = std::move(*current_);
+    current_.reset();
+    complete(f.pending, Response{Outcome::closed, {}, {}, {}, "the port went away: " + why});
+  }
+  fail_queue(Outcome::closed, "the port went away: " + why);
+  schedule_reopen();
+}
+
+void BoardLink::read_more() {
+  const uint64_t gen = port_generation_;
+  port_.async_read_some(asio::buffer(rx_buf_), [this, gen, alive = alive_](const error_code& ec,
+                                                                            size_t n) {
+    if (!*alive || gen != port_generation_ || stopping_) return;
+    if (ec) {
+      port_lost(ec == asio::error::eof ? options_.path + ": the other end closed the port"
+                                       : options_.path + ": " + ec.message());
+      return;
+    }
+    stats_.rx_bytes += n;
+    for (size_t i = 0; i < n && gen == port_generation_; ++i) {
+      if (decoder_.feed(rx_buf_[i]) == proto::FeedResult::frame) on_frame(decoder_.frame());
+    }
+    stats_.decoder = decoder_.counters();
+    if (gen == port_generation_ && !stopping_) read_more();
+  });
+}
+
+void BoardLink::write(std::vector<uint8_t> bytes) {
+  writes_.push_back(std::move(bytes));
+  pump_writes();
+}
+
+void BoardLink::pump_writes() {
+  if (writing_ || writes_.empty()) return;
+  writing_ = true;
+  const uint64_t gen = port_generation_;
+  asio::async_write(port_, asio::buffer(writes_.front()),
+                    [this, gen, alive = alive_](const error_code& ec, size_t n) {
+                      if (!*alive || gen != port_generation_ || stopping_) return;
+                      writing_ = false;
+                      if (ec) {
+                        port_lost(options_.path + ": write failed: " + ec.message());
+                        return;
+                      }
+                      stats_.tx_bytes += n;
+                      writes_.pop_front();
+                      pump_writes();
+                    });
+}
+
+// --- Frames -------------------------------------------------------------------------------
+
+void BoardLink::on_frame(const proto::Frame& f) {
+  switch (f.header.kind) {
+    case proto::Kind::reply: return on_reply(f);
+    case proto::Kind::event: return on_event_frame(f);
+    default: ++stats_.foreign_frames; return;  // a request: an echo, or another host
+  }
+}
+
+void BoardLink::on_reply(const proto::Frame& f) {
+  if (!current_ || f.header.seq != current_->seq) {
+    ++stats_.stale_replies;
+    return;
+  }
+  const uint32_t expected_session =
+      current_->pending.type == proto::msg_type::hello ? current_->hello_session : session_;
+  if (f.header.session != expected_session) {
+    ++stats_.stale_replies;
+    return;
+  }
+  Response r;
+  r.header = f.header;
+  r.payload.assign(f.payload, f.payload + f.payload_size);
+  const proto::MsgType want = current_->pending.type;
+  if (f.header.type == proto::msg_type::ack) {
+    proto::Ack ack;
+    if (proto::decode_message(f, ack) != proto::Status::ok) {
+      ++stats_.bad_payloads;
+      return;
+    }
+    if (ack.request_type != want) {
+      ++stats_.stale_replies;
+      return;
+    }
+    r.outcome = Outcome::reply;
+  } else if (f.header.type == proto::msg_type::nack) {
+    if (proto::decode_message(f, r.nack) != proto::Status::ok) {
+      ++stats_.bad_payloads;
+      return;
+    }
+    if (r.nack.request_type != want) {
+      ++stats_.stale_replies;
+      return;
+    }
+    r.outcome = Outcome::nack;
+    r.error = std::string("nack ") + proto::error_code_text(r.nack.code);
+  } else if (f.header.type == want) {
+    r.outcome = Outcome::reply;
+  } else {
+    ++stats_.stale_replies;
+    return;
+  }
+  last_answer_ = Clock::now();
+  ++stats_.requests;
+  if (r.outcome == Outcome::nack) {
+    ++stats_.nacks;
+    Pending& p = current_->pending;
+    switch (r.nack.code) {
+      case proto::ErrorCode::bad_session:
+        // Not executed: the board rebooted or another host took over. New session, then the
+        // same request as a new one (once).
+        session_ = proto::kNoSession;
+        if (!p.internal && !p.resessioned) {
+          ++timer_token_;
+          p.resessioned = true;
+          Pending again = std::move(p);
+          current_.reset();
+          enqueue(std::move(again), true);
+          send_hello();
+          return;
+        }
+        hello_pending_ = true;  // finish() below sends it before anything else
+        break;
+      case proto::ErrorCode::sequence_reused:
+        if (!p.internal && !p.resessioned) {
+          ++timer_token_;
+          p.resessioned = true;
+          Pending again = std::move(p);
+          current_.reset();
+          enqueue(std::move(again), true);
+          send_next();
+          return;
+        }
+        break;
+      case proto::ErrorCode::busy:
+        if (Clock::now() - p.first_try + options_.busy_wait < options_.busy_limit) {
+          ++timer_token_;
+          Pending again = std::move(p);
+          current_.reset();
+          auto timer = std::make_shared<asio::steady_timer>(io_, options_.busy_wait);
+          auto held = std::make_shared<Pending>(std::move(again));
+          timer->async_wait([this, timer, held, alive = alive_](const error_code&) {
+            if (!*alive) return;
+            if (state_ != LinkState::online) {
+              complete(*held, Response{Outcome::offline, {}, {}, {}, "board offline"});
+              return;
+            }
+            enqueue(std::move(*held), true);
+            send_next();
+          });
+          send_next();
+          return;
+        }
+        break;
+      default: break;
+    }
+  }
+  finish(std::move(r));
+}
+
+void BoardLink::on_event_frame(const proto::Frame& f) {
+  ++stats_.events;
+  if (have_event_seq_) {
+    const uint32_t gap = f.header.seq - event_seq_ - 1u;
+    if (gap != 0 && gap < 0x80000000u) stats_.lost_events += gap;
+  }
+  have_event_seq_ = true;
+  event_seq_ = f.header.seq;
+  // Events of another session belong to another host (or arrived just before ours opened).
+  if (f.header.session != session_ && f.header.session != proto::kNoSession) {
+    ++stats_.foreign_frames;
+    return;
+  }
+  observer_.on_event(f);
+}
+
+// --- Requests -----------------------------------------------------------------------------
+
+void BoardLink::request(proto::MsgType type, Encoder encode, Callback done) {
+  Pending p;
+  p.type = type;
+  p.encode = std::move(encode);
+  p.done = std::move(done);
+  p.first_try = Clock::now();
+  if (state_ != LinkState::online) {
+    Outcome o = Outcome::offline;
+    std::string why = "board offline";
+    if (state_ == LinkState::closed) {
+      o = Outcome::closed;
+      why = "board port " + options_.path + " is not open";
+    } else if (state_ == LinkState::stopped) {
+      o = Outcome::stopped;
+      why = "the daemon is shutting down";
+    } else if (state_ == LinkState::connecting) {
+      why = "board not answering yet";
+    }
+    if (!last_error_.empty()) why += " (" + last_error_ + ")";
+    complete(p, Response{o, {}, {}, {}, why});
+    return;
+  }
+  enqueue(std::move(p), false);
+  send_next();
+}
+
+void BoardLink::enqueue(Pending p, bool front) {
+  if (front) {
+    queue_.push_front(std::move(p));
+  } else {
+    queue_.push_back(std::move(p));
+  }
+}
+
+void BoardLink::send_next() {
+  if (current_ || stopping_) return;
+  if (state_ == LinkState::closed || state_ == LinkState::stopped) return;
+  InFlight f;
+  if (hello_pending_) {
+    hello_pending_ = false;
+    const uint32_t proposed = random_session_id();
+    f.hello_session = proposed;
+    f.pending.type = proto::msg_type::hello;
+    f.pending.internal = true;
+    f.pending.first_try = Clock::now();
+    f.pending.encode = [proposed](uint32_t, uint32_t seq, proto::EncodedFrame& out) {
+      return proto::encode_request(proto::Hello{}, proposed, seq, out);
+    };
+    f.pending.done = [this, proposed, alive = alive_](Response r) {
+      if (*alive) on_hello(r, proposed);
+    };
+  } else {
+    if (queue_.empty() || state_ != LinkState::online) return;
+    f.pending = std::move(queue_.front());
+    queue_.pop_front();
+  }
+  f.seq = ++seq_;
+  const uint32_t session = f.pending.type == proto::msg_type::hello ? f.hello_session : session_;
+  const proto::Status st = f.pending.encode(session, f.seq, f.frame);
+  if (st != proto::Status::ok) {
+    complete(f.pending, Response{Outcome::error, {}, {}, {},
+                                 std::string("cannot encode the request: ") +
+                                     proto::status_text(st)});
+    return send_next();
+  }
+  current_ = std::move(f);
+  transmit();
+}
+
+void BoardLink::transmit() {
+  InFlight& f = *current_;
+  std::vector<uint8_t> bytes;
+  bytes.reserve(f.frame.size + 1);
+  if (f.attempts > 0) bytes.push_back(proto::kDelimiter);  // ends a partial frame first
+  bytes.insert(bytes.end(), f.frame.bytes, f.frame.bytes + f.frame.size);
+  ++f.attempts;
+  // The timeout counts from the last byte sent: add the time the bytes take on the wire.
+  const auto wire = std::chrono::microseconds(bytes.size() * 10u * 1000000u / options_.baud);
+  write(std::move(bytes));
+  const uint64_t token = ++timer_token_;
+  reply_timer_.expires_after(options_.reply_timeout + wire);
+  reply_timer_.async_wait([this, token, alive = alive_](const error_code& ec) {
+    if (!*alive || ec) return;
+    on_reply_timeout(token);
+  });
+}
+
+void BoardLink::on_reply_timeout(uint64_t token) {
+  if (token != timer_token_ || !current_ || stopping_) return;
+  if (current_->attempts < 1 + options_.retries) {
+    ++stats_.retries;
+    transmit();
+    return;
+  }
+  ++stats_.timeouts;
+  const bool hello = current_->pending.type == proto::msg_type::hello;
+  const std::string why =
+      std::string("no reply to ") +
+      proto::message_name(current_->pending.type, proto::Kind::request) + " after " +
+      std::to_string(current_->attempts) + " attempts";
+  Response r{Outcome::offline, {}, {}, {}, "board offline: " + why};
+  InFlight f = std::move(*current_);
+  current_.reset();
+  complete(f.pending, std::move(r));
+  if (!hello) go_offline(why);
+}
+
+void BoardLink::finish(Response r) {
+  ++timer_token_;
+  reply_timer_.cancel();
+  InFlight f = std::move(*current_);
+  current_.reset();
+  complete(f.pending, std::move(r));
+  send_next();
+}
+
+void BoardLink::complete(Pending& p, Response r) {
+  if (!p.done) return;
+  asio::post(io_, [done = std::move(p.done), r = std::move(r)]() mutable { done(std::move(r)); });
+  p.done = nullptr;
+}
+
+void BoardLink::fail_queue(Outcome o, const std::string& why) {
+  std::deque<Pending> q;
+  q.swap(queue_);
+  for (Pending& p : q) complete(p, Response{o, {}, {}, {}, why});
+}
+
+// --- Sessions -----------------------------------------------------------------------------
+
+void BoardLink::send_hello() {
+  hello_pending_ = true;
+  send_next();
+}
+
+void BoardLink::on_hello(const Response& r, uint32_t proposed) {
+  if (stopping_ || state_ == LinkState::closed || state_ == LinkState::stopped) return;
+  proto::Info info;
+  std::string why;
+  if (r.outcome == Outcome::reply && r.decode(info, &why)) {
+    const bool rebooted = has_info_ && info.boot_id != info_.boot_id;
+    session_ = proposed;
+    info_ = info;
+    has_info_ = true;
+    ++stats_.sessions;
+    if (rebooted) {
+      ++stats_.reboots;
+      have_event_seq_ = false;
+    }
+    last_answer_ = Clock::now();
+    set_state(LinkState::online, "session open");
+    last_error_.clear();
+    observer_.on_session(info_, rebooted);
+    arm_ping();
+    send_next();
+    return;
+  }
+  if (r.outcome == Outcome::nack) {
+    why = std::string("hello refused: ") + proto::error_code_text(r.nack.code);
+    if (r.nack.code == proto::ErrorCode::unsupported_version)
+      why += " (board speaks versions " + std::to_string(r.nack.detail & 0xff) + " to " +
+             std::to_string((r.nack.detail >> 8) & 0xff) + ")";
+  } else if (why.empty()) {
+    why = r.error;
+  }
+  go_offline(why);
+}
+
+void BoardLink::go_offline(const std::string& why) {
+  if (stopping_ || state_ == LinkState::closed || state_ == LinkState::stopped) return;
+  if (state_ != LinkState::offline) {
+    ++stats_.went_offline;
+    set_state(LinkState::offline, why);
+  }
+  last_error_ = why;
+  session_ = proto::kNoSession;
+  ping_timer_.cancel();
+  fail_queue(Outcome::offline, "board offline: " + why);
+  hello_timer_.expires_after(options_.hello_interval);
+  const uint64_t gen = port_generation_;
+  hello_timer_.async_wait([this, gen, alive = alive_](const error_code& ec) {
+    if (!*alive || ec || gen != port_generation_ || stopping_) return;
+    if (state_ == LinkState::offline) send_hello();
+  });
+}
+
+void BoardLink::set_state(LinkState s, const std::string& why) {
+  if (s == state_) return;
+  state_ = s;
+  if (s != LinkState::online) last_error_ = why;
+  observer_.on_link_state(s, why);
+}
+
+void BoardLink::arm_ping() {
+  ping_timer_.expires_after(options_.ping_interval);
+  const uint64_t gen = port_generation_;
+  ping_timer_.async_wait([this, gen, alive = alive_](const error_code& ec) {
+    if (!*alive || ec || gen != port_generation_ || stopping_) return;
+    if (state_ != LinkState::online) return;
+    if (!current_ && queue_.empty() && Clock::now() - last_answer_ >= options_.ping_interval) {
+      Pending p;
+      p.type = proto::msg_type::ping;
+      p.internal = true;
+      p.first_try = Clock::now();
+      p.encode = [](uint32_t session, uint32_t seq, proto::EncodedFrame& out) {
+        return proto::encode_request(proto::Ping{}, session, seq, out);
+      };
+      p.done = [](Response) {};  // a timeout takes the board offline by itself
+      enqueue(std::move(p), false);
+      send_next();
+    }
+    arm_ping();
+  });
+}
+
+}  // namespace ahrs::link
