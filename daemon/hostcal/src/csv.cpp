@@ -1,0 +1,206 @@
+#include "ahrs/hostcal/csv.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string_view>
+
+#include "ahrs/hostcal/error.hpp"
+
+namespace ahrs::hostcal {
+namespace {
+
+// Recognised columns; the index is the column's slot in Columns::index.
+constexpr std::string_view kNames[] = {"mx", "my", "mz", "ax", "ay", "az",
+                                       "gx", "gy", "gz", "t_s"};
+constexpr int kColumnCount = 10;
+enum Slot { kMx = 0, kAx = 3, kGx = 6, kT = 9 };
+
+struct Columns {
+  int index[kColumnCount];  // field index in a row, -1 when absent
+};
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r");
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(" \t\r");
+  return s.substr(first, last - first + 1);
+}
+
+std::vector<std::string_view> split(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  for (;;) {
+    const auto comma = line.find(',', start);
+    fields.push_back(trim(line.substr(start, comma - start)));
+    if (comma == std::string_view::npos) return fields;
+    start = comma + 1;
+  }
+}
+
+std::string lower_name(std::string_view field) {
+  if (field.size() >= 2 && field.front() == '"' && field.back() == '"')
+    field = trim(field.substr(1, field.size() - 2));
+  std::string s(field);
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+int slot_of(const std::string& name) {
+  for (int i = 0; i < kColumnCount; ++i)
+    if (kNames[i] == name) return i;
+  return -1;
+}
+
+std::string where(const std::string& source, uint32_t line) {
+  return source + ":" + std::to_string(line) + ": ";
+}
+
+// Returns true and fills columns when the line is a header (names a recognised column).
+bool parse_header(std::string_view line, const std::string& source, uint32_t number,
+                  Columns& columns) {
+  std::fill(std::begin(columns.index), std::end(columns.index), -1);
+  const auto fields = split(line);
+  bool any = false;
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    const int slot = slot_of(lower_name(fields[f]));
+    if (slot < 0) continue;
+    if (columns.index[slot] >= 0)
+      throw UserError(where(source, number) + "column '" + std::string(kNames[slot]) +
+                      "' appears twice in the header");
+    columns.index[slot] = static_cast<int>(f);
+    any = true;
+  }
+  if (!any) return false;
+  for (int s = kMx; s < kMx + 3; ++s)
+    if (columns.index[s] < 0)
+      throw UserError(where(source, number) + "header lacks column '" +
+                      std::string(kNames[s]) + "' (it needs mx, my and mz)");
+  // A partial accelerometer or gyroscope group is a broken header, not an absent sensor.
+  for (int group : {kAx, kGx}) {
+    const int present = (columns.index[group] >= 0) + (columns.index[group + 1] >= 0) +
+                        (columns.index[group + 2] >= 0);
+    if (present != 0 && present != 3)
+      for (int s = group; s < group + 3; ++s)
+        if (columns.index[s] < 0)
+          throw UserError(where(source, number) + "header lacks column '" +
+                          std::string(kNames[s]) + "' (its group needs all three axes)");
+  }
+  return true;
+}
+
+double parse_number(std::string_view text, int slot, const std::string& source,
+                    uint32_t number) {
+  const std::string field = "field " + std::string(kNames[slot]) + ": ";
+  if (text.empty()) throw UserError(where(source, number) + field + "empty value");
+  std::string_view digits = text;
+  if (digits.front() == '+') digits.remove_prefix(1);
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (end != digits.data() + digits.size() || ec == std::errc::invalid_argument || digits.empty())
+    throw UserError(where(source, number) + field + "'" + std::string(text) +
+                    "' is not a number");
+  if (ec == std::errc::result_out_of_range || !std::isfinite(value))
+    throw UserError(where(source, number) + field + "'" + std::string(text) +
+                    "' is not a finite number");
+  return value;
+}
+
+// Every sample at (almost) the same point: the spread about the mean is below 1% of the RMS
+// magnitude. A calibration needs the sensor turned through many orientations, which spreads the
+// samples over a large part of the field's sphere.
+void check_spread(const Recording& r) {
+  const double n = static_cast<double>(r.mag.size());
+  Vec3d mean{0, 0, 0};
+  for (const Vec3d& m : r.mag)
+    for (int j = 0; j < 3; ++j) mean[j] += m[j] / n;
+  double var = 0.0, sq = 0.0;
+  for (const Vec3d& m : r.mag)
+    for (int j = 0; j < 3; ++j) {
+      var += (m[j] - mean[j]) * (m[j] - mean[j]) / n;
+      sq += m[j] * m[j] / n;
+    }
+  if (std::sqrt(var) <= 0.01 * std::sqrt(sq))
+    throw UserError(sample_lines(r) + ": all " + std::to_string(r.mag.size()) +
+                    " samples are (nearly) identical; turn the sensor through many "
+                    "orientations while recording");
+}
+
+}  // namespace
+
+std::string sample_lines(const Recording& r) {
+  if (r.line.empty()) return r.source + ":" + std::to_string(r.header_line);
+  return r.source + ":" + std::to_string(r.line.front()) + "-" + std::to_string(r.line.back());
+}
+
+Recording parse_csv(std::istream& in, const std::string& source) {
+  Recording r;
+  r.source = source;
+  Columns columns{};
+  std::string text;
+  uint32_t number = 0;
+  bool header = false, any_content = false;
+  while (std::getline(in, text)) {
+    ++number;
+    std::string_view line = text;
+    if (number == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // UTF-8 BOM
+    line = trim(line);
+    if (line.empty()) continue;
+    any_content = true;
+    if (!header) {
+      header = parse_header(line, source, number, columns);
+      if (header) {
+        r.header_line = number;
+        r.has_acc = columns.index[kAx] >= 0;
+        r.has_gyro = columns.index[kGx] >= 0;
+        r.has_time = columns.index[kT] >= 0;
+      }
+      continue;
+    }
+    const auto fields = split(line);
+    double v[kColumnCount] = {};
+    for (int s = 0; s < kColumnCount; ++s) {
+      const int f = columns.index[s];
+      if (f < 0) continue;
+      if (static_cast<std::size_t>(f) >= fields.size())
+        throw UserError(where(source, number) + "missing field " + std::string(kNames[s]) +
+                        " (the line has " + std::to_string(fields.size()) + " fields)");
+      v[s] = parse_number(fields[f], s, source, number);
+    }
+    r.mag.push_back({v[kMx], v[kMx + 1], v[kMx + 2]});
+    r.line.push_back(number);
+    if (r.has_acc) r.acc.push_back({v[kAx], v[kAx + 1], v[kAx + 2]});
+    if (r.has_gyro) r.gyro.push_back({v[kGx], v[kGx + 1], v[kGx + 2]});
+    if (r.has_time) r.t_s.push_back(v[kT]);
+  }
+  if (in.bad()) throw UserError(where(source, number + 1) + "read error");
+  if (!any_content) throw UserError(where(source, 1) + "file is empty");
+  if (!header)
+    throw UserError(where(source, 1) + "no header line naming mx, my and mz in " +
+                    std::to_string(number) + " lines");
+  if (r.mag.size() < kMinSamples) {
+    const std::string at = r.mag.empty() ? where(source, r.header_line) : sample_lines(r) + ": ";
+    throw UserError(at + "only " + std::to_string(r.mag.size()) +
+                    " usable samples; at least " + std::to_string(kMinSamples) +
+                    " are needed");
+  }
+  check_spread(r);
+  return r;
+}
+
+Recording read_csv(const std::string& path) {
+  if (path == "-") return parse_csv(std::cin, "<stdin>");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw UserError(path + ": cannot open: is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UserError(path + ": cannot open: " + std::strerror(errno));
+  return parse_csv(in, path);
+}
+
+}  // namespace ahrs::hostcal

@@ -1,0 +1,64 @@
+#include "ahrs/hostcal/result.hpp"
+
+#include <stdexcept>
+
+namespace ahrs::hostcal {
+
+using json = nlohmann::ordered_json;
+
+json fit_result_json(const FitReport& r) {
+  const Correction in = genes_to_input(r.genes, r.norm, r.unit);
+  json centre = json::array(), centre_counts = json::array();
+  for (int j = 0; j < 3; ++j) {
+    centre.push_back(static_cast<double>(r.norm.centre[j]) * r.unit);
+    centre_counts.push_back(static_cast<double>(r.norm.centre[j]));
+  }
+  json k = json::array();
+  for (const Vec3d& row : in.K) k.push_back(json::array({row[0], row[1], row[2]}));
+  json out{
+      {"method", r.method},
+      {"status", "ok"},
+      {"solution", r.genes},
+      {"normalisation",
+       {{"centre", centre},
+        {"scale", static_cast<double>(r.norm.scale) * r.unit},
+        {"centre_counts", centre_counts},
+        {"scale_counts", static_cast<double>(r.norm.scale)},
+        {"unit_per_count", r.unit},
+        {"source", r.field_given ? "field" : "sphere_fit"}}},
+      {"bias", in.bias},
+      {"K", k},
+      {"fitness",
+       {{"sse", static_cast<double>(r.fitness.sse)},
+        {"rms", static_cast<double>(r.fitness.rms)},
+        {"mean_abs", static_cast<double>(r.fitness.mean_abs)}}},
+      {"samples", r.samples},
+      {"input_samples", r.input_samples},
+      {"generations", r.generations},
+      {"seed", r.seed},
+      {"elapsed_ms", r.elapsed_ms},
+  };
+  for (const auto& [key, value] : r.extra.items()) {
+    if (out.contains(key)) throw std::logic_error("method field '" + key + "' replaces a standard one");
+    out[key] = json(value);
+  }
+  return out;
+}
+
+const char* status_name(core::Status s) {
+  switch (s) {
+    case core::Status::ok: return "ok";
+    case core::Status::invalid_settings: return "invalid_settings";
+    case core::Status::too_few_samples: return "too_few_samples";
+    case core::Status::capacity_exceeded: return "capacity_exceeded";
+    case core::Status::degenerate_data: return "degenerate_data";
+    case core::Status::degenerate_solution: return "degenerate_solution";
+    case core::Status::mirror_solution: return "mirror_solution";
+    case core::Status::not_finite: return "not_finite";
+    case core::Status::not_running: return "not_running";
+    case core::Status::out_of_bounds: return "out_of_bounds";
+  }
+  return "unknown";
+}
+
+}  // namespace ahrs::hostcal

@@ -1,0 +1,40 @@
+// magcal's subcommands. Each registers its options on the CLI11 app and runs once parsed.
+// Errors leave as exceptions: hostcal::UserError (bad input or output: exit 1),
+// UsageError (exit 2), CalibrationFailed (exit 3); main() prints them as one line.
+#pragma once
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "methods.hpp"
+
+namespace ahrs::magcal {
+
+class UsageError : public std::runtime_error {
+ public:
+  explicit UsageError(const std::string& m) : std::runtime_error(m) {}
+};
+
+struct SimulateOptions {
+  std::string preset = "paper";
+  uint64_t seed = 1;
+  uint32_t samples = 4096;
+  std::string truth;        // truth JSON path, empty for none
+  std::string out;          // CSV path, empty for standard output
+  double field_scale = 1.0;
+  std::string unit = "unit";
+  std::optional<double> noise;  // output units; default: the preset's σ times field_scale
+  std::vector<double> K;        // k00 k10 k11 k20 k21 k22 (distortion)
+  std::vector<double> bias;     // output units; default: the preset's times field_scale
+};
+
+CLI::App* add_simulate(CLI::App& app, SimulateOptions& o);
+void run_simulate(const SimulateOptions& o);
+
+CLI::App* add_fit(CLI::App& app, FitOptions& o);
+void run_fit(const FitOptions& o);
+
+}  // namespace ahrs::magcal

@@ -1,0 +1,7 @@
+# magcal end to end through the real binary (bad input, raw units, the real recordings), and its
+# method dispatcher directly.
+ahrs_test(magcal_test
+  SOURCES cli_errors_test.cpp cli_fit_test.cpp real_data_test.cpp dispatch_test.cpp
+  LIBS ahrs_magcal ahrs_hostcal ahrs_core)
+target_compile_definitions(magcal_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
+add_dependencies(magcal_test magcal)
