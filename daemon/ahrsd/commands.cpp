@@ -121,10 +121,12 @@ std::shared_ptr<Board> CommandContext::board() const { return daemon.select(boar
 std::shared_ptr<Board> CommandContext::online_board(bool exclusive) const {
   auto b = board();
   if (!b->online()) {
-    std::string why = b->link().last_error();
-    throw CommandError("board_offline", "board " + b->id() + " is " +
-                                            link::state_name(b->state()) +
-                                            (why.empty() ? "" : " (" + why + ")"));
+    const std::string why = b->link().last_error();
+    std::string state = "offline";
+    if (b->state() == link::LinkState::closed) state = "offline: its port is not open";
+    if (b->state() == link::LinkState::connecting) state = "offline: not answering yet";
+    throw CommandError("board_offline",
+                       "board " + b->id() + " is " + state + (why.empty() ? "" : " (" + why + ")"));
   }
   if (exclusive && b->busy())
     throw CommandError("board_busy", "board " + b->id() + " is busy: " + b->busy_with());

@@ -1,0 +1,11 @@
+# ahrsd and ahrsctl end to end: the real binaries (their paths by generator expressions) on
+# ahrs-emu boards over temporary ptys.
+if(TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu)
+  find_package(nlohmann_json REQUIRED)
+  ahrs_test(ahrsd_e2e_test SOURCES e2e_test.cpp harness.cpp
+            LIBS ahrs_hostcal nlohmann_json::nlohmann_json)
+  target_compile_definitions(ahrsd_e2e_test PRIVATE
+    AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
+    AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
+  add_dependencies(ahrsd_e2e_test ahrs-emu ahrsd ahrsctl)
+endif()
