@@ -6,5 +6,6 @@ add_library(ahrs_magcal STATIC methods.cpp simulate.cpp fit.cpp)
 target_include_directories(ahrs_magcal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ahrs_magcal PUBLIC ahrs_hostcal ahrs_core ahrs_sim CLI11::CLI11
                       PRIVATE fmt::fmt)
+target_link_libraries(ahrs_magcal PRIVATE ahrs_estimators)  # --method rls|lm
 add_executable(magcal main.cpp)
 target_link_libraries(magcal PRIVATE ahrs_magcal)

@@ -7,12 +7,17 @@
 #include "ahrs/core/fitness.hpp"
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/status.hpp"
+#include "ahrs/estimators/estimators.hpp"
 
 namespace ahrs::magcal {
 namespace {
 
 constexpr Method kMethods[] = {
     {"ga", "the paper's genetic algorithm (firmware/core), bit-identical to the board's", fit_ga},
+    {"rls", "the paper's RLS on its 6-coefficient linearised model (no misalignment)",
+     [](const MethodInput& in) { return from_estimator(est::fit_rls(in.normalised, {})); }},
+    {"lm", "Levenberg-Marquardt over all nine parameters, the reference optimum",
+     [](const MethodInput& in) { return from_estimator(est::fit_lm(in.normalised, {})); }},
 };
 
 constexpr const char* kGeneNames[core::kGeneCount] = {"dx0", "dx1", "dx2", "k00", "k10",

@@ -1,3 +1,11 @@
 ahrs_test(estimators_test
   SOURCES lm_test.cpp rls_test.cpp ellipsoid_test.cpp guards_test.cpp simulate.cpp
   LIBS ahrs_estimators ahrs_core)
+# magcal fit --method ga|rls|lm through the real binary.
+if(TARGET magcal)
+  find_package(nlohmann_json 3 REQUIRED)
+  ahrs_test(estimators_magcal_test SOURCES magcal_methods_test.cpp
+    LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(estimators_magcal_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
+  add_dependencies(estimators_magcal_test magcal)
+endif()
