@@ -1,11 +1,11 @@
 // paper_table2: Table 2 of Chekhov et al. reproduced on the paper's simulated data (section 5).
-// For each seed: the data quantised to int16 counts (paper_data.hpp), the core's sphere-fit
-// normalisation, then
+// For each seed: ahrs_sim's paper data quantised to int16 counts (paper_data.hpp), the core's
+// sphere-fit normalisation, then
 //   ga   the core's GaRun with preset_paper() and that seed (float, as on the board),
 //   rls  the paper's RLS on its 6-coefficient linearised model (daemon/estimators),
 //   lm   Levenberg-Marquardt over all nine parameters (daemon/estimators);
-// every fit converted from normalised units back to the input units, where the truth is the
-// correction K = I/6, ΔX = 5/12·(1,1,1). Prints the mean |error| over the seeds per component
+// every fit converted from normalised units back to the input units by hostcal (as magcal does),
+// where the truth is the correction K = I/6, ΔX = 5/12·(1,1,1). Prints the mean |error| over the seeds per component
 // and mean |1 - |X||, beside the paper's numbers, and the verdict against the targets.
 // Exit status: 0 all targets met, 1 a target missed, 2 bad options or a failed run.
 #include <CLI/CLI.hpp>
@@ -22,6 +22,8 @@
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/estimators/estimators.hpp"
+#include "ahrs/hostcal/correction.hpp"
+#include "ahrs/hostcal/dataset.hpp"
 #include "paper_data.hpp"
 
 namespace {
@@ -39,47 +41,24 @@ constexpr double kPaperRls[10] = {0.001, 0.001, 0.001, 0.020, 0.033, 0.034, -1, 
 constexpr double kPaperGa[10] = {0.025, 0.023, 0.015, 0.082, 0.018, 0.021,
                                  0.023, 0.024, 0.025, 0.039};
 
-// A fit in input units: corrected = X - K·X - bias.
-struct InputFit {
-  double K[3][3] = {};
-  double bias[3] = {};
-};
-
-// Normalised genes to input units. The fit works on n = (X/u - c)/s; with A = I - K_g,
-//   A·n - ΔX_g = (A/(s·u))·X - (A·c/s + ΔX_g),  so  K = I - A/(s·u),  bias = A·c/s + ΔX_g.
-InputFit to_input(const Genes9& g, const ahrs::core::Normalisation& norm, double unit) {
-  const double a[3][3] = {{1.0 - g[3], 0.0, 0.0}, {-g[4], 1.0 - g[5], 0.0},
-                          {-g[6], -g[7], 1.0 - g[8]}};
-  const double s = norm.scale;
-  InputFit f;
-  for (int i = 0; i < 3; ++i) {
-    double ac = 0.0;
-    for (int j = 0; j < 3; ++j) {
-      f.K[i][j] = (i == j ? 1.0 : 0.0) - a[i][j] / (s * unit);
-      ac += a[i][j] * norm.centre[j];
-    }
-    f.bias[i] = ac / s + g[i];
-  }
-  return f;
-}
+using ahrs::hostcal::Correction;
 
 // |fit - truth| per gene, in the paper's order, in input units.
-std::array<double, 9> errors(const InputFit& f) {
-  using ahrs::bench::kTruthBias, ahrs::bench::kTruthGain;
-  return {std::abs(f.bias[0] - kTruthBias), std::abs(f.bias[1] - kTruthBias),
-          std::abs(f.bias[2] - kTruthBias), std::abs(f.K[0][0] - kTruthGain),
-          std::abs(f.K[1][0]),              std::abs(f.K[1][1] - kTruthGain),
-          std::abs(f.K[2][0]),              std::abs(f.K[2][1]),
-          std::abs(f.K[2][2] - kTruthGain)};
+std::array<double, 9> errors(const Correction& f, const Correction& t) {
+  return {std::abs(f.bias[0] - t.bias[0]), std::abs(f.bias[1] - t.bias[1]),
+          std::abs(f.bias[2] - t.bias[2]), std::abs(f.K[0][0] - t.K[0][0]),
+          std::abs(f.K[1][0] - t.K[1][0]), std::abs(f.K[1][1] - t.K[1][1]),
+          std::abs(f.K[2][0] - t.K[2][0]), std::abs(f.K[2][1] - t.K[2][1]),
+          std::abs(f.K[2][2] - t.K[2][2])};
 }
 
-double mean_abs_residual(const InputFit& f, const ahrs::core::Dataset& data, double unit) {
+// Mean |1 - |X - K·X - bias|| over the dataset's samples in input units.
+double mean_abs_residual(const Correction& f, const ahrs::core::Dataset& data, double unit) {
   double sum = 0.0;
   for (uint32_t i = 0; i < data.count; ++i) {
-    double x[3], c[3];
+    ahrs::hostcal::Vec3d x;
     for (int j = 0; j < 3; ++j) x[j] = data.samples[i].mag[j] * unit;
-    for (int r = 0; r < 3; ++r)
-      c[r] = x[r] - (f.K[r][0] * x[0] + f.K[r][1] * x[1] + f.K[r][2] * x[2]) - f.bias[r];
+    const auto c = ahrs::hostcal::apply_correction(f, x);
     sum += std::abs(1.0 - std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]));
   }
   return sum / data.count;
@@ -99,11 +78,12 @@ Run failed(std::string why) {
   return r;
 }
 
+// The fit converted to input units with hostcal's conversion, the one magcal and the daemon use.
 Run evaluate(const Genes9& g, const ahrs::core::Normalisation& norm,
              const ahrs::core::Dataset& data, double unit, double ms) {
-  const InputFit f = to_input(g, norm, unit);
+  const Correction f = ahrs::hostcal::genes_to_input(g, norm, unit);
   Run r;
-  r.err = errors(f);
+  r.err = errors(f, ahrs::bench::paper_truth());
   r.residual = mean_abs_residual(f, data, unit);
   r.ms = ms;
   return r;
@@ -140,15 +120,6 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-std::vector<std::array<double, 3>> normalised_samples(const ahrs::core::Dataset& data,
-                                                      const ahrs::core::Normalisation& n) {
-  std::vector<std::array<double, 3>> out(data.count);
-  for (uint32_t i = 0; i < data.count; ++i)
-    for (int j = 0; j < 3; ++j)
-      out[i][j] = (data.samples[i].mag[j] - static_cast<double>(n.centre[j])) / n.scale;
-  return out;
-}
-
 Run run_ga(ahrs::core::GaRun& run, const ahrs::core::Dataset& data,
            const ahrs::core::Normalisation& norm, uint64_t seed, double unit) {
   ahrs::core::GaSettings settings = ahrs::core::preset_paper();
@@ -170,7 +141,7 @@ Run run_ga(ahrs::core::GaRun& run, const ahrs::core::Dataset& data,
 template <class F>
 Run run_estimator(F fit, const ahrs::core::Dataset& data, const ahrs::core::Normalisation& norm,
                   double unit) {
-  const auto samples = normalised_samples(data, norm);
+  const auto samples = ahrs::hostcal::normalised_samples(data, norm);
   const auto t0 = Clock::now();
   const ahrs::est::Fit f = fit(samples);
   const double ms = ms_since(t0);
@@ -203,7 +174,6 @@ int main(int argc, char** argv) {
   app.add_flag("--per-seed", per_seed, "print every seed's largest error per method");
   CLI11_PARSE(app, argc, argv);
 
-  constexpr uint32_t kSamples = 4096;
   const double unit = ahrs::bench::kPaperUnit;
   Stats ga{"ga"}, rls{"rls"}, lm{"lm"};
   auto data = std::make_unique<ahrs::core::Dataset>();
@@ -211,9 +181,8 @@ int main(int argc, char** argv) {
   for (int k = 0; k < seeds; ++k) {
     const uint64_t seed = first_seed + static_cast<uint64_t>(k);
     const auto seed_text = std::to_string(seed);
-    if (!ahrs::bench::paper_dataset(seed, kSamples, unit, *data)) {
-      std::fprintf(stderr, "paper_table2: seed %s: simulated value outside int16 counts\n",
-                   seed_text.c_str());
+    if (std::string why; !ahrs::bench::paper_dataset(seed, unit, *data, why)) {
+      std::fprintf(stderr, "paper_table2: seed %s: %s\n", seed_text.c_str(), why.c_str());
       return 2;
     }
     ahrs::core::Normalisation norm{};
@@ -238,11 +207,13 @@ int main(int argc, char** argv) {
   }
   if (per_seed) std::printf("\n");
 
-  std::printf("Table 2 reproduced: the paper's simulated data (section 5), %u samples quantised to "
-              "%g per count,\nseeds %llu..%llu; mean |error| over the seeds against the correction "
-              "K = I/6, dX = 5/12*(1,1,1).\n\n",
-              kSamples, unit, static_cast<unsigned long long>(first_seed),
-              static_cast<unsigned long long>(first_seed + seeds - 1));
+  const Correction truth = ahrs::bench::paper_truth();
+  std::printf("Table 2 reproduced: the paper's simulated data (section 5, ahrs_sim), %u samples "
+              "quantised to %g per count,\nseeds %llu..%llu; mean |error| over the seeds against "
+              "the correction K = %.6f*I, dX = %.6f*(1,1,1).\n\n",
+              data->count, unit, static_cast<unsigned long long>(first_seed),
+              static_cast<unsigned long long>(first_seed + seeds - 1), truth.K[0][0],
+              truth.bias[0]);
   std::printf("%-20s  %8s  %8s  %8s  %8s  %8s\n", "component", "paperRLS", "paperGA", "rls", "ga",
               "lm");
   for (int row = 0; row < 9; ++row) {
@@ -277,5 +248,8 @@ int main(int argc, char** argv) {
   verdict(lm, "<= 0.002 on every component", lm.worst(0, 9), 0.002);
   // "Near the paper's 0.001": within a factor of two of the printed value.
   verdict(rls, "bias near the paper's 0.001 (<= 0.002)", rls.worst(0, 3), 0.002);
+  std::printf("note: rls fits the paper's linearised model by algebraic least squares, whose noise "
+              "in x0², x1², x2²\nbiases it by O(σ²): about +0.0023 on dx2 and -0.0045 on k22 at "
+              "σ = 0.024, a quarter of that at σ/2.\n");
   return all ? 0 : 1;
 }

@@ -14,6 +14,11 @@
 // (Q is the right-hand side of the completed squares a1(x0 - a0/a1)² + a3(x1 - a2/a3)² +
 // (x2 - a4)² = Q: a real ellipsoid needs a1 > 0, a3 > 0 and Q > 0.) Each failure of those is a
 // division by zero or the root of a negative number and is reported as such, never as a NaN.
+//
+// Noise: the filter solves the linear model by least squares, but its regressors x0², x1² and its
+// left-hand side -x2² carry the measurement noise too (errors in variables), which biases the
+// estimate by O(σ²). On the paper's data (σ = 0.024) that is about +0.0023 on Δx2 and -0.0045 on
+// k22 (mean over 40 seeds), a quarter of it at σ/2; lm has no such bias.
 #include <Eigen/Dense>
 #include <cmath>
 #include <string>
