@@ -111,6 +111,8 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
   rng_ = Pcg32(s.seed, kStream);
   a_ = decay_constant(s);
   generation_ = 0;
+  pop_ = generations_[0];
+  next_ = generations_[1];
   // Geometric distribution of the gap k (genes left unmutated before a mutated one):
   // P(gap <= k) = 1 - (1 - p)^(k+1), in double (exact IEEE on both targets), as 32-bit thresholds.
   {
@@ -302,7 +304,9 @@ void GaRun::breed() {
     next_[n++] = c1;
     if (n < p) next_[n++] = c2;
   }
-  for (uint32_t i = 0; i < p; ++i) pop_[i] = next_[i];
+  Genes* const bred = next_;
+  next_ = pop_;
+  pop_ = bred;
 }
 
 // Each individual's fitness over the whole dataset through the evaluator, in chunks of the

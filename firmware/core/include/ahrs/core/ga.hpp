@@ -48,9 +48,11 @@ enum class Selection : uint8_t { roulette = 0, tournament = 1 };
 
 // Symmetric bounds |gene| <= bound, in normalised units. With |k_ii| <= gain < 1 every diagonal
 // element of I - K stays positive, which excludes the mirror solution by construction.
+// gain 0.9: real sensors need room after the sphere-fit normalisation (the QMC5883L recording in
+// shared/data needs k11 = -0.63).
 struct GeneBounds {
   float bias = 1.0f;
-  float gain = 0.5f;
+  float gain = 0.9f;
   float misalignment = 0.5f;
 };
 
@@ -106,6 +108,10 @@ struct GaResult {
 
 class GaRun {
  public:
+  GaRun() = default;
+  GaRun(const GaRun&) = delete;  // pop_ and next_ point into the object itself
+  GaRun& operator=(const GaRun&) = delete;
+
   // The dataset must stay unchanged and alive until finish().
   [[nodiscard]] Status start(const Dataset& data, const Normalisation& norm, const GaSettings& s);
 
@@ -168,8 +174,10 @@ class GaRun {
   Genes pending_[kArchiveBatch];  // snapshots not yet scored
   uint32_t pending_count_ = 0;
 
-  Genes pop_[kMaxPopulation];
-  Genes next_[kMaxPopulation];
+  // Two generations' storage; pop_ and next_ point into it and swap after breeding (no copy).
+  Genes generations_[2][kMaxPopulation];
+  Genes* pop_ = generations_[0];
+  Genes* next_ = generations_[1];
   float fitness_[kMaxPopulation];
   float weight_[kMaxPopulation];   // roulette weights, cumulative
   uint8_t order_[kMaxPopulation];  // the elite, best first (only `elite` entries are kept)
