@@ -101,7 +101,7 @@ int cmd_verify(const Globals& g) {
   } else {
     const ojson& d = r["dataset"];
     std::printf("verify %s run %s: %s\n", r.value("board", "").c_str(),
-                std::to_string(r.value("dataset_id", 0)).c_str(),
+                std::to_string(r.value("dataset_id", 0ull)).c_str(),
                 identical ? "IDENTICAL: the host replay matches the board bit for bit"
                           : "DIFFERENT: the host replay does not match the board");
     std::printf("  dataset  %s samples, CRC-32C %s checked%s\n",

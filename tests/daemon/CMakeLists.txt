@@ -9,3 +9,8 @@ if(TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu)
     AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
   add_dependencies(ahrsd_e2e_test ahrs-emu ahrsd ahrsctl)
 endif()
+
+# The daemon's parts without processes (replay, records, JSON).
+if(TARGET ahrsd_core AND TARGET ahrs_sim)
+  ahrs_test(ahrsd_unit_test SOURCES units_test.cpp LIBS ahrsd_core ahrs_sim)
+endif()

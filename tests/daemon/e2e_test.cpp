@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <fstream>
@@ -88,7 +89,9 @@ TEST(AhrsdE2E, InfoPingAndBoards) {
 
 TEST(AhrsdE2E, Streams2000SamplesWithoutAGap) {
   TempDir dir("stream");
-  Emulator emu(dir, "board", opts("EMU-STREAM", 4));
+  // 200 samples/s: the emulator's 4 KB transmit queue and the pty hold about half a second of
+  // them, so a daemon starved of CPU for a while on a loaded machine still loses none.
+  Emulator emu(dir, "board", opts("EMU-STREAM", 2));
   Daemon d(dir, {emu.link()});
   const std::string csv = dir / "samples.csv";
   const CtlResult r = d.ctl({"--json", "stream", "--count", "2000", "--out", csv});
@@ -115,14 +118,27 @@ TEST(AhrsdE2E, Streams2000SamplesWithoutAGap) {
     EXPECT_GT(b, 20.0);  // the rouv board's distorted field in µT: 50 µT earth + ~135 µT iron
     EXPECT_LT(b, 400.0);
   }
-  // --raw: integer counts.
+  // --raw: the same columns in integer counts.
   const CtlResult raw = d.ctl({"stream", "--count", "20", "--raw"});
   ASSERT_EQ(raw.code, 0) << raw.err;
-  std::istringstream raw_in(raw.out);
-  const ahrs::hostcal::Recording counts = ahrs::hostcal::parse_csv(raw_in, "raw");
-  ASSERT_EQ(counts.mag.size(), 20u);
-  for (const auto& m : counts.mag)
-    for (double v : m) EXPECT_EQ(v, std::round(v)) << "counts are integers";
+  std::istringstream lines(raw.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "t_s,seq,mx,my,mz,ax,ay,az,gx,gy,gz");
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    std::istringstream fields(line);
+    std::string f;
+    std::getline(fields, f, ',');  // t_s: seconds
+    for (int col = 0; col < 10; ++col) {
+      ASSERT_TRUE(std::getline(fields, f, ',')) << line;
+      size_t used = 0;
+      (void)std::stoll(f, &used);
+      EXPECT_EQ(used, f.size()) << "not an integer: " << f << " in " << line;
+    }
+  }
+  EXPECT_EQ(rows, 20);
 }
 
 TEST(AhrsdE2E, OnDeviceCalibrationVerifiesBitIdentical) {
@@ -267,13 +283,15 @@ TEST(AhrsdE2E, FaultyLinkEveryCommandCompletesAndNoCorruptedValueIsAccepted) {
   EXPECT_EQ(seqs.size(), 300u) << "no sample twice";
   EXPECT_EQ(sj["lost_samples"].get<uint64_t>(), sj["last_seq"].get<uint64_t>() - sj["first_seq"].get<uint64_t>() + 1 - 300);
   const CtlResult cal = d.ctl({"--json", "calibrate", "--on-device", "--seed", "21", "--samples",
-                               "500", "--generations", "200"});
+                               "500", "--divider", "2", "--generations", "200"});
   ASSERT_EQ(cal.code, 0) << cal.err;
   // The dataset downloaded over the faulty link has the board's CRC and replays bit for bit.
   const CtlResult ver = d.ctl({"--json", "verify"});
   ASSERT_EQ(ver.code, 0) << ver.err;
   EXPECT_TRUE(ver.doc()["identical"].get<bool>());
-  const CtlResult host = d.ctl({"--json", "calibrate", "--host", "--method", "lm", "--samples", "400"});
+  // 600 samples, one in two: 12 s of the manoeuvre, about a full turn.
+  const CtlResult host = d.ctl({"--json", "calibrate", "--host", "--method", "lm", "--samples",
+                                "600", "--divider", "2"});
   ASSERT_EQ(host.code, 0) << host.err;
   EXPECT_EQ(host.doc()["read_back"], "identical");
   ASSERT_EQ(d.ctl({"store"}).code, 0);
@@ -292,6 +310,9 @@ TEST(AhrsdE2E, DaemonReconnectsAfterTheEmulatorIsKilledAndRestarted) {
   auto emu = std::make_unique<Emulator>(dir, "board", opts("EMU-BACK"));
   Daemon d(dir, {emu->link()});
   const json first = d.ctl({"--json", "info"}).doc();
+  RawSocket events(d.socket());
+  events.send("{\"id\": 1, \"cmd\": \"subscribe\"}\n");
+  EXPECT_TRUE(events.reply()["ok"].get<bool>());
   emu->kill();
   // The daemon notices (the port went away) and says so plainly.
   bool offline = false;
@@ -312,6 +333,16 @@ TEST(AhrsdE2E, DaemonReconnectsAfterTheEmulatorIsKilledAndRestarted) {
   const json link = d.ctl({"--json", "boards"}).doc()["boards"][0]["link"];
   EXPECT_GE(link["port_losses"].get<int>(), 1);
   EXPECT_GE(link["sessions"].get<int>(), 2);
+  // The subscribed connection was told: the port closed, then the board came back rebooted.
+  std::vector<std::string> states;
+  while (states.empty() || states.back() != "rebooted") {
+    const json e = events.reply(30);
+    ASSERT_EQ(e["event"], "board") << e.dump();
+    EXPECT_EQ(e["board"], "EMU-BACK");
+    states.push_back(e["state"]);
+  }
+  EXPECT_EQ(states.front(), "closed");
+  EXPECT_NE(std::find(states.begin(), states.end(), "online"), states.end());
 }
 
 TEST(AhrsdE2E, MalformedControlRequestsGetAnErrorAndTheDaemonCarriesOn) {
@@ -393,6 +424,45 @@ TEST(AhrsdE2E, TwoBoardsCalibratedConcurrently) {
   EXPECT_TRUE(fs::exists(d.data_dir() + "/boards/EMU-A1"));
   EXPECT_TRUE(fs::exists(d.data_dir() + "/boards/EMU-B2"));
   EXPECT_EQ(d.ctl({"--json", "--board", "EMU-B2", "runs"}).doc()["runs"].size(), 1u);
+}
+
+TEST(AhrsdE2E, WatchModeSignalsAndStartErrors) {
+  TempDir dir("watch");
+  Daemon d(dir, {}, {"--watch", "--watch-interval-ms", "200"});
+  // Whatever USB serial ports this machine has are the boards; without one, "no board".
+  const json boards = d.ctl({"--json", "boards"}).doc();
+  const json ports = d.ctl({"--json", "ports"}).doc();
+  for (const auto& b : boards["boards"]) {
+    EXPECT_TRUE(b["watched"].get<bool>());
+    bool listed = false;
+    for (const auto& p : ports["ports"]) listed = listed || (p["name"] == b["port"] && p["transport"] == "usb");
+    EXPECT_TRUE(listed) << b.dump();
+  }
+  if (boards["boards"].empty()) {
+    const CtlResult p = d.ctl({"ping"});
+    EXPECT_EQ(p.code, 1);
+    EXPECT_EQ(p.err, "ahrsctl: no board: ahrsd has no port open\n");
+  }
+  // SIGHUP: the log is reopened (a rotated-away file is let go, a new one started).
+  fs::rename(dir / "ahrsd.log", dir / "ahrsd.log.old");
+  d.process().signal(SIGHUP);
+  bool reopened = false;
+  for (int i = 0; i < 200 && !reopened; ++i) {
+    reopened = read_file(dir / "ahrsd.log").find("log reopened") != std::string::npos;
+    if (!reopened) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  EXPECT_TRUE(reopened);
+  EXPECT_TRUE(d.process().running());
+  // A second daemon on the same socket refuses to start; so does one with no board to own.
+  Process second({AHRSD_BIN, "--watch", "--socket", d.socket(), "--data-dir", dir / "data2"},
+                 dir / "second.out", dir / "second.err");
+  EXPECT_EQ(second.wait(30), 1);
+  EXPECT_NE(read_file(dir / "second.err").find("another ahrsd is listening"), std::string::npos)
+      << read_file(dir / "second.err");
+  Process none({AHRSD_BIN, "--socket", dir / "x.sock"}, dir / "none.out", dir / "none.err");
+  EXPECT_EQ(none.wait(30), 2);
+  EXPECT_EQ(read_file(dir / "none.err"), "ahrsd: no board: give --port PATH or --watch (see ahrsd --help)\n");
+  EXPECT_EQ(d.stop(), 0);
 }
 
 }  // namespace

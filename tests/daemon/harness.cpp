@@ -142,6 +142,10 @@ int Emulator::stop() {
 void Emulator::kill() {
   proc_->signal(SIGKILL);
   (void)proc_->wait(30);
+  // A killed emulator cannot remove its link, and the pty it points to may be handed to the
+  // next emulator of a test running in parallel: remove it, as a clean exit would.
+  std::error_code ec;
+  fs::remove(link_, ec);
 }
 
 // --- Daemon ---------------------------------------------------------------------------------

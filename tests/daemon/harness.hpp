@@ -76,6 +76,7 @@ class Emulator {
   Process& process() { return *proc_; }
   // SIGTERM and wait; the exit code.
   int stop();
+  // SIGKILL, wait, and remove the link it could not remove itself.
   void kill();
 
  private:

@@ -373,10 +373,13 @@ void BoardLink::send_next() {
     f.pending.done = [this, proposed, alive = alive_](Response r) {
       if (*alive) on_hello(r, proposed);
     };
+    // Offline, a hello goes once per hello_interval (PROTOCOL.md section 8), not with resends.
+    f.max_attempts = state_ == LinkState::offline ? 1 : 1 + options_.retries;
   } else {
     if (queue_.empty() || state_ != LinkState::online) return;
     f.pending = std::move(queue_.front());
     queue_.pop_front();
+    f.max_attempts = 1 + options_.retries;
   }
   f.seq = ++seq_;
   const uint32_t session = f.pending.type == proto::msg_type::hello ? f.hello_session : session_;
@@ -411,7 +414,7 @@ void BoardLink::transmit() {
 
 void BoardLink::on_reply_timeout(uint64_t token) {
   if (token != timer_token_ || !current_ || stopping_) return;
-  if (current_->attempts < 1 + options_.retries) {
+  if (current_->attempts < current_->max_attempts) {
     ++stats_.retries;
     transmit();
     return;

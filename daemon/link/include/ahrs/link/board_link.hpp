@@ -204,6 +204,7 @@ class BoardLink {
     uint32_t hello_session = 0;  // for hello: the session it proposes
     proto::EncodedFrame frame{};
     int attempts = 0;
+    int max_attempts = 1;
   };
 
   void open_port();
