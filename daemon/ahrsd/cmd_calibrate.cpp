@@ -150,7 +150,10 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   std::optional<proto::CalResult> result;
   while (!result) {
     auto ev = co_await watcher->pop(std::chrono::seconds(1));
-    if (watcher->closed()) throw CommandError("shutting_down", "ahrsd is shutting down");
+    if (watcher->closed())
+      throw CommandError("shutting_down", "ahrsd is shutting down: board " + b->id() +
+                                              " goes on with run " + std::to_string(id) +
+                                              "; ahrsctl verify fetches it after a restart");
     if (ev) {
       if (const auto* p = std::get_if<proto::CalProgress>(&*ev)) {
         if (p->dataset_id == id) ctx.event("progress", progress_json(*p));

@@ -57,6 +57,11 @@ void Connection::start() {
                  [self = shared_from_this()]() { return self->read_loop(); }, asio::detached);
 }
 
+void Connection::close_after_flush() {
+  draining_ = true;
+  if (!writing_ && out_.empty()) close();
+}
+
 void Connection::close() {
   if (closed_) return;
   closed_ = true;
@@ -173,6 +178,7 @@ void Connection::pump() {
                       }
                       self->queued_ -= self->out_.front().size();
                       self->out_.pop_front();
+                      if (self->out_.empty() && self->draining_) return self->close();
                       self->pump();
                     });
 }
@@ -230,15 +236,25 @@ asio::awaitable<void> ControlServer::accept_loop() {
   }
 }
 
-void ControlServer::stop() {
+void ControlServer::stop_accepting() {
   error_code ec;
   acceptor_.close(ec);
-  for (const auto& c : connections_) c->close();
-  connections_.clear();
   if (bound_) {
     ::unlink(path_.c_str());
     bound_ = false;
   }
+}
+
+void ControlServer::drain() {
+  stop_accepting();
+  for (const auto& c : connections_) c->close_after_flush();
+  connections_.clear();
+}
+
+void ControlServer::stop() {
+  stop_accepting();
+  for (const auto& c : connections_) c->close();
+  connections_.clear();
 }
 
 void ControlServer::broadcast(const ojson& event) {

@@ -26,6 +26,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
   Connection(asio::local::stream_protocol::socket socket, Daemon& daemon, size_t max_line);
   void start();
   void close();
+  // Closes once every queued reply is written (shutdown: the last replies still arrive).
+  void close_after_flush();
   bool closed() const { return closed_; }
   // Queues one JSON line. Dropped when closed; a client that lets more than kMaxQueued bytes
   // pile up is disconnected (it would otherwise hold the daemon's memory).
@@ -47,6 +49,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   size_t queued_ = 0;
   bool writing_ = false;
   bool closed_ = false;
+  bool draining_ = false;
   bool subscribed_ = false;
 };
 
@@ -57,6 +60,11 @@ class ControlServer {
   // Binds the socket (a stale socket file is replaced; a live daemon on it is an error) with
   // mode 0660. Throws std::runtime_error "control socket PATH: reason".
   void start();
+  // Shutdown, first step: no new connections, the socket file removed.
+  void stop_accepting();
+  // Last step: every connection closed once its replies are written.
+  void drain();
+  // At once: everything closed.
   void stop();
   void broadcast(const ojson& event);
   const std::string& path() const { return path_; }

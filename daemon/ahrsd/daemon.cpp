@@ -85,8 +85,13 @@ void Daemon::shutdown(const std::string& why) {
   stopping_ = true;
   spdlog::info("ahrsd: shutting down ({})", why);
   watch_timer_.cancel();
-  if (control_) control_->stop();
+  if (control_) control_->stop_accepting();
+  // Every request in flight ends with shutting_down; the connections stay open for the replies.
   for (const auto& b : boards_) b->stop();
+}
+
+void Daemon::finish_shutdown() {
+  if (control_) control_->drain();
 }
 
 std::shared_ptr<Board> Daemon::select(const std::optional<std::string>& id) const {

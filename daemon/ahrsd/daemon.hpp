@@ -35,6 +35,9 @@ class Daemon final : public BoardSink {
   // Stops accepting, stops the boards (their pending requests fail), closes the connections.
   // The io_context then runs out of work and returns.
   void shutdown(const std::string& why);
+  // After shutdown, once no operation runs: closes the connections when their last replies
+  // are written.
+  void finish_shutdown();
   bool stopping() const { return stopping_; }
   // Control requests being served (shutdown waits for them to end).
   int operations() const { return operations_; }

@@ -22,7 +22,10 @@ using namespace ahrs::ahrsd;
 // After shutdown: every 50 ms, until no operation runs any more (then the io_context runs out
 // of work and returns), or 10 s have passed (a stuck operation must not keep the daemon up).
 void wait_operations(Daemon& d, asio::steady_timer& t, int ticks_left, bool& forced) {
-  if (d.operations() == 0) return;
+  if (d.operations() == 0) {
+    d.finish_shutdown();
+    return;
+  }
   if (ticks_left == 0) {
     forced = true;
     d.io().stop();

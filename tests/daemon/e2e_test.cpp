@@ -465,5 +465,28 @@ TEST(AhrsdE2E, WatchModeSignalsAndStartErrors) {
   EXPECT_EQ(d.stop(), 0);
 }
 
+TEST(AhrsdE2E, SigtermDuringACalibrationAnswersTheClientAndExitsCleanly) {
+  TempDir dir("sigterm");
+  Emulator emu(dir, "board", opts("EMU-TERM", 2));
+  Daemon d(dir, {emu.link()});
+  auto cal = d.ctl_async({"calibrate", "--on-device", "--seed", "4"}, "long");
+  // Wait until the run has started (its record exists), then stop the daemon.
+  const fs::path board_dir = fs::path(d.data_dir()) / "boards" / "EMU-TERM";
+  for (int i = 0; i < 400 && !(fs::exists(board_dir) && !fs::is_empty(board_dir)); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  ASSERT_TRUE(fs::exists(board_dir));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(d.stop(), 0);
+  const CtlResult r = Daemon::finish(*cal, 30);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("ahrsctl: ahrsd is shutting down: board EMU-TERM goes on with run"),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d.socket()));
+  // The record is whole: run.json says the run did not finish under this daemon.
+  const fs::path run = fs::directory_iterator(board_dir)->path();
+  EXPECT_EQ(read_json((run / "run.json").string())["status"], "running");
+  EXPECT_NO_THROW(read_json((run / "settings.json").string()));
+}
+
 }  // namespace
 }  // namespace daemon_test
