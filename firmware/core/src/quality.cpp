@@ -1,0 +1,345 @@
+#include "ahrs/core/quality.hpp"
+
+#include "ahrs/core/fitness.hpp"
+#include "ahrs/core/ga.hpp"
+
+namespace ahrs::core {
+namespace {
+
+constexpr double abs_d(double v) { return v < 0.0 ? -v : v; }
+constexpr float abs_f(float v) { return v < 0.0f ? -v : v; }
+
+// Full-sphere standard error per unit noise and per sqrt(sample) of each gene (header comment),
+// squared, in gene order Δx0 Δx1 Δx2 k00 k10 k11 k20 k21 k22: 3 for Δx, 6 for k_ii, 15 for k_ij.
+constexpr double kVariance[kGeneCount] = {3.0, 3.0, 3.0, 6.0, 15.0, 6.0, 15.0, 15.0, 6.0};
+static_assert(kVariance[kK20] == 15.0 && kVariance[kK22] == 6.0, "k20 off-diagonal, k22 diagonal");
+
+// A ridge of this much of each diagonal keeps the inverse finite; a gene in a null direction
+// then gets a ratio of ~1e4 and more, reported as kUndetermined above kSingularRatio.
+constexpr double kRidge = 1e-9;
+constexpr float kSingularRatio = 1e3f;
+
+// The Jacobian row of one sample: ∂/∂gene of a function of X = (I - K)·d - ΔX whose gradient
+// with respect to X is w. ∂X/∂Δx_j = -e_j, ∂X/∂k_ij = -d_j·e_i (signs drop out of JᵀJ).
+void jacobian_row(const double w[3], const double d[3], double row[kGeneCount]) {
+  row[kDx0] = w[0];
+  row[kDx1] = w[1];
+  row[kDx2] = w[2];
+  row[kK00] = w[0] * d[0];
+  row[kK10] = w[1] * d[0];
+  row[kK11] = w[1] * d[1];
+  row[kK20] = w[2] * d[0];
+  row[kK21] = w[2] * d[1];
+  row[kK22] = w[2] * d[2];
+}
+
+void add_outer(double m[kGeneCount][kGeneCount], const double row[kGeneCount], double f) {
+  for (int i = 0; i < kGeneCount; ++i)
+    for (int j = 0; j <= i; ++j) m[i][j] += f * row[i] * row[j];
+}
+
+// Inverts the symmetric positive definite k×k matrix a in place (Gauss-Jordan without pivoting,
+// stable for SPD). False when a pivot is not positive.
+bool invert_spd(double a[kGeneCount][kGeneCount], int k) {
+  for (int p = 0; p < k; ++p) {
+    const double piv = a[p][p];
+    if (!(piv > 0.0)) return false;
+    const double inv = 1.0 / piv;
+    for (int j = 0; j < k; ++j) a[p][j] *= inv;
+    a[p][p] = inv;
+    for (int i = 0; i < k; ++i) {
+      if (i == p) continue;
+      const double f = a[i][p];
+      if (f == 0.0) continue;
+      for (int j = 0; j < k; ++j) a[i][j] -= f * a[p][j];
+      a[i][p] = -f * inv;
+    }
+  }
+  return true;
+}
+
+bool finite_f(float v) { return v == v && v <= 3.4e38f && v >= -3.4e38f; }
+
+void fail(GateVerdict& v, Gate g, uint32_t detail = 0) {
+  if (v.ok) {
+    v.ok = false;
+    v.first = g;
+    v.detail = detail;
+  }
+  v.reasons |= gate_bit(g);
+}
+
+// mirror / degenerate (diagonal and genes outside the mask), gain and off-diagonal bounds.
+void parameter_gates(const Genes& g, uint16_t mask, const GateLimits& lim, GateVerdict& v) {
+  const int diag[3] = {kK00, kK11, kK22};
+  for (int gene : diag)
+    if (!(1.0f - g.s[gene] > 0.0f)) {
+      fail(v, Gate::mirror, static_cast<uint32_t>(gene));
+      break;
+    }
+  // det(I - K) is the product of the diagonal: an element near 0 flattens the field.
+  for (int gene : diag)
+    if (1.0f - g.s[gene] < 0.05f) {
+      fail(v, Gate::degenerate, static_cast<uint32_t>(gene));
+      break;
+    }
+  for (int i = 0; i < kGeneCount; ++i)
+    if ((mask & (1u << i)) == 0 && g.s[i] != 0.0f) {
+      fail(v, Gate::degenerate, static_cast<uint32_t>(i));
+      break;
+    }
+  for (int gene : diag)
+    if (!(abs_f(g.s[gene]) <= lim.gain_max)) {
+      fail(v, Gate::gain_range, static_cast<uint32_t>(gene));
+      break;
+    }
+  const int off[3] = {kK10, kK20, kK21};
+  for (int gene : off)
+    if (!(abs_f(g.s[gene]) <= lim.off_diagonal_max)) {
+      fail(v, Gate::off_diagonal, static_cast<uint32_t>(gene));
+      break;
+    }
+}
+
+bool full_model(uint16_t mask) {
+  return (mask & ((1u << kDx2) | (1u << kK20) | (1u << kK21) | (1u << kK22))) != 0;
+}
+
+// Whether `c` determines the model c.det.mask: cells and every gene's ratio. detail: the first
+// undetermined gene, or kGeneCount when the cells are too few.
+bool covered(const Coverage& c, const GateLimits& lim, uint32_t& detail) {
+  for (int i = 0; i < kGeneCount; ++i)
+    if ((c.det.mask & (1u << i)) != 0 && (c.det.determined & (1u << i)) == 0) {
+      detail = static_cast<uint32_t>(i);
+      return false;
+    }
+  const float need = full_model(c.det.mask) ? lim.coverage_min_full : lim.coverage_min_reduced;
+  if (!(c.share >= need)) {
+    detail = kGeneCount;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+uint32_t coverage_cell(float x, float y, float z) {
+  const float len = __builtin_sqrtf(x * x + y * y + z * z);
+  const float uz = z / len;
+  const uint32_t band = uz < -0.5f ? 0u : uz < 0.0f ? 1u : uz < 0.5f ? 2u : 3u;
+  const float ax = abs_f(x);
+  const float ay = abs_f(y);
+  const uint32_t quadrant = (x < 0.0f ? 1u : 0u) * 2u + (y < 0.0f ? 1u : 0u);
+  const uint32_t sector = quadrant * 2u + (ay > ax ? 1u : 0u);
+  return band * 8u + sector;
+}
+
+uint32_t cells_hit(uint32_t cells) {
+  uint32_t n = 0;
+  for (uint32_t c = cells; c != 0; c &= c - 1) ++n;
+  return n;
+}
+
+float coverage_share(uint32_t cells) {
+  return static_cast<float>(cells_hit(cells)) / static_cast<float>(kCoverageCells);
+}
+
+uint32_t dataset_cells(const Dataset& data, const Normalisation& n) {
+  if (!(n.scale > 0.0f)) return 0;
+  const float inv_scale = 1.0f / n.scale;
+  uint32_t cells = 0;
+  for (uint32_t i = 0; i < data.count; ++i) {
+    const Vec3f d = normalised(n, inv_scale, data.samples[i]);
+    if (!(d.x * d.x + d.y * d.y + d.z * d.z > 0.0f)) continue;
+    cells |= 1u << coverage_cell(d.x, d.y, d.z);
+  }
+  return cells;
+}
+
+Determination determination(const Genes& g, const Dataset& data, const Normalisation& n,
+                            uint16_t mask, float limit, float dip_weight, float accel_tolerance) {
+  Determination out;
+  out.mask = static_cast<uint16_t>(mask & kAllGenesMask);
+  if (data.count == 0 || !(n.scale > 0.0f)) {
+    for (int i = 0; i < kGeneCount; ++i)
+      if ((out.mask & (1u << i)) != 0) out.ratio[i] = kUndetermined;
+    return out;
+  }
+  const bool dip = dip_weight > 0.0f && data.acc_scale > 0.0f;
+  const Coeffs c = coeffs_of(g);
+  const float inv_scale = 1.0f / n.scale;
+  // Linearised as at the solution the fit aims for, |X| = 1 and the dip cosine c = ĝ·X/|X| the
+  // same c̄ for every sample: then ∂c/∂X = ĝ - c̄·u. Taken at the measured c instead, a dataset
+  // that is still distorted (g = 0, before the fit) would seem to determine genes through the
+  // distortion itself, which the fit removes (a board that only yaws would seem to determine
+  // Δx2). So a first pass finds c̄.
+  double dip_mean = 0.0;
+  if (dip) {
+    double sum = 0.0;
+    uint32_t count = 0;
+    for (uint32_t s = 0; s < data.count; ++s) {
+      const Vec3f gd = gravity_direction(data, s, accel_tolerance);
+      if (gd.x == 0.0f && gd.y == 0.0f && gd.z == 0.0f) continue;
+      const Vec3f x = corrected(c, normalised(n, inv_scale, data.samples[s]));
+      const float len = __builtin_sqrtf(norm2(x));
+      if (!(len > 0.0f)) continue;
+      sum += static_cast<double>(dip_cosine(x, len, gd));
+      ++count;
+    }
+    if (count > 0) dip_mean = sum / static_cast<double>(count);
+  }
+  // Lower triangles: magnitude rows, dip rows Σ g gᵀ and their sum (for the mean removal).
+  double jtj[kGeneCount][kGeneCount] = {};
+  double dip_jtj[kGeneCount][kGeneCount] = {};
+  double dip_sum[kGeneCount] = {};
+  uint32_t n_dip = 0;
+  for (uint32_t s = 0; s < data.count; ++s) {
+    const Vec3f df = normalised(n, inv_scale, data.samples[s]);
+    const Vec3f xf = corrected(c, df);
+    const double d[3] = {df.x, df.y, df.z};
+    const double x[3] = {xf.x, xf.y, xf.z};
+    const double len2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    if (!(len2 > 0.0)) continue;
+    const double len = static_cast<double>(__builtin_sqrtf(static_cast<float>(len2)));
+    const double u[3] = {x[0] / len, x[1] / len, x[2] / len};
+    double row[kGeneCount];
+    jacobian_row(u, d, row);
+    add_outer(jtj, row, 1.0);
+    if (!dip) continue;
+    const Vec3f gd = gravity_direction(data, s, accel_tolerance);
+    if (gd.x == 0.0f && gd.y == 0.0f && gd.z == 0.0f) continue;
+    const double w[3] = {gd.x - dip_mean * u[0], gd.y - dip_mean * u[1], gd.z - dip_mean * u[2]};
+    jacobian_row(w, d, row);
+    add_outer(dip_jtj, row, 1.0);
+    for (int i = 0; i < kGeneCount; ++i) dip_sum[i] += row[i];
+    ++n_dip;
+  }
+  // The masked sub-matrix: magnitude + λ·(dip rows about their mean), plus the ridge.
+  int idx[kGeneCount];
+  int k = 0;
+  for (int i = 0; i < kGeneCount; ++i)
+    if ((out.mask & (1u << i)) != 0) idx[k++] = i;
+  double a[kGeneCount][kGeneCount] = {};
+  for (int p = 0; p < k; ++p) {
+    for (int q = 0; q <= p; ++q) {
+      const int i = idx[p], j = idx[q];
+      double v = jtj[i][j];
+      if (n_dip > 0)
+        v += static_cast<double>(dip_weight) *
+             (dip_jtj[i][j] - dip_sum[i] * dip_sum[j] / static_cast<double>(n_dip));
+      a[p][q] = v;
+      a[q][p] = v;
+    }
+  }
+  for (int p = 0; p < k; ++p) a[p][p] += kRidge * abs_d(a[p][p]) + 1e-300;
+  const bool inverted = invert_spd(a, k);
+  const double count = static_cast<double>(data.count);
+  for (int p = 0; p < k; ++p) {
+    const int i = idx[p];
+    float ratio = kUndetermined;
+    if (inverted && a[p][p] > 0.0) {
+      const double rel = count * a[p][p] / kVariance[i];  // (standard error ratio)²
+      const float r = __builtin_sqrtf(static_cast<float>(rel));
+      if (finite_f(r) && r < kSingularRatio) ratio = r;
+    }
+    out.ratio[i] = ratio;
+    if (ratio <= limit) out.determined = static_cast<uint16_t>(out.determined | (1u << i));
+  }
+  return out;
+}
+
+GateVerdict check_parameters(const Genes& g, uint16_t gene_mask, const GateLimits& limits) {
+  GateVerdict v;
+  for (float s : g.s)
+    if (!finite_f(s)) {
+      fail(v, Gate::degenerate);
+      return v;
+    }
+  parameter_gates(g, gene_mask, limits, v);
+  return v;
+}
+
+GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
+                        const Normalisation& n, const GateLimits& limits, float dip_weight,
+                        float accel_tolerance) {
+  GateVerdict v;
+  QualityFigures& f = v.figures;
+  f.coverage.cells = dataset_cells(data, n);
+  f.coverage.share = coverage_share(f.coverage.cells);
+  f.coverage.det = determination(g, data, n, gene_mask, limits.determination_max, dip_weight,
+                                 accel_tolerance);
+  uint32_t detail = 0;
+  if (!covered(f.coverage, limits, detail)) fail(v, Gate::coverage, detail);
+
+  for (float s : g.s)
+    if (!finite_f(s)) {
+      fail(v, Gate::degenerate);
+      return v;
+    }
+  // The core's own mirror/degenerate check (also the collapse of all samples to one point).
+  const Status st = check_solution(g, data, n);
+  parameter_gates(g, gene_mask, limits, v);
+  if (st == Status::degenerate_solution) fail(v, Gate::degenerate);
+
+  // Statistics of the corrected samples: mean radius, rms, dip (from the fitness summary, the
+  // dip cosine c = sin(dip): its spread in degrees is spread_c / cos(dip)).
+  const FitnessSummary fs = dataset_fitness(g, data, n, dip_weight, accel_tolerance);
+  const Coeffs c = coeffs_of(g);
+  const float inv_scale = 1.0f / n.scale;
+  float sum_len = 0.0f;
+  for (uint32_t s = 0; s < data.count; ++s)
+    sum_len += __builtin_sqrtf(norm2(corrected(c, normalised(n, inv_scale, data.samples[s]))));
+  const float mean_len = data.count > 0 ? sum_len / static_cast<float>(data.count) : 0.0f;
+  f.field_radius = mean_len * n.scale * data.mag_scale;
+  f.rms = fs.rms;
+  // A reduced model leaves the vertical unknown: the sphere fit of a board that only yaws puts
+  // the centre in the plane of its samples, so the corrected field is the horizontal field alone
+  // (its radius may be below the minimum) and its dip means nothing.
+  const bool full = full_model(gene_mask);
+  if (!(f.field_radius <= limits.radius_max && (f.field_radius >= limits.radius_min || !full)))
+    fail(v, Gate::field_radius);
+  if (!(f.rms <= limits.residual_max)) fail(v, Gate::residual);
+  f.dip_count = fs.dip_count;
+  if (fs.dip_count > 0 && full) {
+    constexpr float kDeg = 57.29577951f;
+    const float cos2 = 1.0f - fs.dip_mean * fs.dip_mean;
+    const float cosd = cos2 > 1e-12f ? __builtin_sqrtf(cos2) : 1e-6f;
+    f.dip_spread_deg = fs.dip_spread / cosd * kDeg;
+    if (!(f.dip_spread_deg <= limits.dip_spread_max_deg)) fail(v, Gate::dip_spread);
+  }
+  return v;
+}
+
+uint16_t choose_gene_mask(const Dataset& data, const Normalisation& n, const GateLimits& limits,
+                          float dip_weight, float accel_tolerance) {
+  const Genes zero{};
+  Coverage c;
+  c.cells = dataset_cells(data, n);
+  c.share = coverage_share(c.cells);
+  uint32_t detail = 0;
+  c.det = determination(zero, data, n, kAllGenesMask, limits.determination_max, dip_weight,
+                        accel_tolerance);
+  if (covered(c, limits, detail)) return kAllGenesMask;
+  c.det = determination(zero, data, n, kYawOnlyMask, limits.determination_max, dip_weight,
+                        accel_tolerance);
+  if (covered(c, limits, detail)) return kYawOnlyMask;
+  return kAllGenesMask;
+}
+
+const char* gate_text(Gate g) {
+  switch (g) {
+    case Gate::field_radius: return "the corrected field radius is out of range";
+    case Gate::gain_range: return "a diagonal gain is out of range";
+    case Gate::off_diagonal: return "an off-diagonal (misalignment) term is too large";
+    case Gate::residual: return "the fit residual is above the limit";
+    case Gate::coverage:
+      return "the samples cover too little of the sphere of field directions for the parameters "
+             "fitted";
+    case Gate::dip_spread: return "the dip angle varies too much between samples";
+    case Gate::mirror: return "the solution mirrors the field";
+    case Gate::degenerate: return "the solution is degenerate";
+  }
+  return "unknown gate";
+}
+
+}  // namespace ahrs::core
