@@ -9,6 +9,7 @@ add_library(ahrs_app STATIC
   src/sampler.cpp
   src/heading.cpp
   src/quality.cpp
+  src/run_settings.cpp
   src/tx_queue.cpp
   src/app.cpp
   src/commands.cpp

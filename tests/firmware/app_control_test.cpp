@@ -121,16 +121,17 @@ TEST(FirmwareControl, CalStartFieldsAreCheckedAndNamedByOffset) {
       {[](proto::CalStart& s) { s.dataset_size = 8; }, "dataset_size"},
       {[](proto::CalStart& s) { s.dataset_size = 4097; }, "dataset_size"},
       {[](proto::CalStart& s) { s.sample_divider = 0; }, "sample_divider"},
-      {[](proto::CalStart& s) { s.gene_mask = 0x003f; }, "gene_mask"},
+      {[](proto::CalStart& s) { s.gene_mask = 0x0200; }, "gene_mask"},  // a tenth gene
       {[](proto::CalStart& s) { s.population = 65; }, "population"},
       {[](proto::CalStart& s) { s.subset = 300; }, "subset"},
       {[](proto::CalStart& s) { s.generations = 0; }, "generations"},
       {[](proto::CalStart& s) { s.elite = 31; }, "elite"},
       {[](proto::CalStart& s) { s.tolerance = 0.2f; }, "tolerance"},
       {[](proto::CalStart& s) { s.bound_gain = 1.0f; }, "bound_gain"},
-      {[](proto::CalStart& s) { s.use_accelerometer = true; }, "use_accelerometer"},
+      {[](proto::CalStart& s) { s.use_accelerometer = true; }, "accel_weight"},  // weight 0
       {[](proto::CalStart& s) { s.accel_weight = -1; }, "accel_weight"},
-      {[](proto::CalStart& s) { s.min_angle_deg = 5; }, "min_angle_deg"},
+      {[](proto::CalStart& s) { s.min_angle_deg = 61; }, "min_angle_deg"},
+      {[](proto::CalStart& s) { s.min_angle_deg = -1; }, "min_angle_deg"},
       {[](proto::CalStart& s) { s.coverage_target = 1.5f; }, "coverage_target"},
   };
   for (const Case& c : cases) {
@@ -187,18 +188,18 @@ TEST(FirmwareControl, SampleDividerKeepsEveryNthReading) {
 TEST(FirmwareControl, CoverageTargetEndsCollectionEarly) {
   // The scripted manoeuvre spirals from pole to pole: after about half of its 4096 points the
   // lower hemisphere is still missing, so a target of 100 % needs nearly all of them while
-  // 50 % is reached about halfway.
+  // 75 % is reached about three quarters of the way.
   Bench b = manoeuvre_bench();
   b.hello();
-  proto::CalStart s = settings(4096, 20);
-  s.coverage_target = 0.5f;
+  proto::CalStart s = settings(4096, 200);
+  s.coverage_target = 0.75f;
   expect_ack(b.request(s));
-  const auto r = poll_until_result(b, 10000);
+  const auto r = poll_until_result(b, 100000);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, ErrorCode::ok) << proto::error_code_text(r->status);
-  EXPECT_LT(r->dataset_count, 4096 * 3 / 4);
-  EXPECT_GT(r->dataset_count, 4096 / 4);
-  EXPECT_GE(r->coverage, 0.5f);
+  EXPECT_LT(r->dataset_count, 4096 * 7 / 8);
+  EXPECT_GT(r->dataset_count, 4096 / 2);
+  EXPECT_GE(r->coverage, 0.75f);
   EXPECT_EQ(b.app->job().dataset().count, r->dataset_count);
 }
 

@@ -9,7 +9,7 @@ using ahrs::app::dip_stats;
 using ahrs::app::gate_upload;
 using ahrs::protocol::ErrorCode;
 
-TEST(FirmwareQuality, UploadGateChecksTheDiagonalOfIMinusK) {
+TEST(FirmwareQuality, UploadGateChecksTheParametersWithTheirOwnCodes) {
   CalibrationRecord c;
   c.norm.scale = 500;
   c.source = ahrs::protocol::CalSource::host_upload;
@@ -18,16 +18,34 @@ TEST(FirmwareQuality, UploadGateChecksTheDiagonalOfIMinusK) {
   ahrs::app::GateVerdict v = gate_upload(c);
   EXPECT_EQ(v.status, ErrorCode::degenerate_solution);
   EXPECT_EQ(v.detail, static_cast<uint32_t>(ahrs::core::kK11));
-  EXPECT_EQ(v.reasons, ahrs::protocol::quality_bit(ErrorCode::degenerate_solution));
+  // Every failed gate is in quality_reasons: the gain is beyond the board's 0.75 too.
+  EXPECT_EQ(v.reasons, ahrs::protocol::quality_bit(ErrorCode::degenerate_solution) |
+                           ahrs::protocol::quality_bit(ErrorCode::gain_range));
   c.genes.s[ahrs::core::kK11] = 0.0f;
   c.genes.s[ahrs::core::kK22] = 1.0f;  // 1 - k22 = 0: mirrored / collapsed z
   v = gate_upload(c);
   EXPECT_EQ(v.status, ErrorCode::mirror_solution);
   EXPECT_EQ(v.detail, static_cast<uint32_t>(ahrs::core::kK22));
-  // Off-diagonal terms are not judged yet (issue 9 adds the off_diagonal gate).
   c.genes.s[ahrs::core::kK22] = 0.0f;
-  c.genes.s[ahrs::core::kK21] = 0.4f;
+  c.genes.s[ahrs::core::kK21] = 0.4f;  // at the bound
   EXPECT_EQ(gate_upload(c).status, ErrorCode::ok);
+  c.genes.s[ahrs::core::kK21] = -0.45f;
+  v = gate_upload(c);
+  EXPECT_EQ(v.status, ErrorCode::off_diagonal);
+  EXPECT_EQ(v.detail, static_cast<uint32_t>(ahrs::core::kK21));
+  c.genes.s[ahrs::core::kK21] = 0.0f;
+  c.genes.s[ahrs::core::kK00] = -0.8f;
+  v = gate_upload(c);
+  EXPECT_EQ(v.status, ErrorCode::gain_range);
+  EXPECT_EQ(v.detail, static_cast<uint32_t>(ahrs::core::kK00));
+  // A reduced model with a gene outside it that is not 0: it would be reported as calibrated.
+  c.genes.s[ahrs::core::kK00] = 0.1f;
+  c.gene_mask = ahrs::core::kYawOnlyMask;
+  EXPECT_EQ(gate_upload(c).status, ErrorCode::ok);
+  c.genes.s[ahrs::core::kDx2] = 0.02f;
+  v = gate_upload(c);
+  EXPECT_EQ(v.status, ErrorCode::degenerate_solution);
+  EXPECT_EQ(v.detail, static_cast<uint32_t>(ahrs::core::kDx2));
 }
 
 TEST(FirmwareQuality, DipOfAStillBoardIsTheInclination) {

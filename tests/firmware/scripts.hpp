@@ -68,9 +68,17 @@ inline ahrs::app::SensorReading manoeuvre_reading(uint64_t t_us, const Distortio
     const double noise = (static_cast<double>(h % 1001) / 1000.0 - 0.5) * 4.0;  // ±2 counts
     out.mag[a] = clamp16(v + noise);
   }
-  out.acc[0] = clamp16(-0.1 * kAccCounts);
-  out.acc[1] = clamp16(0.05 * kAccCounts);
-  out.acc[2] = clamp16(0.99 * kAccCounts);
+  // Gravity at a constant 70° from the true field, as for a board turned in the Earth's field:
+  // g = sin 70°·x + cos 70°·p, p a unit vector perpendicular to x (x × e, e the axis x is least
+  // along).
+  const int e = std::abs(x[0]) < std::abs(x[1]) ? (std::abs(x[0]) < std::abs(x[2]) ? 0 : 2)
+                                                : (std::abs(x[1]) < std::abs(x[2]) ? 1 : 2);
+  double p[3] = {0, 0, 0};
+  p[(e + 1) % 3] = x[(e + 2) % 3];
+  p[(e + 2) % 3] = -x[(e + 1) % 3];
+  const double lp = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+  const double sd = std::sin(70.0 * kPi / 180.0), cd = std::cos(70.0 * kPi / 180.0);
+  for (int a = 0; a < 3; ++a) out.acc[a] = clamp16((sd * x[a] + cd * p[a] / lp) * kAccCounts);
   out.gyro[2] = static_cast<int16_t>(16 * 30);  // turning at 30 °/s
   out.temperature_centi = 2150;
   return out;

@@ -1,5 +1,8 @@
 #include "ahrs/app/cal_job.hpp"
 
+#include <math.h>
+
+#include "ahrs/app/run_settings.hpp"
 #include "ahrs/protocol/crc32c.hpp"
 
 namespace ahrs::app {
@@ -21,7 +24,9 @@ void CalJob::set_phase(CalPhase p) {
 Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t dataset_id,
                      uint64_t now_us) {
   if (ahrs::core::validate(s.ga) != Status::ok || s.sample_divider == 0 ||
-      !(s.coverage_target >= 0.0f && s.coverage_target <= 1.0f) || !(s.field_counts >= 0.0f))
+      !(s.coverage_target >= 0.0f && s.coverage_target <= 1.0f) || !(s.field_counts >= 0.0f) ||
+      !(s.min_angle_deg >= 0.0f && s.min_angle_deg <= 60.0f) ||
+      (s.gene_mask & ~ahrs::core::kAllGenesMask) != 0)
     return Status::invalid_settings;
   if (s.sample_count > ahrs::core::kDatasetCapacity) return Status::capacity_exceeded;
   if (s.sample_count < static_cast<uint32_t>(ahrs::core::kGeneCount) || s.sample_count < s.ga.subset)
@@ -35,6 +40,8 @@ Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t d
   dataset_id_ = dataset_id;
   crc_ = 0;
   offered_ = 0;
+  rejected_ = 0;
+  min_cos_ = s.min_angle_deg > 0.0f ? cosf(s.min_angle_deg * 0.017453292f) : -2.0f;
   start_us_ = now_us;
   reported_us_ = now_us;
   reported_generation_ = 0;
@@ -48,6 +55,10 @@ Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t d
 bool CalJob::add_sample(const SensorReading& r) {
   if (phase_ != CalPhase::collecting) return false;
   if (offered_++ % settings_.sample_divider != 0) return false;
+  if (min_cos_ >= -1.0f && !coverage_.far_from_kept(r.mag, data_, min_cos_)) {
+    ++rejected_;
+    return false;
+  }
   ahrs::core::RawSample& s = data_.samples[data_.count];
   for (int i = 0; i < 3; ++i) {
     s.mag[i] = r.mag[i];
@@ -94,6 +105,8 @@ bool CalJob::work(uint64_t now_us) {
                       ? ahrs::core::normalise_with_field(data_, settings_.field_counts, norm_)
                       : ahrs::core::normalise_sphere_fit(data_, norm_);
       if (st == Status::ok) {
+        // gene_mask 0: the model this dataset's coverage determines (as the host's replay does).
+        outcome_.gene_mask = resolve_gene_mask(settings_.ga, settings_.gene_mask, data_, norm_);
         ga_start_us_ = now_us;
         st = ga_.start(data_, norm_, settings_.ga);
       }

@@ -85,7 +85,7 @@ void App::end_of_run() {
   const ahrs::core::Dataset& d = job_.dataset();
   proto::CalResult r;
   r.dataset_id = job_.dataset_id();
-  r.gene_mask = proto::kAllGenes;
+  r.gene_mask = o.gene_mask;
   r.seed = job_.settings().ga.seed;
   r.dataset_count = static_cast<uint16_t>(d.count);
   r.dataset_crc = job_.dataset_crc();
@@ -110,9 +110,10 @@ void App::end_of_run() {
       r.elapsed_us = o.elapsed_us;
       // The quality gate: nothing becomes active (or can be stored) without passing it.
       const DipStats dip = dip_stats(res.genes, res.norm, d);
+      const GateVerdict v = gate_on_device(res, d, job_.settings().ga, o.gene_mask);
       r.dip_deg = dip.mean_deg;
-      r.dip_spread_deg = dip.spread_deg;
-      const GateVerdict v = gate_on_device(res, d);
+      // The spread as the gate judged it: over the samples the accelerometer term counts.
+      r.dip_spread_deg = v.figures.dip_count > 0 ? v.figures.dip_spread_deg : dip.spread_deg;
       r.status = v.status;
       r.quality_reasons = v.reasons;
       sanitise(r);
@@ -128,7 +129,7 @@ void App::end_of_run() {
         c.sample_count = d.count;
         c.source = CalSource::on_device_ga;
         c.method = proto::FitMethod::ga;
-        c.gene_mask = proto::kAllGenes;
+        c.gene_mask = o.gene_mask;  // the others are 0: never reported as calibrated
         make_active(c, -1);
       }
       break;
@@ -172,6 +173,7 @@ void App::fill_info(proto::Info& info) const {
   info.firmware_patch = kFirmwarePatch;
   info.boot_id = boot_id_;
   info.capabilities = proto::capability::gyro | proto::capability::temperature |
+                      proto::capability::accel_term | proto::capability::sample_acceptance |
                       (turntable_ != nullptr ? proto::capability::turntable : 0u);
   info.mag_scale = sensor_info_.mag_scale;
   info.acc_scale = sensor_info_.acc_scale;

@@ -4,6 +4,7 @@
 // (App::handle_frame), so none of them needs to care about retries.
 #include "ahrs/app/app.hpp"
 #include "ahrs/app/quality.hpp"
+#include "ahrs/app/run_settings.hpp"
 #include "ahrs/protocol/codec.hpp"
 #include "ahrs/protocol/message.hpp"
 
@@ -17,36 +18,14 @@ namespace {
 
 bool in(float v, float lo, float hi) { return v >= lo && v <= hi; }
 
-// CalStart → the core's GA settings (same ranges as ahrs::core::validate, checked field by field
-// so the nack can name the field).
-ahrs::core::GaSettings ga_settings(const proto::CalStart& m) {
-  ahrs::core::GaSettings s;
-  s.population = m.population;
-  s.subset = m.subset;
-  s.generations = m.generations;
-  s.elite = m.elite;
-  s.mutation_probability = m.mutation_probability;
-  s.crossover_probability = m.crossover_probability;
-  s.h0 = m.h0;
-  s.tolerance = m.tolerance;
-  s.selection = m.selection == proto::Selection::tournament ? ahrs::core::Selection::tournament
-                                                            : ahrs::core::Selection::roulette;
-  s.tournament_size = m.tournament_size;
-  s.bounds.bias = m.bound_bias;
-  s.bounds.gain = m.bound_gain;
-  s.bounds.misalignment = m.bound_misalignment;
-  s.seed = m.seed;
-  return s;
-}
-
-// The first field of a cal_start the board cannot run, or nullptr.
+// The first field of a cal_start the board cannot run, or nullptr (the ranges of
+// ahrs::core::validate, checked field by field so the nack can name the field).
 const void* bad_cal_start_field(const proto::CalStart& m) {
   if (m.dataset_size < ahrs::core::kGeneCount || m.dataset_size > ahrs::core::kDatasetCapacity)
     return &m.dataset_size;
   if (m.sample_divider < 1) return &m.sample_divider;
-  // Reduced models (gene_mask != all) and the accelerometer term come with the quality work of
-  // issue 9; until then this board offers neither (Info.capabilities says so).
-  if (m.gene_mask != proto::kAllGenes) return &m.gene_mask;
+  // Any set of genes (0: chosen by coverage), but not bits beyond the nine.
+  if ((m.gene_mask & ~proto::kAllGenes) != 0) return &m.gene_mask;
   if (m.population < 4 || m.population > ahrs::core::kMaxPopulation) return &m.population;
   if (m.subset < ahrs::core::kGeneCount || m.subset > ahrs::core::kMaxSubset ||
       m.subset > m.dataset_size)
@@ -64,9 +43,11 @@ const void* bad_cal_start_field(const proto::CalStart& m) {
   if (!(m.bound_gain > 0.0f && m.bound_gain < 1.0f)) return &m.bound_gain;
   if (!(m.bound_misalignment > 0.0f && m.bound_misalignment <= 1.0f)) return &m.bound_misalignment;
   if (!(m.field_ut >= 0.0f)) return &m.field_ut;
-  if (m.use_accelerometer) return &m.use_accelerometer;
-  if (!(m.accel_weight >= 0.0f)) return &m.accel_weight;
-  if (m.min_angle_deg != 0.0f) return &m.min_angle_deg;
+  // The accelerometer term needs a weight; 100 already lets the dip outweigh the magnitude.
+  if (!(m.accel_weight >= 0.0f && m.accel_weight <= 100.0f)) return &m.accel_weight;
+  if (m.use_accelerometer && !(m.accel_weight > 0.0f)) return &m.accel_weight;
+  // Beyond 60° hardly a dozen directions fit on the sphere.
+  if (!in(m.min_angle_deg, 0.0f, 60.0f)) return &m.min_angle_deg;
   if (!in(m.coverage_target, 0.0f, 1.0f)) return &m.coverage_target;
   return nullptr;
 }
@@ -133,7 +114,9 @@ void App::on(const proto::CalStart& m, const FrameHeader& h) {
   if (job_.active()) return nack(h, ErrorCode::busy);
   if (const void* bad = bad_cal_start_field(m)) return nack(h, ErrorCode::bad_value, payload_offset(m, bad));
   CalJobSettings s;
-  s.ga = ga_settings(m);
+  s.ga = ga_settings_of(m);
+  s.gene_mask = m.gene_mask;
+  s.min_angle_deg = m.min_angle_deg;
   s.sample_count = m.dataset_size;
   s.sample_divider = m.sample_divider;
   s.collect_timeout_us = static_cast<uint64_t>(m.collect_timeout_s) * 1000000u;

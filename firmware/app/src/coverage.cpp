@@ -52,31 +52,45 @@ void CoverageMeter::refresh(const ahrs::core::Dataset& data) {
   double c[3];
   if (!centre(c)) {
     cells_ = 0;
+    has_centre_ = false;
     return;
   }
+  for (int i = 0; i < 3; ++i) centre_[i] = static_cast<float>(c[i]);
+  has_centre_ = true;
   uint32_t cells = 0;
   for (uint32_t k = 0; k < data.count; ++k) {
     const int16_t* m = data.samples[k].mag;
     const float x = static_cast<float>(m[0] - c[0]);
     const float y = static_cast<float>(m[1] - c[1]);
     const float z = static_cast<float>(m[2] - c[2]);
-    const float len = sqrtf(x * x + y * y + z * z);
-    if (!(len > 0.0f)) continue;
-    const float uz = z / len;
-    const uint32_t band = uz < -0.5f ? 0u : uz < 0.0f ? 1u : uz < 0.5f ? 2u : 3u;
-    const float ax = x < 0.0f ? -x : x;
-    const float ay = y < 0.0f ? -y : y;
-    const uint32_t quadrant = (x < 0.0f ? 1u : 0u) * 2u + (y < 0.0f ? 1u : 0u);
-    const uint32_t sector = quadrant * 2u + (ay > ax ? 1u : 0u);
-    cells |= 1u << (band * 8u + sector);
+    if (!(x * x + y * y + z * z > 0.0f)) continue;
+    cells |= 1u << ahrs::core::coverage_cell(x, y, z);
   }
   cells_ = cells;
 }
 
-float CoverageMeter::coverage() const {
-  uint32_t hit = 0;
-  for (uint32_t c = cells_; c != 0; c &= c - 1) ++hit;
-  return static_cast<float>(hit) / static_cast<float>(kCoverageCells);
+float CoverageMeter::coverage() const { return ahrs::core::coverage_share(cells_); }
+
+bool CoverageMeter::far_from_kept(const int16_t mag[3], const ahrs::core::Dataset& data,
+                                  float cos_min) const {
+  if (!has_centre_) return true;
+  const float u[3] = {static_cast<float>(mag[0]) - centre_[0],
+                      static_cast<float>(mag[1]) - centre_[1],
+                      static_cast<float>(mag[2]) - centre_[2]};
+  const float uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+  if (!(uu > 0.0f)) return false;  // on the centre: no direction at all
+  // angle(u, v) < θ  ⇔  u·v > cos θ·|u||v|  ⇔  u·v > 0 and (u·v)² > cos²θ·|u|²|v|² (θ < 90°).
+  const float c2 = cos_min * cos_min * uu;
+  for (uint32_t k = 0; k < data.count; ++k) {
+    const int16_t* m = data.samples[k].mag;
+    const float v[3] = {static_cast<float>(m[0]) - centre_[0], static_cast<float>(m[1]) - centre_[1],
+                        static_cast<float>(m[2]) - centre_[2]};
+    const float dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    if (dot <= 0.0f) continue;
+    const float vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    if (dot * dot > c2 * vv) return false;
+  }
+  return true;
 }
 
 }  // namespace ahrs::app

@@ -1,70 +1,60 @@
 #include "ahrs/app/quality.hpp"
 
+#include "ahrs/app/run_settings.hpp"
+
 #include <math.h>
 
 namespace ahrs::app {
 
-using ahrs::core::Status;
 using ahrs::protocol::ErrorCode;
 
 namespace {
 
-void fail(GateVerdict& v, ErrorCode e, uint32_t detail = 0) {
-  if (v.status == ErrorCode::ok) {
-    v.status = e;
-    v.detail = detail;
-  }
-  v.reasons |= ahrs::protocol::quality_bit(e);
+GateVerdict verdict_of(const ahrs::core::GateVerdict& c) {
+  GateVerdict v;
+  v.figures = c.figures;
+  if (c.ok) return v;
+  v.status = gate_code(c.first);
+  v.detail = c.detail;
+  // Bit i of the core's reasons is gate i, which is bit (0x40 + i) - 0x40 of quality_reasons.
+  v.reasons = c.reasons;
+  return v;
 }
 
-// The diagonal of I - K: positive (else the field is mirrored) and clear of zero (else the
-// correction flattens the field), as check_solution requires of GA results. Returns the gene
-// index of the first bad element, or -1.
-int bad_diagonal(const ahrs::core::Genes& g, ErrorCode& code) {
-  const int genes[3] = {ahrs::core::kK00, ahrs::core::kK11, ahrs::core::kK22};
-  for (int gene : genes) {
-    const float d = 1.0f - g.s[gene];
-    if (!(d > 0.0f)) {
-      code = ErrorCode::mirror_solution;
-      return gene;
-    }
-    if (d < 0.05f) {
-      code = ErrorCode::degenerate_solution;
-      return gene;
-    }
-  }
-  return -1;
+bool all_finite(const ahrs::core::Genes& g) {
+  for (float v : g.s)
+    if (!(v == v && v <= 3.4e38f && v >= -3.4e38f)) return false;
+  return true;
 }
 
 }  // namespace
 
-GateVerdict gate_on_device(const ahrs::core::GaResult& r, const ahrs::core::Dataset& data) {
-  GateVerdict v;
-  switch (ahrs::core::check_solution(r.genes, data, r.norm)) {
-    case Status::ok:
-      break;
-    case Status::mirror_solution: {
-      ErrorCode c = ErrorCode::mirror_solution;
-      const int gene = bad_diagonal(r.genes, c);
-      fail(v, ErrorCode::mirror_solution, gene < 0 ? 0u : static_cast<uint32_t>(gene));
-      break;
-    }
-    case Status::degenerate_solution:
-      fail(v, ErrorCode::degenerate_solution);
-      break;
-    default:  // not finite: not a quality question, the fit itself failed
-      v.status = ErrorCode::fit_failed;
-      break;
+using ahrs::core::Gate;
+static_assert(gate_code(Gate::field_radius) == ErrorCode::field_radius &&
+              gate_code(Gate::gain_range) == ErrorCode::gain_range &&
+              gate_code(Gate::off_diagonal) == ErrorCode::off_diagonal &&
+              gate_code(Gate::residual) == ErrorCode::residual &&
+              gate_code(Gate::coverage) == ErrorCode::coverage &&
+              gate_code(Gate::dip_spread) == ErrorCode::dip_spread &&
+              gate_code(Gate::mirror) == ErrorCode::mirror_solution &&
+              gate_code(Gate::degenerate) == ErrorCode::degenerate_solution,
+              "the core's gates are in the order of their protocol codes");
+static_assert(ahrs::core::gate_bit(Gate::coverage) == ahrs::protocol::quality_bit(ErrorCode::coverage),
+              "and their bits are the quality bits");
+
+GateVerdict gate_on_device(const ahrs::core::GaResult& r, const ahrs::core::Dataset& data,
+                           const ahrs::core::GaSettings& s, uint16_t gene_mask) {
+  if (!all_finite(r.genes) || !(r.norm.scale > 0.0f)) {
+    GateVerdict v;
+    v.status = ErrorCode::fit_failed;  // not a quality question: the fit itself failed
+    return v;
   }
-  return v;
+  return verdict_of(ahrs::core::check_gates(r.genes, gene_mask, data, r.norm, board_gate_limits(),
+                                            s.dip_weight, s.accel_tolerance));
 }
 
 GateVerdict gate_upload(const CalibrationRecord& c) {
-  GateVerdict v;
-  ErrorCode code = ErrorCode::ok;
-  const int gene = bad_diagonal(c.genes, code);
-  if (gene >= 0) fail(v, code, static_cast<uint32_t>(gene));
-  return v;
+  return verdict_of(ahrs::core::check_parameters(c.genes, c.gene_mask, board_gate_limits()));
 }
 
 // Dip of one sample in degrees; false when its accelerometer or corrected field is zero.

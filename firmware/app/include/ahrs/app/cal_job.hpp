@@ -40,6 +40,10 @@ struct CalJobSettings {
   uint64_t collect_timeout_us = 0; // 0: no timeout
   float field_counts = 0.0f;       // > 0: normalise by this field strength instead of a sphere fit
   float coverage_target = 0.0f;    // (0, 1]: stop collecting once covered; 0: by size only
+  float min_angle_deg = 0.0f;      // (0, 60]: keep a sample only this far from the kept ones
+  // Genes to fit; 0: the model the dataset's coverage determines, chosen after normalisation
+  // (run_settings.hpp). ga.gene_mask is set from it.
+  uint16_t gene_mask = ahrs::core::kAllGenesMask;
 };
 
 struct CalProgress {
@@ -60,6 +64,7 @@ struct CalOutcome {
   ahrs::core::Status status = ahrs::core::Status::ok;
   bool timed_out = false;          // failed: collection did not complete in time
   ahrs::core::GaResult result{};   // phase done
+  uint16_t gene_mask = ahrs::core::kAllGenesMask;  // genes fitted (phase running and after)
   uint64_t elapsed_us = 0;         // device time of the GA phase only (GaRun start to finish)
 };
 
@@ -105,6 +110,7 @@ class CalJob {
   uint32_t dataset_id() const { return dataset_id_; }
   uint32_t dataset_crc() const { return crc_; }  // CRC-32C of the samples so far
   float coverage() const { return coverage_.coverage(); }
+  uint32_t rejected_samples() const { return rejected_; }  // by min_angle_deg
   const CalJobSettings& settings() const { return settings_; }
 
  private:
@@ -122,6 +128,8 @@ class CalJob {
   uint32_t dataset_id_ = 0;
   uint32_t crc_ = 0;
   uint32_t offered_ = 0;        // readings offered while collecting (for the divider)
+  uint32_t rejected_ = 0;       // readings the divider kept but min_angle_deg refused
+  float min_cos_ = -2.0f;       // cos(min_angle_deg); below -1: acceptance off
   uint64_t start_us_ = 0;
   uint64_t ga_start_us_ = 0;
   uint64_t reported_us_ = 0;

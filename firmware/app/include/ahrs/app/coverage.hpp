@@ -5,16 +5,23 @@
 // manoeuvre puts it far off (a polar cap has its box centre inside the cap, so every direction
 // looks covered). So a running linear least-squares sphere fit, |m|² = 2·c·m + d, is kept in
 // double (10 sums, O(1) per sample) and solved at each refresh; directions from that centre are
-// binned into 4 bands of equal z (equal area, Archimedes) × 8 sectors of 45°: 32 cells.
-// Issue 9's coverage measure and per-parameter conditioning go here as well.
+// binned into the calibration core's 32 equal-area cells (ahrs/core/quality.hpp: the same cells
+// the gates and magcal use, there around the normalisation centre).
+//
+// Sample acceptance (cal_start.min_angle_deg) also lives here, since it needs that centre: a
+// new sample is kept only if its direction from the centre is at least the angle away from every
+// sample kept so far. Cost: one dot product per kept sample (at most the 4096 of the dataset,
+// no square root: ~50 k float operations, under 1 ms on the Cortex-M4F), no extra memory. Until
+// the first centre exists (the first refresh with 4 or more samples) every sample is kept.
 #pragma once
 #include <cstdint>
 
 #include "ahrs/core/dataset.hpp"
+#include "ahrs/core/quality.hpp"
 
 namespace ahrs::app {
 
-inline constexpr uint32_t kCoverageCells = 32;
+inline constexpr uint32_t kCoverageCells = ahrs::core::kCoverageCells;
 
 class CoverageMeter {
  public:
@@ -25,6 +32,10 @@ class CoverageMeter {
   float coverage() const;  // share of cells hit at the last refresh, 0..1
   uint32_t cells() const { return cells_; }
 
+  // True when `mag` is at least the angle whose cosine is cos_min from every sample of `data`
+  // (around the centre of the last refresh); true as well while there is no centre yet.
+  bool far_from_kept(const int16_t mag[3], const ahrs::core::Dataset& data, float cos_min) const;
+
  private:
   bool centre(double c[3]) const;
 
@@ -33,6 +44,8 @@ class CoverageMeter {
   double r_[4] = {};               // Σ uᵢ·|m|²
   uint32_t n_ = 0;
   uint32_t cells_ = 0;             // bitmap, kCoverageCells bits
+  float centre_[3] = {0.0f, 0.0f, 0.0f};  // of the last refresh
+  bool has_centre_ = false;
 };
 
 }  // namespace ahrs::app

@@ -2,17 +2,17 @@
 // so before it can ever be stored, since only the active calibration is stored). Every path
 // that makes a calibration active goes through one of the two gate functions.
 //
-// Today the gate is the calibration core's check_solution (mirror and degenerate solutions) for
-// on-device results, and the mirror/degenerate checks of the diagonal for host uploads, whose
-// dataset the board does not have. The coverage, radius, gain, off-diagonal, residual and dip
-// gates of issue 9 go here, each reporting its own protocol ErrorCode (0x40..) and its bit in
-// quality_reasons; dip_stats() already gives the dip figures they need.
+// Both call the calibration core's gates (ahrs/core/quality.hpp, the very code ahrsd and magcal
+// check host calibrations with) with the board's limits (run_settings.hpp): on-device results on
+// their dataset (all eight gates), host uploads without one (mirror, degenerate, gain range,
+// off-diagonal). Each failure is its own protocol ErrorCode (0x40 + gate) and quality bit.
 #pragma once
 #include <cstdint>
 
 #include "ahrs/app/calibration.hpp"
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/quality.hpp"
 #include "ahrs/protocol/types.hpp"
 
 namespace ahrs::app {
@@ -21,10 +21,19 @@ struct GateVerdict {
   ahrs::protocol::ErrorCode status = ahrs::protocol::ErrorCode::ok;  // first failed gate, or ok
   uint32_t reasons = 0;  // quality_bit() of every gate that failed
   uint32_t detail = 0;   // for the first failure: nack.detail (e.g. the gene index)
+  ahrs::core::QualityFigures figures{};  // coverage, radius, rms, dip spread as judged
 };
 
-// An on-device GA result, on the dataset it was fitted to.
-GateVerdict gate_on_device(const ahrs::core::GaResult& r, const ahrs::core::Dataset& data);
+// The protocol code of a core gate: 0x40 + its index (PROTOCOL.md section 13).
+constexpr ahrs::protocol::ErrorCode gate_code(ahrs::core::Gate g) {
+  return static_cast<ahrs::protocol::ErrorCode>(ahrs::protocol::kFirstQualityCode +
+                                                static_cast<uint8_t>(g));
+}
+
+// An on-device GA result that fitted the genes of `gene_mask` with settings s (its accelerometer
+// term), on the dataset it was fitted to. fit_failed when a gene is not finite.
+GateVerdict gate_on_device(const ahrs::core::GaResult& r, const ahrs::core::Dataset& data,
+                           const ahrs::core::GaSettings& s, uint16_t gene_mask);
 
 // Parameters uploaded by the host (cal_set).
 GateVerdict gate_upload(const CalibrationRecord& c);

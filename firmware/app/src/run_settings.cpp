@@ -1,0 +1,62 @@
+#include "ahrs/app/run_settings.hpp"
+
+namespace ahrs::app {
+
+namespace proto = ahrs::protocol;
+
+namespace {
+
+// The GA's gene_mask field (GaSettings::gene_mask, added by the GA work of issue 9): set when the
+// core has it, so this builds against either core.
+template <class S>
+void set_gene_mask(S& s, uint16_t mask) {
+  if constexpr (requires { s.gene_mask = mask; }) s.gene_mask = mask;
+}
+
+}  // namespace
+
+const ahrs::core::GateLimits& board_gate_limits() {
+  static const ahrs::core::GateLimits limits{};
+  return limits;
+}
+
+ahrs::core::GaSettings ga_settings_of(const proto::CalStart& m) {
+  ahrs::core::GaSettings s;
+  s.population = m.population;
+  s.subset = m.subset;
+  s.generations = m.generations;
+  s.elite = m.elite;
+  s.mutation_probability = m.mutation_probability;
+  s.crossover_probability = m.crossover_probability;
+  s.h0 = m.h0;
+  s.tolerance = m.tolerance;
+  s.selection = m.selection == proto::Selection::tournament ? ahrs::core::Selection::tournament
+                                                            : ahrs::core::Selection::roulette;
+  s.tournament_size = m.tournament_size;
+  s.bounds.bias = m.bound_bias;
+  s.bounds.gain = m.bound_gain;
+  s.bounds.misalignment = m.bound_misalignment;
+  s.seed = m.seed;
+  s.dip_weight = m.use_accelerometer ? m.accel_weight : 0.0f;
+  set_gene_mask(s, m.gene_mask == 0 ? ahrs::core::kAllGenesMask : m.gene_mask);
+  return s;
+}
+
+uint16_t resolve_gene_mask(ahrs::core::GaSettings& s, uint16_t requested,
+                           const ahrs::core::Dataset& data, const ahrs::core::Normalisation& norm) {
+  const uint16_t mask =
+      requested != 0 ? requested
+                     : ahrs::core::choose_gene_mask(data, norm, board_gate_limits(), s.dip_weight,
+                                                    s.accel_tolerance);
+  set_gene_mask(s, mask);
+  return mask;
+}
+
+ahrs::core::GaSettings ga_settings_of(const proto::CalStart& m, const ahrs::core::Dataset& data,
+                                      const ahrs::core::Normalisation& norm) {
+  ahrs::core::GaSettings s = ga_settings_of(m);
+  (void)resolve_gene_mask(s, m.gene_mask, data, norm);
+  return s;
+}
+
+}  // namespace ahrs::app
