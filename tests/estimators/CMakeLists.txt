@@ -1,6 +1,7 @@
 ahrs_test(estimators_test
   SOURCES lm_test.cpp rls_test.cpp ellipsoid_test.cpp guards_test.cpp simulate.cpp
-  LIBS ahrs_estimators ahrs_core)
+          lm_accel_test.cpp
+  LIBS ahrs_estimators ahrs_core ahrs_sim)
 # magcal fit --method ga|rls|lm through the real binary.
 if(TARGET magcal)
   find_package(nlohmann_json 3 REQUIRED)

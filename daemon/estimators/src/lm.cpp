@@ -6,9 +6,18 @@
 // JᵀJ and Jᵀr (9x9 and 9) are accumulated sample by sample; J itself is never stored.
 // Damping follows Marquardt (μ times the diagonal of JᵀJ, so the step is invariant to the scale
 // of each gene) with Nielsen's update of μ from the gain ratio.
+//
+// The accelerometer term λ·Σ(c_i - c̄)², c_i = ĝ_i·e_i/ρ_i, is a sum of squares too: residuals
+// d_i = √λ·(c_i - c̄) with Jacobian rows √λ·(∇c_i - ∇c̄), where c̄ is the mean over the samples
+// with a gravity direction. Its JᵀJ = λ·(Σ∇c∇cᵀ - n_g·∇c̄∇c̄ᵀ) and Jᵀd = λ·(Σc∇c - n_g·c̄∇c̄)
+// come from five running sums, so J is never stored here either. With w = (ĝ - c·u)/ρ,
+//   ∂c/∂Δx_j = -w_j,   ∂c/∂k_ij = -w_i·n_j.
+// A reduced model (gene mask) solves the same normal equations restricted to the fitted genes;
+// the fixed ones never move from 0.
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "common.hpp"
 
@@ -24,7 +33,10 @@ constexpr double kSingularBand = 0.05;
 struct Normal {
   Mat9 h = Mat9::Zero();  // JᵀJ
   Vec9 g = Vec9::Zero();  // Jᵀr
-  double f = 0;           // Σ r²
+  double f = 0;           // F: Σ r² plus the accelerometer term
+  double sse = 0;         // Σ r² alone
+  double s1 = 0, s2 = 0;  // Σ c, Σ c² over the samples with a gravity direction
+  std::size_t n_gravity = 0;
 };
 
 Genes9 to_genes(const Vec9& v) {
@@ -33,34 +45,98 @@ Genes9 to_genes(const Vec9& v) {
   return g;
 }
 
-double objective(const Genes9& genes, std::span<const Vec3d> samples) {
-  double f = 0;
-  for (const Vec3d& n : samples) {
-    const Vec3d e = correct(genes, n);
-    const double r = 1.0 - std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-    f += r * r;
-  }
-  return f;
-}
+// The objective's inputs besides the genes.
+struct Problem {
+  std::span<const Vec3d> samples;
+  std::span<const Vec3d> gravity;  // empty: magnitude term only
+  double weight = 0;               // λ
+  uint16_t mask = kAllGenes;
+  bool dip() const { return weight > 0.0 && !gravity.empty(); }
+};
 
-Normal normal_equations(const Genes9& genes, std::span<const Vec3d> samples) {
+bool has_direction(const Vec3d& g) { return g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0; }
+
+// F and, when `derivatives`, JᵀJ and Jᵀr over all nine genes.
+Normal evaluate(const Genes9& genes, const Problem& p, bool derivatives) {
   Normal out;
-  for (const Vec3d& n : samples) {
+  Vec9 g1 = Vec9::Zero(), gc = Vec9::Zero();  // Σ∇c, Σc∇c
+  Mat9 h2 = Mat9::Zero();                     // Σ∇c∇cᵀ
+  const bool dip = p.dip();
+  for (std::size_t i = 0; i < p.samples.size(); ++i) {
+    const Vec3d& n = p.samples[i];
     const Vec3d e = correct(genes, n);
     const double rho = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
     const double r = 1.0 - rho;
-    out.f += r * r;
-    // |e| is not differentiable at e = 0; such a sample contributes no gradient.
+    out.sse += r * r;
+    const bool gravity = dip && has_direction(p.gravity[i]);
+    if (gravity) ++out.n_gravity;
+    // |e| is not differentiable at e = 0; such a sample contributes no gradient (and c = 0).
     if (!(rho > 0.0)) continue;
     const double u0 = e[0] / rho, u1 = e[1] / rho, u2 = e[2] / rho;
-    Vec9 j;
-    j << u0, u1, u2, u0 * n[0], u1 * n[0], u1 * n[1], u2 * n[0], u2 * n[1], u2 * n[2];
-    out.h.selfadjointView<Eigen::Lower>().rankUpdate(j);
-    out.g += j * r;
+    if (derivatives) {
+      Vec9 j;
+      j << u0, u1, u2, u0 * n[0], u1 * n[0], u1 * n[1], u2 * n[0], u2 * n[1], u2 * n[2];
+      out.h.selfadjointView<Eigen::Lower>().rankUpdate(j);
+      out.g += j * r;
+    }
+    if (!gravity) continue;
+    const Vec3d& gd = p.gravity[i];
+    const double c = (gd[0] * e[0] + gd[1] * e[1] + gd[2] * e[2]) / rho;
+    out.s1 += c;
+    out.s2 += c * c;
+    if (derivatives) {
+      const double w0 = (gd[0] - c * u0) / rho, w1 = (gd[1] - c * u1) / rho,
+                   w2 = (gd[2] - c * u2) / rho;
+      Vec9 dc;
+      dc << -w0, -w1, -w2, -w0 * n[0], -w1 * n[0], -w1 * n[1], -w2 * n[0], -w2 * n[1],
+          -w2 * n[2];
+      g1 += dc;
+      gc += c * dc;
+      h2.selfadjointView<Eigen::Lower>().rankUpdate(dc);
+    }
   }
-  out.h = out.h.selfadjointView<Eigen::Lower>();
+  out.f = out.sse;
+  if (out.n_gravity > 0) {
+    const double ng = static_cast<double>(out.n_gravity);
+    out.f += p.weight * (out.s2 - out.s1 * out.s1 / ng);
+    if (derivatives) {
+      h2 = h2.selfadjointView<Eigen::Lower>();
+      out.h = out.h.selfadjointView<Eigen::Lower>();
+      out.h += p.weight * (h2 - g1 * g1.transpose() / ng);
+      out.g += p.weight * (gc - g1 * (out.s1 / ng));
+      return out;
+    }
+  }
+  if (derivatives) out.h = out.h.selfadjointView<Eigen::Lower>();
   return out;
 }
+
+double objective(const Genes9& genes, const Problem& p) { return evaluate(genes, p, false).f; }
+
+// The fitted genes' indices, in order.
+std::vector<int> fitted_indices(uint16_t mask) {
+  std::vector<int> idx;
+  for (int i = 0; i < 9; ++i)
+    if (mask & (1u << i)) idx.push_back(i);
+  return idx;
+}
+
+Eigen::MatrixXd restrict(const Mat9& m, const std::vector<int>& idx) {
+  const auto p = static_cast<Eigen::Index>(idx.size());
+  Eigen::MatrixXd out(p, p);
+  for (Eigen::Index a = 0; a < p; ++a)
+    for (Eigen::Index b = 0; b < p; ++b) out(a, b) = m(idx[a], idx[b]);
+  return out;
+}
+
+Eigen::VectorXd restrict(const Vec9& v, const std::vector<int>& idx) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t a = 0; a < idx.size(); ++a) out[static_cast<Eigen::Index>(a)] = v[idx[a]];
+  return out;
+}
+
+constexpr const char* kGeneNames[9] = {"dx0", "dx1", "dx2", "k00", "k10",
+                                       "k11", "k20", "k21", "k22"};
 
 }  // namespace
 
@@ -71,15 +147,47 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
     fit.error = "max_iterations must be at least 1 and the tolerance finite and >= 0";
     return fit;
   }
-  if (auto e = detail::check_samples(samples, 9); !e.empty()) {
+  if (options.gene_mask == 0 || (options.gene_mask & ~kAllGenes) != 0) {
+    fit.error = "gene mask " + std::to_string(options.gene_mask) +
+                " must select at least one of the nine genes and no other bit";
+    return fit;
+  }
+  if (!(options.dip_weight >= 0.0) || !detail::finite(options.dip_weight)) {
+    fit.error = "the accelerometer weight must be finite and >= 0";
+    return fit;
+  }
+  const std::vector<int> idx = fitted_indices(options.gene_mask);
+  const std::size_t p = idx.size();
+  if (auto e = detail::check_samples(samples, p); !e.empty()) {
     fit.error = e;
     return fit;
   }
+  if (!options.gravity.empty() && options.gravity.size() != samples.size()) {
+    fit.error = "gravity has " + std::to_string(options.gravity.size()) +
+                " entries for " + std::to_string(samples.size()) + " samples";
+    return fit;
+  }
+  for (std::size_t i = 0; i < options.gravity.size(); ++i)
+    for (int j = 0; j < 3; ++j)
+      if (!detail::finite(options.gravity[i][j])) {
+        fit.error = "gravity of sample " + std::to_string(i) + " axis " + std::to_string(j) +
+                    " is not finite";
+        return fit;
+      }
+  const Problem prob{samples, options.gravity, options.dip_weight, options.gene_mask};
+  nlohmann::json fitted = nlohmann::json::array(), fixed = nlohmann::json::array();
+  for (int i = 0; i < 9; ++i) (options.gene_mask & (1u << i) ? fitted : fixed).push_back(kGeneNames[i]);
+  fit.extra["fitted"] = fitted;
+  fit.extra["fixed"] = fixed;
 
   Genes9 start{};
   if (options.start) {
     start = *options.start;
     fit.extra["start"] = "given";
+  } else if (options.gene_mask != kAllGenes) {
+    // A reduced model is for data that do not determine an ellipsoid, so the ellipsoid fit is
+    // no start for it; normalised samples lie near the unit sphere, so the identity is.
+    fit.extra["start"] = "identity (reduced model)";
   } else {
     const Fit ell = fit_ellipsoid(samples);
     if (ell.ok()) {
@@ -90,6 +198,8 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
       fit.extra["start"] = "identity (ellipsoid fit failed: " + ell.error + ")";
     }
   }
+  for (int i = 0; i < 9; ++i)
+    if (!(options.gene_mask & (1u << i))) start[i] = 0.0;
   for (double v : start)
     if (!detail::finite(v)) {
       fit.error = "the start is not finite";
@@ -99,8 +209,10 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
 
   Vec9 theta;
   for (int i = 0; i < 9; ++i) theta[i] = start[i];
-  Normal ne = normal_equations(start, samples);
-  double mu = 1e-3 * ne.h.diagonal().maxCoeff();
+  Normal ne = evaluate(start, prob, true);
+  Eigen::MatrixXd h = restrict(ne.h, idx);
+  Eigen::VectorXd g = restrict(ne.g, idx);
+  double mu = 1e-3 * h.diagonal().maxCoeff();
   double nu = 2.0;
   const char* termination = nullptr;
   int collapsed = -1;  // gene of the diagonal element that entered the singular band
@@ -112,25 +224,28 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
       break;
     }
     // A zero diagonal (a gene the data do not touch) still gets a little damping.
-    const double floor = 1e-12 * std::max(ne.h.diagonal().maxCoeff(), 1e-300);
-    const Vec9 damp = ne.h.diagonal().cwiseMax(floor);
-    Mat9 lhs = ne.h;
+    const double floor = 1e-12 * std::max(h.diagonal().maxCoeff(), 1e-300);
+    const Eigen::VectorXd damp = h.diagonal().cwiseMax(floor);
+    Eigen::MatrixXd lhs = h;
     lhs.diagonal() += mu * damp;
-    const Vec9 delta = lhs.ldlt().solve(-ne.g);
+    const Eigen::VectorXd delta = lhs.ldlt().solve(-g);
     if (!delta.allFinite()) break;
     if (delta.norm() <= 1e-15 * (theta.norm() + 1e-15)) {
       termination = "step below rounding";
       break;
     }
-    const Vec9 trial = theta + delta;
-    const double f_trial = objective(to_genes(trial), samples);
+    Vec9 trial = theta;
+    for (std::size_t a = 0; a < p; ++a) trial[idx[a]] += delta[static_cast<Eigen::Index>(a)];
+    const double f_trial = objective(to_genes(trial), prob);
     // Decrease of F predicted by the Gauss-Newton model |r + Jδ|²: μ·δᵀDδ - δᵀg.
-    const double predicted = mu * delta.dot(damp.cwiseProduct(delta)) - delta.dot(ne.g);
+    const double predicted = mu * delta.dot(damp.cwiseProduct(delta)) - delta.dot(g);
     if (f_trial < ne.f && predicted > 0.0) {
       last_decrease = (ne.f - f_trial) / ne.f;
       const double ratio = (ne.f - f_trial) / predicted;
       theta = trial;
-      ne = normal_equations(to_genes(theta), samples);
+      ne = evaluate(to_genes(theta), prob, true);
+      h = restrict(ne.h, idx);
+      g = restrict(ne.g, idx);
       mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3));
       nu = 2.0;
       if (last_decrease <= options.tolerance)
@@ -149,6 +264,16 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   }
   fit.genes = to_genes(theta);
   fit.extra["mu"] = mu;
+  if (prob.dip()) {
+    fit.extra["dip_weight"] = options.dip_weight;
+    fit.extra["dip_count"] = ne.n_gravity;
+    fit.extra["total"] = ne.f;
+    if (ne.n_gravity > 0) {
+      const double ng = static_cast<double>(ne.n_gravity);
+      fit.extra["dip_mean"] = ne.s1 / ng;
+      fit.extra["dip_spread"] = std::sqrt(std::max(0.0, (ne.s2 - ne.s1 * ne.s1 / ng) / ng));
+    }
+  }
   if (collapsed >= 0) {
     static const char* const names[9] = {"", "", "", "1 - k00", "", "1 - k11", "", "", "1 - k22"};
     fit.error = std::string("degenerate solution: ") + names[collapsed] + " fell to " +
@@ -169,21 +294,28 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
     fit.error = e;
     return fit;
   }
-  // Every gene must be determined by the data: JᵀJ at the optimum must have full rank. Planar
-  // data or a narrow band leave directions in which F does not change.
-  const Eigen::SelfAdjointEigenSolver<Mat9> eig(ne.h);
-  const Vec9 ev = eig.eigenvalues();
-  if (!(ev[0] > 1e-12 * ev[8])) {
-    fit.error = "degenerate solution: the samples do not determine all nine parameters "
-                "(JᵀJ condition " + detail::num(ev[0] / ev[8]) + "); cover more of the sphere";
+  // Every fitted gene must be determined by the data: JᵀJ of the fitted genes at the optimum
+  // must have full rank. Planar data or a narrow band leave directions in which F does not
+  // change.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(h);
+  const Eigen::VectorXd ev = eig.eigenvalues();
+  const auto last = static_cast<Eigen::Index>(p) - 1;
+  if (!(ev[0] > 1e-12 * ev[last])) {
+    fit.error = "degenerate solution: the samples do not determine all " + std::to_string(p) +
+                " fitted parameters (JᵀJ condition " + detail::num(ev[0] / ev[last]) +
+                "); cover more of the sphere" + (p == 9 ? " or fit a reduced model" : "");
     return fit;
   }
-  // Standard errors from the Gauss-Newton covariance σ²(JᵀJ)⁻¹, σ² = F/(n - 9).
-  const double dof = static_cast<double>(samples.size()) - 9.0;
-  const Mat9 cov = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() *
-                   eig.eigenvectors().transpose() * (dof > 0 ? ne.f / dof : 0.0);
-  Genes9 se;
-  for (int i = 0; i < 9; ++i) se[i] = std::sqrt(std::max(cov(i, i), 0.0));
+  // Standard errors from the Gauss-Newton covariance σ²(JᵀJ)⁻¹, σ² = F/(n - p).
+  const double dof = static_cast<double>(samples.size()) - static_cast<double>(p);
+  const Eigen::MatrixXd cov = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() *
+                              eig.eigenvectors().transpose() * (dof > 0 ? ne.f / dof : 0.0);
+  nlohmann::json se = nlohmann::json::array();
+  for (int i = 0; i < 9; ++i) se.push_back(nullptr);
+  for (std::size_t a = 0; a < p; ++a) {
+    const auto k = static_cast<Eigen::Index>(a);
+    se[static_cast<std::size_t>(idx[a])] = std::sqrt(std::max(cov(k, k), 0.0));
+  }
   fit.extra["std_error"] = se;
   return fit;
 }

@@ -4,6 +4,7 @@
 // units is shared with the GA (daemon/hostcal).
 #pragma once
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -33,11 +34,28 @@ struct RlsOptions {
   double forgetting = 1.0;          // λ in (0, 1]
 };
 
+// Every gene fitted: bit i set = gene i (paper order) fitted, clear = held at 0 and not
+// calibrated (the core's GaSettings::gene_mask uses the same bits).
+inline constexpr uint16_t kAllGenes = 0x1ff;
+// The reduced model for a vehicle that can only yaw: horizontal hard iron and the 2x2 soft iron
+// of the horizontal axes {Δx0, Δx1, k00, k10, k11}; the vertical genes stay 0.
+inline constexpr uint16_t kYawGenes = 0x03b;
+
 struct LmOptions {
   int max_iterations = 200;
   double tolerance = 1e-12;  // relative decrease of F that ends the iteration
-  // Starting genes; when empty, the closed-form ellipsoid fit (or, if that fails, the identity).
+  // Starting genes; when empty, the closed-form ellipsoid fit (or, if that fails or the model is
+  // reduced, the identity).
+  // Genes outside gene_mask are set to 0 whatever the start says.
   std::optional<Genes9> start{};
+  // Genes fitted (kAllGenes, kYawGenes or any other non-empty subset of the nine).
+  uint16_t gene_mask = kAllGenes;
+  // The accelerometer term of the core's fitness (firmware/core fitness.hpp): with
+  // dip_weight λ > 0 and gravity given (one entry per sample: its unit gravity direction, or
+  // (0, 0, 0) for a sample without one), F = Σ r² + λ·(Σ c² - (Σ c)²/n_g) with the dip cosine
+  // c = ĝ·X/|X| over the n_g samples that have a direction: the same F the GA minimises.
+  std::span<const Vec3d> gravity{};
+  double dip_weight = 0.0;
 };
 
 // The paper's linearised 6-coefficient model (section 1) by recursive least squares, converted
@@ -46,13 +64,18 @@ struct LmOptions {
 // extra: misalignment, initial_covariance, forgetting, coefficients (a0..a5).
 Fit fit_rls(std::span<const Vec3d> normalised, const RlsOptions& options);
 
-// Levenberg-Marquardt over all nine parameters minimising F on the whole dataset, started from a
-// closed-form ellipsoid fit, with the GA's mirror and degeneracy guards. Errors: no convergence
-// within max_iterations; a diagonal element of I - K entering |1 - k_ii| < 0.05 on the way (F's
-// infimum is the collapse of every sample onto one point, which LM follows on poorly covered
-// data); the guards of check_genes on the result; JᵀJ rank-deficient at the optimum (the data do
-// not determine all nine genes, e.g. one plane). extra: start, start_genes, termination, mu and
-// std_error (the nine standard errors from σ²(JᵀJ)⁻¹, σ² = F/(n - 9)).
+// Levenberg-Marquardt over the genes of options.gene_mask (all nine by default; the others held
+// at 0) minimising F on the whole dataset, with the accelerometer term when options ask for it,
+// started from a closed-form ellipsoid fit, with the GA's mirror and degeneracy guards. Errors:
+// no convergence within max_iterations; a diagonal element of I - K entering |1 - k_ii| < 0.05 on
+// the way (F's infimum is the collapse of every sample onto one point, which LM follows on poorly
+// covered data); the guards of check_genes on the result; JᵀJ of the fitted genes rank-deficient
+// at the optimum (the data do not determine them, e.g. one plane); gravity not one entry per
+// sample, or a mask that is empty or has bits above gene 8. extra: start, start_genes,
+// termination, mu, fitted and fixed (gene names), std_error (per gene from σ²(JᵀJ)⁻¹ over the
+// fitted genes, σ² = F/(n - p); null for a fixed gene), and with the accelerometer term
+// dip_weight, dip_count, dip_mean, dip_spread (standard deviation of c) and total (the F above;
+// sse stays the magnitude term alone).
 Fit fit_lm(std::span<const Vec3d> normalised, const LmOptions& options);
 
 // Closed-form ellipsoid fit: general quadric by algebraic least squares, then the lower-triangular
