@@ -85,6 +85,8 @@ TEST(Ga, RejectsSettingsOutOfRange) {
   EXPECT_TRUE(bad([](GaSettings& s) { s.bounds.gain = 1.0f; }));  // would allow a mirror
   EXPECT_TRUE(bad([](GaSettings& s) { s.selection = Selection::tournament; s.tournament_size = 1; }));
   EXPECT_TRUE(bad([](GaSettings& s) { s.archive_interval = 10000; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.gene_mask = 0; }));
+  EXPECT_TRUE(bad([](GaSettings& s) { s.gene_mask = 0x3ff; }));  // a tenth gene
   auto d = paper_data(1, 100);
   GaSettings s = good;
   s.population = 2;
@@ -163,6 +165,27 @@ TEST(Ga, RawUnitDataCalibratesAsWellAsUnitData) {
   EXPECT_LT(errs[0], 0.015);
   EXPECT_LT(errs[1], 0.015);
   EXPECT_LT(errs[2], 0.015);
+}
+
+// The paper's distortion has no misalignment (K = I/6): a model without the three misalignment
+// genes fits it as well, and the genes left out stay exactly +0 in the result.
+TEST(Ga, ReducedModelFitsOnlyTheMaskedGenes) {
+  auto d = paper_data(4);
+  GaSettings s = paper(4, 3000);
+  s.gene_mask = static_cast<uint16_t>(kAllGenes & ~((1u << kK10) | (1u << kK20) | (1u << kK21)));
+  ASSERT_EQ(validate(s), Status::ok);
+  const Outcome r = run_ga(*d.data, s);
+  ASSERT_EQ(r.status, Status::ok);
+  for (int j : {kK10, kK20, kK21}) {
+    const float v = r.result.genes.s[j];
+    uint32_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    EXPECT_EQ(bits, 0u) << "gene " << j;
+  }
+  for (int j : {kDx0, kDx1, kDx2, kK00, kK11, kK22}) EXPECT_NE(r.result.genes.s[j], 0.0f) << j;
+  EXPECT_LT(ahrs::test::max_paper_error(
+                ahrs::test::to_field_units(r.result.genes, r.result.norm, d.unit, d.field)),
+            0.03);
 }
 
 TEST(Ga, ArchiveOffIsThePapersSchemeAndStillConverges) {

@@ -39,6 +39,32 @@ struct SpreadAcc {
   }
 };
 
+// Uniform integer in [0, bound) from 16 random bits, 1 <= bound <= 65536, without bias: Lemire's
+// multiply-and-shift on 16 bits; a rejected value is replaced by the top half of a fresh draw.
+inline uint32_t below16(Pcg32& rng, uint32_t r16, uint32_t bound) {
+  uint32_t m = r16 * bound;
+  uint32_t low = m & 0xFFFFu;
+  if (low < bound) [[unlikely]] {
+    const uint32_t threshold = (65536u - bound) % bound;
+    while (low < threshold) {
+      m = (rng.next() >> 16) * bound;
+      low = m & 0xFFFFu;
+    }
+  }
+  return m >> 16;
+}
+
+// The first i < Span with r < w[i], for non-decreasing w whose last entry exceeds r: a branch-free
+// binary search with the span known at compile time, so the loop unrolls.
+template <uint32_t Span>
+uint32_t first_above(const float* w, float r) {
+  uint32_t lo = 0;
+#pragma GCC unroll 8
+  for (uint32_t half = Span / 2; half > 0; half /= 2)
+    lo += static_cast<uint32_t>(!(r < w[lo + half - 1])) * half;
+  return lo;
+}
+
 }  // namespace
 
 GaSettings preset_paper() { return GaSettings{}; }
@@ -59,7 +85,8 @@ Status validate(const GaSettings& s) {
       s.bounds.bias > 0.0f && s.bounds.bias <= 100.0f && s.bounds.gain > 0.0f &&
       s.bounds.gain < 1.0f && s.bounds.misalignment > 0.0f && s.bounds.misalignment <= 1.0f &&
       s.archive_interval <= s.generations && s.dip_weight >= 0.0f && s.dip_weight <= 1000.0f &&
-      s.accel_tolerance > 0.0f && s.accel_tolerance <= 1.0f;
+      s.accel_tolerance > 0.0f && s.accel_tolerance <= 1.0f && s.gene_mask != 0 &&
+      (s.gene_mask & ~kAllGenes) == 0;
   return ok ? Status::ok : Status::invalid_settings;
 }
 
@@ -107,7 +134,12 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
   norm_ = norm;
   inv_scale_ = 1.0f / norm.scale;
   settings_ = s;
-  for (int j = 0; j < kGeneCount; ++j) bound_[j] = gene_bound(s.bounds, j);
+  fitted_count_ = 0;
+  for (int j = 0; j < kGeneCount; ++j) {
+    const bool fitted = (s.gene_mask >> j) & 1u;
+    bound_[j] = fitted ? gene_bound(s.bounds, j) : 0.0f;
+    if (fitted) fitted_[fitted_count_++] = static_cast<uint8_t>(j);
+  }
   rng_ = Pcg32(s.seed, kStream);
   a_ = decay_constant(s);
   generation_ = 0;
@@ -123,12 +155,22 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
       gap_cdf_[k] = t >= 4294967295.0 ? 0xFFFFFFFFu : static_cast<uint32_t>(t);
       qk = qk * q;
     }
+    // First guess for a draw whose top byte is b: every k with P(gap <= k) <= b·2^-8 is excluded.
+    uint32_t k = 0;
+    for (uint32_t b = 0; b < kGapGuess; ++b) {
+      while (k < kGapTable - 1 && gap_cdf_[k] <= (b << 24)) ++k;
+      gap_guess_[b] = static_cast<uint8_t>(k);
+    }
   }
+  // Strata of the subset draw: stratum k holds samples [stratum_[k], stratum_[k + 1]).
+  for (uint32_t k = 0; k <= s.subset; ++k)
+    stratum_[k] = static_cast<uint16_t>((k * data.count) / s.subset);
   // Individual 0 is the identity correction: after normalisation it is already close. The others
   // are spread around it by the initial mutation step.
   for (uint32_t i = 0; i < s.population; ++i) {
-    for (int j = 0; j < kGeneCount; ++j)
-      pop_[i].s[j] = i == 0 ? 0.0f : s.h0 * rng_.symmetric();
+    for (int j = 0; j < kGeneCount; ++j) pop_[i].s[j] = 0.0f;
+    if (i == 0) continue;
+    for (uint32_t f = 0; f < fitted_count_; ++f) pop_[i].s[fitted_[f]] = s.h0 * rng_.symmetric();
     clamp(pop_[i]);
   }
   for (uint32_t i = 0; i < s.population; ++i) {
@@ -136,8 +178,6 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
     order_[i] = static_cast<uint8_t>(i);
   }
   until_mutation_ = draw_gap();
-  span_ = 1;
-  while (span_ < s.population) span_ *= 2;
   has_archive_ = false;
   pending_count_ = 0;
   dip_ = s.dip_weight > 0.0f && data.acc_scale > 0.0f;
@@ -163,28 +203,35 @@ void GaRun::clamp(Genes& g) const {
 void GaRun::draw_subset() {
   const uint32_t n = settings_.subset;
   subset_gravity_ = 0;
-  auto take = [this](uint32_t k, uint32_t idx) {
-    samples_[k] = table_ ? table_[idx] : normalised(norm_, inv_scale_, data_->samples[idx]);
-    if (!dip_) return;
+  if (n == data_->count) {
+    for (uint32_t k = 0; k < n; ++k) picked_[k] = static_cast<uint16_t>(k);
+  } else {
+    // One sample per stratum, two strata per 32-bit draw.
+    for (uint32_t k = 0; k < n; k += 2) {
+      const uint32_t r = rng_.next();
+      picked_[k] = static_cast<uint16_t>(
+          stratum_[k] + below16(rng_, r & 0xFFFFu, stratum_[k + 1] - stratum_[k]));
+      if (k + 1 < n)
+        picked_[k + 1] = static_cast<uint16_t>(
+            stratum_[k + 1] + below16(rng_, r >> 16, stratum_[k + 2] - stratum_[k + 1]));
+    }
+  }
+  if (table_) {
+    for (uint32_t k = 0; k < n; ++k) samples_[k] = table_[picked_[k]];
+  } else {
+    for (uint32_t k = 0; k < n; ++k)
+      samples_[k] = normalised(norm_, inv_scale_, data_->samples[picked_[k]]);
+  }
+  if (!dip_) return;
+  for (uint32_t k = 0; k < n; ++k) {
+    const uint32_t idx = picked_[k];
     const Vec3f g = gravity_table_ ? gravity_table_[idx]
                                    : gravity_direction(*data_, idx, settings_.accel_tolerance);
     gravity_[k] = g;
     subset_gravity_ += (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1u : 0u;
-  };
-  if (n == data_->count) {
-    for (uint32_t k = 0; k < n; ++k) take(k, k);
-    return;
-  }
-  for (uint32_t& w : picked_) w = 0;
-  for (uint32_t k = 0; k < n; ++k) {
-    uint32_t idx;
-    do {
-      idx = rng_.below(data_->count);
-    } while (picked_[idx >> 5] & (1u << (idx & 31u)));
-    picked_[idx >> 5] |= 1u << (idx & 31u);
-    take(k, idx);
   }
 }
+
 
 void GaRun::evaluate() {
   const uint32_t p = settings_.population;
@@ -199,25 +246,27 @@ void GaRun::evaluate() {
 // Ties go to the lower index, so every choice is fully determined.
 void GaRun::rank() {
   const uint32_t p = settings_.population;
+  const uint32_t m = settings_.elite > 0 ? settings_.elite : 1;
   uint32_t worst = 0;
-  for (uint32_t i = 1; i < p; ++i)
-    if (fitness_[i] > fitness_[worst]) worst = i;
-  worst_ = worst;
-  uint32_t taken = 0;  // bitmask of elite already chosen (population <= 64)
-  uint64_t chosen = 0;
-  for (; taken < settings_.elite || taken == 0; ++taken) {
-    uint32_t best = p;
-    for (uint32_t i = 0; i < p; ++i) {
-      if (chosen & (1ull << i)) continue;
-      if (best == p || fitness_[i] < fitness_[best]) best = i;
+  uint32_t taken = 0;
+  for (uint32_t i = 0; i < p; ++i) {
+    const float f = fitness_[i];
+    if (f > fitness_[worst]) worst = i;
+    // Insertion into the sorted elite; strict comparisons keep the lower index ahead on ties.
+    if (taken == m && !(f < fitness_[order_[m - 1]])) continue;
+    uint32_t pos = taken < m ? taken++ : m - 1;
+    while (pos > 0 && fitness_[order_[pos - 1]] > f) {
+      order_[pos] = order_[pos - 1];
+      --pos;
     }
-    chosen |= 1ull << best;
-    order_[taken] = static_cast<uint8_t>(best);
+    order_[pos] = static_cast<uint8_t>(i);
   }
+  worst_ = worst;
   best_ = order_[0];
 }
 
-uint32_t GaRun::select_parent() {
+// r16: 16 random bits for the roulette wheel (tournaments draw their own).
+uint32_t GaRun::select_parent(uint32_t r16) {
   const uint32_t p = settings_.population;
   if (settings_.selection == Selection::tournament) {
     uint32_t best = rng_.below(p);
@@ -228,16 +277,17 @@ uint32_t GaRun::select_parent() {
     return best;
   }
   const float total = weight_[p - 1];
-  if (!(total > 0.0f)) return rng_.below(p);  // all equal: every individual as likely
-  const float r = rng_.unit() * total;
+  if (!(total > 0.0f)) return below16(rng_, r16, p);  // all equal: every individual as likely
+  return spin(r16, total);
+}
+
+// The roulette wheel: the first i with r < weight_[i] (the cumulative weights never decrease;
+// entries past the population hold the total). Branch-free binary search: the comparisons are
+// unpredictable, and a mispredicted branch costs more than the whole search.
+inline uint32_t GaRun::spin(uint32_t r16, float total) const {
+  const float r = (static_cast<float>(r16) * 0x1.0p-16f) * total;
   if (!(r < total)) return best_;  // r rounded up to the total: take the best
-  // The first i with r < weight_[i] (the cumulative weights never decrease; entries past the
-  // population hold the total). Branch-free binary search: the comparisons are unpredictable, and
-  // a mispredicted branch costs more than the whole search.
-  uint32_t lo = 0;
-  for (uint32_t half = span_ / 2; half > 0; half /= 2)
-    lo += static_cast<uint32_t>(!(r < weight_[lo + half - 1])) * half;
-  return lo;
+  return first_above<kMaxPopulation>(weight_, r);
 }
 
 uint32_t GaRun::draw_gap() {
@@ -245,14 +295,12 @@ uint32_t GaRun::draw_gap() {
   uint32_t skipped = 0;
   for (;;) {
     const uint32_t r = rng_.next();
-    // Smallest k with r < P(gap <= k), by binary search over the thresholds.
+    // Smallest k with r < P(gap <= k): from the first guess for r's top byte, a short scan (for
+    // p = 1/9 most bytes hold no threshold, and the scan stops at once).
     if (r < gap_cdf_[kGapTable - 1]) {
-      // Branch-free binary search over the 64 thresholds: lo ends at the first k with
-      // r < gap_cdf_[k].
-      uint32_t lo = 0;
-      for (uint32_t half = kGapTable / 2; half > 0; half /= 2)
-        lo += static_cast<uint32_t>(!(r < gap_cdf_[lo + half - 1])) * half;
-      return skipped + lo;
+      uint32_t k = gap_guess_[r >> 24];
+      while (!(r < gap_cdf_[k])) ++k;
+      return skipped + k;
     }
     // The gap is at least kGapTable; the distribution is memoryless, so draw the rest afresh.
     skipped += kGapTable;
@@ -263,16 +311,17 @@ uint32_t GaRun::draw_gap() {
 // so only they are clamped.
 void GaRun::mutate(Genes& g, float h) {
   if (!(settings_.mutation_probability > 0.0f)) return;
-  uint32_t j = until_mutation_;
-  while (j < static_cast<uint32_t>(kGeneCount)) {
-    const float b = bound_[j];
-    float v = g.s[j] + h * rng_.symmetric();
+  uint32_t j = until_mutation_;  // position in the sequence of fitted genes
+  while (j < fitted_count_) {
+    const uint32_t gene = fitted_[j];
+    const float b = bound_[gene];
+    float v = g.s[gene] + h * rng_.symmetric();
     v = v > b ? b : v;
     v = v < -b ? -b : v;
-    g.s[j] = v;
+    g.s[gene] = v;
     j = j + 1 + draw_gap();
   }
-  until_mutation_ = j - static_cast<uint32_t>(kGeneCount);
+  until_mutation_ = j - fitted_count_;
 }
 
 void GaRun::breed() {
@@ -284,15 +333,27 @@ void GaRun::breed() {
     cum = cum + (worst - fitness_[i]);
     weight_[i] = cum;
   }
-  for (uint32_t i = p; i < span_; ++i) weight_[i] = cum;
+  for (uint32_t i = p; i < kMaxPopulation; ++i) weight_[i] = cum;
   const float h = mutation_step(settings_.h0, a_, generation_ + 1);
+  const bool roulette = settings_.selection == Selection::roulette;
+  const float spin_total = roulette ? cum : 0.0f;  // > 0: the common case, inlined below
   uint32_t n = 0;
   for (; n < settings_.elite; ++n) next_[n] = pop_[order_[n]];
   while (n < p) {
-    Genes c1 = pop_[select_parent()];
-    Genes c2 = pop_[select_parent()];
-    if (rng_.unit() < settings_.crossover_probability) {
-      const uint32_t cut = 1 + rng_.below(kGeneCount - 1);
+    const uint32_t pick = roulette ? rng_.next() : 0u;
+    // The children are bred in place; an odd last child's partner is bred and dropped.
+    Genes& c1 = next_[n];
+    Genes& c2 = n + 1 < p ? next_[n + 1] : spare_;
+    if (spin_total > 0.0f) {
+      c1 = pop_[spin(pick & 0xFFFFu, spin_total)];
+      c2 = pop_[spin(pick >> 16, spin_total)];
+    } else {
+      c1 = pop_[select_parent(pick & 0xFFFFu)];
+      c2 = pop_[select_parent(pick >> 16)];
+    }
+    const uint32_t r = rng_.next();
+    if (static_cast<float>(r & 0xFFFFu) * 0x1.0p-16f < settings_.crossover_probability) {
+      const uint32_t cut = 1 + below16(rng_, r >> 16, kGeneCount - 1);
       for (uint32_t j = cut; j < static_cast<uint32_t>(kGeneCount); ++j) {
         const float t = c1.s[j];
         c1.s[j] = c2.s[j];
@@ -301,8 +362,7 @@ void GaRun::breed() {
     }
     mutate(c1, h);
     mutate(c2, h);
-    next_[n++] = c1;
-    if (n < p) next_[n++] = c2;
+    n += 2;
   }
   Genes* const bred = next_;
   next_ = pop_;

@@ -4,17 +4,26 @@
 // Scheme (the paper names elitism and cites Obitko's tutorial, whose basic GA is used here):
 //  - population of `population` individuals, each nine genes (see model.hpp), in normalised units;
 //  - each generation draws `subset` distinct samples at random, shared by all individuals, and
-//    evaluates every individual's fitness F on them (fitness.hpp);
+//    evaluates every individual's fitness F on them (fitness.hpp). The draw is stratified: the
+//    dataset (in collection order, so in manoeuvre order) is cut into `subset` equal runs and one
+//    sample is drawn from each. Every sample is still as likely as any other, the subset needs no
+//    check for repeats, and it spreads over the whole manoeuvre, which lowers the variance of the
+//    subset fitness (bench/README.md);
 //  - the `elite` best pass unchanged; the rest are children of parents chosen by roulette wheel
 //    (probability proportional to F_worst - F_i, "fitness windowing", since F is minimised and
 //    roulette needs weights that grow with quality) or, optionally, by tournament;
 //  - one-point crossover with probability `crossover_probability` (cut after gene 1..8);
+//    selection and crossover take 16 bits of a 32-bit draw each (roulette on a 2^-16 grid, the
+//    crossover decision on a 2^-16 grid and its cut from the other half of the same draw):
+//    random numbers are the largest cost of a generation on the board after the residuals;
 //  - each gene of a child mutates with probability `mutation_probability` by h_i·u, u uniform in
 //    [-1, 1), and is clamped to its bounds. The genes of a generation's children are taken as one
 //    sequence and the gap to the next mutated gene is drawn from its geometric distribution (one
 //    random number per mutation instead of one per gene: the same Bernoulli(p) per gene, with
 //    p resolved to 2^-32); h_i = h0 - h0·i/(i + a) (hyperbolic decay), where
 //    a = t·i_max/(h0 - t) so the step ends at the target tolerance t (t = 0.018: a = 1646);
+//  - `gene_mask` selects the genes fitted (a reduced model for poor coverage); the others stay
+//    0 in every individual and mutation runs over the fitted genes only;
 //  - after the last generation every individual is evaluated on the whole dataset and the best
 //    is the result, checked against mirror and degenerate solutions.
 // One addition to the paper's scheme, because a 64-sample subset makes the elite's fitness noisy
@@ -43,6 +52,11 @@ inline constexpr uint32_t kMaxSubset = 256;
 inline constexpr uint32_t kGapTable = 64;
 // Archive snapshots are scored on the whole dataset in batches of this many (see archive_elite).
 inline constexpr uint32_t kArchiveBatch = 16;
+// Mutation gaps: the table of kGapTable thresholds is searched from a first guess looked up by the
+// top 8 bits of the draw (see GaRun::draw_gap).
+inline constexpr uint32_t kGapGuess = 256;
+// GaSettings::gene_mask with every gene fitted.
+inline constexpr uint16_t kAllGenes = (1u << kGeneCount) - 1u;
 
 enum class Selection : uint8_t { roulette = 0, tournament = 1 };
 
@@ -73,6 +87,8 @@ struct GaSettings {
   // from 1 g the accelerometer's magnitude may be for a sample to count as still.
   float dip_weight = 0.0f;
   float accel_tolerance = 0.1f;
+  // Bit i set: gene i (model.hpp order) is fitted; the others stay 0. Not 0.
+  uint16_t gene_mask = kAllGenes;
   uint64_t seed = 1;
 };
 
@@ -146,7 +162,8 @@ class GaRun {
   bool uses_dip() const { return dip_; }
   void archive_elite();
   void score_pending();
-  uint32_t select_parent();
+  uint32_t select_parent(uint32_t r16);
+  uint32_t spin(uint32_t r16, float total) const;
   uint32_t draw_gap();
   void mutate(Genes& g, float h);
   void clamp(Genes& g) const;
@@ -179,9 +196,8 @@ class GaRun {
   Genes* pop_ = generations_[0];
   Genes* next_ = generations_[1];
   float fitness_[kMaxPopulation];
-  float weight_[kMaxPopulation];   // roulette weights, cumulative
+  float weight_[kMaxPopulation];   // roulette weights, cumulative; the total past the population
   uint8_t order_[kMaxPopulation];  // the elite, best first (only `elite` entries are kept)
-  uint32_t span_ = 1;              // population rounded up to a power of two (roulette search)
   float bound_[kGeneCount];        // |gene| bound per gene
   uint32_t best_ = 0;              // best and worst individual of the last evaluation
   uint32_t worst_ = 0;
@@ -189,7 +205,12 @@ class GaRun {
   Vec3f gravity_[kMaxSubset];     // and its gravity directions (accelerometer term only)
   Accum acc_[kMaxPopulation];
   uint32_t gap_cdf_[kGapTable];  // P(gap <= k) in units of 2^-32
-  uint32_t picked_[kDatasetCapacity / 32];  // bitmap: samples already in this subset
+  uint8_t gap_guess_[kGapGuess];  // smallest k with gap_cdf_[k] > b·2^24, for top byte b
+  uint16_t stratum_[kMaxSubset + 1];  // first sample of each stratum of the subset draw
+  uint16_t picked_[kMaxSubset];       // the generation's subset: sample indices
+  Genes spare_{};                     // an odd population's last, dropped child
+  uint8_t fitted_[kGeneCount];    // the genes fitted (gene_mask), in order
+  uint32_t fitted_count_ = kGeneCount;
 };
 
 }  // namespace ahrs::core
