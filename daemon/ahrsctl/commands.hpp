@@ -28,6 +28,7 @@ using Registry = std::vector<Command>;
 void add_board_commands(CLI::App& app, Registry& r);      // cmd_board.cpp
 void add_stream_commands(CLI::App& app, Registry& r);     // cmd_stream.cpp
 void add_calibrate_commands(CLI::App& app, Registry& r);  // cmd_calibrate.cpp
+void add_swing_commands(CLI::App& app, Registry& r);      // cmd_swing.cpp
 
 // The request's common parameters ({"board": ...} when --board was given).
 ojson board_params(const Globals& g);

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   add_board_commands(app, registry);
   add_stream_commands(app, registry);
   add_calibrate_commands(app, registry);
+  add_swing_commands(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

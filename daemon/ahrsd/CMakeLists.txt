@@ -1,7 +1,8 @@
 # ahrsd: the host daemon (boards on serial ports, control socket, run records). Host code: the
 # STL and exceptions are fine here; everything runs on one Boost.Asio io_context.
-if(NOT TARGET ahrs_hostcal OR NOT TARGET ahrs_fastga OR NOT TARGET ahrs_estimators)
-  message(STATUS "ahrsd: skipped (needs ahrs_hostcal, ahrs_fastga and ahrs_estimators)")
+if(NOT TARGET ahrs_hostcal OR NOT TARGET ahrs_fastga OR NOT TARGET ahrs_estimators
+   OR NOT TARGET ahrs_swing)
+  message(STATUS "ahrsd: skipped (needs ahrs_hostcal, ahrs_fastga, ahrs_estimators and ahrs_swing)")
   return()
 endif()
 if(NOT TARGET ahrs_link)
@@ -15,11 +16,11 @@ find_package(CLI11 REQUIRED)
 # Everything but main(), as a library so tests/daemon can test its parts.
 add_library(ahrsd_core STATIC
   board.cpp control.cpp commands.cpp cmd_board.cpp cmd_stream.cpp cmd_calibrate.cpp
-  cmd_verify.cpp daemon.cpp gates.cpp json_msg.cpp logging.cpp options.cpp records.cpp
+  cmd_verify.cpp cmd_swing.cpp daemon.cpp gates.cpp json_msg.cpp logging.cpp options.cpp records.cpp
   replay.cpp run_files.cpp)
 target_include_directories(ahrsd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ahrsd_core PUBLIC ahrs_link ahrs_hostcal ahrs_fastga ahrs_estimators
-                      ahrs_core ahrs_protocol spdlog::spdlog nlohmann_json::nlohmann_json
+                      ahrs_swing ahrs_core ahrs_protocol spdlog::spdlog nlohmann_json::nlohmann_json
                       SQLite::SQLite3 CLI11::CLI11)
 # GCC 12 warns about Asio's coroutine frames, whose operator new and delete do match (a known
 # false positive of -Wmismatched-new-delete with C++20 coroutines).

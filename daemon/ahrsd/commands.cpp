@@ -16,6 +16,7 @@ const CommandTable& command_table() {
     register_stream_commands(t);
     register_calibrate_commands(t);
     register_verify_commands(t);
+    register_swing_commands(t);
     return t;
   }();
   return table;

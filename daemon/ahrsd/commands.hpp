@@ -47,6 +47,8 @@ class CommandContext {
   std::string get_string(const char* name, const std::string& fallback,
                          std::initializer_list<const char*> allowed = {}) const;
   std::optional<std::string> board_id() const;
+  // The whole request, for parameters that are lists or objects (swing's reference table).
+  const nlohmann::json& request() const { return request_; }
 
   // The board of the request (its "board" parameter, or the only one). Throws CommandError.
   std::shared_ptr<Board> board() const;
@@ -70,6 +72,7 @@ void register_board_commands(CommandTable& t);      // cmd_board.cpp
 void register_stream_commands(CommandTable& t);     // cmd_stream.cpp
 void register_calibrate_commands(CommandTable& t);  // cmd_calibrate.cpp
 void register_verify_commands(CommandTable& t);     // cmd_verify.cpp
+void register_swing_commands(CommandTable& t);      // cmd_swing.cpp
 
 // Throws CommandError unless r is a reply: nack (code "nack", the board's reason in plain
 // words), offline or closed ("board_offline"), stopped ("shutting_down"). `what` names the step

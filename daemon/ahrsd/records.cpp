@@ -128,6 +128,11 @@ Records::Records(std::string data_dir) : dir_(std::move(data_dir)) {
        " dir TEXT NOT NULL, started_utc TEXT NOT NULL, finished_utc TEXT,"
        " status TEXT NOT NULL, method TEXT, dataset_id INTEGER, boot_id INTEGER, seed INTEGER,"
        " verified TEXT, stored_utc TEXT)");
+  // Added with the swing runs: an index from before gets the column.
+  {
+    Statement cols(db_, "SELECT 1 FROM pragma_table_info('runs') WHERE name = 'linked_run'");
+    if (cols.step() != SQLITE_ROW) exec("ALTER TABLE runs ADD COLUMN linked_run TEXT");
+  }
   exec("CREATE INDEX IF NOT EXISTS runs_board ON runs(serial, boot_id, dataset_id)");
 }
 
@@ -181,6 +186,7 @@ void Records::update(const RunRecord& r, const RunUpdate& u) {
   if (u.seed) sql += ", seed = :seed";
   if (u.verified) sql += ", verified = :verified";
   if (u.stored_utc) sql += ", stored_utc = :stored_utc";
+  if (u.linked_run) sql += ", linked_run = :linked_run";
   if (u.finished) sql += ", finished_utc = :finished";
   sql += " WHERE number = :number";
   Statement s(db_, sql.c_str());
@@ -192,6 +198,7 @@ void Records::update(const RunRecord& r, const RunUpdate& u) {
   if (u.seed) s.bind(i++, *u.seed);
   if (u.verified) s.bind(i++, *u.verified);
   if (u.stored_utc) s.bind(i++, *u.stored_utc);
+  if (u.linked_run) s.bind(i++, *u.linked_run);
   if (u.finished) s.bind(i++, utc_now());
   s.bind(i, r.number);
   s.step();
@@ -234,10 +241,10 @@ std::optional<RunRecord> Records::find_number(const std::string& serial, int64_t
 ojson Records::list(const std::string& serial, int limit) {
   Statement s(db_, serial.empty()
                        ? "SELECT number, run_id, serial, kind, dir, started_utc, finished_utc, "
-                         "status, method, dataset_id, seed, verified, stored_utc FROM runs "
+                         "status, method, dataset_id, seed, verified, stored_utc, linked_run FROM runs "
                          "WHERE ? = '' ORDER BY number DESC LIMIT ?"
                        : "SELECT number, run_id, serial, kind, dir, started_utc, finished_utc, "
-                         "status, method, dataset_id, seed, verified, stored_utc FROM runs "
+                         "status, method, dataset_id, seed, verified, stored_utc, linked_run FROM runs "
                          "WHERE serial = ? ORDER BY number DESC LIMIT ?");
   s.bind(1, serial);
   s.bind(2, static_cast<int64_t>(limit));
@@ -257,7 +264,8 @@ ojson Records::list(const std::string& serial, int limit) {
                    {"dataset_id", opt_int(9)},
                    {"seed", opt_int(10)},
                    {"verified", opt_text(11)},
-                   {"stored_utc", opt_text(12)}});
+                   {"stored_utc", opt_text(12)},
+                   {"linked_run", opt_text(13)}});
   }
   return out;
 }

@@ -9,6 +9,9 @@
 //       result.json        the result (hostcal's result schema plus the board's own fields)
 //       verification.json  the host replay of an on-device run (ahrsctl verify)
 //       store.json         when the calibration was stored on the board
+//       swing-RUN-ID.json  a compass swing of this calibration (its own record is a swing run)
+//   a swing run's folder: run.json, board.json, swing.json, swing.csv (index: linked_run is
+//   the calibration run it measured)
 //
 // Every file is written whole or not at all (temporary file, fsync, rename, then fsync of the
 // directory), so a crash or a SIGKILL never leaves a corrupt record, only a missing file.
@@ -30,7 +33,7 @@ struct RunRecord {
   int64_t number = 0;  // the index's row id: small, unique, used as a host upload's dataset_id
   std::string run_id;  // e.g. 20261214T051800Z-3fa2c1
   std::string serial;
-  std::string kind;    // on_device, host, verify
+  std::string kind;    // on_device, host, verify, swing
   std::string dir;     // absolute path of the run's folder
 };
 
@@ -43,6 +46,7 @@ struct RunUpdate {
   std::optional<int64_t> seed;
   std::optional<std::string> verified;  // identical, different
   std::optional<std::string> stored_utc;
+  std::optional<std::string> linked_run;  // a swing: the run_id of the calibration it measured
   bool finished = false;  // sets finished_utc to now
 };
 

@@ -1,0 +1,227 @@
+// ahrsctl swing end to end: the real ahrs-emu (its turntable and its NMEA reference compass),
+// ahrsd and ahrsctl. The emulator runs at x20 and the swings settle for 1 s of device time, so a
+// swing of eight headings takes a few seconds of wall time.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "harness.hpp"
+
+namespace daemon_test {
+namespace {
+
+EmuOptions swing_emu(std::string serial, std::vector<std::string> extra = {}) {
+  EmuOptions o;
+  o.serial = std::move(serial);
+  o.speed = 20;
+  o.extra = std::move(extra);
+  return o;
+}
+
+std::vector<std::string> swing_args(std::vector<std::string> more = {}) {
+  std::vector<std::string> a{"--json", "swing", "--settle", "1"};
+  a.insert(a.end(), more.begin(), more.end());
+  return a;
+}
+
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  return json::parse(in);
+}
+
+// The paper's eight headings, in its order, each row consistent: error = reference - AHRS.
+void expect_rows_consistent(const json& s) {
+  const double table[8] = {350, 35, 80, 125, 170, 215, 260, 305};
+  ASSERT_EQ(s["rows"].size(), 8u) << s.dump();
+  double sum2 = 0;
+  for (size_t i = 0; i < 8; ++i) {
+    const json& r = s["rows"][i];
+    EXPECT_EQ(r["target"].get<double>(), table[i]);
+    double e = r["reference"].get<double>() - r["heading"].get<double>();
+    e -= 360.0 * std::ceil((e - 180.0) / 360.0);
+    EXPECT_NEAR(r["error"].get<double>(), e, 1e-9) << i;
+    sum2 += e * e;
+  }
+  EXPECT_NEAR(s["rms"].get<double>(), std::sqrt(sum2 / 8), 1e-9);
+}
+
+TEST(SwingE2E, UncalibratedRouvFailsAndPassesAfterOnDeviceCalibration) {
+  TempDir dir("swing-cal");
+  Emulator emu(dir, "board", swing_emu("EMU-SW1"));
+  Daemon d(dir, {emu.link()});
+  // (a) The rouv board's hard iron is ~2.7 times the earth's field: the heading hardly turns.
+  const CtlResult before = d.ctl(swing_args({"--average", "20"}));
+  EXPECT_EQ(before.code, 1) << before.err;
+  EXPECT_NE(before.err.find("swing: FAIL"), std::string::npos) << before.err;
+  const json b = before.doc();
+  expect_rows_consistent(b);
+  EXPECT_FALSE(b["pass"].get<bool>());
+  EXPECT_FALSE(b["calibrated"].get<bool>());
+  EXPECT_GT(b["rms"].get<double>(), 10.0);
+  EXPECT_TRUE(b["calibration_run"].is_null());
+  // Progress per row on stderr.
+  EXPECT_NE(before.err.find("swing 8/8: reference 305.0"), std::string::npos) << before.err;
+
+  // (b) On-device calibration, a reduced GA (the turntable went back to the manoeuvre).
+  const CtlResult cal = d.ctl({"--json", "calibrate", "--on-device", "--seed", "7", "--samples",
+                               "2000", "--generations", "800"});
+  ASSERT_EQ(cal.code, 0) << cal.err;
+  const std::string cal_run = cal.doc()["run_id"];
+  const std::string out = dir / "out";
+  const CtlResult after = d.ctl(swing_args({"--out", out}));
+  ASSERT_EQ(after.code, 0) << after.err << after.out;
+  const json a = after.doc();
+  expect_rows_consistent(a);
+  EXPECT_TRUE(a["pass"].get<bool>());
+  EXPECT_TRUE(a["calibrated"].get<bool>());
+  EXPECT_LT(a["rms"].get<double>(), 1.0);
+  EXPECT_LT(a["max"].get<double>(), 3.0);
+  EXPECT_EQ(a["limits"]["rms"], 1.0);
+  EXPECT_EQ(a["limits"]["max"], 3.0);
+  for (const char* k : {"A", "B", "C", "D", "E"}) EXPECT_TRUE(a["coefficients"][k].is_number()) << k;
+  // Files in --out, whole; the record linked to the calibration and stored with it.
+  EXPECT_EQ(read_json(out + "/swing.json")["rms"], a["rms"]);
+  std::ifstream csv(out + "/swing.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "index,label,target_deg,reference_deg,heading_deg,error_deg,spread_deg,samples");
+  int lines = 0;
+  while (std::getline(csv, line)) ++lines;
+  EXPECT_EQ(lines, 8);
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+  EXPECT_EQ(a["calibration_run"], cal_run);
+  EXPECT_TRUE(fs::exists(cal.doc()["record"].get<std::string>() + "/swing-" +
+                         a["run_id"].get<std::string>() + ".json"));
+  EXPECT_EQ(read_json(a["record"].get<std::string>() + "/swing.json")["pass"], true);
+  const json runs = d.ctl({"--json", "runs"}).doc()["runs"];
+  ASSERT_GE(runs.size(), 3u);
+  EXPECT_EQ(runs[0]["kind"], "swing");
+  EXPECT_EQ(runs[0]["status"], "pass");
+  EXPECT_EQ(runs[0]["linked_run"], cal_run);
+  // The human table says PASS.
+  const CtlResult human = d.ctl({"swing", "--settle", "1", "--average", "20", "--limits", "rms=5,max=10"});
+  EXPECT_EQ(human.code, 0) << human.err;
+  EXPECT_NE(human.out.find("PASS"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("reference"), std::string::npos) << human.out;
+}
+
+TEST(SwingE2E, MountYawShowsAsTheIndexError) {
+  TempDir dir("swing-yaw");
+  Emulator emu(dir, "board", swing_emu("EMU-SW2", {"--mount-yaw", "2"}));
+  Daemon d(dir, {emu.link()});
+  const CtlResult cal = d.ctl({"calibrate", "--host", "--method", "lm", "--samples", "2000"});
+  ASSERT_EQ(cal.code, 0) << cal.err;
+  const CtlResult r = d.ctl(swing_args({"--average", "200"}));
+  ASSERT_LE(r.code, 1) << r.err;
+  const json s = r.doc();
+  expect_rows_consistent(s);
+  // The board reads mount + 2°: error = reference - AHRS = -2° at every heading (emu README).
+  // 200 averaged headings of ~2.7° noise each leave ~0.2° per row, so ~0.07° on A, ~0.1° on B..E.
+  const json& c = s["coefficients"];
+  EXPECT_NEAR(c["A"].get<double>(), -2.0, 0.4) << s.dump();
+  for (const char* k : {"B", "C", "D", "E"}) EXPECT_LT(std::abs(c[k].get<double>()), 0.5) << k << s.dump();
+  EXPECT_NEAR(s["mean"].get<double>(), -2.0, 0.4);
+}
+
+TEST(SwingE2E, NmeaReferenceCompass) {
+  TempDir dir("swing-nmea");
+  const std::string compass = dir / "compass";
+  Emulator emu(dir, "board", swing_emu("EMU-SW3", {"--nmea-link", compass, "--nmea-sentence", "HDT",
+                                                   "--declination", "5"}));
+  Daemon d(dir, {emu.link()});
+  // HDT is true heading: without a declination there is no magnetic reference.
+  const CtlResult nodecl = d.ctl(swing_args({"--nmea", compass}));
+  EXPECT_EQ(nodecl.code, 1);
+  EXPECT_NE(nodecl.err.find("nmea " + compass), std::string::npos) << nodecl.err;
+  EXPECT_NE(nodecl.err.find("HEHDT"), std::string::npos) << nodecl.err;
+  EXPECT_NE(nodecl.err.find("declination"), std::string::npos) << nodecl.err;
+  // With it: the compass on the turntable reads the commanded heading (true - 5°, to 0.1°).
+  const CtlResult ok = d.ctl(swing_args({"--nmea", compass, "--declination", "5", "--average", "20"}));
+  ASSERT_LE(ok.code, 1) << ok.err;
+  const json s = ok.doc();
+  expect_rows_consistent(s);
+  EXPECT_EQ(s["reference_source"], "nmea");
+  EXPECT_EQ(s["nmea"]["sentence"], "HEHDT");
+  EXPECT_EQ(s["nmea"]["rejected"], 0);
+  for (const auto& r : s["rows"]) {
+    double e = r["reference"].get<double>() - r["target"].get<double>();
+    e -= 360.0 * std::ceil((e - 180.0) / 360.0);
+    EXPECT_LT(std::abs(e), 0.11) << r.dump();
+    EXPECT_GT(r["nmea_sentences"].get<int>(), 0);
+  }
+
+  // Without the turntable: the daemon prompts, the client turns the board (here: 3° past the
+  // target, by the turntable command) and continues; the live compass is the reference.
+  RawSocket sock(d.socket());
+  sock.send(R"({"id": 1, "cmd": "swing", "use_turntable": false, "interactive": true, "settle_s": 1,)"
+            R"( "average": 20, "nmea": ")" + compass + R"(", "declination": 5,)"
+            R"( "reference": [0, 72, 144, 216, 288]})" "\n");
+  int prompts = 0;
+  json reply;
+  for (;;) {
+    const json m = json::parse(sock.line(60));
+    if (m["id"] == 2) {  // a swing_continue answered
+      EXPECT_TRUE(m["ok"].get<bool>()) << m.dump();
+      continue;
+    }
+    if (!m.contains("event")) {
+      reply = m;
+      break;
+    }
+    if (m["event"] != "swing_prompt") continue;
+    ++prompts;
+    EXPECT_EQ(m["wait_for"], "swing_continue");
+    EXPECT_NE(m["message"].get<std::string>().find("then press Enter"), std::string::npos);
+    const double to = std::fmod(m["target"].get<double>() + 3.0, 360.0);
+    ASSERT_EQ(d.ctl({"turntable", "--heading", std::to_string(to)}).code, 0);
+    sock.send(R"({"id": 2, "cmd": "swing_continue", "token": ")" + m["token"].get<std::string>() + "\"}\n");
+  }
+  ASSERT_TRUE(reply["ok"].get<bool>()) << reply.dump();
+  EXPECT_EQ(prompts, 5);
+  const json& rows = reply["result"]["rows"];
+  ASSERT_EQ(rows.size(), 5u);
+  for (const auto& r : rows) {
+    double e = r["reference"].get<double>() - r["target"].get<double>() - 3.0;
+    e -= 360.0 * std::ceil((e - 180.0) / 360.0);
+    EXPECT_LT(std::abs(e), 0.11) << r.dump();
+  }
+  EXPECT_EQ(reply["result"]["moved_by"], "technician");
+  // A continue with no swing waiting is refused, plainly.
+  sock.send(R"({"id": 3, "cmd": "swing_continue"})" "\n");
+  const json none = json::parse(sock.line(10));
+  EXPECT_FALSE(none["ok"].get<bool>());
+  EXPECT_NE(none["error"]["message"].get<std::string>().find("no swing is running"), std::string::npos);
+}
+
+TEST(SwingE2E, BadInputIsRefusedBeforeAnythingMoves) {
+  TempDir dir("swing-bad");
+  Emulator emu(dir, "board", swing_emu("EMU-SW4"));
+  Daemon d(dir, {emu.link()});
+  const std::string bad = dir / "bad.csv";
+  std::ofstream(bad) << "reference_deg,label\n10,a\nnorth,b\n";
+  const std::string out = dir / "out";
+  const CtlResult r = d.ctl({"swing", "--reference", bad, "--out", out});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(bad + ":3: reference_deg 'north'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "no output for bad input";
+  // Too few headings for the five deviation coefficients: refused by the daemon at once.
+  const std::string few = dir / "few.csv";
+  std::ofstream(few) << "reference_deg\n0\n90\n180\n";
+  const CtlResult f = d.ctl({"swing", "--reference", few, "--out", out});
+  EXPECT_EQ(f.code, 1);
+  EXPECT_NE(f.err.find("swing: parameter reference"), std::string::npos) << f.err;
+  EXPECT_FALSE(fs::exists(out));
+  const CtlResult lim = d.ctl({"swing", "--limits", "rms=fast"});
+  EXPECT_EQ(lim.code, 2);
+  EXPECT_NE(lim.err.find("--limits"), std::string::npos) << lim.err;
+  const CtlResult help = d.ctl({"swing", "--help"});
+  EXPECT_EQ(help.code, 0);
+  for (const char* opt : {"--reference", "--settle", "--average", "--limits", "--declination", "--nmea", "--out"})
+    EXPECT_NE(help.out.find(opt), std::string::npos) << opt;
+}
+
+}  // namespace
+}  // namespace daemon_test
