@@ -12,7 +12,11 @@ endif()
 # End to end: ahrs-emu started as a child process on a temporary --link path.
 if(TARGET ahrs-emu)
   find_package(nlohmann_json REQUIRED)
-  ahrs_test(emu_e2e_test SOURCES e2e_test.cpp e2e_support.cpp emu_client.cpp LIBS ahrs_protocol ahrs_core
+  ahrs_test(emu_e2e_test SOURCES e2e_test.cpp e2e_support.cpp emu_client.cpp LIBS ahrs_protocol ahrs_app ahrs_core
             nlohmann_json::nlohmann_json)
   add_dependencies(emu_e2e_test ahrs-emu)
+  # Issue 9: coverage gate, accelerometer term and reduced model end to end.
+  ahrs_test(emu_coverage_e2e_test SOURCES coverage_e2e_test.cpp e2e_support.cpp emu_client.cpp
+            LIBS ahrs_protocol ahrs_app ahrs_core nlohmann_json::nlohmann_json)
+  add_dependencies(emu_coverage_e2e_test ahrs-emu)
 endif()

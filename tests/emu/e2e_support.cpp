@@ -1,5 +1,7 @@
 #include "e2e_support.hpp"
 
+#include "ahrs/app/run_settings.hpp"
+
 #include <fcntl.h>
 #include <termios.h>
 #include <unistd.h>
@@ -85,28 +87,13 @@ void download(Client& c, Download& d) {
 
 Replay replay(const Download& d) {
   const proto::CalStart& m = d.info.settings;
-  core::GaSettings s;
-  s.population = m.population;
-  s.subset = m.subset;
-  s.generations = m.generations;
-  s.elite = m.elite;
-  s.mutation_probability = m.mutation_probability;
-  s.crossover_probability = m.crossover_probability;
-  s.h0 = m.h0;
-  s.tolerance = m.tolerance;
-  s.selection = m.selection == proto::Selection::tournament ? core::Selection::tournament
-                                                            : core::Selection::roulette;
-  s.tournament_size = m.tournament_size;
-  s.bounds.bias = m.bound_bias;
-  s.bounds.gain = m.bound_gain;
-  s.bounds.misalignment = m.bound_misalignment;
-  s.seed = m.seed;
   Replay r{};
   EXPECT_EQ(m.field_ut, 0.0f) << "replay implemented for the sphere fit only";
   r.status = core::normalise_sphere_fit(d.data, r.norm);
   if (r.status != core::Status::ok) return r;
   core::GaRun run;
-  r.status = run.start(d.data, r.norm, s);
+  // The board's own mapping, gene_mask 0 resolved on the dataset as the board does.
+  r.status = run.start(d.data, r.norm, ahrs::app::ga_settings_of(m, d.data, r.norm));
   if (r.status != core::Status::ok) return r;
   while (!run.step(100)) {
   }

@@ -4,17 +4,6 @@ namespace ahrs::app {
 
 namespace proto = ahrs::protocol;
 
-namespace {
-
-// The GA's gene_mask field (GaSettings::gene_mask, added by the GA work of issue 9): set when the
-// core has it, so this builds against either core.
-template <class S>
-void set_gene_mask(S& s, uint16_t mask) {
-  if constexpr (requires { s.gene_mask = mask; }) s.gene_mask = mask;
-}
-
-}  // namespace
-
 const ahrs::core::GateLimits& board_gate_limits() {
   static const ahrs::core::GateLimits limits{};
   return limits;
@@ -38,7 +27,7 @@ ahrs::core::GaSettings ga_settings_of(const proto::CalStart& m) {
   s.bounds.misalignment = m.bound_misalignment;
   s.seed = m.seed;
   s.dip_weight = m.use_accelerometer ? m.accel_weight : 0.0f;
-  set_gene_mask(s, m.gene_mask == 0 ? ahrs::core::kAllGenesMask : m.gene_mask);
+  s.gene_mask = m.gene_mask == 0 ? ahrs::core::kAllGenesMask : m.gene_mask;
   return s;
 }
 
@@ -48,7 +37,7 @@ uint16_t resolve_gene_mask(ahrs::core::GaSettings& s, uint16_t requested,
       requested != 0 ? requested
                      : ahrs::core::choose_gene_mask(data, norm, board_gate_limits(), s.dip_weight,
                                                     s.accel_tolerance);
-  set_gene_mask(s, mask);
+  s.gene_mask = mask;
   return mask;
 }
 
