@@ -214,6 +214,13 @@ TEST(SwingE2E, BadInputIsRefusedBeforeAnythingMoves) {
   EXPECT_EQ(f.code, 1);
   EXPECT_NE(f.err.find("swing: parameter reference"), std::string::npos) << f.err;
   EXPECT_FALSE(fs::exists(out));
+  // No turntable, no compass and a client that cannot answer prompts: nobody can turn the board.
+  RawSocket sock(d.socket());
+  sock.send(R"({"id": 1, "cmd": "swing", "use_turntable": false, "interactive": false})" "\n");
+  const json nobody = json::parse(sock.line(10));
+  EXPECT_FALSE(nobody["ok"].get<bool>());
+  EXPECT_NE(nobody["error"]["message"].get<std::string>().find("nobody can turn the board"), std::string::npos)
+      << nobody.dump();
   const CtlResult lim = d.ctl({"swing", "--limits", "rms=fast"});
   EXPECT_EQ(lim.code, 2);
   EXPECT_NE(lim.err.find("--limits"), std::string::npos) << lim.err;
