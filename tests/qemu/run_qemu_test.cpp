@@ -82,4 +82,20 @@ TEST(RunQemu, CreatesAnErasedNvFileLinksThePtyAndStopsCleanlyOnSigint) {
   EXPECT_FALSE(fs::exists(link) || fs::is_symlink(link));
 }
 
+// A restart where the new board comes up before the old one has finished stopping: the old one
+// must leave the link alone once it points at the new board's pty.
+TEST(RunQemu, LeavesALinkThatANewerBoardTookOver) {
+  TempDir dir;
+  const fs::path link = dir.path / "board";
+  QemuBoard old_board(paths(), {"--link", link.string()});
+  QemuBoard new_board(paths(), {"--link", link.string()});
+  ASSERT_NE(old_board.pty(), new_board.pty());
+  EXPECT_EQ(fs::read_symlink(link).string(), new_board.pty());
+  EXPECT_EQ(old_board.stop(), 0) << old_board.messages();
+  ASSERT_TRUE(fs::is_symlink(link)) << "the old board removed the new board's link";
+  EXPECT_EQ(fs::read_symlink(link).string(), new_board.pty());
+  EXPECT_EQ(new_board.stop(), 0) << new_board.messages();
+  EXPECT_FALSE(fs::is_symlink(link));
+}
+
 }  // namespace
