@@ -112,7 +112,8 @@ TEST(SwingE2E, MountYawShowsAsTheIndexError) {
   TempDir dir("swing-yaw");
   Emulator emu(dir, "board", swing_emu("EMU-SW2", {"--mount-yaw", "2"}));
   Daemon d(dir, {emu.link()});
-  const CtlResult cal = d.ctl({"calibrate", "--host", "--method", "lm", "--samples", "2000"});
+  const CtlResult cal = d.ctl({"calibrate", "--on-device", "--seed", "7", "--samples", "2000",
+                               "--generations", "800"});
   ASSERT_EQ(cal.code, 0) << cal.err;
   const CtlResult r = d.ctl(swing_args({"--average", "200"}));
   ASSERT_LE(r.code, 1) << r.err;
