@@ -2,7 +2,7 @@
 # method dispatcher directly as well as the real binary.
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
-add_library(ahrs_magcal STATIC methods.cpp simulate.cpp fit.cpp)
+add_library(ahrs_magcal STATIC methods.cpp simulate.cpp fit.cpp quality_report.cpp)
 target_include_directories(ahrs_magcal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ahrs_magcal PUBLIC ahrs_hostcal ahrs_core ahrs_sim CLI11::CLI11
                       PRIVATE fmt::fmt)

@@ -29,6 +29,10 @@ struct SimulateOptions {
   std::optional<double> noise;  // output units; default: the preset's σ times field_scale
   std::vector<double> K;        // k00 k10 k11 k20 k21 k22 (distortion)
   std::vector<double> bias;     // output units; default: the preset's times field_scale
+  // A vehicle that pitches and rolls within ±envelope (firmware/sim vehicle_sim.hpp), with an
+  // accelerometer (columns ax, ay, az in g); none: the paper's generator.
+  std::optional<double> envelope;
+  double inclination = 70.0;
 };
 
 CLI::App* add_simulate(CLI::App& app, SimulateOptions& o);

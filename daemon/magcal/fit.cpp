@@ -1,12 +1,18 @@
 // magcal fit: CSV in, one JSON result out.
+#include <fmt/format.h>
+
 #include <iostream>
 #include <memory>
 
+#include "ahrs/core/fitness.hpp"
+#include "ahrs/core/quality.hpp"
+#include "ahrs/hostcal/atomic_file.hpp"
 #include "ahrs/hostcal/csv.hpp"
 #include "ahrs/hostcal/dataset.hpp"
 #include "ahrs/hostcal/error.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "commands.hpp"
+#include "quality_report.hpp"
 
 namespace ahrs::magcal {
 
@@ -19,8 +25,15 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
       "the normalisation and the fitness. Recordings longer than 4096 samples are subsampled "
       "evenly (samples floor(k*n/4096)); values that are not integer counts are quantised to "
       "int16 with unit max|value|/30000.\n"
+      "With columns ax, ay, az the accelerometer term (the constancy of the dip) is added to "
+      "the fitness of ga and lm (--accel-weight, --no-accel); samples whose |a| is not within "
+      "1 g +- --accel-tolerance are left out of it. --model yaw fits dx0, dx1, k00, k10, k11 "
+      "only (a vehicle that can only yaw); auto picks full or yaw from the coverage. Genes not "
+      "fitted are listed under \"fixed\" and reported as null, never as calibrated values. "
+      "Every result passes the core's quality gates (coverage, gains, misalignment, residual, "
+      "dip spread, and with --radius-range the field radius) or nothing is written.\n"
       "Exit codes: 0 success, 1 bad input, 2 usage, 3 calibration failed (mirror or degenerate "
-      "solution).");
+      "solution), 4 refused by a quality gate.");
   c->add_option("--method", o.method, "calibration method: " + method_names())
       ->capture_default_str();
   c->add_option("--preset", o.preset, "GA settings preset: paper (Table 1)")
@@ -48,6 +61,32 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
   c->add_option("--field", o.field,
                 "field strength in input units for the normalisation scale (default: sphere fit)")
       ->check(CLI::PositiveNumber);
+  c->add_option("--accel-weight", o.accel_weight,
+                "weight of the accelerometer term (used when the CSV has ax, ay, az)")
+      ->check(CLI::Range(0.0f, 10000.0f))
+      ->capture_default_str();
+  c->add_flag("--no-accel", o.no_accel, "fit on the magnetometer alone even with ax, ay, az");
+  c->add_option("--accel-tolerance", o.accel_tolerance,
+                "|a| must be within 1 g +- this (g) for a sample to enter the accelerometer term")
+      ->check(CLI::Range(0.001f, 1.0f))
+      ->capture_default_str();
+  c->add_option("--model", o.model,
+                "parameters fitted: full (all nine), yaw (dx0, dx1, k00, k10, k11), auto (from "
+                "the coverage)")
+      ->check(CLI::IsMember({"full", "yaw", "auto"}))
+      ->capture_default_str();
+  c->add_option("--radius-range", o.radius_range,
+                "field-radius gate MIN,MAX in input units (e.g. 15,100 for uT); off by default")
+      ->delimiter(',');
+  c->add_option("--residual-max", o.residual_max,
+                "residual gate: rms of 1 - |X| at most this, normalised units")
+      ->check(CLI::Range(0.0001f, 1.0f))
+      ->capture_default_str();
+  c->add_option("--dip-spread-max", o.dip_spread_max_deg,
+                "dip-spread gate: standard deviation of the dip at most this, degrees")
+      ->check(CLI::Range(0.01f, 90.0f))
+      ->capture_default_str();
+  c->add_option("--out", o.out, "write the JSON result here (atomically) instead of stdout");
   c->add_option("FILE", o.file, "CSV recording, or - for standard input")->required();
   return c;
 }
@@ -62,9 +101,76 @@ void run_fit(const FitOptions& o) {
   const hostcal::DatasetInfo info = hostcal::to_dataset(rec, *data);
   const core::Normalisation norm = hostcal::normalise(*data, info, o.field, rec);
   const std::vector<hostcal::Vec3d> normalised = hostcal::normalised_samples(*data, norm);
-  const MethodInput in{*data, norm, normalised, o};
-  const hostcal::FitReport report = run_method(*method, in, info, rec.source);
-  std::cout << hostcal::fit_result_json(report).dump(2) << std::endl;
+  if (o.radius_range && !(o.radius_range->first >= 0.0f &&
+                          o.radius_range->first < o.radius_range->second))
+    throw UsageError("fit: --radius-range: MIN must be >= 0 and below MAX");
+  // The accelerometer term: the core's gravity directions (fitness.hpp), in double for lm.
+  const bool accel = rec.has_acc && !o.no_accel && o.accel_weight > 0.0f;
+  std::vector<hostcal::Vec3d> gravity;
+  if (accel) {
+    std::vector<core::Vec3f> g(data->count);
+    if (core::dataset_gravity(*data, o.accel_tolerance, g.data()) == 0)
+      throw hostcal::UserError(hostcal::sample_lines(rec) +
+                               fmt::format(": no sample has an accelerometer reading within "
+                                           "1 g +- {:g} g (columns ax, ay, az must be in g); "
+                                           "use --no-accel",
+                                           o.accel_tolerance));
+    for (const core::Vec3f& v : g) gravity.push_back({v.x, v.y, v.z});
+  }
+  float weight = accel ? o.accel_weight : 0.0f;
+  uint16_t mask = core::kAllGenesMask;
+  if (o.model == "yaw") mask = core::kYawOnlyMask;
+  if (o.model == "auto") {
+    const core::GateLimits l = gate_limits(o);
+    mask = core::choose_gene_mask(*data, norm, l, weight, o.accel_tolerance);
+    // choose_gene_mask falls back to all nine when nothing is determined. The reduced model is
+    // fitted without the term (below), so when the full one is not determined with the term,
+    // judge the reduced one without it.
+    if (mask == core::kAllGenesMask && weight > 0.0f) {
+      const core::Determination d = core::determination(
+          core::Genes{}, *data, norm, core::kAllGenesMask, l.determination_max, weight,
+          o.accel_tolerance);
+      const bool full_ok = d.determined == core::kAllGenesMask &&
+                           core::coverage_share(core::dataset_cells(*data, norm)) >=
+                               l.coverage_min_full;
+      if (!full_ok && core::choose_gene_mask(*data, norm, l, 0.0f, o.accel_tolerance) ==
+                          core::kYawOnlyMask)
+        mask = core::kYawOnlyMask;
+    }
+  }
+  // With the vertical genes fixed the dip cannot be made constant (the sphere fit's vertical
+  // scale is arbitrary on level data), so the term fights the magnitude: bench/limited_rotation
+  // measured 0.21° heading RMS for lm-reduced without it and 0.35° with it. Not used there.
+  auto fit_model = [&](uint16_t m) {
+    const bool red = m != core::kAllGenesMask;
+    const MethodInput in{*data, norm, normalised, o, m, red ? 0.0f : weight,
+                         red ? std::span<const hostcal::Vec3d>{} : std::span(gravity)};
+    return run_method(*method, in, info, rec.source);
+  };
+  hostcal::FitReport report;
+  try {
+    report = fit_model(mask);
+  } catch (const GateFailed& e) {
+    // The coverage estimate before the fit (at the identity) can pass a full model that the
+    // solution's own coverage then refuses: auto falls back to the reduced model once.
+    if (o.model != "auto" || mask != core::kAllGenesMask || e.gate != core::Gate::coverage)
+      throw;
+    mask = core::kYawOnlyMask;
+    report = fit_model(mask);
+  }
+  const bool reduced = mask != core::kAllGenesMask;
+  hostcal::FitReport rep = report;
+  if (accel && reduced)
+    rep.extra["accel_term"] = "not used: the reduced model fixes the vertical genes the dip needs";
+  nlohmann::ordered_json result = hostcal::fit_result_json(rep);
+  null_uncalibrated(result, mask);
+  const std::string text = result.dump(2) + "\n";
+  if (!o.out.empty()) {
+    hostcal::write_file_atomic(o.out, text);
+  } else {
+    std::cout << text << std::flush;
+    if (!std::cout) throw hostcal::UserError("<stdout>: cannot write");
+  }
 }
 
 }  // namespace ahrs::magcal

@@ -2,7 +2,8 @@
 //   magcal simulate [options]      CSV of simulated samples (and --truth JSON)
 //   magcal fit [options] FILE      one JSON result
 // Exit codes: 0 success, 1 bad input or output file, 2 usage, 3 calibration failed (method
-// error, mirror or degenerate solution). Every error is one line on standard error.
+// error, mirror or degenerate solution), 4 refused by a quality gate. Every error is one line
+// on standard error.
 #include <iostream>
 #include <string>
 
@@ -25,7 +26,8 @@ int main(int argc, char** argv) {
   CLI::App app{"magcal: offline magnetometer calibration with the genetic algorithm of "
                "Chekhov et al. (TEM Journal 9(3), 2020), and the paper's simulator."};
   app.require_subcommand(1);
-  app.footer("Exit codes: 0 success, 1 bad input or output, 2 usage, 3 calibration failed.\n"
+  app.footer("Exit codes: 0 success, 1 bad input or output, 2 usage, 3 calibration failed, "
+             "4 refused by a quality gate.\n"
              "Run magcal SUBCOMMAND --help for a subcommand's options.");
   SimulateOptions sim;
   FitOptions fit;
@@ -49,6 +51,8 @@ int main(int argc, char** argv) {
     return fail(2, e.what());
   } catch (const CalibrationFailed& e) {
     return fail(3, e.what());
+  } catch (const GateFailed& e) {
+    return fail(4, e.what());
   } catch (const std::exception& e) {
     return fail(1, std::string("internal error: ") + e.what());
   }

@@ -8,16 +8,18 @@
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/status.hpp"
 #include "ahrs/estimators/estimators.hpp"
+#include "quality_report.hpp"
 
 namespace ahrs::magcal {
 namespace {
 
+MethodResult method_rls(const MethodInput& in);
+MethodResult method_lm(const MethodInput& in);
+
 constexpr Method kMethods[] = {
     {"ga", "the paper's genetic algorithm (firmware/core), bit-identical to the board's", fit_ga},
-    {"rls", "the paper's RLS on its 6-coefficient linearised model (no misalignment)",
-     [](const MethodInput& in) { return from_estimator(est::fit_rls(in.normalised, {})); }},
-    {"lm", "Levenberg-Marquardt over all nine parameters, the reference optimum",
-     [](const MethodInput& in) { return from_estimator(est::fit_lm(in.normalised, {})); }},
+    {"rls", "the paper's RLS on its 6-coefficient linearised model (no misalignment)", method_rls},
+    {"lm", "Levenberg-Marquardt, the reference optimum of the same fitness as the GA", method_lm},
 };
 
 constexpr const char* kGeneNames[core::kGeneCount] = {"dx0", "dx1", "dx2", "k00", "k10",
@@ -25,6 +27,44 @@ constexpr const char* kGeneNames[core::kGeneCount] = {"dx0", "dx1", "dx2", "k00"
 
 std::string status_reason(core::Status st) {
   return std::string(hostcal::status_name(st)) + ": " + core::status_text(st);
+}
+
+MethodResult method_rls(const MethodInput& in) {
+  if (in.gene_mask != core::kAllGenesMask) {
+    MethodResult r;
+    r.error = "rls fits only its own 6-coefficient model; use --method lm or ga for a reduced "
+              "model";
+    return r;
+  }
+  // The linearised model has no accelerometer term; the report says it was not used.
+  MethodResult r = from_estimator(est::fit_rls(in.normalised, {}));
+  r.extra["accel_term_used"] = false;
+  return r;
+}
+
+MethodResult method_lm(const MethodInput& in) {
+  est::LmOptions o;
+  o.gene_mask = in.gene_mask;
+  if (in.dip_weight > 0.0f) {
+    o.gravity = in.gravity;
+    o.dip_weight = in.dip_weight;
+  }
+  return from_estimator(est::fit_lm(in.normalised, o));
+}
+
+// The core GA's gene mask (GaSettings::gene_mask) is the lead's change in progress: detected,
+// so that magcal builds before and after it and refuses a reduced GA model until it is there.
+template <class S>
+constexpr bool kGaHasGeneMask = requires(S s) { s.gene_mask; };
+
+template <class S>
+bool set_gene_mask(S& s, uint16_t mask) {
+  if constexpr (kGaHasGeneMask<S>) {
+    s.gene_mask = mask;
+    return true;
+  } else {
+    return mask == core::kAllGenesMask;
+  }
 }
 
 }  // namespace
@@ -59,6 +99,12 @@ MethodResult fit_ga(const MethodInput& in) {
   s.bounds.gain = o.gain_bound;
   if (o.misalignment_bound) s.bounds.misalignment = *o.misalignment_bound;
   if (o.bias_bound) s.bounds.bias = *o.bias_bound;
+  s.dip_weight = in.dip_weight;
+  s.accel_tolerance = o.accel_tolerance;
+  if (!set_gene_mask(s, in.gene_mask)) {
+    r.error = "this build's GA has no reduced model (GaSettings::gene_mask); use --method lm";
+    return r;
+  }
   // A dataset smaller than the subset is evaluated whole every generation.
   if (s.subset > in.data.count) s.subset = in.data.count;
   if (const core::Status st = core::validate(s); st != core::Status::ok) {
@@ -96,7 +142,8 @@ MethodResult fit_ga(const MethodInput& in) {
              {"final_step", core::mutation_step(s.h0, core::decay_constant(s), s.generations)},
              {"bounds", {{"bias", s.bounds.bias}, {"gain", s.bounds.gain},
                          {"misalignment", s.bounds.misalignment}}},
-             {"genes_at_bound", at_bound}};
+             {"genes_at_bound", at_bound},
+             {"dip_weight", s.dip_weight}};
   return r;
 }
 
@@ -122,13 +169,37 @@ hostcal::FitReport run_method(const Method& m, const MethodInput& in,
   rep.norm = in.norm;
   rep.field_given = in.options.field.has_value();
   rep.unit = info.mag_unit;
-  rep.fitness = core::dataset_fitness(g, in.data, in.norm);
+  // Genes outside the model must come back as exactly 0 from every method.
+  for (int j = 0; j < core::kGeneCount; ++j)
+    if (!(in.gene_mask & (1u << j)) && res.genes[j] != 0.0)
+      throw CalibrationFailed(where + "gene " + std::to_string(j) +
+                              " is outside the model fitted but not 0");
+  const bool accel = in.dip_weight > 0.0f;
+  const core::GateLimits limits = gate_limits(in.options);
+  const core::GateVerdict verdict =
+      core::check_gates(g, in.gene_mask, in.data, in.norm, limits, in.dip_weight,
+                        in.options.accel_tolerance);
+  if (!verdict.ok) throw GateFailed(where + gate_message(verdict, limits), verdict.first);
+  rep.fitness = core::dataset_fitness(g, in.data, in.norm, in.dip_weight,
+                                      accel ? in.options.accel_tolerance : 0.0f);
   rep.samples = in.data.count;
   rep.input_samples = info.source_count;
   rep.generations = res.generations;
   rep.seed = in.options.seed;
   rep.elapsed_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   rep.extra = std::move(res.extra);
+  rep.extra["model"] = model_name(in.gene_mask);
+  rep.extra["fitted"] = gene_names(in.gene_mask, true);
+  rep.extra["fixed"] = gene_names(in.gene_mask, false);
+  rep.extra["quality"] = quality_json(verdict);
+  rep.extra["accel_term"] =
+      accel ? nlohmann::json{{"weight", in.dip_weight},
+                             {"tolerance_g", in.options.accel_tolerance},
+                             {"samples", rep.fitness.dip_count},
+                             {"dip_mean", rep.fitness.dip_mean},
+                             {"dip_spread", rep.fitness.dip_spread},
+                             {"total", rep.fitness.total}}
+            : nlohmann::json(nullptr);
   return rep;
 }
 

@@ -10,11 +10,13 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/normalise.hpp"
+#include "ahrs/core/quality.hpp"
 #include "ahrs/hostcal/dataset.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "ahrs/hostcal/types.hpp"
@@ -37,6 +39,21 @@ struct FitOptions {
   std::optional<float> bias_bound;          // |Δx_i| bound
   std::optional<double> field;  // field strength in input units; default: sphere fit
   std::string file;             // "-" for standard input
+  // The accelerometer term (firmware/core fitness.hpp), used when the CSV has ax, ay, az:
+  // its weight λ (bench/limited_rotation: 64 is as good as or better than 4..32 on every
+  // envelope), or none with no_accel.
+  float accel_weight = 64.0f;
+  bool no_accel = false;
+  float accel_tolerance = 0.1f;  // |a| within 1 g ± this for a sample to enter the term
+  std::string model = "full";    // full | yaw | auto (the core's choose_gene_mask)
+  // The field-radius gate's range in input units; off unless given (magcal does not know the
+  // CSV's unit; a board's is µT, 15..100).
+  std::optional<std::pair<float, float>> radius_range;
+  // The residual gate (the board's 0.05). On yaw-only data the sphere fit's scale is about the
+  // horizontal field, so the same noise is a larger share of it.
+  float residual_max = 0.05f;
+  float dip_spread_max_deg = 2.0f;  // the dip-spread gate (the board's 2°)
+  std::string out;  // result file, written atomically; empty: standard output
 };
 
 struct MethodInput {
@@ -44,6 +61,10 @@ struct MethodInput {
   const core::Normalisation& norm;
   std::span<const hostcal::Vec3d> normalised;  // the dataset's samples, (counts - centre)/scale
   const FitOptions& options;
+  uint16_t gene_mask = 0x1ff;  // genes fitted (bit i = gene i); the others stay 0
+  float dip_weight = 0.0f;     // accelerometer term's λ; 0: off (no accelerometer, --no-accel)
+  // Per sample its unit gravity direction as the core computes it (zero: none); empty when off.
+  std::span<const hostcal::Vec3d> gravity = {};
 };
 
 struct MethodResult {
@@ -87,8 +108,17 @@ class CalibrationFailed : public std::runtime_error {
   explicit CalibrationFailed(const std::string& m) : std::runtime_error(m) {}
 };
 
+// A quality gate (firmware/core quality.hpp) refused the result: exit 4, nothing written.
+class GateFailed : public std::runtime_error {
+ public:
+  GateFailed(const std::string& m, core::Gate gate) : std::runtime_error(m), gate(gate) {}
+  core::Gate gate;  // the first gate that failed
+};
+
 // Runs the method, applies the core's guards (check_solution) to its genes, computes the fitness
-// over the whole dataset and fills the report. Throws CalibrationFailed naming source and method.
+// over the whole dataset (with the accelerometer term when on), checks the core's quality gates
+// and fills the report (with its model, fixed genes and quality figures in extra). Throws
+// CalibrationFailed or GateFailed naming source and method.
 hostcal::FitReport run_method(const Method& m, const MethodInput& in,
                               const hostcal::DatasetInfo& info, const std::string& source);
 

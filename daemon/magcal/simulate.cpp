@@ -8,6 +8,7 @@
 #include "ahrs/hostcal/error.hpp"
 #include "ahrs/hostcal/truth.hpp"
 #include "ahrs/sim/mag_sim.hpp"
+#include "ahrs/sim/vehicle_sim.hpp"
 #include "commands.hpp"
 
 namespace ahrs::magcal {
@@ -43,6 +44,14 @@ CLI::App* add_simulate(CLI::App& app, SimulateOptions& o) {
       ->expected(6)
       ->delimiter(',');
   c->add_option("--bias", o.bias, "hard iron bx,by,bz in output units")->expected(3)->delimiter(',');
+  c->add_option("--envelope", o.envelope,
+                "a vehicle that yaws freely and pitches/rolls within +-DEG (>= 90: every "
+                "attitude), with an accelerometer: columns mx,my,mz,ax,ay,az (ax..az in g, "
+                "sigma 0.003 g)")
+      ->check(CLI::Range(0.0, 180.0));
+  c->add_option("--inclination", o.inclination, "field inclination for --envelope, degrees")
+      ->check(CLI::Range(-90.0, 90.0))
+      ->capture_default_str();
   return c;
 }
 
@@ -74,16 +83,37 @@ void run_simulate(const SimulateOptions& o) {
     for (int j = 0; j < 3; ++j) K[i][j] = s.distortion.K[i][j];
   }
   hostcal::Truth truth = hostcal::truth_from_distortion(K, bias, s.distortion.scale);
-  truth.preset = custom ? "custom" : o.preset;
+  truth.preset = custom || o.envelope ? "custom" : o.preset;
   truth.seed = s.seed;
   truth.samples = s.samples;
   truth.noise_sigma = s.noise_sigma;
   truth.unit = o.unit;
 
-  std::string csv = "mx,my,mz\n";
+  std::string csv = o.envelope ? "mx,my,mz,ax,ay,az\n" : "mx,my,mz\n";
   csv.reserve(csv.size() + 40u * s.samples);
+  if (o.envelope) {
+    sim::VehicleSettings v = sim::vehicle_preset(*o.envelope, s.seed);
+    v.distortion = s.distortion;
+    v.noise_sigma = s.noise_sigma;
+    v.samples = s.samples;
+    v.inclination_deg = o.inclination;
+    sim::VehicleSim vgen;
+    if (vgen.start(v) != core::Status::ok)
+      throw UsageError("simulate: invalid vehicle settings (--envelope, --inclination)");
+    sim::VehicleSample vs{};
+    while (vgen.next(vs)) {
+      const double* m = vs.mag;
+      if (s.integer)
+        fmt::format_to(std::back_inserter(csv), "{:.0f},{:.0f},{:.0f},", m[0] + 0.0, m[1] + 0.0,
+                       m[2] + 0.0);
+      else
+        fmt::format_to(std::back_inserter(csv), "{:.9g},{:.9g},{:.9g},", m[0], m[1], m[2]);
+      fmt::format_to(std::back_inserter(csv), "{:.6f},{:.6f},{:.6f}\n", vs.acc[0], vs.acc[1],
+                     vs.acc[2]);
+    }
+  }
   double d[3];
-  while (gen.next(d)) {
+  while (!o.envelope && gen.next(d)) {
     // + 0.0 turns a rounded -0 into 0.
     if (s.integer)
       fmt::format_to(std::back_inserter(csv), "{:.0f},{:.0f},{:.0f}\n", d[0] + 0.0, d[1] + 0.0,
