@@ -332,11 +332,17 @@ class Swing {
     swing::Row row{ref.heading_deg, ahrs.mean_deg, 0, ahrs.spread_deg, ref.label};
     extra = {{"target", ref.heading_deg}, {"samples", samples.size()}, {"calibrated", calibrated}};
     if (nmea) {
+      // A short average may fall between two sentences: wait (still) for the next one.
       std::vector<double> refs;
-      for (const auto& [t, deg] : nmea->readings)
-        if (t >= start) refs.push_back(deg);
+      for (const auto deadline = Clock::now() + std::chrono::seconds(3); Clock::now() < deadline;) {
+        for (const auto& [t, deg] : nmea->readings)
+          if (t >= start) refs.push_back(deg);
+        if (!refs.empty()) break;
+        const proto::HeadingSample h = co_await next();
+        if (h.gyro_rate_dps > p_.max_rate) break;
+      }
       if (refs.empty())
-        throw CommandError("failed", "nmea " + nmea->path + ": no heading sentence while the board's heading was averaged" +
+        throw CommandError("failed", "nmea " + nmea->path + ": no heading sentence within 3 s of averaging the board's heading" +
                                          (nmea->bad > 0 ? " (" + std::to_string(nmea->bad) + " rejected: " + nmea->last_bad + ")" : ""));
       const swing::CircularStats r = swing::circular_mean(refs);
       row.reference_deg = r.mean_deg;
