@@ -3,6 +3,8 @@
 // it runs), the result, the dataset download, and the host replay bit for bit.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "ahrs/core/ga.hpp"
@@ -334,4 +336,104 @@ TEST(FirmwareCalibration, ChangedResultIsSeenByTheReplayAndBadOnesAreNotApplied)
   const auto now = b.request(proto::CalGet{})->as<proto::CalStateReply>();
   EXPECT_EQ(now.params.dataset_id, prev.params.dataset_id);
   EXPECT_EQ(bits(now.params.genes[0]), bits(prev.params.genes[0]));
+}
+
+TEST(FirmwareCalibration, AccelerometerTermAndCoverageChosenModelReplayBitForBit) {
+  Bench b = manoeuvre_bench();
+  b.hello();
+  proto::CalStart s = settings(2048, 250, 77);
+  s.use_accelerometer = true;
+  s.accel_weight = 4.0f;
+  s.gene_mask = 0;  // chosen by coverage: the scripted manoeuvre covers the whole sphere
+  const RunOutcome r = run(b, s);
+  ASSERT_TRUE(r.ended);
+  ASSERT_EQ(r.result.status, ErrorCode::ok) << proto::error_code_text(r.result.status);
+  EXPECT_EQ(r.result.gene_mask, proto::kAllGenes);
+  EXPECT_NEAR(r.result.dip_deg, 70.0, 1.0);  // the script's gravity is 70° from the field
+  EXPECT_LT(r.result.dip_spread_deg, 1.0f);
+  const Download d = download(b);
+  static ahrs::core::Dataset data;
+  data.count = static_cast<uint32_t>(d.samples.size());
+  data.mag_scale = d.info.mag_scale;
+  data.acc_scale = d.info.acc_scale;
+  for (size_t i = 0; i < d.samples.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      data.samples[i].mag[k] = d.samples[i].mag[k];
+      data.samples[i].acc[k] = d.samples[i].acc[k];
+    }
+  ahrs::core::Normalisation norm;
+  ASSERT_EQ(ahrs::core::normalise_sphere_fit(data, norm), ahrs::core::Status::ok);
+  ahrs::core::GaSettings g = ga_from(d.info.settings);
+  g.dip_weight = 4.0f;
+  g.gene_mask = r.result.gene_mask;
+  static ahrs::core::GaRun ga;
+  ASSERT_EQ(ga.start(data, norm, g), ahrs::core::Status::ok);
+  while (!ga.step(97)) {
+  }
+  ahrs::core::GaResult host;
+  ASSERT_EQ(ga.finish(host), ahrs::core::Status::ok);
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(bits(host.genes.s[i]), bits(r.result.genes[i])) << "gene " << i;
+  EXPECT_EQ(bits(host.fitness.sse), bits(r.result.sse));
+  // Without the term the fit differs: the board really used it.
+  g.dip_weight = 0.0f;
+  ASSERT_EQ(ga.start(data, norm, g), ahrs::core::Status::ok);
+  while (!ga.step(97)) {
+  }
+  ASSERT_EQ(ga.finish(host), ahrs::core::Status::ok);
+  EXPECT_NE(bits(host.genes.s[0]), bits(r.result.genes[0]));
+}
+
+TEST(FirmwareCalibration, ReducedGeneMaskIsFittedReportedAndStored) {
+  Bench b = manoeuvre_bench();
+  b.hello();
+  proto::CalStart s = settings(2048, 250, 5);
+  s.gene_mask = ahrs::core::kYawOnlyMask;
+  const RunOutcome r = run(b, s);
+  ASSERT_TRUE(r.ended);
+  ASSERT_EQ(r.result.status, ErrorCode::ok) << proto::error_code_text(r.result.status);
+  EXPECT_EQ(r.result.gene_mask, ahrs::core::kYawOnlyMask);
+  for (int i = 0; i < 9; ++i)
+    if ((ahrs::core::kYawOnlyMask & (1u << i)) == 0) {
+      EXPECT_EQ(r.result.genes[i], 0.0f) << i;
+    }
+  const auto st = b.request(proto::CalGet{})->as<proto::CalStateReply>();
+  EXPECT_EQ(st.params.gene_mask, ahrs::core::kYawOnlyMask);
+  const auto stored = b.request(proto::CalStore{});
+  ASSERT_TRUE(stored && stored->is<proto::CalStored>());
+  const auto after = b.request(proto::CalGet{})->as<proto::CalStateReply>();
+  EXPECT_EQ(after.state, proto::CalState::stored);
+  EXPECT_EQ(after.params.gene_mask, ahrs::core::kYawOnlyMask);
+}
+
+TEST(FirmwareCalibration, MinAngleKeepsOnlySamplesThatFarFromTheKeptOnes) {
+  // The script's spiral puts neighbours about 3° apart; with 12° only a few hundred directions
+  // fit on the sphere, so collection ends at the coverage target, not at the size.
+  Bench b = manoeuvre_bench();
+  b.hello();
+  proto::CalStart s = settings(4096, 50, 3);
+  s.min_angle_deg = 12.0f;
+  s.coverage_target = 1.0f;
+  const RunOutcome r = run(b, s);
+  ASSERT_TRUE(r.ended);
+  const ahrs::core::Dataset& d = b.app->job().dataset();
+  EXPECT_LT(d.count, 600u);
+  EXPECT_GT(d.count, 60u);
+  EXPECT_GT(b.app->job().rejected_samples(), 1000u);
+  EXPECT_FLOAT_EQ(r.result.coverage, 1.0f);
+  // Around the true centre (0: no distortion) the directions kept after the first refreshes of
+  // the centre are at least about 12° apart: the running centre, fitted to the cap seen so far,
+  // is up to a few per cent of the radius off the true one early on (measured: 10.4° closest).
+  const uint32_t first_checked = 2 * 41;  // kept before the centre settled: not compared
+  double min_deg = 180;
+  for (uint32_t i = first_checked; i < d.count; ++i)
+    for (uint32_t j = 0; j < i; ++j) {
+      const int16_t* a = d.samples[i].mag;
+      const int16_t* c = d.samples[j].mag;
+      const double dot = double(a[0]) * c[0] + double(a[1]) * c[1] + double(a[2]) * c[2];
+      const double la = std::sqrt(double(a[0]) * a[0] + double(a[1]) * a[1] + double(a[2]) * a[2]);
+      const double lc = std::sqrt(double(c[0]) * c[0] + double(c[1]) * c[1] + double(c[2]) * c[2]);
+      min_deg = std::fmin(min_deg, std::acos(std::fmin(1.0, dot / (la * lc))) * 180 / kPi);
+    }
+  std::printf("min_angle 12: %u samples kept, closest pair %.2f deg\n", d.count, min_deg);
+  EXPECT_GT(min_deg, 10.0);
 }
