@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "qemu_harness.hpp"
 
@@ -36,6 +37,12 @@ json doc_of(const CtlResult& r, const std::string& what) {
   return r.doc();
 }
 
+// ahrsd's defaults, except the reply timeout: a QEMU board on an overloaded 2-core machine (the
+// whole suite runs there twice, two tests at a time) can be descheduled for most of a second,
+// which no USB board ever is, and 4 unanswered 200 ms attempts would take it offline and cost
+// the samples sent while it reconnects. 4 x 500 ms rides that out; every check stays exact.
+const std::vector<std::string> kDaemonArgs = {"--reply-timeout-ms", "500"};
+
 // With --realtime (-icount sleep=on) the idle board's device time follows the wall clock, as a
 // real board's does: 1000 samples at 100 Hz take 10 s, and the pty and the daemon keep up on a
 // loaded machine (without it idle device time runs about 100x ahead and samples arrive far
@@ -47,7 +54,7 @@ TEST(QemuDaemonE2E, InfoAndGapFreeStream) {
   o.seed = 7;
   o.realtime = true;
   QemuBoard board(dir, "board", o);
-  Daemon d(dir, {board.link()});
+  Daemon d(dir, {board.link()}, kDaemonArgs);
 
   const CtlResult human = d.ctl({"info"});
   ASSERT_EQ(human.code, 0) << human.err;
@@ -109,7 +116,7 @@ TEST(QemuDaemonE2E, OnDeviceCalibrationVerifiesBitIdenticalAndSurvivesARestart) 
   o.seed = 3;
   o.nv = nv;
   auto board = std::make_unique<QemuBoard>(dir, "board", o);
-  Daemon d(dir, {board->link()});
+  Daemon d(dir, {board->link()}, kDaemonArgs);
   const json before = doc_of(d.ctl({"--json", "info"}), "info");
   EXPECT_EQ(before["calibration"]["state"], "none");
 
