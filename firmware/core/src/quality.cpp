@@ -69,8 +69,8 @@ void fail(GateVerdict& v, Gate g, uint32_t detail = 0) {
   v.reasons |= gate_bit(g);
 }
 
-// mirror / degenerate (diagonal and genes outside the mask), gain and off-diagonal bounds.
-void parameter_gates(const Genes& g, uint16_t mask, const GateLimits& lim, GateVerdict& v) {
+// mirror / degenerate (diagonal and genes outside the mask): the solution itself is invalid.
+void validity_gates(const Genes& g, uint16_t mask, GateVerdict& v) {
   const int diag[3] = {kK00, kK11, kK22};
   for (int gene : diag)
     if (!(1.0f - g.s[gene] > 0.0f)) {
@@ -88,6 +88,11 @@ void parameter_gates(const Genes& g, uint16_t mask, const GateLimits& lim, GateV
       fail(v, Gate::degenerate, static_cast<uint32_t>(i));
       break;
     }
+}
+
+// The gain and off-diagonal bounds.
+void bound_gates(const Genes& g, const GateLimits& lim, GateVerdict& v) {
+  const int diag[3] = {kK00, kK11, kK22};
   for (int gene : diag)
     if (!(abs_f(g.s[gene]) <= lim.gain_max)) {
       fail(v, Gate::gain_range, static_cast<uint32_t>(gene));
@@ -255,7 +260,8 @@ GateVerdict check_parameters(const Genes& g, uint16_t gene_mask, const GateLimit
       fail(v, Gate::degenerate);
       return v;
     }
-  parameter_gates(g, gene_mask, limits, v);
+  validity_gates(g, gene_mask, v);
+  bound_gates(g, limits, v);
   return v;
 }
 
@@ -264,22 +270,21 @@ GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
                         float accel_tolerance) {
   GateVerdict v;
   QualityFigures& f = v.figures;
+  for (float s : g.s)
+    if (!finite_f(s)) {
+      fail(v, Gate::degenerate);
+      return v;
+    }
+  validity_gates(g, gene_mask, v);
+  // The core's own check also finds every sample corrected towards one point.
+  if (check_solution(g, data, n) == Status::degenerate_solution) fail(v, Gate::degenerate);
   f.coverage.cells = dataset_cells(data, n);
   f.coverage.share = coverage_share(f.coverage.cells);
   f.coverage.det = determination(g, data, n, gene_mask, limits.determination_max, dip_weight,
                                  accel_tolerance);
   uint32_t detail = 0;
   if (!covered(f.coverage, limits, detail)) fail(v, Gate::coverage, detail);
-
-  for (float s : g.s)
-    if (!finite_f(s)) {
-      fail(v, Gate::degenerate);
-      return v;
-    }
-  // The core's own mirror/degenerate check (also the collapse of all samples to one point).
-  const Status st = check_solution(g, data, n);
-  parameter_gates(g, gene_mask, limits, v);
-  if (st == Status::degenerate_solution) fail(v, Gate::degenerate);
+  bound_gates(g, limits, v);
 
   // Statistics of the corrected samples: mean radius, rms, dip (from the fitness summary, the
   // dip cosine c = sin(dip): its spread in degrees is spread_c / cos(dip)).

@@ -116,9 +116,10 @@ struct GateVerdict {
   QualityFigures figures{};
 };
 
-// Gates checked in this order, the first failure reported (the root cause first: a fit on data
-// that do not determine it is refused for coverage, whatever else is wrong with it):
-// coverage, mirror, degenerate, gain_range, off_diagonal, field_radius, residual, dip_spread.
+// Gates checked in this order, the first failure reported: mirror and degenerate (the solution
+// itself is invalid), then the root cause of most bad fits, coverage (a fit on data that do not
+// determine it is refused for coverage, whatever else is wrong with it), then gain_range,
+// off_diagonal, field_radius, residual, dip_spread.
 // Genes outside gene_mask must be 0 (else degenerate, detail = gene). A reduced model (none of
 // Δx2, k20, k21, k22 fitted) determines no vertical: only the field radius maximum applies to it
 // and no dip spread. dip_weight and
