@@ -5,6 +5,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "ahrs/app/run_settings.hpp"
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/fastga/fastga.hpp"
 #include "ahrs/protocol/crc32c.hpp"
@@ -35,25 +36,8 @@ proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) 
   return m;
 }
 
-core::GaSettings ga_settings(const proto::CalStart& m) {
-  core::GaSettings s;
-  s.population = m.population;
-  s.subset = m.subset;
-  s.generations = m.generations;
-  s.elite = m.elite;
-  s.mutation_probability = m.mutation_probability;
-  s.crossover_probability = m.crossover_probability;
-  s.h0 = m.h0;
-  s.tolerance = m.tolerance;
-  s.selection = m.selection == proto::Selection::tournament ? core::Selection::tournament
-                                                            : core::Selection::roulette;
-  s.tournament_size = m.tournament_size;
-  s.bounds.bias = m.bound_bias;
-  s.bounds.gain = m.bound_gain;
-  s.bounds.misalignment = m.bound_misalignment;
-  s.seed = m.seed;
-  return s;
-}
+// The board's own mapping (firmware/app run_settings.hpp), so the replay runs what the board ran.
+core::GaSettings ga_settings(const proto::CalStart& m) { return ahrs::app::ga_settings_of(m); }
 
 proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start, double timeout_s) {
   const uint32_t id = link.command(start);
@@ -115,7 +99,8 @@ Replay replay(const Download& d) {
                  ? core::normalise_with_field(*d.data, m.field_ut / d.info.mag_scale, r.norm)
                  : core::normalise_sphere_fit(*d.data, r.norm);
   if (r.status != core::Status::ok) return r;
-  r.status = ahrs::fastga::run_ga(*d.data, r.norm, ga_settings(m), r.result);
+  r.status = ahrs::fastga::run_ga(*d.data, r.norm, ahrs::app::ga_settings_of(m, *d.data, r.norm),
+                                  r.result);
   return r;
 }
 

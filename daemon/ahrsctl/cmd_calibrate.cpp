@@ -2,6 +2,8 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "commands.hpp"
 #include "progress.hpp"
@@ -16,7 +18,34 @@ struct CalibrateOptions {
   std::optional<uint64_t> seed;
   std::optional<uint32_t> generations, samples, divider, population, subset, elite, timeout_s;
   std::optional<double> field_ut;
+  // Issue 9: the accelerometer term, the fitted genes, sample acceptance, coverage target.
+  std::optional<double> accel_weight, min_angle_deg, coverage_target;
+  std::optional<std::string> gene_mask;
 };
+
+// --genes: all, auto (chosen by coverage), yaw (the reduced yaw-only model) or a mask (0x1ff).
+uint32_t gene_mask_of(const std::string& v) {
+  if (v == "all") return 0x1ff;
+  if (v == "auto") return 0;
+  if (v == "yaw") return 0x3b;  // dx0 dx1 k00 k10 k11
+  try {
+    size_t used = 0;
+    const unsigned long m = std::stoul(v, &used, 0);
+    if (used == v.size() && m <= 0x1ff) return static_cast<uint32_t>(m);
+  } catch (const std::exception&) {
+  }
+  throw CtlError(kExitUsage, "calibrate: --genes '" + v + "' is not all, auto, yaw or a mask up to 0x1ff");
+}
+
+// The genes a gene_mask fits, by name ("all nine" for 0x1ff).
+std::string genes_text(uint32_t mask) {
+  if (mask == 0x1ff) return "all nine";
+  static const char* names[9] = {"dx0", "dx1", "dx2", "k00", "k10", "k11", "k20", "k21", "k22"};
+  std::string s;
+  for (int i = 0; i < 9; ++i)
+    if (mask & (1u << i)) s += (s.empty() ? "" : " ") + std::string(names[i]);
+  return s + " (the others 0: not calibrated)";
+}
 
 std::string vec_text(const ojson& v) {
   std::string s = "[";
@@ -40,6 +69,12 @@ void print_result(const ojson& r) {
   std::printf("  %-13s %s uT\n", "bias", vec_text(res["bias"]).c_str());
   std::printf("  %-13s %s %s %s\n", "K", vec_text(res["K"][0]).c_str(), vec_text(res["K"][1]).c_str(),
               vec_text(res["K"][2]).c_str());
+  if (res.contains("gene_mask"))
+    std::printf("  %-13s %s\n", "genes fitted", genes_text(res.value("gene_mask", 0x1ffu)).c_str());
+  if (res.contains("coverage"))
+    std::printf("  %-13s %.0f %% of the sphere of field directions\n", "coverage",
+                100.0 * res.value("coverage", 0.0));
+  if (res.value("accelerometer_term", false)) std::printf("  %-13s used\n", "accelerometer");
   if (r.contains("read_back")) std::printf("  %-13s %s\n", "read back", r.value("read_back", "").c_str());
   std::printf("  %-13s %s\n", "record", r.value("record", "").c_str());
 }
@@ -63,6 +98,13 @@ int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
     if (o.on_host) throw CtlError(kExitUsage, "calibrate: --field is for --on-device");
     p["field_ut"] = *o.field_ut;
   }
+  if (o.accel_weight) p["accel_weight"] = *o.accel_weight;
+  const bool device_only = o.gene_mask || o.min_angle_deg || o.coverage_target;
+  if (device_only && o.on_host)
+    throw CtlError(kExitUsage, "calibrate: --genes, --min-angle and --coverage are for --on-device");
+  if (o.gene_mask) p["gene_mask"] = gene_mask_of(*o.gene_mask);
+  if (o.min_angle_deg) p["min_angle_deg"] = *o.min_angle_deg;
+  if (o.coverage_target) p["coverage_target"] = *o.coverage_target;
   Client c(g.socket);
   ProgressView view(stderr, ::isatty(STDERR_FILENO) != 0);
   const ojson r = [&] {
@@ -160,6 +202,18 @@ void add_calibrate_commands(CLI::App& app, Registry& r) {
                 "seconds without a sample before giving up")->check(CLI::Range(0, 65535));
   c->add_option("--field", o->field_ut, "normalise by this field strength in uT instead of a sphere fit")
       ->check(CLI::Range(1.0, 10000.0));
+  c->add_option("--accelerometer", o->accel_weight,
+                "add the accelerometer term (constancy of the dip) to the GA's fitness with this "
+                "weight, e.g. 4 (for a vehicle that cannot tumble)")->check(CLI::Range(0.0, 100.0));
+  c->add_option("--genes", o->gene_mask,
+                "on the device: genes to fit: all (default), auto (the model the coverage "
+                "determines), yaw (horizontal hard iron and 2x2 soft iron) or a mask such as 0x3b");
+  c->add_option("--min-angle", o->min_angle_deg,
+                "on the device: keep a sample only this many degrees from those kept")
+      ->check(CLI::Range(0.0, 60.0));
+  c->add_option("--coverage", o->coverage_target,
+                "on the device: stop collecting once this share of the sphere of field directions "
+                "is covered (0..1)")->check(CLI::Range(0.0, 1.0));
   r.push_back({c, [o](const Globals& g) { return cmd_calibrate(g, *o); }});
   r.push_back({app.add_subcommand("verify", "replay the board's last on-device run on the host and "
                                             "compare genes, normalisation and fitness bit for bit "

@@ -20,7 +20,7 @@ add_library(ahrsd_core STATIC
   replay.cpp run_files.cpp)
 target_include_directories(ahrsd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ahrsd_core PUBLIC ahrs_link ahrs_hostcal ahrs_fastga ahrs_estimators
-                      ahrs_swing ahrs_core ahrs_protocol spdlog::spdlog nlohmann_json::nlohmann_json
+                      ahrs_swing ahrs_app ahrs_core ahrs_protocol spdlog::spdlog nlohmann_json::nlohmann_json
                       SQLite::SQLite3 CLI11::CLI11)
 # GCC 12 warns about Asio's coroutine frames, whose operator new and delete do match (a known
 # false positive of -Wmismatched-new-delete with C++20 coroutines).

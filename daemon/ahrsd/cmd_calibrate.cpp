@@ -38,6 +38,8 @@ core::GaSettings ga_request(CommandContext& ctx, uint32_t samples) {
   g.population = static_cast<uint32_t>(ctx.get_uint("population", g.population, 4, core::kMaxPopulation));
   g.subset = static_cast<uint32_t>(ctx.get_uint("subset", g.subset, 9, core::kMaxSubset));
   g.elite = static_cast<uint32_t>(ctx.get_uint("elite", g.elite, 0, 62));
+  // The accelerometer term (the dip's constancy) with this weight; 0: the paper's fitness.
+  g.dip_weight = static_cast<float>(ctx.get_number("accel_weight", 0.0, 0.0, 100.0));
   if (g.subset > samples)
     throw CommandError("bad_parameter", "calibrate: subset " + std::to_string(g.subset) +
                                             " is larger than samples " + std::to_string(samples));
@@ -110,7 +112,8 @@ asio::awaitable<uint32_t> start_run(Board& b, const proto::CalStart& start) {
 
 asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   ctx.allow({"mode", "preset", "seed", "generations", "samples", "divider", "population",
-             "subset", "elite", "timeout_s", "field_ut"});
+             "subset", "elite", "timeout_s", "field_ut", "accel_weight", "gene_mask",
+             "min_angle_deg", "coverage_target"});
   (void)ctx.get_string("preset", "paper", {"paper"});
   const auto samples =
       static_cast<uint16_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));
@@ -122,8 +125,17 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   start.collect_timeout_s = static_cast<uint16_t>(ctx.get_uint("timeout_s", 0, 0, 65535));
   start.field_ut = static_cast<float>(ctx.get_number("field_ut", 0.0, 0.0, 10000.0));
   start = cal_start_of(ga, start);
+  // Issue 9: coverage, sample acceptance, the reduced model (gene_mask 0: chosen by coverage).
+  start.gene_mask = static_cast<uint16_t>(ctx.get_uint("gene_mask", proto::kAllGenes, 0, proto::kAllGenes));
+  start.min_angle_deg = static_cast<float>(ctx.get_number("min_angle_deg", 0.0, 0.0, 60.0));
+  start.coverage_target = static_cast<float>(ctx.get_number("coverage_target", 0.0, 0.0, 1.0));
 
   auto b = ctx.online_board(true);
+  if (start.use_accelerometer && (b->info().capabilities & proto::capability::accel_term) == 0)
+    throw CommandError("unsupported", "board " + b->id() + " has no accelerometer term in its GA");
+  if (start.min_angle_deg > 0.0f &&
+      (b->info().capabilities & proto::capability::sample_acceptance) == 0)
+    throw CommandError("unsupported", "board " + b->id() + " does not accept min_angle_deg");
   Busy busy(*b, "on-device calibration");
   Records& records = ctx.daemon.records();
   const std::string serial = b->info().serial;
@@ -184,6 +196,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   const bool ok = res.status == proto::ErrorCode::ok;
   ojson board_result = to_json(res);
   board_result["quality_reasons_names"] = quality_reason_names(res.quality_reasons);
+  if (res.quality_reasons != 0) board_result["quality_reasons_text"] = reasons_sentence(res.quality_reasons);
 
   // The dataset, for the record and for a later replay.
   ctx.event("progress", {{"phase", "download"}, {"samples", 0}, {"samples_target", res.dataset_count}});
@@ -213,7 +226,11 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
     f.mean_abs = res.mean_abs;
     f.count = res.dataset_count;
     result_file = result_json("ga", g, n, unit, f, res.dataset_count, res.generations, res.seed,
-                              res.elapsed_us * 1e-3, {{"board_result", board_result}});
+                              res.elapsed_us * 1e-3,
+                              {{"board_result", board_result},
+                               {"gene_mask", res.gene_mask},
+                               {"coverage", res.coverage},
+                               {"accelerometer_term", start.use_accelerometer}});
     if (!ok) result_file["status"] = enum_name(res.status);
   } else {
     result_file = {{"method", "ga"}, {"status", enum_name(res.status)}, {"board_result", board_result}};
@@ -230,7 +247,11 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
                                {"dataset_error", fetch_error.empty() ? ojson(nullptr) : ojson(fetch_error)}}));
   if (!ok) {
     std::string why = gate_sentence(res.status);
-    if (proto::is_quality_gate(res.status)) why = "quality gate: " + why;
+    if (proto::is_quality_gate(res.status)) {
+      why = "quality gate: " + why;
+      const std::string rest = reasons_sentence(res.quality_reasons & ~proto::quality_bit(res.status));
+      if (!rest.empty()) why += "; also " + rest;
+    }
     throw CommandError("calibration_failed", "board " + b->id() + ": calibration failed: " + why +
                                                  " (run " + rec.run_id + ")");
   }
@@ -244,7 +265,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
 
 asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
   ctx.allow({"mode", "method", "preset", "seed", "generations", "samples", "divider",
-             "population", "subset", "elite", "timeout_s"});
+             "population", "subset", "elite", "timeout_s", "accel_weight"});
   const std::string method = ctx.get_string("method", "ga", {"ga", "lm", "rls"});
   (void)ctx.get_string("preset", "paper", {"paper"});
   const auto samples =
@@ -328,7 +349,9 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
     throw CommandError(code, "board " + b->id() + ": " + why + " (run " + rec.run_id + ")");
   };
   if (!fit.error.empty()) fail("fit_failed", "calibration_failed", "host " + method + " fit failed: " + fit.error);
-  const GateResult gate = check_host_calibration(fit.genes, fit.norm, *data);
+  // The board's gates, with the accelerometer rows when the GA used them.
+  const GateResult gate = check_host_calibration(fit.genes, fit.norm, *data, core::kAllGenesMask,
+                                                 method == "ga" ? ga.dip_weight : 0.0f);
   if (!gate.ok())
     fail(enum_name(gate.code), "calibration_failed", "calibration failed: quality gate: " + gate.reason);
 
@@ -369,6 +392,8 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
   ojson result_file = result_json(method, fit.genes, fit.norm, data->mag_scale, fit.fitness,
                                   data->count, fit.generations, fit.seed, fit.elapsed_ms,
                                   {{"uploaded", to_json(set.params)}, {"host_gate", "passed"},
+                                   {"coverage", gate.figures.coverage.share},
+                                   {"gene_mask", set.params.gene_mask},
                                    {"method_details", fit.extra}});
   records.write_json(rec, "result.json", result_file);
   RunUpdate fin;

@@ -1,45 +1,93 @@
 #include "gates.hpp"
 
-#include "ahrs/core/ga.hpp"
+#include "ahrs/app/quality.hpp"
+#include "ahrs/app/run_settings.hpp"
 #include "ahrs/protocol/registry.hpp"
 
 namespace ahrs::ahrsd {
 
 using ahrs::protocol::ErrorCode;
 
+namespace {
+
+const char* kGeneNames[core::kGeneCount] = {"dx0", "dx1", "dx2", "k00", "k10",
+                                            "k11", "k20", "k21", "k22"};
+
+bool names_gene(ErrorCode c) {
+  return c == ErrorCode::gain_range || c == ErrorCode::off_diagonal ||
+         c == ErrorCode::mirror_solution || c == ErrorCode::degenerate_solution ||
+         c == ErrorCode::coverage;
+}
+
+}  // namespace
+
 GateResult check_host_calibration(const core::Genes& genes, const core::Normalisation& norm,
-                                  const core::Dataset& data) {
+                                  const core::Dataset& data, uint16_t gene_mask,
+                                  float dip_weight) {
+  const core::GaSettings defaults{};
+  const core::GateVerdict v = core::check_gates(genes, gene_mask, data, norm,
+                                                app::board_gate_limits(), dip_weight,
+                                                defaults.accel_tolerance);
   GateResult g;
-  switch (core::check_solution(genes, data, norm)) {
-    case core::Status::ok: break;
-    case core::Status::mirror_solution: g.code = ErrorCode::mirror_solution; break;
-    case core::Status::degenerate_solution: g.code = ErrorCode::degenerate_solution; break;
-    default: g.code = ErrorCode::fit_failed; break;
-  }
-  if (!g.ok()) g.reason = gate_sentence(g.code);
+  g.figures = v.figures;
+  if (v.ok) return g;
+  g.code = app::gate_code(v.first);
+  g.reasons = v.reasons;
+  g.detail = v.detail;
+  g.reason = gate_sentence(g.code, g.detail);
+  const std::string rest = reasons_sentence(v.reasons & ~protocol::quality_bit(g.code));
+  if (!rest.empty()) g.reason += "; also " + rest;
   return g;
 }
 
 std::string gate_sentence(ErrorCode code) {
   switch (code) {
-    case ErrorCode::field_radius: return "the corrected field radius is out of range";
+    case ErrorCode::field_radius:
+      return "the corrected field strength is out of range (next to iron, or a wrong sensor "
+             "scale)";
     case ErrorCode::gain_range: return "a diagonal gain is out of range";
     case ErrorCode::off_diagonal: return "an off-diagonal (misalignment) term is too large";
     case ErrorCode::residual: return "the fit residual is above the limit";
     case ErrorCode::coverage:
-      return "the samples cover too little of the sphere of field directions: turn the board "
-             "through more orientations";
-    case ErrorCode::dip_spread: return "the dip angle varies too much between samples";
+      return "the samples cover too little of the sphere of field directions for the parameters "
+             "fitted: turn the board through more orientations, use the accelerometer term, or "
+             "fit the reduced model (gene mask 0: chosen by coverage)";
+    case ErrorCode::dip_spread:
+      return "the dip angle varies too much between samples (the board moved or accelerated, or "
+             "iron nearby)";
     case ErrorCode::mirror_solution:
       return "the solution mirrors the field (a diagonal element of I - K is not positive)";
     case ErrorCode::degenerate_solution:
-      return "the solution is degenerate (I - K near singular, or every sample corrected to "
-             "one point)";
+      return "the solution is degenerate (I - K near singular, every sample corrected to one "
+             "point, or a gene outside the fitted model not zero)";
     case ErrorCode::fit_failed: return "the fit ended with an invalid result";
     case ErrorCode::collect_timeout: return "collecting the dataset took longer than allowed";
     case ErrorCode::cancelled: return "the run was cancelled";
     default: return ahrs::protocol::error_code_text(code);
   }
+}
+
+std::string gate_sentence(ErrorCode code, uint32_t detail) {
+  std::string s = gate_sentence(code);
+  if (!names_gene(code)) return s;
+  if (detail < static_cast<uint32_t>(core::kGeneCount))
+    s += code == ErrorCode::coverage ? std::string(" (") + kGeneNames[detail] + " is not determined)"
+                                     : std::string(" (") + kGeneNames[detail] + ")";
+  else if (code == ErrorCode::coverage)
+    s += " (too few of the 32 direction cells)";
+  return s;
+}
+
+std::string reasons_sentence(uint32_t reasons) {
+  std::string out;
+  for (uint8_t bit = 0; bit < 32; ++bit) {
+    if ((reasons & (1u << bit)) == 0) continue;
+    const auto code = static_cast<ErrorCode>(protocol::kFirstQualityCode + bit);
+    if (!protocol::is_quality_gate(code)) continue;
+    if (!out.empty()) out += "; ";
+    out += gate_sentence(code);
+  }
+  return out;
 }
 
 }  // namespace ahrs::ahrsd

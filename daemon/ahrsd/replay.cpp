@@ -41,28 +41,6 @@ double elapsed_ms(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-core::GaSettings ga_settings_of(const proto::CalStart& m) {
-  core::GaSettings s;
-  s.population = m.population;
-  s.subset = m.subset;
-  s.generations = m.generations;
-  s.elite = m.elite;
-  s.mutation_probability = m.mutation_probability;
-  s.crossover_probability = m.crossover_probability;
-  s.h0 = m.h0;
-  s.tolerance = m.tolerance;
-  s.selection = m.selection == proto::Selection::tournament ? core::Selection::tournament
-                                                            : core::Selection::roulette;
-  s.tournament_size = m.tournament_size;
-  s.bounds.bias = m.bound_bias;
-  s.bounds.gain = m.bound_gain;
-  s.bounds.misalignment = m.bound_misalignment;
-  s.seed = m.seed;
-  // The accelerometer term, once the board offers it (capability accel_term).
-  if (m.use_accelerometer) s.dip_weight = m.accel_weight;
-  return s;
-}
-
 proto::CalStart cal_start_of(const core::GaSettings& g, proto::CalStart m) {
   m.population = static_cast<uint16_t>(g.population);
   m.subset = static_cast<uint16_t>(g.subset);
@@ -79,6 +57,8 @@ proto::CalStart cal_start_of(const core::GaSettings& g, proto::CalStart m) {
   m.bound_gain = g.bounds.gain;
   m.bound_misalignment = g.bounds.misalignment;
   m.seed = g.seed;
+  m.use_accelerometer = g.dip_weight > 0.0f;
+  m.accel_weight = g.dip_weight;
   return m;
 }
 
@@ -95,13 +75,19 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
                         const proto::CalResult& board) {
   Verification v;
   ojson& out = v.report;
-  const core::GaSettings settings = ga_settings_of(info.settings);
+  core::GaSettings settings = ga_settings_of(info.settings);
   core::Normalisation norm{};
   const auto t0 = std::chrono::steady_clock::now();
   const core::Status ns = board_normalisation(data, info.settings, norm);
   core::GaResult host{};
   core::Status gs = ns;
-  if (ns == core::Status::ok) gs = fastga::run_ga(data, norm, settings, host);
+  // The genes fitted: cal_start's mask, or (0) the one the coverage determines, chosen by the
+  // board's own code on the same dataset and normalisation.
+  uint16_t host_mask = info.settings.gene_mask == 0 ? core::kAllGenesMask : info.settings.gene_mask;
+  if (ns == core::Status::ok) {
+    host_mask = app::resolve_gene_mask(settings, info.settings.gene_mask, data, norm);
+    gs = fastga::run_ga(data, norm, settings, host);
+  }
   out["replay"] = {{"status", core::status_text(gs)},
                    {"evaluator", fastga::fastest_evaluator().name},
                    {"elapsed_ms", elapsed_ms(t0)}};
@@ -135,6 +121,10 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
     identical = false;
     differences.push_back("settings");
   }
+  if (board.gene_mask != host_mask) {
+    identical = false;
+    differences.push_back("gene_mask");
+  }
   v.identical = identical;
   out["identical"] = identical;
   out["differences"] = differences;
@@ -143,6 +133,9 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
   out["fitness"] = fitness;
   out["generations"] = {{"board", board.generations}, {"host", host.generations}};
   out["seed"] = {{"board", board.seed}, {"host", host.seed}};
+  out["gene_mask"] = {{"board", board.gene_mask}, {"host", host_mask}};
+  out["accelerometer_term"] = {{"used", settings.dip_weight > 0.0f},
+                               {"weight", static_cast<double>(settings.dip_weight)}};
 
   // The reference optimum on the same data: how far the board's GA is from it.
   const auto t1 = std::chrono::steady_clock::now();

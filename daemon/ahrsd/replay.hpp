@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "ahrs/app/run_settings.hpp"
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
 #include "ahrs/protocol/protocol.hpp"
@@ -16,9 +17,9 @@ namespace ahrs::ahrsd {
 namespace proto = ahrs::protocol;
 using ojson = nlohmann::ordered_json;
 
-// cal_start as the board turns it into the GA's settings (firmware/app/src/commands.cpp); the
-// fields the message does not carry keep the core's defaults on both sides.
-core::GaSettings ga_settings_of(const proto::CalStart& s);
+// cal_start as the board turns it into the GA's settings: the board's own mapping
+// (ahrs/app/run_settings.hpp), with gene_mask 0 resolved on the dataset as the board does.
+using ahrs::app::ga_settings_of;
 
 // The GA fields of a cal_start from GA settings (the rest of `base` is kept).
 proto::CalStart cal_start_of(const core::GaSettings& g, proto::CalStart base);

@@ -218,7 +218,8 @@ TEST(EmuE2E, EveryCommandSurvivesFlipsAndDropsAtOneIn1000Bytes) {
 
   // A calibration run, its dataset downloaded under faults and replayed bit for bit: no
   // corrupted value was accepted anywhere on the way.
-  const uint32_t id = c.command(cal_start(640, 300));
+  // 12 s of the manoeuvre: more than one pitch period (9.1 s), so the coverage gate passes.
+  const uint32_t id = c.command(cal_start(1200, 300));
   const proto::CalResult r = wait_result(c, id, 120.0);
   ASSERT_EQ(r.status, proto::ErrorCode::ok) << proto::error_code_text(r.status);
   proto::CalResult again;
