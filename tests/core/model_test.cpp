@@ -99,7 +99,11 @@ TEST(Model, EvaluatorSumsInSampleOrderAndContinuesFromTheGivenValue) {
   for (Vec3f& v : g) v = Vec3f{rng.symmetric(), rng.symmetric(), rng.symmetric()};
   g[3] = Vec3f{0, 0, 0};  // a sample without gravity adds nothing to the dip sums
   for (const Vec3f* gravity : {static_cast<const Vec3f*>(nullptr), static_cast<const Vec3f*>(g)}) {
-    Accum whole[3] = {}, chunked[3] = {};
+    // Centred dip sums (fitness.hpp): d = c - ref for samples with gravity, exactly 0 without.
+    constexpr float kRef = 0.3f;
+    Accum whole[3], chunked[3];
+    for (Accum* a : {whole, chunked})
+      for (int i = 0; i < 3; ++i) a[i] = Accum{0.0f, 0.0f, 0.0f, kRef};
     evaluate_population_scalar(pop, 3, x, gravity, 10, whole);
     evaluate_population_scalar(pop, 3, x, gravity, 4, chunked);
     evaluate_population_scalar(pop, 3, x + 4, gravity ? gravity + 4 : nullptr, 6, chunked);
@@ -114,7 +118,15 @@ TEST(Model, EvaluatorSumsInSampleOrderAndContinuesFromTheGivenValue) {
         EXPECT_EQ(r, residual(c, x[k]));
         sse = __builtin_fmaf(r, r, sse);
         if (gravity) {
-          const float d = dip_cosine(v, len, g[k]);
+          const float d = centred_dip(dip_cosine(v, len, g[k]), g[k], kRef);
+          if (k == 3) {
+            EXPECT_EQ(d, 0.0f);
+          } else {
+            // kRef·|g|²: these test directions are not unit vectors (a gravity direction is).
+            const double gg = double(g[k].x) * g[k].x + double(g[k].y) * g[k].y +
+                              double(g[k].z) * g[k].z;
+            EXPECT_NEAR(d, dip_cosine(v, len, g[k]) - kRef * gg, 1e-6);
+          }
           s1 = s1 + d;
           s2 = __builtin_fmaf(d, d, s2);
         }

@@ -118,10 +118,10 @@ TEST(FastGa, EvaluatorsAgreeBitForBitOnRandomPopulations) {
       f = core::Vec3f{2 * rng.symmetric(), 2 * rng.symmetric(), 2 * rng.symmetric()};
     const uint32_t np = 1 + rng.below(64);
     const core::Vec3f* gravity = round % 3 == 0 ? nullptr : grav.data();
-    std::vector<core::Accum> ref(np, core::Accum{0.5f, 0.25f, 0.125f});
+    std::vector<core::Accum> ref(np, core::Accum{0.5f, 0.25f, 0.125f, 0.7f});
     core::evaluate_population_scalar(pop.data(), np, feats.data(), gravity, 300, ref.data());
     for (const auto& e : fastga::available_evaluators()) {
-      std::vector<core::Accum> got(np, core::Accum{0.5f, 0.25f, 0.125f});
+      std::vector<core::Accum> got(np, core::Accum{0.5f, 0.25f, 0.125f, 0.7f});
       e.function(pop.data(), np, feats.data(), gravity, 300, got.data());
       EXPECT_EQ(std::memcmp(got.data(), ref.data(), np * sizeof(core::Accum)), 0)
           << e.name << " population " << np << (gravity ? " with gravity" : "");

@@ -37,13 +37,15 @@ void evaluate_lanes(const core::Genes* pop, uint32_t np, const core::Vec3f* x,
     const V nb0 = Ops::neg(gene(kDx0));
     const V nb1 = Ops::neg(gene(kDx1));
     const V nb2 = Ops::neg(gene(kDx2));
-    float sums[3][N];
+    float sums[4][N];
     for (int l = 0; l < N; ++l) {
       sums[0][l] = acc[i + l].sse;
       sums[1][l] = acc[i + l].s1;
       sums[2][l] = acc[i + l].s2;
+      sums[3][l] = acc[i + l].ref;
     }
     V sse = Ops::load(sums[0]), s1 = Ops::load(sums[1]), s2 = Ops::load(sums[2]);
+    const V neg_ref = Ops::neg(Ops::load(sums[3]));
     const V tiny = Ops::broadcast(1e-30f);
     for (uint32_t s = 0; s < nx; ++s) {
       // core::corrected and core::residual, lane by lane.
@@ -60,7 +62,10 @@ void evaluate_lanes(const core::Genes* pop, uint32_t np, const core::Vec3f* x,
         const V gx = Ops::broadcast(g[s].x), gy = Ops::broadcast(g[s].y),
                 gz = Ops::broadcast(g[s].z);
         const V dot = Ops::fma(gz, cz, Ops::fma(gy, cy, Ops::mul(gx, cx)));
-        const V c = Ops::div(dot, Ops::add(len, tiny));
+        const V cos = Ops::div(dot, Ops::add(len, tiny));
+        // core::centred_dip.
+        const V gg = Ops::fma(gz, gz, Ops::fma(gy, gy, Ops::mul(gx, gx)));
+        const V c = Ops::fma(neg_ref, gg, cos);
         s1 = Ops::add(s1, c);
         s2 = Ops::fma(c, c, s2);
       }
@@ -68,7 +73,8 @@ void evaluate_lanes(const core::Genes* pop, uint32_t np, const core::Vec3f* x,
     Ops::store(sums[0], sse);
     Ops::store(sums[1], s1);
     Ops::store(sums[2], s2);
-    for (int l = 0; l < N; ++l) acc[i + l] = core::Accum{sums[0][l], sums[1][l], sums[2][l]};
+    for (int l = 0; l < N; ++l)
+      acc[i + l] = core::Accum{sums[0][l], sums[1][l], sums[2][l], sums[3][l]};
   }
   if (i < np) core::evaluate_population_scalar(pop + i, np - i, x, g, nx, acc + i);
 }

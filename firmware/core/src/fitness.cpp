@@ -22,7 +22,8 @@ void evaluate_population_scalar(const Genes* population, uint32_t count_populati
         const float len = __builtin_sqrtf(norm2(x));
         const float r = 1.0f - len;
         a.sse = __builtin_fmaf(r, r, a.sse);
-        const float dip = dip_cosine(x, len, Vec3f{gravity[s].x, gravity[s].y, gravity[s].z});
+        const Vec3f g{gravity[s].x, gravity[s].y, gravity[s].z};
+        const float dip = centred_dip(dip_cosine(x, len, g), g, a.ref);
         a.s1 = a.s1 + dip;
         a.s2 = __builtin_fmaf(dip, dip, a.s2);
       }
@@ -61,10 +62,29 @@ uint32_t dataset_gravity(const Dataset& data, float tolerance, Vec3f* out) {
 
 FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normalisation& norm,
                                float dip_weight, float accel_tolerance) {
+  // The reference: the dip cosine of the first sample with a gravity direction.
+  float ref = 0.0f;
+  if (accel_tolerance > 0.0f && data.acc_scale > 0.0f) {
+    const Coeffs c = coeffs_of(g);
+    const float inv_scale = 1.0f / norm.scale;
+    for (uint32_t s = 0; s < data.count; ++s) {
+      const Vec3f gdir = gravity_direction(data, s, accel_tolerance);
+      if (gdir.x == 0.0f && gdir.y == 0.0f && gdir.z == 0.0f) continue;
+      const Vec3f x = corrected(c, normalised(norm, inv_scale, data.samples[s]));
+      ref = dip_cosine(x, __builtin_sqrtf(norm2(x)), gdir);
+      break;
+    }
+  }
+  return dataset_fitness_centred(g, data, norm, dip_weight, accel_tolerance, ref);
+}
+
+FitnessSummary dataset_fitness_centred(const Genes& g, const Dataset& data,
+                                       const Normalisation& norm, float dip_weight,
+                                       float accel_tolerance, float dip_ref) {
   const Coeffs c = coeffs_of(g);
   const float inv_scale = 1.0f / norm.scale;
   const bool dip = accel_tolerance > 0.0f && data.acc_scale > 0.0f;
-  Accum a{0.0f, 0.0f, 0.0f};
+  Accum a{0.0f, 0.0f, 0.0f, dip_ref};
   float sum_abs = 0.0f;
   uint32_t n_gravity = 0;
   for (uint32_t s = 0; s < data.count; ++s) {
@@ -76,7 +96,7 @@ FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normal
     sum_abs = sum_abs + (r < 0.0f ? -r : r);
     if (dip) {
       const Vec3f gdir = gravity_direction(data, s, accel_tolerance);
-      const float d = dip_cosine(x, len, gdir);
+      const float d = centred_dip(dip_cosine(x, len, gdir), gdir, a.ref);
       a.s1 = a.s1 + d;
       a.s2 = __builtin_fmaf(d, d, a.s2);
       n_gravity += (gdir.x != 0.0f || gdir.y != 0.0f || gdir.z != 0.0f) ? 1u : 0u;
@@ -93,7 +113,7 @@ FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normal
   out.total = combined_fitness(a, n_gravity, dip_weight);
   if (n_gravity > 0) {
     const float ng = static_cast<float>(n_gravity);
-    out.dip_mean = a.s1 / ng;
+    out.dip_mean = a.ref + a.s1 / ng;
     const float var = (a.s2 - (a.s1 * a.s1) / ng) / ng;
     out.dip_spread = var > 0.0f ? __builtin_sqrtf(var) : 0.0f;
   }

@@ -182,7 +182,10 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
   pending_count_ = 0;
   dip_ = s.dip_weight > 0.0f && data.acc_scale > 0.0f;
   data_gravity_ = 0;
+  dip_ref_ = 0.0f;
   if (dip_) {
+    // The dip sums' reference (fitness.hpp, centred_dip): the mean dip cosine at the identity.
+    dip_ref_ = dataset_fitness(Genes{}, data, norm, 0.0f, s.accel_tolerance).dip_mean;
     for (uint32_t k = 0; k < data.count; ++k) {
       const Vec3f g = gravity_direction(data, k, s.accel_tolerance);
       data_gravity_ += (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1u : 0u;
@@ -235,7 +238,7 @@ void GaRun::draw_subset() {
 
 void GaRun::evaluate() {
   const uint32_t p = settings_.population;
-  for (uint32_t i = 0; i < p; ++i) acc_[i] = Accum{0.0f, 0.0f, 0.0f};
+  for (uint32_t i = 0; i < p; ++i) acc_[i] = Accum{0.0f, 0.0f, 0.0f, dip_ref_};
   evaluator_(pop_, p, samples_, dip_ ? gravity_ : nullptr, settings_.subset, acc_);
   for (uint32_t i = 0; i < p; ++i)
     fitness_[i] = combined_fitness(acc_[i], subset_gravity_, settings_.dip_weight);
@@ -373,7 +376,7 @@ void GaRun::breed() {
 // subset buffer; the evaluator continues each sum, so the result equals one sequential pass
 // (dataset_fitness). Overwrites samples_ and gravity_. count <= kMaxPopulation.
 void GaRun::full_fitness(const Genes* pop, uint32_t count, float* fitness) {
-  for (uint32_t i = 0; i < count; ++i) acc_[i] = Accum{0.0f, 0.0f, 0.0f};
+  for (uint32_t i = 0; i < count; ++i) acc_[i] = Accum{0.0f, 0.0f, 0.0f, dip_ref_};
   for (uint32_t first = 0; first < data_->count; first += kMaxSubset) {
     uint32_t n = data_->count - first;
     if (n > kMaxSubset) n = kMaxSubset;
@@ -451,8 +454,9 @@ Status GaRun::finish(GaResult& out) {
   out.norm = norm_;
   // Dip statistics are reported whenever the data have an accelerometer (the quality gates use
   // them), whether or not the GA minimised them.
-  out.fitness = dataset_fitness(out.genes, *data_, norm_, dip_ ? settings_.dip_weight : 0.0f,
-                                settings_.accel_tolerance);
+  out.fitness = dip_ ? dataset_fitness_centred(out.genes, *data_, norm_, settings_.dip_weight,
+                                               settings_.accel_tolerance, dip_ref_)
+                     : dataset_fitness(out.genes, *data_, norm_, 0.0f, settings_.accel_tolerance);
   out.generations = generation_;
   out.seed = settings_.seed;
   return check_solution(out.genes, *data_, norm_);

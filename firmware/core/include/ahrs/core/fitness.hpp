@@ -64,11 +64,22 @@ inline float dip_cosine(Vec3f x, float length, Vec3f g) {
   return dot / (length + 1e-30f);
 }
 
+// The dip cosine less a reference, d = c - ref, for a sample with a gravity direction; exactly 0
+// for a sample without one (g = 0), as c is. The spread s2 - s1²/n does not depend on ref, but its
+// rounding does: c is about sin(dip) (0.94 at 70°), so Σc² over 4096 samples is about 3600 and a
+// float spread of it keeps only a few digits, while d is a few hundredths and keeps them all.
+// (|g|² of a unit gravity direction is 1 within a rounding; the same for every individual.)
+inline float centred_dip(float c, Vec3f g, float ref) {
+  const float gg = __builtin_fmaf(g.z, g.z, __builtin_fmaf(g.y, g.y, g.x * g.x));
+  return __builtin_fmaf(-ref, gg, c);
+}
+
 // One individual's running sums over the samples evaluated so far.
 struct Accum {
   float sse;  // Σ r²        acc = fma(r, r, acc)
-  float s1;   // Σ c         s1 = s1 + c          (accelerometer term only)
-  float s2;   // Σ c²        s2 = fma(c, c, s2)   (accelerometer term only)
+  float s1;   // Σ d         s1 = s1 + d          (accelerometer term only)
+  float s2;   // Σ d²        s2 = fma(d, d, s2)   (accelerometer term only)
+  float ref = 0.0f;  // the reference of d = centred_dip(c, g, ref); set by the caller, unchanged
 };
 
 // The fitness from the sums: sse + weight·(s2 - s1²/n_gravity); just sse without the term.
@@ -121,7 +132,13 @@ struct FitnessSummary {
 
 // Magnitude term only (and dip statistics if tolerance > 0 and the dataset has an accelerometer;
 // `weight` only enters `total`).
+// The dip sums are centred on the dip cosine of the first sample with a gravity direction.
 FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normalisation& norm,
                                float dip_weight = 0.0f, float accel_tolerance = 0.0f);
+
+// The same with the dip sums centred on dip_ref (Accum::ref): the GA's own whole-dataset sums.
+FitnessSummary dataset_fitness_centred(const Genes& g, const Dataset& data,
+                                       const Normalisation& norm, float dip_weight,
+                                       float accel_tolerance, float dip_ref);
 
 }  // namespace ahrs::core

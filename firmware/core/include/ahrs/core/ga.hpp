@@ -184,6 +184,7 @@ class GaRun {
   bool dip_ = false;            // accelerometer term on (weight > 0 and the data have one)
   uint32_t subset_gravity_ = 0;  // samples of the current subset with a gravity direction
   uint32_t data_gravity_ = 0;    // samples of the whole dataset with a gravity direction
+  float dip_ref_ = 0.0f;         // reference of the centred dip sums (fitness.hpp)
   uint32_t until_mutation_ = 0;  // genes left before the next mutated one
   Genes archive_{};              // best elite scored on the whole dataset so far
   float archive_sse_ = 0.0f;
