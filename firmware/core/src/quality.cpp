@@ -21,22 +21,56 @@ constexpr float kSingularRatio = 1e3f;
 
 // The Jacobian row of one sample: ∂/∂gene of a function of X = (I - K)·d - ΔX whose gradient
 // with respect to X is w. ∂X/∂Δx_j = -e_j, ∂X/∂k_ij = -d_j·e_i (signs drop out of JᵀJ).
-void jacobian_row(const double w[3], const double d[3], double row[kGeneCount]) {
+void jacobian_row(const float w[3], const Vec3f& d, float row[kGeneCount]) {
   row[kDx0] = w[0];
   row[kDx1] = w[1];
   row[kDx2] = w[2];
-  row[kK00] = w[0] * d[0];
-  row[kK10] = w[1] * d[0];
-  row[kK11] = w[1] * d[1];
-  row[kK20] = w[2] * d[0];
-  row[kK21] = w[2] * d[1];
-  row[kK22] = w[2] * d[2];
+  row[kK00] = w[0] * d.x;
+  row[kK10] = w[1] * d.x;
+  row[kK11] = w[1] * d.y;
+  row[kK20] = w[2] * d.x;
+  row[kK21] = w[2] * d.y;
+  row[kK22] = w[2] * d.z;
 }
 
-void add_outer(double m[kGeneCount][kGeneCount], const double row[kGeneCount], double f) {
-  for (int i = 0; i < kGeneCount; ++i)
-    for (int j = 0; j <= i; ++j) m[i][j] += f * row[i] * row[j];
-}
+constexpr int kTriangle = kGeneCount * (kGeneCount + 1) / 2;  // 45 entries of a lower triangle
+constexpr uint32_t kBlock = 64;                                // samples per float block
+
+// Σ row·rowᵀ and Σ row, in float over blocks of kBlock samples (the board's FPU is single
+// precision; software double per product would cost ~1 s on 4096 samples), each block then
+// added into double: the float sums stay short, the total exact enough for a ratio.
+struct OuterSum {
+  double total[kTriangle] = {};
+  double sum[kGeneCount] = {};
+  float block[kTriangle] = {};
+  float block_sum[kGeneCount] = {};
+  uint32_t in_block = 0;
+  uint32_t count = 0;
+
+  void add(const float row[kGeneCount]) {
+    int k = 0;
+    for (int i = 0; i < kGeneCount; ++i) {
+      block_sum[i] += row[i];
+      for (int j = 0; j <= i; ++j) block[k++] += row[i] * row[j];
+    }
+    ++count;
+    if (++in_block == kBlock) flush();
+  }
+  void flush() {
+    for (int k = 0; k < kTriangle; ++k) {
+      total[k] += static_cast<double>(block[k]);
+      block[k] = 0.0f;
+    }
+    for (int i = 0; i < kGeneCount; ++i) {
+      sum[i] += static_cast<double>(block_sum[i]);
+      block_sum[i] = 0.0f;
+    }
+    in_block = 0;
+  }
+  double at(int i, int j) const {
+    return i >= j ? total[i * (i + 1) / 2 + j] : total[j * (j + 1) / 2 + i];
+  }
+};
 
 // Inverts the symmetric positive definite k×k matrix a in place (Gauss-Jordan without pivoting,
 // stable for SPD). False when a pivot is not positive.
@@ -193,32 +227,28 @@ Determination determination(const Genes& g, const Dataset& data, const Normalisa
     }
     if (count > 0) dip_mean = sum / static_cast<double>(count);
   }
-  // Lower triangles: magnitude rows, dip rows Σ g gᵀ and their sum (for the mean removal).
-  double jtj[kGeneCount][kGeneCount] = {};
-  double dip_jtj[kGeneCount][kGeneCount] = {};
-  double dip_sum[kGeneCount] = {};
-  uint32_t n_dip = 0;
+  OuterSum mag;  // magnitude rows
+  OuterSum dips;  // dip rows, and their sum for the removal of their mean
+  const float cbar = static_cast<float>(dip_mean);
   for (uint32_t s = 0; s < data.count; ++s) {
-    const Vec3f df = normalised(n, inv_scale, data.samples[s]);
-    const Vec3f xf = corrected(c, df);
-    const double d[3] = {df.x, df.y, df.z};
-    const double x[3] = {xf.x, xf.y, xf.z};
-    const double len2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-    if (!(len2 > 0.0)) continue;
-    const double len = static_cast<double>(__builtin_sqrtf(static_cast<float>(len2)));
-    const double u[3] = {x[0] / len, x[1] / len, x[2] / len};
-    double row[kGeneCount];
+    const Vec3f d = normalised(n, inv_scale, data.samples[s]);
+    const Vec3f x = corrected(c, d);
+    const float len = __builtin_sqrtf(norm2(x));
+    if (!(len > 0.0f)) continue;
+    const float u[3] = {x.x / len, x.y / len, x.z / len};
+    float row[kGeneCount];
     jacobian_row(u, d, row);
-    add_outer(jtj, row, 1.0);
+    mag.add(row);
     if (!dip) continue;
     const Vec3f gd = gravity_direction(data, s, accel_tolerance);
     if (gd.x == 0.0f && gd.y == 0.0f && gd.z == 0.0f) continue;
-    const double w[3] = {gd.x - dip_mean * u[0], gd.y - dip_mean * u[1], gd.z - dip_mean * u[2]};
+    const float w[3] = {gd.x - cbar * u[0], gd.y - cbar * u[1], gd.z - cbar * u[2]};
     jacobian_row(w, d, row);
-    add_outer(dip_jtj, row, 1.0);
-    for (int i = 0; i < kGeneCount; ++i) dip_sum[i] += row[i];
-    ++n_dip;
+    dips.add(row);
   }
+  mag.flush();
+  dips.flush();
+  const uint32_t n_dip = dips.count;
   // The masked sub-matrix: magnitude + λ·(dip rows about their mean), plus the ridge.
   int idx[kGeneCount];
   int k = 0;
@@ -228,10 +258,10 @@ Determination determination(const Genes& g, const Dataset& data, const Normalisa
   for (int p = 0; p < k; ++p) {
     for (int q = 0; q <= p; ++q) {
       const int i = idx[p], j = idx[q];
-      double v = jtj[i][j];
+      double v = mag.at(i, j);
       if (n_dip > 0)
         v += static_cast<double>(dip_weight) *
-             (dip_jtj[i][j] - dip_sum[i] * dip_sum[j] / static_cast<double>(n_dip));
+             (dips.at(i, j) - dips.sum[i] * dips.sum[j] / static_cast<double>(n_dip));
       a[p][q] = v;
       a[q][p] = v;
     }
