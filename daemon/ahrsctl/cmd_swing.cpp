@@ -21,6 +21,7 @@ struct SwingOptions {
   std::optional<double> declination;
   std::string nmea;
   std::string out;
+  bool manual = false;
 };
 
 std::string signed_deg(double v) {
@@ -79,6 +80,9 @@ int cmd_swing(const Globals& g, const SwingOptions& o) {
   if (!o.out.empty()) p["out"] = std::filesystem::absolute(o.out).lexically_normal().string();
   const bool terminal = ::isatty(STDIN_FILENO) != 0;
   p["interactive"] = terminal;
+  // --manual: the technician turns the board even on the emulator, whose turntable would
+  // otherwise do it (and then nobody would ever see a prompt).
+  p["use_turntable"] = !o.manual;
 
   Client c(g.socket);
   const ojson r = c.call("swing", p, [&](const ojson& e) {
@@ -136,6 +140,9 @@ void add_swing_commands(CLI::App& app, Registry& r) {
       ->check(CLI::Range(-180.0, 180.0));
   c->add_option("--nmea", o->nmea, "serial port of a reference compass speaking NMEA 0183 (HDG, HDM, HDT)");
   c->add_option("--out", o->out, "write swing.csv and swing.json into this directory");
+  c->add_flag("--manual", o->manual,
+              "the technician turns the board (a prompt per heading, Enter to go on) even when the "
+              "board has a turntable; needs a terminal on stdin, or --nmea");
   r.push_back({c, [o](const Globals& g) { return cmd_swing(g, *o); }});
 }
 

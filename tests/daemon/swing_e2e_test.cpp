@@ -1,10 +1,21 @@
 // ahrsctl swing end to end: the real ahrs-emu (its turntable and its NMEA reference compass),
 // ahrsd and ahrsctl. The emulator runs at x20 and the swings settle for 1 s of device time, so a
 // swing of eight headings takes a few seconds of wall time.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <sstream>
 
 #include "harness.hpp"
 
@@ -24,6 +35,114 @@ std::vector<std::string> swing_args(std::vector<std::string> more = {}) {
   a.insert(a.end(), more.begin(), more.end());
   return a;
 }
+
+// ahrsctl with stdin, stdout and stderr on a pseudo-terminal, as a technician at a terminal
+// runs it: isatty() is true, the prompts (stderr) and the table (stdout) both reach the screen.
+// The child is a session leader (the pty is its controlling terminal) and so its own process
+// group, killed by the destructor; PR_SET_PDEATHSIG covers a crashing test.
+class PtyCtl {
+ public:
+  PtyCtl(const std::string& socket, const std::vector<std::string>& args) {
+    master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
+    if (master_ < 0 || ::grantpt(master_) != 0 || ::unlockpt(master_) != 0)
+      throw HarnessError("cannot open a pseudo-terminal");
+    const std::string slave = ::ptsname(master_);
+    std::vector<std::string> argv{AHRSCTL_BIN, "--socket", socket};
+    argv.insert(argv.end(), args.begin(), args.end());
+    std::vector<char*> cargs;
+    for (auto& a : argv) cargs.push_back(a.data());
+    cargs.push_back(nullptr);
+    const pid_t parent = ::getpid();
+    pid_ = ::fork();
+    if (pid_ < 0) throw HarnessError("fork failed");
+    if (pid_ == 0) {
+      ::setsid();
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) ::_exit(127);
+      const int fd = ::open(slave.c_str(), O_RDWR);  // a session leader's first tty: its terminal
+      if (fd < 0) ::_exit(126);
+      ::dup2(fd, 0);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      if (fd > 2) ::close(fd);
+      ::execv(cargs[0], cargs.data());
+      ::_exit(127);
+    }
+  }
+  ~PtyCtl() {
+    if (!reaped_) {
+      ::kill(-pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+    ::close(master_);
+  }
+  PtyCtl(const PtyCtl&) = delete;
+  PtyCtl& operator=(const PtyCtl&) = delete;
+
+  // Reads until `text` appears after the previous match; what came up to the end of it.
+  // Throws after timeout_s, or if ahrsctl closed the terminal first, with what it printed.
+  std::string read_until(const std::string& text, double timeout_s) {
+    const auto t0 = Clock::now();
+    for (;;) {
+      const size_t at = seen_.find(text, pos_);
+      if (at != std::string::npos) {
+        std::string got = seen_.substr(pos_, at + text.size() - pos_);
+        pos_ = at + text.size();
+        return got;
+      }
+      const double left = timeout_s - seconds_since(t0);
+      if (read_some(left) <= 0)
+        throw HarnessError("ahrsctl printed no '" + text + "'; the terminal showed: " + seen_.substr(pos_));
+    }
+  }
+  // What the terminal shows within the next `seconds` (the deadline is the test's, not ahrsctl's).
+  std::string read_for(double seconds) {
+    const auto t0 = Clock::now();
+    const size_t from = seen_.size();
+    for (double left = seconds; left > 0; left = seconds - seconds_since(t0))
+      if (read_some(left) < 0) break;
+    return seen_.substr(from);
+  }
+  void type(const std::string& keys) {
+    if (::write(master_, keys.data(), keys.size()) != static_cast<ssize_t>(keys.size()))
+      throw HarnessError("cannot type on the pseudo-terminal");
+  }
+  // Reads until ahrsctl closes the terminal, then its exit code (or -signal).
+  int finish(double timeout_s) {
+    const auto t0 = Clock::now();
+    while (read_some(timeout_s - seconds_since(t0)) >= 0)
+      if (seconds_since(t0) > timeout_s)
+        throw HarnessError("ahrsctl still running after " + std::to_string(timeout_s) + " s; the terminal showed: " + seen_);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    reaped_ = true;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  }
+  const std::string& screen() const { return seen_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  // 1: read something; 0: nothing within timeout_s; -1: every slave fd is closed (EIO on Linux).
+  int read_some(double timeout_s) {
+    if (timeout_s <= 0) return 0;
+    pollfd p{master_, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(timeout_s * 1000) + 1) <= 0) return 0;
+    char b[4096];
+    const ssize_t n = ::read(master_, b, sizeof b);
+    if (n <= 0) return -1;
+    seen_.append(b, static_cast<size_t>(n));
+    return 1;
+  }
+
+  int master_ = -1;
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+  std::string seen_;
+  size_t pos_ = 0;
+};
 
 json read_json(const std::string& path) {
   std::ifstream in(path);
@@ -198,6 +317,74 @@ TEST(SwingE2E, NmeaReferenceCompass) {
   EXPECT_NE(none["error"]["message"].get<std::string>().find("no swing is running"), std::string::npos);
 }
 
+// Issue 7: `swing --manual` on a terminal, as a technician runs it. The emulator has a turntable,
+// so only --manual brings the prompts. The board is held still at 0° and never turned: every row
+// reads about the same heading and the uncalibrated board fails.
+TEST(SwingE2E, ManualSwingPromptsOnTheTerminal) {
+  TempDir dir("swing-manual");
+  Emulator emu(dir, "board", swing_emu("EMU-SW5"));
+  Daemon d(dir, {emu.link()});
+  // Else the emulator's calibration manoeuvre tumbles the board and it is never still.
+  ASSERT_EQ(d.ctl({"turntable", "--heading", "0"}).code, 0);
+  const std::string out = dir / "out";
+  PtyCtl ctl(d.socket(), {"swing", "--manual", "--settle", "0.5", "--average", "10", "--out", out});
+  // The prompt writes the heading as 035.0°, the row as 35.0°.
+  const char* prompted[8] = {"350.0", "035.0", "080.0", "125.0", "170.0", "215.0", "260.0", "305.0"};
+  const char* rows[8] = {"350.0", "35.0", "80.0", "125.0", "170.0", "215.0", "260.0", "305.0"};
+  for (int i = 0; i < 8; ++i) {
+    const std::string n = "swing " + std::to_string(i + 1) + "/8: ";
+    const std::string prompt = n + "turn the board to " + prompted[i] + "°, then press Enter";
+    const std::string got = ctl.read_until(prompt, 15);
+    const std::string before = got.substr(0, got.size() - prompt.size());
+    EXPECT_EQ(before.find("press Enter"), std::string::npos) << "another prompt before " << prompt << ": " << before;
+    if (i == 0) {
+      // It waits for the Enter: one entry takes ~30 ms of wall time at x20, so in 0.5 s an
+      // ahrsctl that did not wait would have printed the next rows.
+      const std::string idle = ctl.read_for(0.5);
+      EXPECT_EQ(idle.find("swing 1/8: reference"), std::string::npos) << idle;
+      EXPECT_EQ(idle.find("swing 2/8"), std::string::npos) << idle;
+    }
+    ctl.type("\n");
+    ctl.read_until(n + "reference " + rows[i] + "°", 15);
+  }
+  EXPECT_EQ(ctl.finish(15), 1) << ctl.screen();
+  const std::string screen = ctl.screen();
+  EXPECT_EQ(screen.find("swing 9/"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("compass swing of EMU-SW5: 8 headings, reference table, moved by technician"
+                        " (board not calibrated)"),
+            std::string::npos)
+      << screen;
+  EXPECT_NE(screen.find("limits RMS 1°, max 3°: FAIL"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("swing: FAIL: RMS"), std::string::npos) << screen;
+
+  // The printed table is the swing's result (swing.json in --out), row by row.
+  const json s = read_json(out + "/swing.json");
+  expect_rows_consistent(s);
+  EXPECT_EQ(s["moved_by"], "technician");
+  EXPECT_FALSE(s["pass"].get<bool>());
+  EXPECT_GT(s["rms"].get<double>(), 10.0);
+  const size_t head = screen.find("error °");
+  ASSERT_NE(head, std::string::npos) << screen;
+  std::istringstream lines(screen.substr(screen.find('\n', head) + 1));
+  std::string line;
+  for (size_t i = 0; i < 8; ++i) {
+    ASSERT_TRUE(std::getline(lines, line)) << screen;
+    int index = 0;
+    double ref = 0, ahrs = 0, err = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d %lf %lf %lf", &index, &ref, &ahrs, &err), 4) << line;
+    const json& r = s["rows"][i];
+    EXPECT_EQ(index, static_cast<int>(i) + 1);
+    EXPECT_NEAR(ref, r["reference"].get<double>(), 0.05) << line;
+    EXPECT_NEAR(ahrs, r["heading"].get<double>(), 0.05) << line;
+    EXPECT_NEAR(err, r["error"].get<double>(), 0.005) << line;
+    // Not turned: the heading of row 0 at every row. 10 averaged samples of the uncalibrated
+    // board differ by ~0.1° row to row (measured, at most 0.23° in three runs); a turn is ≥ 45°.
+    double dh = r["heading"].get<double>() - s["rows"][0]["heading"].get<double>();
+    dh -= 360.0 * std::round(dh / 360.0);
+    EXPECT_LT(std::abs(dh), 1.0) << line;
+  }
+}
+
 TEST(SwingE2E, BadInputIsRefusedBeforeAnythingMoves) {
   TempDir dir("swing-bad");
   Emulator emu(dir, "board", swing_emu("EMU-SW4"));
@@ -223,12 +410,16 @@ TEST(SwingE2E, BadInputIsRefusedBeforeAnythingMoves) {
   EXPECT_FALSE(nobody["ok"].get<bool>());
   EXPECT_NE(nobody["error"]["message"].get<std::string>().find("nobody can turn the board"), std::string::npos)
       << nobody.dump();
+  // --manual without a terminal (stdin is /dev/null here) and without --nmea: the same.
+  const CtlResult manual = d.ctl({"swing", "--manual"});
+  EXPECT_EQ(manual.code, 1);
+  EXPECT_NE(manual.err.find("nobody can turn the board"), std::string::npos) << manual.err;
   const CtlResult lim = d.ctl({"swing", "--limits", "rms=fast"});
   EXPECT_EQ(lim.code, 2);
   EXPECT_NE(lim.err.find("--limits"), std::string::npos) << lim.err;
   const CtlResult help = d.ctl({"swing", "--help"});
   EXPECT_EQ(help.code, 0);
-  for (const char* opt : {"--reference", "--settle", "--average", "--limits", "--declination", "--nmea", "--out"})
+  for (const char* opt : {"--reference", "--settle", "--average", "--limits", "--declination", "--nmea", "--out", "--manual"})
     EXPECT_NE(help.out.find(opt), std::string::npos) << opt;
 }
 
