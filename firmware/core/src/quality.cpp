@@ -306,14 +306,15 @@ GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
       return v;
     }
   validity_gates(g, gene_mask, v);
-  // The core's own check also finds every sample corrected towards one point.
-  if (check_solution(g, data, n) == Status::degenerate_solution) fail(v, Gate::degenerate);
   f.coverage.cells = dataset_cells(data, n);
   f.coverage.share = coverage_share(f.coverage.cells);
   f.coverage.det = determination(g, data, n, gene_mask, limits.determination_max, dip_weight,
                                  accel_tolerance);
   uint32_t detail = 0;
   if (!covered(f.coverage, limits, detail)) fail(v, Gate::coverage, detail);
+  // The core's own check also finds every sample corrected towards one point: after coverage,
+  // since that collapse is what a fit on data that do not determine it tends to end in.
+  if (check_solution(g, data, n) == Status::degenerate_solution) fail(v, Gate::degenerate);
   bound_gates(g, limits, v);
 
   // Statistics of the corrected samples: mean radius, rms, dip (from the fitness summary, the

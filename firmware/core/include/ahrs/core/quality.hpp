@@ -116,10 +116,12 @@ struct GateVerdict {
   QualityFigures figures{};
 };
 
-// Gates checked in this order, the first failure reported: mirror and degenerate (the solution
+// Gates checked in this order, the first failure reported: mirror and degenerate from the genes
+// alone (a diagonal of I - K not positive or near 0, a gene outside the mask not 0: the solution
 // itself is invalid), then the root cause of most bad fits, coverage (a fit on data that do not
-// determine it is refused for coverage, whatever else is wrong with it), then gain_range,
-// off_diagonal, field_radius, residual, dip_spread.
+// determine it is refused for coverage, whatever else is wrong with it), then degenerate from
+// the data (every sample corrected towards one point), gain_range, off_diagonal, field_radius,
+// residual, dip_spread.
 // Genes outside gene_mask must be 0 (else degenerate, detail = gene). A reduced model (none of
 // Δx2, k20, k21, k22 fitted) determines no vertical: only the field radius maximum applies to it
 // and no dip spread. dip_weight and
