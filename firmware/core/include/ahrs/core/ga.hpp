@@ -7,8 +7,8 @@
 //    evaluates every individual's fitness F on them (fitness.hpp). The draw is stratified: the
 //    dataset (in collection order, so in manoeuvre order) is cut into `subset` equal runs and one
 //    sample is drawn from each. Every sample is still as likely as any other, the subset needs no
-//    check for repeats, and it spreads over the whole manoeuvre, which lowers the variance of the
-//    subset fitness (bench/README.md);
+//    check for repeats, and it spreads over the whole manoeuvre (stratified sampling with
+//    proportional allocation: its subset fitness varies no more than a simple random draw's);
 //  - the `elite` best pass unchanged; the rest are children of parents chosen by roulette wheel
 //    (probability proportional to F_worst - F_i, "fitness windowing", since F is minimised and
 //    roulette needs weights that grow with quality) or, optionally, by tournament;
