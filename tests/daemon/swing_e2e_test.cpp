@@ -227,6 +227,29 @@ TEST(SwingE2E, UncalibratedRouvFailsAndPassesAfterOnDeviceCalibration) {
   EXPECT_NE(human.out.find("reference"), std::string::npos) << human.out;
 }
 
+// Issue 9: a vehicle that cannot tumble (pitch and roll within ±30°). The magnitude-only fit is
+// refused by the coverage gate and nothing is applied; with the accelerometer term the board's
+// calibration passes the compass swing within 1° RMS.
+TEST(SwingE2E, VehicleWithinThirtyDegreesPassesWithTheAccelerometerTerm) {
+  TempDir dir("swing-vehicle");
+  Emulator emu(dir, "board", swing_emu("EMU-SW9", {"--envelope", "30"}));
+  Daemon d(dir, {emu.link()});
+  const CtlResult refused = d.ctl({"--json", "calibrate", "--on-device", "--seed", "7",
+                                   "--generations", "1500"});
+  EXPECT_EQ(refused.code, 1) << refused.out;
+  EXPECT_NE(refused.err.find("cover too little of the sphere"), std::string::npos) << refused.err;
+  const CtlResult cal = d.ctl({"--json", "calibrate", "--on-device", "--seed", "7",
+                               "--generations", "1500", "--accelerometer", "64"});
+  ASSERT_EQ(cal.code, 0) << cal.err;
+  const CtlResult sw = d.ctl(swing_args({"--average", "50"}));
+  ASSERT_EQ(sw.code, 0) << sw.err << sw.out;
+  const json s = sw.doc();
+  expect_rows_consistent(s);
+  EXPECT_TRUE(s["calibrated"].get<bool>());
+  EXPECT_TRUE(s["pass"].get<bool>());
+  EXPECT_LT(s["rms"].get<double>(), 1.0);
+}
+
 TEST(SwingE2E, MountYawShowsAsTheIndexError) {
   TempDir dir("swing-yaw");
   Emulator emu(dir, "board", swing_emu("EMU-SW2", {"--mount-yaw", "2"}));
