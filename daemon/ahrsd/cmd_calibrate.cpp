@@ -43,9 +43,17 @@ core::GaSettings ga_request(CommandContext& ctx, uint32_t samples) {
   if (g.subset > samples)
     throw CommandError("bad_parameter", "calibrate: subset " + std::to_string(g.subset) +
                                             " is larger than samples " + std::to_string(samples));
+  if (g.elite + 2 > g.population)
+    throw CommandError("bad_parameter", "calibrate: elite " + std::to_string(g.elite) +
+                                            " must be at most population - 2 (" +
+                                            std::to_string(g.population - 2) + ")");
+  if (g.generations < g.archive_interval)
+    throw CommandError("bad_parameter", "calibrate: generations " +
+                                            std::to_string(g.generations) +
+                                            " must be at least the archive interval (" +
+                                            std::to_string(g.archive_interval) + ")");
   if (core::validate(g) != core::Status::ok)
-    throw CommandError("bad_parameter", "calibrate: the GA settings are out of range "
-                                        "(elite must be at most population - 2)");
+    throw CommandError("bad_parameter", "calibrate: the GA settings are out of range");
   return g;
 }
 
