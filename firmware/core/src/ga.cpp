@@ -39,21 +39,6 @@ struct SpreadAcc {
   }
 };
 
-// Uniform integer in [0, bound) from 16 random bits, 1 <= bound <= 65536, without bias: Lemire's
-// multiply-and-shift on 16 bits; a rejected value is replaced by the top half of a fresh draw.
-inline uint32_t below16(Pcg32& rng, uint32_t r16, uint32_t bound) {
-  uint32_t m = r16 * bound;
-  uint32_t low = m & 0xFFFFu;
-  if (low < bound) [[unlikely]] {
-    const uint32_t threshold = (65536u - bound) % bound;
-    while (low < threshold) {
-      m = (rng.next() >> 16) * bound;
-      low = m & 0xFFFFu;
-    }
-  }
-  return m >> 16;
-}
-
 // The first i < Span with r < w[i], for non-decreasing w whose last entry exceeds r: a branch-free
 // binary search with the span known at compile time, so the loop unrolls.
 template <uint32_t Span>

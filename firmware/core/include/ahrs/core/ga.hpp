@@ -155,7 +155,10 @@ class GaRun {
     gravity_table_ = gravity;
   }
 
- private:
+ protected:
+  // Protected, not private, for one reason: the host's fast engine (daemon/fastga, engine.hpp)
+  // derives from GaRun and runs the same state through its own vectorised generation loop,
+  // bit-identical to step(). Nothing is virtual, so the board pays nothing for it.
   void draw_subset();
   void evaluate();
   void full_fitness(const Genes* pop, uint32_t count, float* fitness);

@@ -49,4 +49,21 @@ class Pcg32 {
   uint64_t inc_;
 };
 
+// Uniform integer in [0, bound) from 16 random bits, 1 <= bound <= 65536, without bias: Lemire's
+// multiply-and-shift on 16 bits; a rejected value is replaced by the top half of a fresh draw.
+// In this header because the host's fast engine (daemon/fastga) must consume the stream exactly
+// as the GA does.
+constexpr uint32_t below16(Pcg32& rng, uint32_t r16, uint32_t bound) {
+  uint32_t m = r16 * bound;
+  uint32_t low = m & 0xFFFFu;
+  if (low < bound) [[unlikely]] {
+    const uint32_t threshold = (65536u - bound) % bound;
+    while (low < threshold) {
+      m = (rng.next() >> 16) * bound;
+      low = m & 0xFFFFu;
+    }
+  }
+  return m >> 16;
+}
+
 }  // namespace ahrs::core
