@@ -7,6 +7,9 @@
 //   <isa>_table    the fastest host paths: the board's GA loop with a vectorised evaluator and the
 //                  precomputed table of normalised samples; bit-identical to board_scalar
 //                  (tests/fastga).
+//   engine_avx512  the host's own generation loop (daemon/fastga engine.hpp): the same GaRun
+//                  state and decisions, the bookkeeping vectorised too; bit-identical to
+//                  board_scalar (tests/fastga).
 //   bookkeeping_only  the GA loop with an evaluator that computes nothing: the floor under any
 //                  evaluator, since the bookkeeping is the same serial code on every path.
 // Counters: residuals/s counts the 15.36 M search residuals of the paper's figure; `ratio` is
@@ -57,7 +60,7 @@ const test::PaperData& data() {
 }
 
 void run(benchmark::State& state, const std::string& name, core::PopulationEvaluator e,
-         bool table) {
+         bool table, bool engine) {
   const core::Dataset& d = *data().data;
   core::Normalisation n{};
   if (core::normalise_sphere_fit(d, n) != core::Status::ok) {
@@ -68,6 +71,11 @@ void run(benchmark::State& state, const std::string& name, core::PopulationEvalu
   fastga::RunOptions o;
   o.evaluator = {name.c_str(), e};
   o.sample_table = table;
+  o.engine = engine;
+  if (engine && !fastga::uses_engine(s, o)) {
+    state.SkipWithError("the engine needs AVX-512F");
+    return;
+  }
   core::GaResult r{};
   for (auto _ : state) {
     if (fastga::run_ga(d, n, s, r, o) != core::Status::ok) {
@@ -106,18 +114,21 @@ class RatioReporter : public benchmark::ConsoleReporter {
 
 int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("paper_preset/direct_scalar", run, "direct", evaluate_direct,
-                               false)->Unit(benchmark::kMillisecond);
+                               false, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("paper_preset/board_scalar", run, "scalar",
-                               core::evaluate_population_scalar, false)
+                               core::evaluate_population_scalar, false, false)
       ->Unit(benchmark::kMillisecond);
   for (const auto& e : fastga::available_evaluators()) {
     if (std::string(e.name) == "scalar") continue;
     benchmark::RegisterBenchmark(("paper_preset/" + std::string(e.name) + "_table").c_str(), run,
-                                 e.name, e.function, true)
+                                 e.name, e.function, true, false)
         ->Unit(benchmark::kMillisecond);
   }
+  if (fastga::uses_engine(core::preset_paper(), fastga::RunOptions{}))
+    benchmark::RegisterBenchmark("paper_preset/engine_avx512", run, "engine", nullptr, true, true)
+        ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("paper_preset/bookkeeping_only", run, "none", evaluate_nothing,
-                               true)
+                               true, false)
       ->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   RatioReporter reporter;

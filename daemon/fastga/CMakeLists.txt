@@ -1,10 +1,12 @@
 # The host's fast, bit-identical GA (vectorised evaluators + feature table on top of ahrs_core).
 # Each evaluator is compiled for its own instruction set and chosen at run time, so the binaries
 # still run on any x86-64.
-add_library(ahrs_fastga STATIC src/fastga.cpp src/evaluator_avx2.cpp src/evaluator_avx512.cpp)
+add_library(ahrs_fastga STATIC src/fastga.cpp src/evaluator_avx2.cpp src/evaluator_avx512.cpp
+  src/engine_avx512.cpp)
 target_include_directories(ahrs_fastga PUBLIC include)
 target_link_libraries(ahrs_fastga PUBLIC ahrs_core)
 # As in the core: the square root is the instruction, with no errno branch; no result changes.
 target_compile_options(ahrs_fastga PRIVATE -fno-math-errno)
 set_source_files_properties(src/evaluator_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
-set_source_files_properties(src/evaluator_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f")
+set_source_files_properties(src/evaluator_avx512.cpp src/engine_avx512.cpp
+  PROPERTIES COMPILE_OPTIONS "-mavx512f")

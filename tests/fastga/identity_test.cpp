@@ -49,6 +49,44 @@ std::vector<Case> cases() {
   dip_odd.dip_weight = 3.0f;
   dip_odd.accel_tolerance = 0.05f;
   out.push_back({"dip-odd", dip_odd});
+  // For the engine (daemon/fastga engine.hpp, at most 32 bred): an odd population whose last
+  // child is bred and dropped, an odd elite, a subset that is the whole dataset, no mutation,
+  // always and never crossover, a reduced gene mask, the accelerometer term on all of these.
+  core::GaSettings odd31 = paper;
+  odd31.population = 31;
+  odd31.elite = 3;
+  odd31.seed = 31;
+  out.push_back({"odd31", odd31});
+  core::GaSettings small = paper;
+  small.population = 7;
+  small.elite = 1;
+  small.subset = 256;  // data set 4 has 256 samples: the subset is the whole set there
+  small.seed = 5;
+  out.push_back({"small-all", small});
+  core::GaSettings no_mutation = paper;
+  no_mutation.mutation_probability = 0.0f;
+  no_mutation.crossover_probability = 1.0f;
+  no_mutation.seed = 77;
+  out.push_back({"no-mutation", no_mutation});
+  core::GaSettings masked = paper;
+  masked.crossover_probability = 0.0f;
+  masked.gene_mask = (1u << core::kDx0) | (1u << core::kDx1) | (1u << core::kK00) |
+                     (1u << core::kK10) | (1u << core::kK11);
+  masked.mutation_probability = 0.3f;
+  masked.seed = 8;
+  out.push_back({"masked", masked});
+  core::GaSettings dip31 = odd31;
+  dip31.dip_weight = 2.0f;
+  dip31.seed = 3131;
+  out.push_back({"dip-odd31", dip31});
+  // Bounds so tight that every individual scores the same: the roulette total is 0, and the
+  // engine must hand those generations to GaRun's own breeding (it draws differently there).
+  core::GaSettings flat = paper;
+  flat.generations = 60;
+  flat.bounds = core::GeneBounds{1e-30f, 1e-30f, 1e-30f};
+  flat.elite = 0;  // else the identity, first of equals, is kept and the result hides the draws
+  flat.seed = 4;
+  out.push_back({"flat", flat});
   return out;
 }
 
@@ -71,8 +109,8 @@ void add_accelerometer(core::Dataset& d, uint64_t seed) {
 TEST(FastGa, EveryEvaluatorGivesTheBoardsBits) {
   const auto evaluators = fastga::available_evaluators();
   ASSERT_GE(evaluators.size(), 1u);
-  for (uint64_t data_seed : {1u, 2u, 3u}) {
-    auto d = test::paper_data(data_seed, data_seed == 3 ? 1000 : 4096);
+  for (uint64_t data_seed : {1u, 2u, 3u, 4u}) {
+    auto d = test::paper_data(data_seed, data_seed == 3 ? 1000 : data_seed == 4 ? 256 : 4096);
     add_accelerometer(*d.data, data_seed);
     core::Normalisation n{};
     ASSERT_EQ(core::normalise_sphere_fit(*d.data, n), core::Status::ok);
@@ -87,15 +125,20 @@ TEST(FastGa, EveryEvaluatorGivesTheBoardsBits) {
         ASSERT_EQ(ga->finish(ref), core::Status::ok) << c.name;
       }
       for (const auto& e : evaluators) {
-        for (bool table : {false, true}) {
+        for (int path = 0; path < 3; ++path) {  // no table, table, table and engine
+          const bool table = path > 0;
           core::GaResult got{};
           fastga::RunOptions o;
           o.evaluator = e;
           o.sample_table = table;
+          o.engine = path == 2;
+          // The engine replaces the evaluator for the search: once is enough.
+          if (o.engine && (&e != &evaluators.back() || !fastga::uses_engine(c.settings, o)))
+            continue;
           ASSERT_EQ(fastga::run_ga(*d.data, n, c.settings, got, o), core::Status::ok);
           const std::string what = std::string(c.name) + "/" + e.name +
-                                   (table ? "/table" : "") + "/data" +
-                                   std::to_string(data_seed);
+                                   (table ? "/table" : "") + (o.engine ? "/engine" : "") +
+                                   "/data" + std::to_string(data_seed);
           EXPECT_EQ(std::memcmp(&got.genes, &ref.genes, sizeof ref.genes), 0) << what;
           EXPECT_EQ(std::memcmp(&got.norm, &ref.norm, sizeof ref.norm), 0) << what;
           EXPECT_EQ(std::memcmp(&got.fitness, &ref.fitness, sizeof ref.fitness), 0) << what;

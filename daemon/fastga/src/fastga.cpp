@@ -1,5 +1,6 @@
 #include "ahrs/fastga/fastga.hpp"
 
+#include "engine.hpp"
 #include "lanes.hpp"
 
 namespace ahrs::fastga {
@@ -17,6 +18,22 @@ std::vector<Evaluator> available_evaluators() {
 
 Evaluator fastest_evaluator() { return available_evaluators().back(); }
 
+namespace {
+bool cpu_has_avx512f() {
+#if defined(__x86_64__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f");
+#else
+  return false;
+#endif
+}
+}  // namespace
+
+bool uses_engine(const core::GaSettings& settings, const RunOptions& options) {
+  static const bool avx512 = cpu_has_avx512f();
+  return options.engine && options.sample_table && avx512 && detail::engine_supports(settings);
+}
+
 core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,
                     const core::GaSettings& settings, core::GaResult& out,
                     const RunOptions& options) {
@@ -29,6 +46,9 @@ core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,
       gravity.resize(data.count);
       core::dataset_gravity(data, settings.accel_tolerance, gravity.data());
     }
+    if (uses_engine(settings, options))
+      return detail::run_engine_avx512(data, norm, settings, field.data(),
+                                       gravity.empty() ? nullptr : gravity.data(), out);
     run->set_sample_table(field.data(), gravity.empty() ? nullptr : gravity.data());
   }
   run->set_evaluator(options.evaluator.function);

@@ -1,8 +1,9 @@
 // The host's fast GA: the board's GA (ahrs_core) with a vectorised population evaluator and a
-// precomputed table of normalised samples. Bit-identical to the board by construction: the GA loop, the PRNG
-// and every decision are the core's own code, and the evaluators compute each individual in its
-// own vector lane with exactly the scalar sequence of IEEE operations (the same fused
-// multiply-adds, no reordering).
+// precomputed table of normalised samples, and where the CPU allows, the engine: the same GaRun
+// state run through a vectorised generation loop that takes GaRun's decisions in GaRun's order.
+// Bit-identical to the board: the PRNG, start() and finish() are the core's own code, and every
+// vector lane runs exactly the scalar sequence of IEEE operations (the same fused multiply-adds,
+// no reordering).
 // tests/fastga asserts the identity over several seeds and presets.
 #pragma once
 #include <memory>
@@ -28,7 +29,14 @@ Evaluator fastest_evaluator();
 struct RunOptions {
   Evaluator evaluator = fastest_evaluator();
   bool sample_table = true;  // normalise every sample once instead of per generation
+  // The host's own generation loop (src/engine.hpp) where it can run: AVX-512F, the sample
+  // table, roulette selection, at most 32 individuals bred. It replaces `evaluator` for the
+  // search; elsewhere, or when false, the core's GaRun::step runs with `evaluator`.
+  bool engine = true;
 };
+
+// Whether run_ga with these options and settings runs the engine.
+bool uses_engine(const core::GaSettings& settings, const RunOptions& options);
 
 // Runs a whole GA on the host; the result is bit-identical to the board's for the same inputs.
 [[nodiscard]] core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,

@@ -42,7 +42,11 @@ class Pcg32 {
   constexpr float unit() { return static_cast<float>(next() >> 8) * 0x1.0p-24f; }
 
   // Uniform float in [-1, 1) on a 2^-23 grid; exact for the same reason.
-  constexpr float symmetric() { return static_cast<float>(next() >> 8) * 0x1.0p-23f - 1.0f; }
+  constexpr float symmetric() { return symmetric_of(next()); }
+  // The same from a number already drawn (the host's engine draws ahead).
+  static constexpr float symmetric_of(uint32_t r) {
+    return static_cast<float>(r >> 8) * 0x1.0p-23f - 1.0f;
+  }
 
  private:
   uint64_t state_;

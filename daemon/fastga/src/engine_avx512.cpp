@@ -1,0 +1,455 @@
+// Compiled with -mavx512f; called only after a runtime check (fastga.cpp). See engine.hpp.
+//
+// Every statement that touches the PRNG mirrors one in core/src/ga.cpp, in the same order;
+// every float operation on a gene or a fitness is the scalar one, lane by lane. Where the
+// engine would have to take a decision GaRun takes differently (a NaN fitness, a roulette whose
+// total is not a positive finite number), it hands that generation to GaRun's own code.
+#include <immintrin.h>
+
+#include <cstring>
+#include <memory>
+
+#include "engine.hpp"
+#include "lanes.hpp"
+
+namespace ahrs::fastga::detail {
+namespace {
+
+constexpr uint32_t kLanes = 32;  // two registers of 16 floats
+constexpr uint32_t kNoCut = core::kGeneCount;  // a crossover cut that swaps nothing
+
+using V = __m512;
+using VI = __m512i;
+
+V sqrt_v(V a) { return _mm512_mask_sqrt_ps(a, static_cast<__mmask16>(0xFFFF), a); }
+V neg_v(V a) {  // a sign flip, as the scalar unary minus
+  return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a),
+                                              _mm512_set1_epi32(static_cast<int>(0x80000000u))));
+}
+
+// GCC 12's unmasked forms of these start from an "undefined" vector that trips
+// -Wmaybe-uninitialized; the masked forms with every lane set are the same instructions.
+constexpr __mmask16 kAll = 0xFFFF;
+V max_v(V a, V b) { return _mm512_mask_max_ps(a, kAll, a, b); }
+V min_v(V a, V b) { return _mm512_mask_min_ps(a, kAll, a, b); }
+
+// The largest (smallest) of the lanes in `mask` of two registers; no NaN among them. The lanes
+// left out count as -inf (+inf).
+template <bool Max>
+float reduce(V lo, V hi, uint32_t mask) {
+  const V fill = _mm512_set1_ps(Max ? -__builtin_inff() : __builtin_inff());
+  lo = _mm512_mask_blend_ps(static_cast<__mmask16>(mask), fill, lo);
+  hi = _mm512_mask_blend_ps(static_cast<__mmask16>(mask >> 16), fill, hi);
+  V v = Max ? max_v(lo, hi) : min_v(lo, hi);
+  for (int k : {8, 4, 2, 1}) {
+    const VI swap = _mm512_xor_si512(
+        _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+        _mm512_set1_epi32(k));
+    const V w = _mm512_permutex2var_ps(v, swap, v);
+    v = Max ? max_v(v, w) : min_v(v, w);
+  }
+  return _mm512_cvtss_f32(v);
+}
+
+class Engine : public core::GaRun {
+ public:
+  Engine();
+  [[nodiscard]] core::Status run(const core::Dataset& data, const core::Normalisation& norm,
+                                 const core::GaSettings& s, const core::Vec3f* field,
+                                 const core::Vec3f* gravity, core::GaResult& out);
+
+ private:
+  void load_rows();   // pop_ -> rows_
+  void store_rows();  // rows_ -> pop_
+  void draw_picks();
+  void evaluate_rows();
+  void rank_rows();
+  void breed_rows();
+  void archive_best();
+  uint32_t draw_gap(core::Pcg32& rng) const;
+
+  // The population gene by gene: rows_[j][i] is gene j of individual i.
+  alignas(64) float rows_[core::kGeneCount][kLanes];
+  alignas(64) float bred_[core::kGeneCount][kLanes];
+  alignas(64) float fit_[kLanes];
+  // This generation's draws, per child lane: roulette numbers, crossover cut, mutations.
+  alignas(64) uint32_t r16_[kLanes];
+  alignas(64) uint32_t cut_[kLanes];
+  alignas(64) int32_t partner_[kLanes];  // the lane bred with this one (itself for the elite)
+  alignas(64) uint32_t elite_parent_[kLanes];
+  // h·symmetric() where mutated; row kGeneCount is a scratch cell for the walk's selects.
+  alignas(64) float delta_[core::kGeneCount + 1][kLanes];
+  uint32_t mutated_[core::kGeneCount + 1];  // bit i: lane i's gene mutated
+  // The walk's tables: mutation slot t (fitted gene t % F of bred child t / F) as gene and lane;
+  // entry kScratchSlot, and pair kScratchPair, take the writes a token of the other kind makes.
+  static constexpr uint32_t kScratchSlot = kLanes * core::kGeneCount;
+  static constexpr uint32_t kScratchPair = kLanes / 2;
+  uint8_t slot_gene_[kScratchSlot + 1];
+  uint8_t slot_lane_[kScratchSlot + 1];
+  uint32_t pick_[kScratchPair + 1];
+  uint32_t pair_cut_[kScratchPair + 1];
+  uint32_t pairs_ = 0;  // pairs bred per generation
+  // Top bytes b whose range [b·2^24, (b+1)·2^24) holds two or more gap thresholds after
+  // GaRun's first guess: only there does the gap scan need more than one comparison.
+  bool crowded_[core::kGapGuess];
+  uint8_t has_gravity_[core::kDatasetCapacity];
+  bool nan_ = false;  // this generation's fitness holds a NaN: GaRun's rank and breed decide
+};
+
+Engine::Engine() {
+  // Lanes past the population are computed and never used; they start defined all the same.
+  for (uint32_t i = 0; i < kLanes; ++i) {
+    fit_[i] = 0.0f;
+    r16_[i] = cut_[i] = elite_parent_[i] = 0;
+    partner_[i] = static_cast<int32_t>(i);
+    for (int j = 0; j < core::kGeneCount; ++j) rows_[j][i] = bred_[j][i] = 0.0f;
+    for (int j = 0; j <= core::kGeneCount; ++j) delta_[j][i] = 0.0f;
+  }
+  for (uint32_t k = 0; k <= kScratchPair; ++k) pick_[k] = pair_cut_[k] = 0;
+}
+
+void Engine::load_rows() {
+  for (uint32_t i = 0; i < kLanes; ++i)
+    for (int j = 0; j < core::kGeneCount; ++j)
+      rows_[j][i] = i < settings_.population ? pop_[i].s[j] : 0.0f;
+}
+
+void Engine::store_rows() {
+  for (uint32_t i = 0; i < settings_.population; ++i)
+    for (int j = 0; j < core::kGeneCount; ++j) pop_[i].s[j] = rows_[j][i];
+}
+
+// GaRun::draw_subset without the gather: the evaluator reads the table through picked_.
+void Engine::draw_picks() {
+  const uint32_t n = settings_.subset;
+  if (n != data_->count) {
+    for (uint32_t k = 0; k < n; k += 2) {
+      const uint32_t r = rng_.next();
+      picked_[k] = static_cast<uint16_t>(
+          stratum_[k] + core::below16(rng_, r & 0xFFFFu, stratum_[k + 1] - stratum_[k]));
+      if (k + 1 < n)
+        picked_[k + 1] = static_cast<uint16_t>(
+            stratum_[k + 1] + core::below16(rng_, r >> 16, stratum_[k + 2] - stratum_[k + 1]));
+    }
+  }
+  if (!dip_) return;
+  uint32_t count = 0;
+  for (uint32_t k = 0; k < n; ++k) count += has_gravity_[picked_[k]];
+  subset_gravity_ = count;
+}
+
+// core::evaluate_population_scalar and core::combined_fitness for all 32 lanes at once, the
+// samples in subset order; each lane's sequence of operations is the scalar one (lanes.hpp).
+void Engine::evaluate_rows() {
+  using core::kDx0, core::kDx1, core::kDx2, core::kK00, core::kK10, core::kK11, core::kK20,
+      core::kK21, core::kK22;
+  const V one = _mm512_set1_ps(1.0f);
+  V a00[2], a10[2], a11[2], a20[2], a21[2], a22[2], nb0[2], nb1[2], nb2[2];
+  V sse[2], s1[2], s2[2];
+  for (int h = 0; h < 2; ++h) {
+    auto gene = [&](int j) { return _mm512_load_ps(&rows_[j][16 * h]); };
+    a00[h] = _mm512_sub_ps(one, gene(kK00));
+    a10[h] = neg_v(gene(kK10));
+    a11[h] = _mm512_sub_ps(one, gene(kK11));
+    a20[h] = neg_v(gene(kK20));
+    a21[h] = neg_v(gene(kK21));
+    a22[h] = _mm512_sub_ps(one, gene(kK22));
+    nb0[h] = neg_v(gene(kDx0));
+    nb1[h] = neg_v(gene(kDx1));
+    nb2[h] = neg_v(gene(kDx2));
+    sse[h] = s1[h] = s2[h] = _mm512_setzero_ps();
+  }
+  const uint32_t n = settings_.subset;
+  const bool all = n == data_->count;  // then picked_ is not drawn: the subset is the dataset
+  if (!dip_) {
+    for (uint32_t s = 0; s < n; ++s) {
+      const core::Vec3f& x = table_[all ? s : picked_[s]];
+      const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
+      for (int h = 0; h < 2; ++h) {
+        const V cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
+        const V cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
+        const V cz = _mm512_fmadd_ps(
+            a22[h], dz, _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
+        const V len = sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+        const V r = _mm512_sub_ps(one, len);
+        sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
+      }
+    }
+    for (int h = 0; h < 2; ++h) _mm512_store_ps(&fit_[16 * h], sse[h]);
+  } else {
+    const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
+    const V tiny = _mm512_set1_ps(1e-30f);
+    for (uint32_t s = 0; s < n; ++s) {
+      const uint32_t idx = all ? s : picked_[s];
+      const core::Vec3f& x = table_[idx];
+      const core::Vec3f& g = gravity_table_[idx];
+      const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
+      const V gx = _mm512_set1_ps(g.x), gy = _mm512_set1_ps(g.y), gz = _mm512_set1_ps(g.z);
+      const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
+      for (int h = 0; h < 2; ++h) {
+        const V cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
+        const V cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
+        const V cz = _mm512_fmadd_ps(
+            a22[h], dz, _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
+        const V len = sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+        const V r = _mm512_sub_ps(one, len);
+        sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
+        const V dot = _mm512_fmadd_ps(gz, cz, _mm512_fmadd_ps(gy, cy, _mm512_mul_ps(gx, cx)));
+        const V cos = _mm512_div_ps(dot, _mm512_add_ps(len, tiny));
+        const V c = _mm512_fmadd_ps(neg_ref, gg, cos);
+        s1[h] = _mm512_add_ps(s1[h], c);
+        s2[h] = _mm512_fmadd_ps(c, c, s2[h]);
+      }
+    }
+    // core::combined_fitness.
+    const bool term = settings_.dip_weight > 0.0f && subset_gravity_ > 0;
+    const V ng = _mm512_set1_ps(static_cast<float>(subset_gravity_));
+    const V w = _mm512_set1_ps(settings_.dip_weight);
+    for (int h = 0; h < 2; ++h) {
+      const V spread = _mm512_sub_ps(s2[h], _mm512_div_ps(_mm512_mul_ps(s1[h], s1[h]), ng));
+      _mm512_store_ps(&fit_[16 * h], term ? _mm512_fmadd_ps(w, spread, sse[h]) : sse[h]);
+    }
+  }
+  for (uint32_t i = 0; i < settings_.population; ++i) fitness_[i] = fit_[i];
+}
+
+// GaRun::rank: the `elite` smallest by (fitness, index), best first, and the first of the
+// largest. Without NaNs that is exactly what GaRun's insertion finds; with one, GaRun decides.
+void Engine::rank_rows() {
+  const uint32_t p = settings_.population;
+  const uint32_t live = p >= 32 ? 0xFFFFFFFFu : (1u << p) - 1u;
+  const V lo = _mm512_load_ps(fit_), hi = _mm512_load_ps(fit_ + 16);
+  auto both = [](__mmask16 a, __mmask16 b) { return uint32_t{a} | (uint32_t{b} << 16); };
+  const uint32_t unordered =
+      both(_mm512_cmp_ps_mask(lo, lo, _CMP_UNORD_Q), _mm512_cmp_ps_mask(hi, hi, _CMP_UNORD_Q));
+  nan_ = (unordered & live) != 0;
+  if (nan_) {
+    rank();
+    return;
+  }
+  const V vtop = _mm512_set1_ps(reduce<true>(lo, hi, live));
+  worst_ = static_cast<uint32_t>(__builtin_ctz(
+      both(_mm512_cmp_ps_mask(lo, vtop, _CMP_EQ_OQ), _mm512_cmp_ps_mask(hi, vtop, _CMP_EQ_OQ)) &
+      live));
+  const uint32_t m = settings_.elite > 0 ? settings_.elite : 1;
+  uint32_t left = live;
+  for (uint32_t k = 0; k < m; ++k) {
+    const V vmin = _mm512_set1_ps(reduce<false>(lo, hi, left));
+    const uint32_t at = static_cast<uint32_t>(__builtin_ctz(
+        both(_mm512_cmp_ps_mask(lo, vmin, _CMP_EQ_OQ), _mm512_cmp_ps_mask(hi, vmin, _CMP_EQ_OQ)) &
+        left));
+    order_[k] = static_cast<uint8_t>(at);
+    left &= ~(1u << at);
+  }
+  best_ = order_[0];
+}
+
+// GaRun::draw_gap on a generator held in registers; the same draws, the same gap.
+inline uint32_t Engine::draw_gap(core::Pcg32& rng) const {
+  uint32_t skipped = 0;
+  for (;;) {
+    const uint32_t r = rng.next();
+    if (r < gap_cdf_[core::kGapTable - 1]) [[likely]] {
+      uint32_t k = gap_guess_[r >> 24];
+      while (!(r < gap_cdf_[k])) ++k;
+      return skipped + k;
+    }
+    skipped += core::kGapTable;
+  }
+}
+
+// GaRun::archive_elite, with the best individual read from the rows.
+void Engine::archive_best() {
+  const uint32_t iv = settings_.archive_interval;
+  if (iv == 0 || generation_ * 2 < settings_.generations || generation_ % iv != 0) return;
+  core::Genes& g = pending_[pending_count_++];
+  for (int j = 0; j < core::kGeneCount; ++j) g.s[j] = rows_[j][best_];
+  if (pending_count_ == core::kArchiveBatch) score_pending();
+}
+
+// GaRun::breed in two passes: first every random draw in GaRun's order (pick, crossover draw,
+// then the two children's mutations, pair after pair), none of which depends on the fitness;
+// then the parents from the roulette and all children at once.
+void Engine::breed_rows() {
+  const uint32_t p = settings_.population;
+  const float worst = fitness_[worst_];
+  float cum = 0.0f;
+  for (uint32_t i = 0; i < p; ++i) {
+    cum = cum + (worst - fitness_[i]);
+    weight_[i] = cum;
+  }
+  for (uint32_t i = p; i < core::kMaxPopulation; ++i) weight_[i] = cum;
+  if (nan_ || !(cum > 0.0f) || !(cum <= 3.4e38f)) {
+    // GaRun's other branches (equal fitness, NaN, overflow) consume the stream differently.
+    store_rows();
+    breed();
+    load_rows();
+    return;
+  }
+  const float h = core::mutation_step(settings_.h0, a_, generation_ + 1);
+  const bool mutation = settings_.mutation_probability > 0.0f;
+  for (uint32_t j = 0; j <= core::kGeneCount; ++j) mutated_[j] = 0;
+  for (uint32_t n = 0; n < settings_.elite; ++n) elite_parent_[n] = order_[n];
+
+  // The draws. GaRun::breed takes, pair after pair, a roulette number and a crossover draw,
+  // then the two children's mutations, each a symmetric() and a gap draw: every one of those is
+  // two numbers, so the stream is a sequence of two-number tokens. Which kind a token is follows
+  // from the gap arithmetic alone: a mutation while the next mutated slot (fitted gene of a
+  // child, in breeding order) lies inside the pairs begun, else the next pair. Walked token by
+  // token with selects, the generation has one unpredictable branch (its end) instead of one
+  // per child. Only a gap of 64 or more draws further numbers (GaRun::draw_gap), rarely.
+  static_assert(65536 % (core::kGeneCount - 1) == 0, "the cut's below16 never rejects");
+  const float cp = settings_.crossover_probability;
+  const uint32_t span = 2 * fitted_count_;  // mutation slots per pair
+  const uint32_t cdf_last = gap_cdf_[core::kGapTable - 1];
+  core::Pcg32 rng = rng_;
+  uint32_t t = mutation ? until_mutation_ : 0xFFFFFFFFu;  // the next mutated slot
+  uint32_t begun = 0, end = 0;  // pairs begun, and the slots they hold
+  const uint32_t pairs = pairs_;
+  while (t < end || begun < pairs) {
+    const uint32_t a = rng.next();
+    const uint32_t b = rng.next();
+    const bool is_mutation = t < end;
+    uint32_t gap = 0;
+    if (b < cdf_last) [[likely]] {
+      // GaRun::draw_gap's scan, branch-free where the top byte's range holds at most one
+      // threshold (all but the rare long gaps).
+      gap = gap_guess_[b >> 24];
+      gap += b >= gap_cdf_[gap] ? 1u : 0u;
+      if (crowded_[b >> 24]) [[unlikely]]
+        while (!(b < gap_cdf_[gap])) ++gap;
+    } else if (is_mutation) {
+      gap = core::kGapTable + draw_gap(rng);
+    }
+    const bool cross = static_cast<float>(b & 0xFFFFu) * 0x1.0p-16f < cp;
+    const uint32_t cut = cross ? 1 + (((b >> 16) * (core::kGeneCount - 1)) >> 16) : kNoCut;
+    const uint32_t slot = is_mutation ? t : kScratchSlot;
+    delta_[slot_gene_[slot]][slot_lane_[slot]] = h * core::Pcg32::symmetric_of(a);
+    mutated_[slot_gene_[slot]] |= uint32_t{is_mutation} << slot_lane_[slot];
+    const uint32_t pair = is_mutation ? kScratchPair : begun;
+    pick_[pair] = a;
+    pair_cut_[pair] = cut;
+    t = is_mutation ? t + 1 + gap : t;
+    end = is_mutation ? end : end + span;
+    begun += is_mutation ? 0u : 1u;
+  }
+  rng_ = rng;
+  if (mutation) until_mutation_ = t - end;
+  for (uint32_t k = 0; k < pairs_; ++k) {
+    const uint32_t n = settings_.elite + 2 * k;
+    r16_[n] = pick_[k] & 0xFFFFu;
+    r16_[n + 1] = pick_[k] >> 16;
+    cut_[n] = cut_[n + 1] = pair_cut_[k];
+  }
+  const uint32_t first_child = settings_.elite;
+  const uint32_t lanes = first_child + 2 * pairs_;  // an odd population's dropped child included
+
+  // The parents: GaRun::spin for every child lane (the first i with r < weight_[i], counted),
+  // the elite's own parent elsewhere.
+  const V total = _mm512_set1_ps(cum);
+  VI own[2];
+  for (int hf = 0; hf < 2; ++hf) {
+    const V r = _mm512_mul_ps(
+        _mm512_mul_ps(_mm512_mask_cvtepi32_ps(_mm512_setzero_ps(), kAll, _mm512_load_si512(&r16_[16 * hf])),
+                      _mm512_set1_ps(0x1.0p-16f)),
+        total);
+    VI count = _mm512_setzero_si512();
+    for (uint32_t i = 0; i + 1 < p; ++i) {  // weight_[p - 1] is the total: never <= r below
+      const __mmask16 le = _mm512_cmp_ps_mask(_mm512_set1_ps(weight_[i]), r, _CMP_LE_OQ);
+      count = _mm512_mask_add_epi32(count, le, count, _mm512_set1_epi32(1));
+    }
+    const __mmask16 inside = _mm512_cmp_ps_mask(r, total, _CMP_LT_OQ);
+    VI parent = _mm512_mask_blend_epi32(inside, _mm512_set1_epi32(static_cast<int>(best_)), count);
+    const uint32_t child_bits = ((lanes >= 32 ? 0xFFFFFFFFu : (1u << lanes) - 1u) &
+                                 ~((1u << first_child) - 1u)) >> (16 * hf);
+    parent = _mm512_mask_blend_epi32(static_cast<__mmask16>(child_bits),
+                                     _mm512_load_si512(&elite_parent_[16 * hf]), parent);
+    own[hf] = parent;
+  }
+  VI other[2], cut[2];
+  for (int hf = 0; hf < 2; ++hf) {
+    other[hf] = _mm512_permutex2var_epi32(own[0], _mm512_load_si512(&partner_[16 * hf]), own[1]);
+    cut[hf] = _mm512_load_si512(&cut_[16 * hf]);
+  }
+  // The children, gene by gene: before the cut from the lane's own parent, from the partner's
+  // after it; then the mutations, clamped as GaRun::mutate clamps.
+  for (int j = 0; j < core::kGeneCount; ++j) {
+    const V row_lo = _mm512_load_ps(rows_[j]), row_hi = _mm512_load_ps(rows_[j] + 16);
+    const V b = _mm512_set1_ps(bound_[j]);
+    const V nb = neg_v(b);
+    for (int hf = 0; hf < 2; ++hf) {
+      const __mmask16 before = _mm512_cmpgt_epu32_mask(cut[hf], _mm512_set1_epi32(j));
+      const VI src = _mm512_mask_blend_epi32(before, other[hf], own[hf]);
+      V v = _mm512_permutex2var_ps(row_lo, src, row_hi);
+      const __mmask16 mut = static_cast<__mmask16>(mutated_[j] >> (16 * hf));
+      v = _mm512_mask_add_ps(v, mut, v, _mm512_load_ps(&delta_[j][16 * hf]));
+      v = _mm512_mask_blend_ps(_mm512_mask_cmp_ps_mask(mut, v, b, _CMP_GT_OQ), v, b);
+      v = _mm512_mask_blend_ps(_mm512_mask_cmp_ps_mask(mut, v, nb, _CMP_LT_OQ), v, nb);
+      _mm512_store_ps(&bred_[j][16 * hf], v);
+    }
+  }
+  std::memcpy(rows_, bred_, sizeof rows_);
+}
+
+core::Status Engine::run(const core::Dataset& data, const core::Normalisation& norm,
+                         const core::GaSettings& s, const core::Vec3f* field,
+                         const core::Vec3f* gravity, core::GaResult& out) {
+  set_sample_table(field, gravity);
+  set_evaluator(eval_avx512);  // the archive's and finish()'s whole-dataset scores
+  const core::Status st = start(data, norm, s);
+  if (st != core::Status::ok) return st;
+  if (dip_ && gravity_table_ == nullptr) return core::Status::invalid_settings;
+  for (uint32_t k = 0; k < data.count; ++k) {
+    const core::Vec3f& g = gravity_table_ ? gravity_table_[k] : core::Vec3f{0, 0, 0};
+    has_gravity_[k] = (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1 : 0;
+  }
+  if (s.subset == data.count) {
+    for (uint32_t k = 0; k < s.subset; ++k) picked_[k] = static_cast<uint16_t>(k);
+  }
+  // Fixed for the run: the lanes' partners, and which gene of which lane each slot is.
+  pairs_ = (s.population - s.elite + 1) / 2;
+  for (uint32_t n = 0; n < kLanes; ++n) {
+    const bool child = n >= s.elite && n < s.elite + 2 * pairs_;
+    partner_[n] = static_cast<int32_t>(child ? ((n - s.elite) % 2 == 0 ? n + 1 : n - 1) : n);
+    if (!child) cut_[n] = kNoCut;
+  }
+  for (uint32_t t = 0; t < kScratchSlot; ++t) {
+    const uint32_t f = fitted_count_;
+    slot_lane_[t] = static_cast<uint8_t>(s.elite + t / f < kLanes ? s.elite + t / f : 0);
+    slot_gene_[t] = fitted_[t % f];
+  }
+  for (uint32_t b = 0; b < core::kGapGuess; ++b) {
+    const uint32_t k = gap_guess_[b];
+    crowded_[b] = k + 1 < core::kGapTable && gap_cdf_[k + 1] <= ((b << 24) | 0xFFFFFFu);
+  }
+  slot_lane_[kScratchSlot] = 0;
+  slot_gene_[kScratchSlot] = core::kGeneCount;
+  load_rows();
+  // GaRun::step: subset, evaluation, archive, breeding.
+  for (; generation_ < settings_.generations; ++generation_) {
+    draw_picks();
+    evaluate_rows();
+    rank_rows();
+    archive_best();
+    breed_rows();
+  }
+  store_rows();
+  return finish(out);
+}
+
+}  // namespace
+
+bool engine_supports(const core::GaSettings& s) {
+  if (s.elite > s.population) return false;
+  const uint32_t bred = s.elite + 2 * ((s.population - s.elite + 1) / 2);
+  return s.selection == core::Selection::roulette && bred <= kLanes;
+}
+
+core::Status run_engine_avx512(const core::Dataset& data, const core::Normalisation& norm,
+                               const core::GaSettings& settings, const core::Vec3f* field,
+                               const core::Vec3f* gravity, core::GaResult& out) {
+  auto engine = std::make_unique<Engine>();  // ~60 KB: not for the stack
+  return engine->run(data, norm, settings, field, gravity, out);
+}
+
+}  // namespace ahrs::fastga::detail
