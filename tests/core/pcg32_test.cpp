@@ -69,3 +69,20 @@ TEST(Pcg32, UnitAndSymmetricAreExactOnTheirGrids) {
   }
   EXPECT_NEAR(sum / 100000, 0.0, 0.01);
 }
+
+TEST(Pcg32, NextPairIsTwoNexts) {
+  // The host's engine draws in pairs; the stream must be the one next() gives, pair after pair
+  // and interleaved with single draws, for any seed and stream.
+  for (uint64_t seq : {0ull, 1ull, 0x0a4b5c3d2e1f0987ull, ~0ull}) {
+    Pcg32 one(seq * 7 + 3, seq), two(seq * 7 + 3, seq);
+    for (int i = 0; i < 10000; ++i) {
+      uint32_t a = 0, b = 0;
+      two.next_pair(a, b);
+      ASSERT_EQ(a, one.next()) << i;
+      ASSERT_EQ(b, one.next()) << i;
+      if (i % 3 == 0) {
+        ASSERT_EQ(two.next(), one.next()) << i;
+      }
+    }
+  }
+}

@@ -89,6 +89,13 @@ class Engine : public core::GaRun {
   uint32_t pick_[kScratchPair + 1];
   uint32_t pair_cut_[kScratchPair + 1];
   uint32_t pairs_ = 0;  // pairs bred per generation
+  uint32_t cross_below_ = 0;
+  // GaRun's strata (stratum_) as first sample and length, for vector loads.
+  alignas(64) uint32_t stratum_first_[core::kMaxSubset];
+  alignas(64) uint32_t stratum_len_[core::kMaxSubset];  // x < this exactly when x·2^-16 < crossover_probability
+  // The walk's mutations in stream order (at most one per slot, plus the token past the end).
+  uint16_t mutation_slot_[kScratchSlot + 1];
+  float mutation_delta_[kScratchSlot + 1];
   // Top bytes b whose range [b·2^24, (b+1)·2^24) holds two or more gap thresholds after
   // GaRun's first guess: only there does the gap scan need more than one comparison.
   bool crowded_[core::kGapGuess];
@@ -123,7 +130,46 @@ void Engine::store_rows() {
 void Engine::draw_picks() {
   const uint32_t n = settings_.subset;
   if (n != data_->count) {
-    for (uint32_t k = 0; k < n; k += 2) {
+    // Four strata per pair of numbers drawn at once (Pcg32::next_pair). That is GaRun's stream
+    // as long as no below16 rejects; where one might (its low half below the bound, which for
+    // strata of 2^k samples never happens), the subset is drawn again GaRun's way.
+    const core::Pcg32 saved = rng_;
+    uint32_t suspect = 0;
+    uint32_t k = 0;
+    if (n % 16 == 0) {
+      // Sixteen strata per register: the 16-bit halves of eight numbers, low half first, are
+      // the picks' random bits in stratum order.
+      alignas(64) uint32_t r[core::kMaxSubset / 2];
+      for (uint32_t i = 0; i < n / 2; i += 2) rng_.next_pair(r[i], r[i + 1]);
+      __mmask16 low = 0;
+      for (; k < n; k += 16) {
+        const VI r16 = _mm512_maskz_cvtepu16_epi32(
+            kAll, _mm256_load_si256(reinterpret_cast<const __m256i*>(&r[k / 2])));
+        const VI bound = _mm512_loadu_si512(&stratum_len_[k]);
+        const VI m = _mm512_mullo_epi32(r16, bound);
+        low |= _mm512_cmplt_epu32_mask(_mm512_and_si512(m, _mm512_set1_epi32(0xFFFF)), bound);
+        const VI pick = _mm512_add_epi32(_mm512_loadu_si512(&stratum_first_[k]),
+                                         _mm512_maskz_srli_epi32(kAll, m, 16));
+        _mm512_mask_cvtepi32_storeu_epi16(&picked_[k], kAll, pick);
+      }
+      suspect = low;
+    }
+    for (; k + 4 <= n; k += 4) {
+      uint32_t r0 = 0, r1 = 0;
+      rng_.next_pair(r0, r1);
+      const uint32_t r16[4] = {r0 & 0xFFFFu, r0 >> 16, r1 & 0xFFFFu, r1 >> 16};
+      for (uint32_t i = 0; i < 4; ++i) {
+        const uint32_t bound = stratum_[k + i + 1] - stratum_[k + i];
+        const uint32_t m = r16[i] * bound;
+        suspect |= (m & 0xFFFFu) < bound ? 1u : 0u;
+        picked_[k + i] = static_cast<uint16_t>(stratum_[k + i] + (m >> 16));
+      }
+    }
+    if (suspect != 0) {
+      rng_ = saved;
+      k = 0;
+    }
+    for (; k < n; k += 2) {
       const uint32_t r = rng_.next();
       picked_[k] = static_cast<uint16_t>(
           stratum_[k] + core::below16(rng_, r & 0xFFFFu, stratum_[k + 1] - stratum_[k]));
@@ -299,17 +345,24 @@ void Engine::breed_rows() {
   // token with selects, the generation has one unpredictable branch (its end) instead of one
   // per child. Only a gap of 64 or more draws further numbers (GaRun::draw_gap), rarely.
   static_assert(65536 % (core::kGeneCount - 1) == 0, "the cut's below16 never rejects");
-  const float cp = settings_.crossover_probability;
   const uint32_t span = 2 * fitted_count_;  // mutation slots per pair
   const uint32_t cdf_last = gap_cdf_[core::kGapTable - 1];
   core::Pcg32 rng = rng_;
   uint32_t t = mutation ? until_mutation_ : 0xFFFFFFFFu;  // the next mutated slot
   uint32_t begun = 0, end = 0;  // pairs begun, and the slots they hold
   const uint32_t pairs = pairs_;
-  while (t < end || begun < pairs) {
-    const uint32_t a = rng.next();
-    const uint32_t b = rng.next();
+  uint32_t m = 0;  // mutations recorded
+  // The kind of a token is a coin toss: it must never become a branch. The updates below are
+  // written with all-ones/all-zeros masks because GCC turns the plain selects, and an ||, back
+  // into branches; the loop's own test is the 64-bit borrows, so that it has a single branch.
+  auto below = [](uint32_t x, uint32_t y) {  // 1 if x < y, by the borrow of x - y
+    return static_cast<uint32_t>((uint64_t{x} - uint64_t{y}) >> 63);
+  };
+  while ((below(t, end) | below(begun, pairs)) != 0) {
+    uint32_t a = 0, b = 0;
+    rng.next_pair(a, b);
     const bool is_mutation = t < end;
+    const uint32_t mut = 0u - below(t, end);  // all ones for a mutation
     uint32_t gap = 0;
     if (b < cdf_last) [[likely]] {
       // GaRun::draw_gap's scan, branch-free where the top byte's range holds at most one
@@ -321,20 +374,28 @@ void Engine::breed_rows() {
     } else if (is_mutation) {
       gap = core::kGapTable + draw_gap(rng);
     }
-    const bool cross = static_cast<float>(b & 0xFFFFu) * 0x1.0p-16f < cp;
-    const uint32_t cut = cross ? 1 + (((b >> 16) * (core::kGeneCount - 1)) >> 16) : kNoCut;
-    const uint32_t slot = is_mutation ? t : kScratchSlot;
-    delta_[slot_gene_[slot]][slot_lane_[slot]] = h * core::Pcg32::symmetric_of(a);
-    mutated_[slot_gene_[slot]] |= uint32_t{is_mutation} << slot_lane_[slot];
-    const uint32_t pair = is_mutation ? kScratchPair : begun;
+    // (b & 0xFFFF)·2^-16 < p, in integers (cross_below_).
+    const uint32_t cut =
+        (b & 0xFFFFu) < cross_below_ ? 1 + (((b >> 16) * (core::kGeneCount - 1)) >> 16) : kNoCut;
+    // Recorded in order and spread into the rows after the walk: a read-modify-write of the
+    // masks here would chain the tokens through memory.
+    mutation_slot_[m] = static_cast<uint16_t>(t);
+    mutation_delta_[m] = h * core::Pcg32::symmetric_of(a);
+    m += mut & 1u;
+    const uint32_t pair = (kScratchPair & mut) | (begun & ~mut);
     pick_[pair] = a;
     pair_cut_[pair] = cut;
-    t = is_mutation ? t + 1 + gap : t;
-    end = is_mutation ? end : end + span;
-    begun += is_mutation ? 0u : 1u;
+    t += (1 + gap) & mut;
+    end += span & ~mut;
+    begun += 1u & ~mut;
   }
   rng_ = rng;
   if (mutation) until_mutation_ = t - end;
+  for (uint32_t k = 0; k < m; ++k) {
+    const uint32_t slot = mutation_slot_[k];
+    delta_[slot_gene_[slot]][slot_lane_[slot]] = mutation_delta_[k];
+    mutated_[slot_gene_[slot]] |= 1u << slot_lane_[slot];
+  }
   for (uint32_t k = 0; k < pairs_; ++k) {
     const uint32_t n = settings_.elite + 2 * k;
     r16_[n] = pick_[k] & 0xFFFFu;
@@ -347,16 +408,22 @@ void Engine::breed_rows() {
   // The parents: GaRun::spin for every child lane (the first i with r < weight_[i], counted),
   // the elite's own parent elsewhere.
   const V total = _mm512_set1_ps(cum);
+  const V w_lo = _mm512_loadu_ps(weight_), w_hi = _mm512_loadu_ps(weight_ + 16);
   VI own[2];
   for (int hf = 0; hf < 2; ++hf) {
     const V r = _mm512_mul_ps(
         _mm512_mul_ps(_mm512_mask_cvtepi32_ps(_mm512_setzero_ps(), kAll, _mm512_load_si512(&r16_[16 * hf])),
                       _mm512_set1_ps(0x1.0p-16f)),
         total);
+    // GaRun's branch-free binary search (first_above), 16 lanes at a time: entries past the
+    // population hold the total, and r < total, so 32 entries give the same answer as 64.
     VI count = _mm512_setzero_si512();
-    for (uint32_t i = 0; i + 1 < p; ++i) {  // weight_[p - 1] is the total: never <= r below
-      const __mmask16 le = _mm512_cmp_ps_mask(_mm512_set1_ps(weight_[i]), r, _CMP_LE_OQ);
-      count = _mm512_mask_add_epi32(count, le, count, _mm512_set1_epi32(1));
+    for (int half = 16; half > 0; half /= 2) {
+      const VI probe = _mm512_add_epi32(count, _mm512_set1_epi32(half - 1));
+      const V w = _mm512_permutex2var_ps(w_lo, probe, w_hi);
+      const __mmask16 above = _mm512_cmp_ps_mask(r, w, _CMP_LT_OQ);  // r < w[probe]
+      count = _mm512_mask_add_epi32(count, static_cast<__mmask16>(~above), count,
+                                    _mm512_set1_epi32(half));
     }
     const __mmask16 inside = _mm512_cmp_ps_mask(r, total, _CMP_LT_OQ);
     VI parent = _mm512_mask_blend_epi32(inside, _mm512_set1_epi32(static_cast<int>(best_)), count);
@@ -417,6 +484,22 @@ core::Status Engine::run(const core::Dataset& data, const core::Normalisation& n
     const uint32_t f = fitted_count_;
     slot_lane_[t] = static_cast<uint8_t>(s.elite + t / f < kLanes ? s.elite + t / f : 0);
     slot_gene_[t] = fitted_[t % f];
+  }
+  {
+    // The smallest x in [0, 65536] with !(x·2^-16 < p): the comparison only changes once.
+    uint32_t lo = 0, hi = 65536;
+    while (lo < hi) {
+      const uint32_t mid = (lo + hi) / 2;
+      if (static_cast<float>(mid) * 0x1.0p-16f < s.crossover_probability)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    cross_below_ = lo;
+  }
+  for (uint32_t k = 0; k < s.subset; ++k) {
+    stratum_first_[k] = stratum_[k];
+    stratum_len_[k] = stratum_[k + 1] - stratum_[k];
   }
   for (uint32_t b = 0; b < core::kGapGuess; ++b) {
     const uint32_t k = gap_guess_[b];

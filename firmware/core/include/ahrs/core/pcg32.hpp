@@ -17,10 +17,19 @@ class Pcg32 {
 
   constexpr uint32_t next() {
     const uint64_t old = state_;
-    state_ = old * 6364136223846793005ULL + inc_;
-    const uint32_t xorshifted = static_cast<uint32_t>(((old >> 18u) ^ old) >> 27u);
-    const uint32_t rot = static_cast<uint32_t>(old >> 59u);
-    return (xorshifted >> rot) | (xorshifted << ((0u - rot) & 31u));
+    state_ = old * kMultiplier + inc_;
+    return output(old);
+  }
+
+  // Two numbers, exactly next() then next(). The state after them, A²·s + (A + 1)·inc, does not
+  // wait for the one in between, which halves the serial chain of multiplies (the host's engine
+  // draws in pairs; the board does not use this).
+  constexpr void next_pair(uint32_t& first, uint32_t& second) {
+    const uint64_t old = state_;
+    const uint64_t mid = old * kMultiplier + inc_;
+    state_ = old * (kMultiplier * kMultiplier) + inc_ * (kMultiplier + 1u);
+    first = output(old);
+    second = output(mid);
   }
 
   // Uniform integer in [0, bound), bound > 0, without bias: Lemire's multiply-and-shift with
@@ -49,6 +58,14 @@ class Pcg32 {
   }
 
  private:
+  static constexpr uint64_t kMultiplier = 6364136223846793005ULL;
+  // XSH-RR: the output permutation of the state before the step.
+  static constexpr uint32_t output(uint64_t old) {
+    const uint32_t xorshifted = static_cast<uint32_t>(((old >> 18u) ^ old) >> 27u);
+    const uint32_t rot = static_cast<uint32_t>(old >> 59u);
+    return (xorshifted >> rot) | (xorshifted << ((0u - rot) & 31u));
+  }
+
   uint64_t state_;
   uint64_t inc_;
 };
