@@ -177,6 +177,7 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
     ahrs::fastga::RunOptions o;
     g_inner = ahrs::fastga::fastest_evaluator().function;
     o.evaluator = {"counting", &Counting<core::PopulationEvaluator>::call};
+    o.engine = false;  // the engine has its own evaluation: the count needs GaRun's evaluator
     if (ahrs::fastga::run_ga(*d.data, norm, ga_settings(d.info.settings), r, o) !=
         core::Status::ok)
       throw std::runtime_error(preset + ": host replay failed");
