@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
 
@@ -243,6 +244,76 @@ TEST(LmAccel, SamplesWithoutGravityAreLeftOutOfTheTerm) {
   const est::Fit fit = est::fit_lm(d.mag, with_accel(d, 4.0));
   ASSERT_TRUE(fit.ok()) << fit.error;
   EXPECT_EQ(fit.extra.at("dip_count").get<std::size_t>(), d.mag.size() - (d.mag.size() + 2) / 3);
+}
+
+// Noise-aware lm (LmOptions::noise_aware). At ±15° the plain minimum of F is biased by the
+// magnetometer noise, mostly through the dip term's spread (bench/README, issue 9): the vertical
+// and diagonal genes move together by several standard deviations, the same way on every seed.
+est::LmOptions noise_aware(const Data& d, double sigma = 0.0) {
+  est::LmOptions o = with_accel(d, 64.0);
+  o.noise_aware = true;
+  o.noise_sigma = sigma;
+  return o;
+}
+
+TEST(LmNoiseAware, RemovesTheNoiseBiasOfTheVerticalGenes) {
+  constexpr int kSeeds = 6;
+  double plain_k22 = 0, aware_k22 = 0, plain_dx2 = 0, aware_dx2 = 0, plain_rms = 0,
+         aware_rms = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const Data d = vehicle(15, static_cast<uint64_t>(seed));
+    const est::Fit plain = est::fit_lm(d.mag, with_accel(d, 64.0));
+    const est::Fit aware = est::fit_lm(d.mag, noise_aware(d));
+    ASSERT_TRUE(plain.ok()) << plain.error;
+    ASSERT_TRUE(aware.ok()) << aware.error;
+    plain_k22 += (plain.genes[8] - truth()[8]) / kSeeds;
+    aware_k22 += (aware.genes[8] - truth()[8]) / kSeeds;
+    plain_dx2 += (plain.genes[2] - truth()[2]) / kSeeds;
+    aware_dx2 += (aware.genes[2] - truth()[2]) / kSeeds;
+    plain_rms += heading_rms_deg(d, plain.genes, 15) / kSeeds;
+    aware_rms += heading_rms_deg(d, aware.genes, 15) / kSeeds;
+  }
+  std::printf("±15°, %d seeds: mean error k22 %+.4f plain, %+.4f noise-aware; Δx2 %+.4f, %+.4f; "
+              "heading RMS %.3f°, %.3f°\n",
+              kSeeds, plain_k22, aware_k22, plain_dx2, aware_dx2, plain_rms, aware_rms);
+  // Measured (printed above): k22 +0.057 plain, +0.001 noise-aware; Δx2 -0.097, -0.003; heading
+  // 1.35°, 0.15°. The plain means are far outside the seeds' spread (bench/limited_rotation
+  // --gene-stats: t = 53 for k22 over 40 seeds), the noise-aware ones near the truth.
+  EXPECT_GT(plain_k22, 0.04);
+  EXPECT_LT(plain_dx2, -0.05);
+  EXPECT_LT(std::abs(aware_k22), 0.006);
+  EXPECT_LT(std::abs(aware_dx2), 0.01);
+  EXPECT_GT(plain_rms, 0.8);
+  EXPECT_LT(aware_rms, 0.3);
+}
+
+TEST(LmNoiseAware, EstimatesTheNoiseFromTheResidual) {
+  const Data d = vehicle(30, 5);
+  const est::Fit fit = est::fit_lm(d.mag, noise_aware(d));
+  ASSERT_TRUE(fit.ok()) << fit.error;
+  EXPECT_EQ(fit.extra.at("noise_sigma_source"), "estimated");
+  // The simulator's σ is 0.024 per axis in these units (scale 1).
+  EXPECT_NEAR(fit.extra.at("noise_sigma").get<double>(), 0.024, 0.024 * 0.03);
+  // total stays the uncorrected F, and the correction is about the noise's share of it.
+  double sse = 0;
+  EXPECT_NEAR(plain_f(d, d.mag.size(), fit.genes, 64.0, &sse),
+              fit.extra.at("total").get<double>(), 1e-9 * fit.extra.at("total").get<double>());
+  EXPECT_GT(fit.extra.at("noise_correction").get<double>(),
+            0.8 * fit.extra.at("total").get<double>());
+}
+
+TEST(LmNoiseAware, GivenSigmaIsUsedAndNoiseFreeDataStayExact) {
+  const Data noisy = vehicle(30, 6);
+  const est::Fit given = est::fit_lm(noisy.mag, noise_aware(noisy, 0.024));
+  ASSERT_TRUE(given.ok()) << given.error;
+  EXPECT_EQ(given.extra.at("noise_sigma_source"), "given");
+  EXPECT_EQ(given.extra.at("noise_sigma").get<double>(), 0.024);
+  // Without noise the estimated σ is (nearly) 0 and the truth is still found.
+  const Data clean = vehicle(30, 1, 0.0);
+  const est::Fit fit = est::fit_lm(clean.mag, noise_aware(clean));
+  ASSERT_TRUE(fit.ok()) << fit.error;
+  EXPECT_LT(fit.extra.at("noise_sigma").get<double>(), 1e-6);
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], truth()[i], 1e-6) << "gene " << i;
 }
 
 }  // namespace

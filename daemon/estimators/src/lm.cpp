@@ -14,6 +14,23 @@
 //   ∂c/∂Δx_j = -w_j,   ∂c/∂k_ij = -w_i·n_j.
 // A reduced model (gene mask) solves the same normal equations restricted to the fitted genes;
 // the fixed ones never move from 0.
+//
+// Noise-aware fit (LmOptions::noise_aware). A sample y = m + ν with ν ~ N(0, σ²I) gives
+// e = e0 + δ, δ = A·ν ~ N(0, σ²P), P = AAᵀ. To second order in σ, with u = e/ρ:
+//   E[(1 - |e|)²] = (1 - ρ0)² + σ²·(uᵀPu - (1 - ρ0)(tr P - uᵀPu)/ρ0),
+//   E[c] = c0 + σ²·b,  b = ½·tr(∇²c·P) = (-2ĝᵀPu - c·tr P + 3c·uᵀPu)/(2ρ²),
+//   Var c = σ²·wᵀPw,   w = (ĝ - c·u)/ρ,
+// so E[Σ(c - c̄)²] = Σ(c0 + σ²b - mean)² + (1 - 1/n_g)·σ²·Σ wᵀPw. Both noise terms depend on A:
+// F's minimum moves by O(σ²) towards genes that shrink A along the directions these weigh, and
+// with a small tilt envelope that is where F is flattest (Δx2, k22, k00, k11: measured in
+// bench/README, issue 9). Minimising F + Q, Q = -(the σ² terms above, each evaluated at the
+// noisy e, which changes them only at O(σ⁴)) and c replaced by c - σ²b, removes the O(σ²) bias
+// (adjusted least squares in the sense of Kukush, Markovsky and Van Huffel). Q is a small smooth
+// function of the genes: its gradient is taken by central differences and its Hessian left out
+// of the Gauss-Newton matrix (that costs a few iterations, not accuracy: the fixed point is
+// where the full gradient vanishes). σ² is estimated from the magnitude residual at the fit:
+// E[r²] = σ²·uᵀPu + O(σ⁴), so σ² = Σr²/Σ uᵀPu · n/(n - p); model error not in the noise
+// model inflates it.
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -32,8 +49,9 @@ constexpr double kSingularBand = 0.05;
 
 struct Normal {
   Mat9 h = Mat9::Zero();  // JᵀJ
-  Vec9 g = Vec9::Zero();  // Jᵀr
-  double f = 0;           // F: Σ r² plus the accelerometer term
+  Vec9 g = Vec9::Zero();  // Jᵀr (plus ½∇Q when noise-aware)
+  double f = 0;           // F: Σ r² plus the accelerometer term (plus Q when noise-aware)
+  double q = 0;           // Q, the noise correction (0 unless noise-aware)
   double sse = 0;         // Σ r² alone
   double s1 = 0, s2 = 0;  // Σ c, Σ c² over the samples with a gravity direction
   std::size_t n_gravity = 0;
@@ -51,10 +69,75 @@ struct Problem {
   std::span<const Vec3d> gravity;  // empty: magnitude term only
   double weight = 0;               // λ
   uint16_t mask = kAllGenes;
+  double noise_var = 0;            // σ² of the noise-aware fit; 0: plain F
+  bool correct_magnitude = true, correct_dip = true;
   bool dip() const { return weight > 0.0 && !gravity.empty(); }
 };
 
 bool has_direction(const Vec3d& g) { return g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0; }
+
+// P = AAᵀ, A = I - K (lower triangular).
+Eigen::Matrix3d noise_shape(const Genes9& s) {
+  Eigen::Matrix3d a;
+  a << 1.0 - s[3], 0, 0, -s[4], 1.0 - s[5], 0, -s[6], -s[7], 1.0 - s[8];
+  return a * a.transpose();
+}
+
+// Q of the header comment: minus the expected contribution of noise σ² = p.noise_var to F.
+double noise_correction(const Genes9& genes, const Problem& p) {
+  const Eigen::Matrix3d pm = noise_shape(genes);
+  const double tr = pm.trace();
+  const bool dip = p.dip() && p.correct_dip;
+  double mag = 0, sv = 0, sb = 0, sbb = 0, sc = 0, scb = 0;
+  std::size_t ng = 0;
+  for (std::size_t i = 0; i < p.samples.size(); ++i) {
+    const Vec3d e = correct(genes, p.samples[i]);
+    const Eigen::Vector3d ev(e[0], e[1], e[2]);
+    const double rho = ev.norm();
+    if (!(rho > 0.0)) continue;
+    const Eigen::Vector3d u = ev / rho, pu = pm * u;
+    const double upu = u.dot(pu);
+    mag += upu - (1.0 - rho) * (tr - upu) / rho;
+    if (!dip || !has_direction(p.gravity[i])) continue;
+    const Eigen::Vector3d g(p.gravity[i][0], p.gravity[i][1], p.gravity[i][2]);
+    const double c = g.dot(u);
+    const Eigen::Vector3d w = (g - c * u) / rho;
+    const double b = (-2.0 * g.dot(pu) - c * tr + 3.0 * c * upu) / (2.0 * rho * rho);
+    sv += w.dot(pm * w);
+    sb += b;
+    sbb += b * b;
+    sc += c;
+    scb += c * b;
+    ++ng;
+  }
+  const double var = p.noise_var;
+  double q = p.correct_magnitude ? -var * mag : 0.0;
+  if (ng > 0) {
+    const double n = static_cast<double>(ng);
+    // Σ(c - σ²b - mean)² - Σ(c - c̄)², then minus the expected variance.
+    q += p.weight * (-2.0 * var * (scb - sc * sb / n) + var * var * (sbb - sb * sb / n) -
+                     var * (1.0 - 1.0 / n) * sv);
+  }
+  return q;
+}
+
+// σ² from the magnitude residual (header comment), p the number of fitted genes.
+double estimate_noise_var(const Genes9& genes, std::span<const Vec3d> samples, std::size_t p) {
+  const Eigen::Matrix3d pm = noise_shape(genes);
+  double sse = 0, weight = 0;
+  for (const Vec3d& n : samples) {
+    const Vec3d e = correct(genes, n);
+    const Eigen::Vector3d ev(e[0], e[1], e[2]);
+    const double rho = ev.norm();
+    if (!(rho > 0.0)) continue;
+    const Eigen::Vector3d u = ev / rho;
+    sse += (1.0 - rho) * (1.0 - rho);
+    weight += u.dot(pm * u);
+  }
+  const double n = static_cast<double>(samples.size());
+  return weight > 0.0 && n > static_cast<double>(p) ? sse / weight * n / (n - static_cast<double>(p))
+                                                    : 0.0;
+}
 
 // F and, when `derivatives`, JᵀJ and Jᵀr over all nine genes.
 Normal evaluate(const Genes9& genes, const Problem& p, bool derivatives) {
@@ -111,7 +194,30 @@ Normal evaluate(const Genes9& genes, const Problem& p, bool derivatives) {
   return out;
 }
 
-double objective(const Genes9& genes, const Problem& p) { return evaluate(genes, p, false).f; }
+// F (+ Q when noise-aware) and, when `derivatives`, JᵀJ of F alone and the full gradient / 2.
+Normal evaluate_full(const Genes9& genes, const Problem& p, bool derivatives) {
+  Normal out = evaluate(genes, p, derivatives);
+  if (!(p.noise_var > 0.0)) return out;
+  out.q = noise_correction(genes, p);
+  out.f += out.q;
+  if (derivatives) {
+    // Central differences: Q is smooth and of order n·σ², so a step of 1e-6 leaves a rounding
+    // error near 1e-10 in each component, far below what moves the genes.
+    constexpr double kStep = 1e-6;
+    for (int j = 0; j < 9; ++j) {
+      if (!(p.mask & (1u << j))) continue;
+      Genes9 up = genes, down = genes;
+      up[j] += kStep;
+      down[j] -= kStep;
+      out.g[j] += 0.5 * (noise_correction(up, p) - noise_correction(down, p)) / (2.0 * kStep);
+    }
+  }
+  return out;
+}
+
+double objective(const Genes9& genes, const Problem& p) {
+  return evaluate_full(genes, p, false).f;
+}
 
 // The fitted genes' indices, in order.
 std::vector<int> fitted_indices(uint16_t mask) {
@@ -132,6 +238,84 @@ Eigen::MatrixXd restrict(const Mat9& m, const std::vector<int>& idx) {
 Eigen::VectorXd restrict(const Vec9& v, const std::vector<int>& idx) {
   Eigen::VectorXd out(static_cast<Eigen::Index>(idx.size()));
   for (std::size_t a = 0; a < idx.size(); ++a) out[static_cast<Eigen::Index>(a)] = v[idx[a]];
+  return out;
+}
+
+// One Levenberg-Marquardt descent from `start` over the genes idx.
+struct Run {
+  Vec9 theta = Vec9::Zero();
+  Normal ne;
+  Eigen::MatrixXd h;
+  double mu = 0;
+  int iterations = 0;
+  const char* termination = nullptr;
+  int collapsed = -1;  // gene of the diagonal element that entered the singular band
+  double last_decrease = 0;
+};
+
+Run iterate(const Problem& prob, const Genes9& start, const std::vector<int>& idx,
+            const LmOptions& options) {
+  Run out;
+  Vec9& theta = out.theta;
+  for (int i = 0; i < 9; ++i) theta[i] = start[i];
+  Normal& ne = out.ne;
+  ne = evaluate_full(start, prob, true);
+  Eigen::MatrixXd& h = out.h;
+  h = restrict(ne.h, idx);
+  Eigen::VectorXd g = restrict(ne.g, idx);
+  double& mu = out.mu;
+  mu = 1e-3 * h.diagonal().maxCoeff();
+  double nu = 2.0;
+  const char*& termination = out.termination;
+  int& collapsed = out.collapsed;
+  double& last_decrease = out.last_decrease;
+  const std::size_t p = idx.size();
+  while (out.iterations < options.max_iterations && termination == nullptr) {
+    ++out.iterations;
+    if (ne.f - ne.q == 0.0) {
+      termination = "exact fit";
+      break;
+    }
+    // A zero diagonal (a gene the data do not touch) still gets a little damping.
+    const double floor = 1e-12 * std::max(h.diagonal().maxCoeff(), 1e-300);
+    const Eigen::VectorXd damp = h.diagonal().cwiseMax(floor);
+    Eigen::MatrixXd lhs = h;
+    lhs.diagonal() += mu * damp;
+    const Eigen::VectorXd delta = lhs.ldlt().solve(-g);
+    if (!delta.allFinite()) break;
+    if (delta.norm() <= 1e-15 * (theta.norm() + 1e-15)) {
+      termination = "step below rounding";
+      break;
+    }
+    Vec9 trial = theta;
+    for (std::size_t a = 0; a < p; ++a) trial[idx[a]] += delta[static_cast<Eigen::Index>(a)];
+    const double f_trial = objective(to_genes(trial), prob);
+    // Decrease of F predicted by the Gauss-Newton model |r + Jδ|²: μ·δᵀDδ - δᵀg.
+    const double predicted = mu * delta.dot(damp.cwiseProduct(delta)) - delta.dot(g);
+    if (f_trial < ne.f && predicted > 0.0) {
+      // Relative to F itself: F + Q is near 0 when noise-aware (Q takes out the noise's share).
+      last_decrease = (ne.f - f_trial) / (ne.f - ne.q);
+      const double ratio = (ne.f - f_trial) / predicted;
+      theta = trial;
+      ne = evaluate_full(to_genes(theta), prob, true);
+      h = restrict(ne.h, idx);
+      g = restrict(ne.g, idx);
+      mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3));
+      nu = 2.0;
+      if (last_decrease <= options.tolerance)
+        termination = "relative decrease of F below tolerance";
+      // F has an infimum of zero at I - K -> 0 with |ΔX| = 1 (every sample corrected to one
+      // point), which LM follows on poorly covered data. Stop as soon as a diagonal element of
+      // I - K enters the band the guards reject, instead of chasing the collapse to rounding.
+      for (int d : {3, 5, 8})
+        if (std::abs(1.0 - theta[d]) < kSingularBand) collapsed = d;
+      if (collapsed >= 0) break;
+    } else {
+      mu *= nu;
+      nu *= 2.0;
+      if (!(mu < 1e300)) break;
+    }
+  }
   return out;
 }
 
@@ -174,7 +358,9 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
                     " is not finite";
         return fit;
       }
-  const Problem prob{samples, options.gravity, options.dip_weight, options.gene_mask};
+  Problem prob{samples, options.gravity, options.dip_weight, options.gene_mask};
+  prob.correct_magnitude = options.correct_magnitude;
+  prob.correct_dip = options.correct_dip;
   nlohmann::json fitted = nlohmann::json::array(), fixed = nlohmann::json::array();
   for (int i = 0; i < 9; ++i) (options.gene_mask & (1u << i) ? fitted : fixed).push_back(kGeneNames[i]);
   fit.extra["fitted"] = fitted;
@@ -207,67 +393,37 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
     }
   fit.extra["start_genes"] = start;
 
-  Vec9 theta;
-  for (int i = 0; i < 9; ++i) theta[i] = start[i];
-  Normal ne = evaluate(start, prob, true);
-  Eigen::MatrixXd h = restrict(ne.h, idx);
-  Eigen::VectorXd g = restrict(ne.g, idx);
-  double mu = 1e-3 * h.diagonal().maxCoeff();
-  double nu = 2.0;
-  const char* termination = nullptr;
-  int collapsed = -1;  // gene of the diagonal element that entered the singular band
-  double last_decrease = 0;
-  while (fit.iterations < options.max_iterations && termination == nullptr) {
-    ++fit.iterations;
-    if (ne.f == 0.0) {
-      termination = "exact fit";
-      break;
+  Run run = iterate(prob, start, idx, options);
+  fit.iterations = run.iterations;
+  if (options.noise_aware && run.termination != nullptr && run.collapsed < 0) {
+    // From the plain minimum, twice: σ² estimated at the plain fit is biased by the same O(σ²)
+    // as the genes, so it is estimated once more at the corrected fit (a further round moves σ
+    // by less than 1e-4 of itself on bench/limited_rotation).
+    const bool given = options.noise_sigma > 0.0;
+    for (int round = 0; round < (given ? 1 : 2); ++round) {
+      prob.noise_var = given ? options.noise_sigma * options.noise_sigma
+                             : estimate_noise_var(to_genes(run.theta), samples, p);
+      run = iterate(prob, to_genes(run.theta), idx, options);
+      fit.iterations += run.iterations;
+      if (run.termination == nullptr || run.collapsed >= 0) break;
     }
-    // A zero diagonal (a gene the data do not touch) still gets a little damping.
-    const double floor = 1e-12 * std::max(h.diagonal().maxCoeff(), 1e-300);
-    const Eigen::VectorXd damp = h.diagonal().cwiseMax(floor);
-    Eigen::MatrixXd lhs = h;
-    lhs.diagonal() += mu * damp;
-    const Eigen::VectorXd delta = lhs.ldlt().solve(-g);
-    if (!delta.allFinite()) break;
-    if (delta.norm() <= 1e-15 * (theta.norm() + 1e-15)) {
-      termination = "step below rounding";
-      break;
-    }
-    Vec9 trial = theta;
-    for (std::size_t a = 0; a < p; ++a) trial[idx[a]] += delta[static_cast<Eigen::Index>(a)];
-    const double f_trial = objective(to_genes(trial), prob);
-    // Decrease of F predicted by the Gauss-Newton model |r + Jδ|²: μ·δᵀDδ - δᵀg.
-    const double predicted = mu * delta.dot(damp.cwiseProduct(delta)) - delta.dot(g);
-    if (f_trial < ne.f && predicted > 0.0) {
-      last_decrease = (ne.f - f_trial) / ne.f;
-      const double ratio = (ne.f - f_trial) / predicted;
-      theta = trial;
-      ne = evaluate(to_genes(theta), prob, true);
-      h = restrict(ne.h, idx);
-      g = restrict(ne.g, idx);
-      mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3));
-      nu = 2.0;
-      if (last_decrease <= options.tolerance)
-        termination = "relative decrease of F below tolerance";
-      // F has an infimum of zero at I - K -> 0 with |ΔX| = 1 (every sample corrected to one
-      // point), which LM follows on poorly covered data. Stop as soon as a diagonal element of
-      // I - K enters the band the guards reject, instead of chasing the collapse to rounding.
-      for (int d : {3, 5, 8})
-        if (std::abs(1.0 - theta[d]) < kSingularBand) collapsed = d;
-      if (collapsed >= 0) break;
-    } else {
-      mu *= nu;
-      nu *= 2.0;
-      if (!(mu < 1e300)) break;
-    }
+    fit.extra["noise_sigma"] = std::sqrt(prob.noise_var);
+    fit.extra["noise_sigma_source"] = given ? "given" : "estimated";
+    fit.extra["noise_correction"] = -run.ne.q;
   }
+  const Vec9& theta = run.theta;
+  const Normal& ne = run.ne;
+  const Eigen::MatrixXd& h = run.h;
+  const double mu = run.mu;
+  const char* const termination = run.termination;
+  const int collapsed = run.collapsed;
+  const double last_decrease = run.last_decrease;
   fit.genes = to_genes(theta);
   fit.extra["mu"] = mu;
   if (prob.dip()) {
     fit.extra["dip_weight"] = options.dip_weight;
     fit.extra["dip_count"] = ne.n_gravity;
-    fit.extra["total"] = ne.f;
+    fit.extra["total"] = ne.f - ne.q;
     if (ne.n_gravity > 0) {
       const double ng = static_cast<double>(ne.n_gravity);
       fit.extra["dip_mean"] = ne.s1 / ng;
@@ -309,7 +465,8 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   // Standard errors from the Gauss-Newton covariance σ²(JᵀJ)⁻¹, σ² = F/(n - p).
   const double dof = static_cast<double>(samples.size()) - static_cast<double>(p);
   const Eigen::MatrixXd cov = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() *
-                              eig.eigenvectors().transpose() * (dof > 0 ? ne.f / dof : 0.0);
+                              eig.eigenvectors().transpose() *
+                              (dof > 0 ? (ne.f - ne.q) / dof : 0.0);
   nlohmann::json se = nlohmann::json::array();
   for (int i = 0; i < 9; ++i) se.push_back(nullptr);
   for (std::size_t a = 0; a < p; ++a) {

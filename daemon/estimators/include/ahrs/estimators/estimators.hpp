@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ahrs/core/model.hpp"
+
 namespace ahrs::est {
 
 using Vec3d = std::array<double, 3>;
@@ -36,7 +38,7 @@ struct RlsOptions {
 
 // Every gene fitted: bit i set = gene i (paper order) fitted, clear = held at 0 and not
 // calibrated (the core's GaSettings::gene_mask uses the same bits).
-inline constexpr uint16_t kAllGenes = 0x1ff;
+using ahrs::core::kAllGenes;  // firmware/core model.hpp
 // The reduced model for a vehicle that can only yaw: horizontal hard iron and the 2x2 soft iron
 // of the horizontal axes {Δx0, Δx1, k00, k10, k11}; the vertical genes stay 0.
 inline constexpr uint16_t kYawGenes = 0x03b;
@@ -56,6 +58,19 @@ struct LmOptions {
   // c = ĝ·X/|X| over the n_g samples that have a direction: the same F the GA minimises.
   std::span<const Vec3d> gravity{};
   double dip_weight = 0.0;
+  // Noise-aware fit (adjusted least squares). Magnetometer noise of σ per axis biases the
+  // minimum of F by O(σ²): E[(1 - |e|)²] and E[spread of c] grow with the noise carried through
+  // the correction, σ²·AAᵀ (A = I - K), so F prefers genes that shrink A where the data hold it
+  // poorly (the vertical terms of a vehicle that cannot tumble). With noise_aware, F minus the
+  // expected noise contribution to second order in σ is minimised (see lm.cpp), σ estimated from
+  // the magnitude residual at the fit unless noise_sigma > 0 gives it (normalised units, per
+  // axis, the same on every axis). The accelerometer's own noise is not corrected for: its
+  // effect is two orders smaller (bench/README, issue 9).
+  bool noise_aware = false;
+  double noise_sigma = 0.0;
+  // Which terms are corrected (for the measurement that tells which one is biased; both in use).
+  bool correct_magnitude = true;
+  bool correct_dip = true;
 };
 
 // The paper's linearised 6-coefficient model (section 1) by recursive least squares, converted
@@ -75,7 +90,9 @@ Fit fit_rls(std::span<const Vec3d> normalised, const RlsOptions& options);
 // termination, mu, fitted and fixed (gene names), std_error (per gene from σ²(JᵀJ)⁻¹ over the
 // fitted genes, σ² = F/(n - p); null for a fixed gene), and with the accelerometer term
 // dip_weight, dip_count, dip_mean, dip_spread (standard deviation of c) and total (the F above;
-// sse stays the magnitude term alone).
+// sse stays the magnitude term alone); with noise_aware also noise_sigma (the σ used, normalised
+// units), noise_sigma_source ("given" or "estimated") and noise_correction (the expected noise
+// contribution subtracted from total, which stays the uncorrected F).
 Fit fit_lm(std::span<const Vec3d> normalised, const LmOptions& options);
 
 // Closed-form ellipsoid fit: general quadric by algebraic least squares, then the lower-triangular
