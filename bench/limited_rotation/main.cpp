@@ -20,7 +20,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +45,12 @@ struct Options {
   uint32_t generations = 7500;
   bool quick = false;
   double noise_factor = 1.0;  // times the paper's magnetometer and the accelerometer noise
+  // Each sensor's noise alone, on top of noise_factor: an O(σ²) bias of one term shows as
+  // a heading error quadratic in that sensor's factor.
+  double mag_noise_factor = 1.0;
+  double accel_noise_factor = 1.0;
+  std::vector<std::string> methods;  // empty: all
+  bool gene_stats = false;
 };
 
 // The yaw-only manoeuvre: level with a wobble of at most this much in pitch and roll (a real
@@ -57,6 +65,7 @@ struct Outcome {
   bool ok = false;
   std::string error;
   Genes9 genes{};
+  std::optional<Genes9> std_error{};  // lm: from σ²(JᵀJ)⁻¹ (fixed genes 0)
 };
 
 template <class S = core::GaSettings>
@@ -79,11 +88,32 @@ Outcome run_ga(const bench::Scenario& sc, uint64_t seed, float lambda, uint16_t 
   return o;
 }
 
-Outcome from_fit(const est::Fit& f) { return Outcome{f.ok(), f.error, f.genes}; }
+Outcome from_fit(const est::Fit& f) {
+  Outcome o{f.ok(), f.error, f.genes, std::nullopt};
+  if (f.ok() && f.extra.contains("std_error")) {
+    Genes9 se{};
+    for (std::size_t i = 0; i < 9; ++i) {
+      const auto& v = f.extra["std_error"][i];
+      se[i] = v.is_null() ? 0.0 : v.get<double>();
+    }
+    o.std_error = se;
+  }
+  return o;
+}
 
-Outcome run_lm(const bench::Scenario& sc, double lambda, uint16_t mask) {
+// Noise-aware lm (LmOptions::noise_aware): which terms are corrected, and σ estimated from the
+// fit (as the product does) or, for comparison only, the simulator's true σ.
+struct NoiseAware {
+  bool on = false, magnitude = true, dip = true, true_sigma = false;
+};
+
+Outcome run_lm(const bench::Scenario& sc, double lambda, uint16_t mask, NoiseAware na = {}) {
   est::LmOptions o;
   o.gene_mask = mask;
+  o.noise_aware = na.on;
+  o.correct_magnitude = na.magnitude;
+  o.correct_dip = na.dip;
+  if (na.true_sigma) o.noise_sigma = sc.settings.noise_sigma / (sc.info.mag_unit * sc.norm.scale);
   if (lambda > 0) {
     o.gravity = sc.gravity;
     o.dip_weight = lambda;
@@ -95,7 +125,59 @@ struct Row {
   int ok = 0, runs = 0;
   double rms_sum = 0, rms_worst = 0, max_worst = 0, field_rms_sum = 0, level_sum = 0;
   std::string first_error;
+  // --gene-stats: per successful fit, its scenario (index into the kept ones), genes - truth,
+  // and the method's own standard errors when it reports them.
+  std::vector<std::size_t> scenario;
+  std::vector<Genes9> error;
+  std::vector<Genes9> std_error;
 };
+
+constexpr const char* kGeneNames[9] = {"Δx0", "Δx1", "Δx2", "k00", "k10",
+                                       "k11", "k20", "k21", "k22"};
+
+// Mean signed error and standard deviation of each gene over the seeds, with the method's mean
+// reported standard error beside them; then the heading split. The heading error is nearly
+// linear in the genes' errors δ, so over the seeds E[RMS²(δ)] = RMS²(mean δ) + E[RMS²(δ - mean δ)]:
+// "bias" is the heading RMS of the truth moved by the mean error alone (averaged over the
+// scenarios), "variance" the rest, sqrt(total² - bias²).
+void print_gene_stats(const std::string& label, const std::string& method, const Row& r,
+                      const std::vector<bench::Scenario>& kept, bool yaw) {
+  const std::size_t n = r.error.size();
+  if (n < 2) return;
+  Genes9 mean{}, sd{}, se{};
+  for (const Genes9& e : r.error)
+    for (int j = 0; j < 9; ++j) mean[j] += e[j] / static_cast<double>(n);
+  for (const Genes9& e : r.error)
+    for (int j = 0; j < 9; ++j) sd[j] += (e[j] - mean[j]) * (e[j] - mean[j]);
+  for (double& v : sd) v = std::sqrt(v / static_cast<double>(n - 1));
+  for (const Genes9& e : r.std_error)
+    for (int j = 0; j < 9; ++j) se[j] += e[j] / static_cast<double>(r.std_error.size());
+  std::printf("%s %-16s gene     mean err    sd(seeds)   t=mean/(sd/√n)  lm std_error\n",
+              label.c_str(), method.c_str());
+  for (int j = 0; j < 9; ++j) {
+    std::printf("%s %-16s %-5s %+11.2e %11.2e %12.1f", label.c_str(), "", kGeneNames[j],
+                mean[j], sd[j], sd[j] > 0 ? mean[j] / (sd[j] / std::sqrt(double(n))) : 0.0);
+    if (!r.std_error.empty()) std::printf("   %11.2e", se[j]);
+    std::printf("\n");
+  }
+  double total_sq = 0, bias_sq = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const bench::Scenario& sc = kept[r.scenario[k]];
+    const Genes9 truth = bench::true_genes(sc);
+    Genes9 fit = truth, shifted = truth;
+    for (int j = 0; j < 9; ++j) {
+      fit[j] += r.error[k][j];
+      shifted[j] += mean[j];
+    }
+    const double t = bench::heading_error(sc, fit, yaw).rms_deg;
+    const double b = bench::heading_error(sc, shifted, yaw).rms_deg;
+    total_sq += t * t / static_cast<double>(n);
+    bias_sq += b * b / static_cast<double>(n);
+  }
+  std::printf("%s %-16s heading RMS over %zu seeds: total %.3f°, bias %.3f°, variance %.3f°\n",
+              label.c_str(), "", n, std::sqrt(total_sq), std::sqrt(bias_sq),
+              std::sqrt(std::max(0.0, total_sq - bias_sq)));
+}
 
 double field_rms(const bench::Scenario& sc, const Genes9& g) {
   double sq = 0;
@@ -131,6 +213,21 @@ int main(int argc, char** argv) {
                  "method's bias from the noise)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
+  app.add_option("--mag-noise-factor", opt.mag_noise_factor,
+                 "scale the magnetometer noise alone (on top of --noise-factor)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--accel-noise-factor", opt.accel_noise_factor,
+                 "scale the accelerometer noise alone (on top of --noise-factor)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--methods", opt.methods,
+                 "run only these methods (comma-separated names as in the table)")
+      ->delimiter(',');
+  app.add_flag("--gene-stats", opt.gene_stats,
+               "per envelope and method: each gene's mean signed error against the truth, its "
+               "standard deviation over the seeds, and the heading RMS split into the part of "
+               "the mean error (bias) and the rest (variance)");
   app.add_flag("--quick", opt.quick,
                "smoke run: envelopes 30 and yaw, 1 seed, 1500 generations");
   CLI11_PARSE(app, argc, argv);
@@ -143,7 +240,8 @@ int main(int argc, char** argv) {
   std::printf("limited_rotation: %d seeds, 4096 samples, inclination 70°, paper distortion "
               "(K = 0.2·I, bias 0.5) and noise (σ 0.024 × %g), accelerometer σ 0.003 g × %g; "
               "λ = %g, GA %u generations (evaluator %s)\n",
-              opt.seeds, opt.noise_factor, opt.noise_factor, opt.lambda, opt.generations, fastga::fastest_evaluator().name);
+              opt.seeds, opt.noise_factor * opt.mag_noise_factor,
+              opt.noise_factor * opt.accel_noise_factor, opt.lambda, opt.generations, fastga::fastest_evaluator().name);
   std::printf("heading: tilt-compensated with the true attitude, headings every 5° at pitch and "
               "roll in {-e, -e/2, 0, e/2, e}, e = min(envelope, 60°); yaw-only: level only\n\n");
   std::printf("%-9s %-16s %7s %10s %10s %10s %10s %10s\n", "envelope", "method", "ok",
@@ -166,7 +264,12 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    std::vector<std::string> names{"ga", "ga+accel", "rls", "lm", "lm+accel"};
+    std::vector<std::string> names{"ga", "ga+accel", "rls", "lm", "lm+accel", "lm+accel+nc"};
+    // The noise-aware lm with one term corrected, or with the true σ: diagnostics, run only
+    // when --methods names them.
+    for (const char* m : {"lm+accel+nc-mag", "lm+accel+nc-dip", "lm+accel+nc-true"})
+      if (std::find(opt.methods.begin(), opt.methods.end(), m) != opt.methods.end())
+        names.push_back(m);
     if (yaw) {
       if constexpr (kHasGeneMask<core::GaSettings>) {
         names.push_back("ga-reduced");
@@ -175,13 +278,18 @@ int main(int argc, char** argv) {
       names.push_back("lm-reduced");
       names.push_back("lm-reduced+accel");
     }
+    if (!opt.methods.empty())
+      std::erase_if(names, [&](const std::string& m) {
+        return std::find(opt.methods.begin(), opt.methods.end(), m) == opt.methods.end();
+      });
     std::map<std::string, Row> rows;
+    std::vector<bench::Scenario> kept;  // --gene-stats only
     for (int seed = 1; seed <= opt.seeds; ++seed) {
       bench::Scenario sc;
       try {
         sim::VehicleSettings vs = sim::vehicle_preset(env, static_cast<uint64_t>(seed));
-        vs.noise_sigma *= opt.noise_factor;
-        vs.accel_sigma *= opt.noise_factor;
+        vs.noise_sigma *= opt.noise_factor * opt.mag_noise_factor;
+        vs.accel_sigma *= opt.noise_factor * opt.accel_noise_factor;
         sc = bench::make_scenario(vs);
       } catch (const hostcal::UserError& e) {
         for (const std::string& m : names) {
@@ -201,6 +309,13 @@ int main(int argc, char** argv) {
         if (m == "rls") o = from_fit(est::fit_rls(sc.normalised, {}));
         if (m == "lm") o = run_lm(sc, 0.0, est::kAllGenes);
         if (m == "lm+accel") o = run_lm(sc, opt.lambda, est::kAllGenes);
+        if (m == "lm+accel+nc") o = run_lm(sc, opt.lambda, est::kAllGenes, {true});
+        if (m == "lm+accel+nc-mag")
+          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, false});
+        if (m == "lm+accel+nc-dip")
+          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, false, true});
+        if (m == "lm+accel+nc-true")
+          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, true, true});
         if (m == "lm-reduced") o = run_lm(sc, 0.0, est::kYawGenes);
         if (m == "lm-reduced+accel") o = run_lm(sc, opt.lambda, est::kYawGenes);
         Row& r = rows[m];
@@ -216,7 +331,16 @@ int main(int argc, char** argv) {
         r.level_sum += h.level_rms_deg;
         r.max_worst = std::max(r.max_worst, h.max_deg);
         r.field_rms_sum += field_rms(sc, o.genes);
+        if (opt.gene_stats) {
+          const Genes9 truth = bench::true_genes(sc);
+          Genes9 err{};
+          for (int j = 0; j < 9; ++j) err[j] = o.genes[j] - truth[j];
+          r.scenario.push_back(kept.size());
+          r.error.push_back(err);
+          if (o.std_error) r.std_error.push_back(*o.std_error);
+        }
       }
+      if (opt.gene_stats) kept.push_back(std::move(sc));
     }
     // Padded here: printf counts bytes, and ± and ° take two each.
     std::string label = yaw ? "yaw-only" : "±" + env_name + "°";
@@ -234,6 +358,8 @@ int main(int argc, char** argv) {
                   r.level_sum / r.ok, r.field_rms_sum / r.ok);
       if (r.ok < r.runs) std::printf("%-9s %-16s first failure: %s\n", "", "", r.first_error.c_str());
     }
+    if (opt.gene_stats)
+      for (const std::string& m : names) print_gene_stats(label, m, rows[m], kept, yaw);
     std::fflush(stdout);
   }
   const double secs =

@@ -34,6 +34,38 @@ Scenario make_scenario(const sim::VehicleSettings& s) {
   return sc;
 }
 
+est::Genes9 true_genes(const Scenario& sc) {
+  const sim::Distortion& d = sc.settings.distortion;
+  const double unit = sc.info.mag_unit, scale = sc.norm.scale;
+  const double alpha = d.scale / (unit * scale);
+  double m[3][3] = {};  // I + K, lower triangular
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j <= i; ++j) m[i][j] = (i == j ? 1.0 : 0.0) + d.K[i][j];
+  double a[3][3] = {};  // (I + K)⁻¹/α by forward substitution, column by column
+  for (int c = 0; c < 3; ++c)
+    for (int i = c; i < 3; ++i) {
+      double v = i == c ? 1.0 : 0.0;
+      for (int j = c; j < i; ++j) v -= m[i][j] * a[j][c];
+      a[i][c] = v / m[i][i];
+    }
+  for (auto& row : a)
+    for (double& v : row) v /= alpha;
+  double beta[3];
+  for (int i = 0; i < 3; ++i) beta[i] = (d.bias[i] / unit - sc.norm.centre[i]) / scale;
+  est::Genes9 g{};
+  for (int i = 0; i < 3; ++i) {
+    g[i] = 0;
+    for (int j = 0; j <= i; ++j) g[i] += a[i][j] * beta[j];
+  }
+  g[3] = 1.0 - a[0][0];
+  g[4] = -a[1][0];
+  g[5] = 1.0 - a[1][1];
+  g[6] = -a[2][0];
+  g[7] = -a[2][1];
+  g[8] = 1.0 - a[2][2];
+  return g;
+}
+
 HeadingError heading_error(const Scenario& sc, const est::Genes9& genes, bool level_only) {
   constexpr double kRad = std::numbers::pi / 180.0;
   const double e = std::min(sc.settings.envelope_deg, 60.0) * kRad;

@@ -33,6 +33,13 @@ struct Scenario {
 // Simulates and prepares; throws hostcal::UserError when the normalisation fails.
 Scenario make_scenario(const sim::VehicleSettings& s);
 
+// The exact correction of the scenario's distortion in its normalised units (paper order): the
+// genes that map every noise-free reading to the unit field direction. The vehicle's
+// D = S·(I + K)·X̂ + bias is normalised to n = α·(I + K)·X̂ + β (α = S/(unit·scale),
+// β = (bias/unit - centre)/scale), so A = I - K_genes = (I + K)⁻¹/α and ΔX = A·β; both lower
+// triangular like the model.
+est::Genes9 true_genes(const Scenario& sc);
+
 struct HeadingError {
   double rms_deg = 0;
   double max_deg = 0;
