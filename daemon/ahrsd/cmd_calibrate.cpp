@@ -358,7 +358,7 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
   };
   if (!fit.error.empty()) fail("fit_failed", "calibration_failed", "host " + method + " fit failed: " + fit.error);
   // The board's gates, with the accelerometer rows when the GA used them.
-  const GateResult gate = check_host_calibration(fit.genes, fit.norm, *data, core::kAllGenesMask,
+  const GateResult gate = check_host_calibration(fit.genes, fit.norm, *data, core::kAllGenes,
                                                  method == "ga" ? ga.dip_weight : 0.0f);
   if (!gate.ok())
     fail(enum_name(gate.code), "calibration_failed", "calibration failed: quality gate: " + gate.reason);

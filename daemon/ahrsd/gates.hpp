@@ -27,7 +27,7 @@ struct GateResult {
 // when the fit used the accelerometer term (its rows then count for coverage).
 GateResult check_host_calibration(const core::Genes& genes, const core::Normalisation& norm,
                                   const core::Dataset& data,
-                                  uint16_t gene_mask = core::kAllGenesMask,
+                                  uint16_t gene_mask = core::kAllGenes,
                                   float dip_weight = 0.0f);
 
 // A plain sentence for a gate failure reported by the board (nack or cal_result status).

@@ -83,7 +83,7 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
   core::Status gs = ns;
   // The genes fitted: cal_start's mask, or (0) the one the coverage determines, chosen by the
   // board's own code on the same dataset and normalisation.
-  uint16_t host_mask = info.settings.gene_mask == 0 ? core::kAllGenesMask : info.settings.gene_mask;
+  uint16_t host_mask = info.settings.gene_mask == 0 ? core::kAllGenes : info.settings.gene_mask;
   if (ns == core::Status::ok) {
     host_mask = app::resolve_gene_mask(settings, info.settings.gene_mask, data, norm);
     gs = fastga::run_ga(data, norm, settings, host);

@@ -118,7 +118,7 @@ void run_fit(const FitOptions& o) {
     for (const core::Vec3f& v : g) gravity.push_back({v.x, v.y, v.z});
   }
   float weight = accel ? o.accel_weight : 0.0f;
-  uint16_t mask = core::kAllGenesMask;
+  uint16_t mask = core::kAllGenes;
   if (o.model == "yaw") mask = core::kYawOnlyMask;
   if (o.model == "auto") {
     const core::GateLimits l = gate_limits(o);
@@ -126,11 +126,11 @@ void run_fit(const FitOptions& o) {
     // choose_gene_mask falls back to all nine when nothing is determined. The reduced model is
     // fitted without the term (below), so when the full one is not determined with the term,
     // judge the reduced one without it.
-    if (mask == core::kAllGenesMask && weight > 0.0f) {
+    if (mask == core::kAllGenes && weight > 0.0f) {
       const core::Determination d = core::determination(
-          core::Genes{}, *data, norm, core::kAllGenesMask, l.determination_max, weight,
+          core::Genes{}, *data, norm, core::kAllGenes, l.determination_max, weight,
           o.accel_tolerance);
-      const bool full_ok = d.determined == core::kAllGenesMask &&
+      const bool full_ok = d.determined == core::kAllGenes &&
                            core::coverage_share(core::dataset_cells(*data, norm)) >=
                                l.coverage_min_full;
       if (!full_ok && core::choose_gene_mask(*data, norm, l, 0.0f, o.accel_tolerance) ==
@@ -142,7 +142,7 @@ void run_fit(const FitOptions& o) {
   // scale is arbitrary on level data), so the term fights the magnitude: bench/limited_rotation
   // measured 0.21° heading RMS for lm-reduced without it and 0.35° with it. Not used there.
   auto fit_model = [&](uint16_t m) {
-    const bool red = m != core::kAllGenesMask;
+    const bool red = m != core::kAllGenes;
     const MethodInput in{*data, norm, normalised, o, m, red ? 0.0f : weight,
                          red ? std::span<const hostcal::Vec3d>{} : std::span(gravity)};
     return run_method(*method, in, info, rec.source);
@@ -153,12 +153,12 @@ void run_fit(const FitOptions& o) {
   } catch (const GateFailed& e) {
     // The coverage estimate before the fit (at the identity) can pass a full model that the
     // solution's own coverage then refuses: auto falls back to the reduced model once.
-    if (o.model != "auto" || mask != core::kAllGenesMask || e.gate != core::Gate::coverage)
+    if (o.model != "auto" || mask != core::kAllGenes || e.gate != core::Gate::coverage)
       throw;
     mask = core::kYawOnlyMask;
     report = fit_model(mask);
   }
-  const bool reduced = mask != core::kAllGenesMask;
+  const bool reduced = mask != core::kAllGenes;
   hostcal::FitReport rep = report;
   if (accel && reduced)
     rep.extra["accel_term"] = "not used: the reduced model fixes the vertical genes the dip needs";

@@ -30,7 +30,7 @@ std::string status_reason(core::Status st) {
 }
 
 MethodResult method_rls(const MethodInput& in) {
-  if (in.gene_mask != core::kAllGenesMask) {
+  if (in.gene_mask != core::kAllGenes) {
     MethodResult r;
     r.error = "rls fits only its own 6-coefficient model; use --method lm or ga for a reduced "
               "model";
@@ -63,7 +63,7 @@ bool set_gene_mask(S& s, uint16_t mask) {
     s.gene_mask = mask;
     return true;
   } else {
-    return mask == core::kAllGenesMask;
+    return mask == core::kAllGenes;
   }
 }
 

@@ -112,7 +112,7 @@ nlohmann::json gene_names(uint16_t mask, bool fitted) {
 }
 
 std::string model_name(uint16_t mask) {
-  if (mask == core::kAllGenesMask) return "full";
+  if (mask == core::kAllGenes) return "full";
   if (mask == core::kYawOnlyMask) return "yaw";
   return fmt::format("0x{:03x}", mask);
 }

@@ -75,9 +75,9 @@ TEST(CoreCoverage, FullSphereDeterminesEveryGeneAsTheReference) {
   // it must give ratio 1 for every gene.
   auto d = sphere(4000);
   const core::Determination det =
-      core::determination(core::Genes{}, *d, norm_of(*d), core::kAllGenesMask, 1.5f);
-  EXPECT_EQ(det.mask, core::kAllGenesMask);
-  EXPECT_EQ(det.determined, core::kAllGenesMask);
+      core::determination(core::Genes{}, *d, norm_of(*d), core::kAllGenes, 1.5f);
+  EXPECT_EQ(det.mask, core::kAllGenes);
+  EXPECT_EQ(det.determined, core::kAllGenes);
   for (int i = 0; i < core::kGeneCount; ++i) EXPECT_NEAR(det.ratio[i], 1.0, 0.03) << "gene " << i;
 }
 
@@ -86,7 +86,7 @@ TEST(CoreCoverage, YawOnlyLeavesTheVerticalGenesUndetermined) {
   auto d = clean(0);  // level: every field direction on one cone
   const core::Normalisation n = norm_of(*d);
   const core::Determination full =
-      core::determination(core::Genes{}, *d, n, core::kAllGenesMask, lim.determination_max);
+      core::determination(core::Genes{}, *d, n, core::kAllGenes, lim.determination_max);
   EXPECT_EQ(full.determined & (1u << core::kDx2), 0u);
   EXPECT_EQ(full.determined & (1u << core::kK22), 0u);
   EXPECT_GT(full.ratio[core::kK22], 20.0f);
@@ -105,15 +105,15 @@ TEST(CoreCoverage, TheAccelerometerTermDeterminesAllNineWithin30Degrees) {
   auto d = b.manoeuvre(30, 2);
   const core::Normalisation n = norm_of(*d);
   EXPECT_EQ(core::choose_gene_mask(*d, n, lim), core::kYawOnlyMask);  // magnitude alone
-  EXPECT_EQ(core::choose_gene_mask(*d, n, lim, 4.0f), core::kAllGenesMask);
+  EXPECT_EQ(core::choose_gene_mask(*d, n, lim, 4.0f), core::kAllGenes);
   auto full = b.manoeuvre(180, 2);
-  EXPECT_EQ(core::choose_gene_mask(*full, norm_of(*full), lim), core::kAllGenesMask);
+  EXPECT_EQ(core::choose_gene_mask(*full, norm_of(*full), lim), core::kAllGenes);
 }
 
 TEST(CoreGates, TheTrueSolutionPassesEveryGate) {
   auto d = clean(180);
   const core::GateVerdict v =
-      core::check_gates(core::Genes{}, core::kAllGenesMask, *d, norm_of(*d), core::GateLimits{});
+      core::check_gates(core::Genes{}, core::kAllGenes, *d, norm_of(*d), core::GateLimits{});
   EXPECT_TRUE(v.ok) << core::gate_text(v.first) << " detail " << v.detail;
   EXPECT_EQ(v.reasons, 0u);
   EXPECT_NEAR(v.figures.field_radius, 50.0, 1.0);
@@ -121,12 +121,12 @@ TEST(CoreGates, TheTrueSolutionPassesEveryGate) {
   EXPECT_GT(v.figures.dip_count, 4000u);
   EXPECT_LT(v.figures.dip_spread_deg, 2.0f);
   EXPECT_GT(v.figures.dip_spread_deg, 0.1f);  // the noise is there
-  EXPECT_EQ(v.figures.coverage.det.determined, core::kAllGenesMask);
+  EXPECT_EQ(v.figures.coverage.det.determined, core::kAllGenes);
 }
 
 namespace {
 
-core::GateVerdict gates_with(const core::Genes& g, uint16_t mask = core::kAllGenesMask,
+core::GateVerdict gates_with(const core::Genes& g, uint16_t mask = core::kAllGenes,
                              float mag_scale = 0.05f) {
   static std::unique_ptr<core::Dataset> d = clean(180);
   d->mag_scale = mag_scale;
@@ -144,12 +144,12 @@ core::Genes gene(int i, float v) {
 }  // namespace
 
 TEST(CoreGates, FieldRadius) {
-  const core::GateVerdict v = gates_with(core::Genes{}, core::kAllGenesMask, 0.005f);  // 5 µT
+  const core::GateVerdict v = gates_with(core::Genes{}, core::kAllGenes, 0.005f);  // 5 µT
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.first, Gate::field_radius);
   EXPECT_EQ(v.reasons, core::gate_bit(Gate::field_radius));
   EXPECT_NEAR(v.figures.field_radius, 5.0, 0.2);
-  EXPECT_EQ(gates_with(core::Genes{}, core::kAllGenesMask, 0.25f).first, Gate::field_radius);
+  EXPECT_EQ(gates_with(core::Genes{}, core::kAllGenes, 0.25f).first, Gate::field_radius);
 }
 
 TEST(CoreGates, GainRange) {
@@ -179,7 +179,7 @@ TEST(CoreGates, CoverageNamesTheFirstUndeterminedGene) {
   auto d = clean(0);
   const core::Normalisation n = norm_of(*d);
   const core::GateVerdict v =
-      core::check_gates(core::Genes{}, core::kAllGenesMask, *d, n, core::GateLimits{});
+      core::check_gates(core::Genes{}, core::kAllGenes, *d, n, core::GateLimits{});
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.first, Gate::coverage);
   EXPECT_EQ(v.detail, static_cast<uint32_t>(core::kDx2));
@@ -214,7 +214,7 @@ TEST(CoreGates, DipSpread) {
     d->samples[i].acc[2] = -8192;
   }
   const core::GateVerdict v =
-      core::check_gates(core::Genes{}, core::kAllGenesMask, *d, n, core::GateLimits{});
+      core::check_gates(core::Genes{}, core::kAllGenes, *d, n, core::GateLimits{});
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.first, Gate::dip_spread);
   EXPECT_GT(v.figures.dip_spread_deg, 10.0f);
@@ -227,7 +227,7 @@ TEST(CoreGates, Mirror) {
   EXPECT_EQ(v.detail, static_cast<uint32_t>(core::kK00));
   // Every failed gate is in the mask: the gain is out of range too.
   EXPECT_NE(v.reasons & core::gate_bit(Gate::gain_range), 0u);
-  EXPECT_EQ(core::check_parameters(gene(core::kK00, 1.2f), core::kAllGenesMask, {}).first,
+  EXPECT_EQ(core::check_parameters(gene(core::kK00, 1.2f), core::kAllGenes, {}).first,
             Gate::mirror);
 }
 
@@ -235,7 +235,7 @@ TEST(CoreGates, Degenerate) {
   core::GateLimits wide;
   wide.gain_max = 0.99f;
   core::Genes g = gene(core::kK22, 0.97f);  // I - K has 0.03 on its diagonal
-  core::GateVerdict v = core::check_parameters(g, core::kAllGenesMask, wide);
+  core::GateVerdict v = core::check_parameters(g, core::kAllGenes, wide);
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.first, Gate::degenerate);
   EXPECT_EQ(v.detail, static_cast<uint32_t>(core::kK22));
@@ -246,7 +246,7 @@ TEST(CoreGates, Degenerate) {
   EXPECT_TRUE(core::check_parameters(gene(core::kDx1, 0.01f), core::kYawOnlyMask, {}).ok);
   // Every sample corrected to (nearly) one point, on data: a hard iron of 5 fields.
   auto d = clean(180);
-  v = core::check_gates(gene(core::kDx0, -5.0f), core::kAllGenesMask, *d, norm_of(*d), wide);
+  v = core::check_gates(gene(core::kDx0, -5.0f), core::kAllGenes, *d, norm_of(*d), wide);
   EXPECT_FALSE(v.ok);
   EXPECT_NE(v.reasons & core::gate_bit(Gate::degenerate), 0u);
 }

@@ -26,7 +26,7 @@ Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t d
   if (ahrs::core::validate(s.ga) != Status::ok || s.sample_divider == 0 ||
       !(s.coverage_target >= 0.0f && s.coverage_target <= 1.0f) || !(s.field_counts >= 0.0f) ||
       !(s.min_angle_deg >= 0.0f && s.min_angle_deg <= 60.0f) ||
-      (s.gene_mask & ~ahrs::core::kAllGenesMask) != 0)
+      (s.gene_mask & ~ahrs::core::kAllGenes) != 0)
     return Status::invalid_settings;
   if (s.sample_count > ahrs::core::kDatasetCapacity) return Status::capacity_exceeded;
   if (s.sample_count < static_cast<uint32_t>(ahrs::core::kGeneCount) || s.sample_count < s.ga.subset)

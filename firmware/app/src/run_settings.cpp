@@ -4,6 +4,12 @@ namespace ahrs::app {
 
 namespace proto = ahrs::protocol;
 
+// cal_start's gene_mask goes to the core unchanged: the protocol (which depends on nothing) keeps
+// its own constants, which must be the core's.
+static_assert(proto::kAllGenes == ahrs::core::kAllGenes &&
+                  proto::kGeneCount == ahrs::core::kGeneCount,
+              "protocol and core gene masks differ");
+
 const ahrs::core::GateLimits& board_gate_limits() {
   static const ahrs::core::GateLimits limits{};
   return limits;
@@ -27,7 +33,7 @@ ahrs::core::GaSettings ga_settings_of(const proto::CalStart& m) {
   s.bounds.misalignment = m.bound_misalignment;
   s.seed = m.seed;
   s.dip_weight = m.use_accelerometer ? m.accel_weight : 0.0f;
-  s.gene_mask = m.gene_mask == 0 ? ahrs::core::kAllGenesMask : m.gene_mask;
+  s.gene_mask = m.gene_mask == 0 ? ahrs::core::kAllGenes : m.gene_mask;
   return s;
 }
 

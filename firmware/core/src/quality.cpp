@@ -198,7 +198,7 @@ uint32_t dataset_cells(const Dataset& data, const Normalisation& n) {
 Determination determination(const Genes& g, const Dataset& data, const Normalisation& n,
                             uint16_t mask, float limit, float dip_weight, float accel_tolerance) {
   Determination out;
-  out.mask = static_cast<uint16_t>(mask & kAllGenesMask);
+  out.mask = static_cast<uint16_t>(mask & kAllGenes);
   if (data.count == 0 || !(n.scale > 0.0f)) {
     for (int i = 0; i < kGeneCount; ++i)
       if ((out.mask & (1u << i)) != 0) out.ratio[i] = kUndetermined;
@@ -353,13 +353,13 @@ uint16_t choose_gene_mask(const Dataset& data, const Normalisation& n, const Gat
   c.cells = dataset_cells(data, n);
   c.share = coverage_share(c.cells);
   uint32_t detail = 0;
-  c.det = determination(zero, data, n, kAllGenesMask, limits.determination_max, dip_weight,
+  c.det = determination(zero, data, n, kAllGenes, limits.determination_max, dip_weight,
                         accel_tolerance);
-  if (covered(c, limits, detail)) return kAllGenesMask;
+  if (covered(c, limits, detail)) return kAllGenes;
   c.det = determination(zero, data, n, kYawOnlyMask, limits.determination_max, dip_weight,
                         accel_tolerance);
   if (covered(c, limits, detail)) return kYawOnlyMask;
-  return kAllGenesMask;
+  return kAllGenes;
 }
 
 const char* gate_text(Gate g) {

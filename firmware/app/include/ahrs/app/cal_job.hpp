@@ -43,7 +43,7 @@ struct CalJobSettings {
   float min_angle_deg = 0.0f;      // (0, 60]: keep a sample only this far from the kept ones
   // Genes to fit; 0: the model the dataset's coverage determines, chosen after normalisation
   // (run_settings.hpp). ga.gene_mask is set from it.
-  uint16_t gene_mask = ahrs::core::kAllGenesMask;
+  uint16_t gene_mask = ahrs::core::kAllGenes;
 };
 
 struct CalProgress {
@@ -64,7 +64,7 @@ struct CalOutcome {
   ahrs::core::Status status = ahrs::core::Status::ok;
   bool timed_out = false;          // failed: collection did not complete in time
   ahrs::core::GaResult result{};   // phase done
-  uint16_t gene_mask = ahrs::core::kAllGenesMask;  // genes fitted (phase running and after)
+  uint16_t gene_mask = ahrs::core::kAllGenes;  // genes fitted (phase running and after)
   uint64_t elapsed_us = 0;         // device time of the GA phase only (GaRun start to finish)
 };
 

@@ -55,8 +55,6 @@ inline constexpr uint32_t kArchiveBatch = 16;
 // Mutation gaps: the table of kGapTable thresholds is searched from a first guess looked up by the
 // top 8 bits of the draw (see GaRun::draw_gap).
 inline constexpr uint32_t kGapGuess = 256;
-// GaSettings::gene_mask with every gene fitted.
-inline constexpr uint16_t kAllGenes = (1u << kGeneCount) - 1u;
 
 enum class Selection : uint8_t { roulette = 0, tournament = 1 };
 

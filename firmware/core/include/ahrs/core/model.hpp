@@ -9,6 +9,10 @@ namespace ahrs::core {
 
 inline constexpr int kGeneCount = 9;
 
+// A gene mask with every gene fitted: bit i = gene i below (GaSettings::gene_mask, the gates'
+// and the estimators' masks). The protocol has its own, equal (static_assert in firmware/app).
+inline constexpr uint16_t kAllGenes = (1u << kGeneCount) - 1u;
+
 // Gene indices in the paper's order.
 enum Gene : int { kDx0 = 0, kDx1, kDx2, kK00, kK10, kK11, kK20, kK21, kK22 };
 

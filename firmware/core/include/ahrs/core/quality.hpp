@@ -28,7 +28,6 @@
 namespace ahrs::core {
 
 inline constexpr uint32_t kCoverageCells = 32;
-inline constexpr uint16_t kAllGenesMask = 0x1ff;
 // The yaw-only reduced model: horizontal hard iron Δx0, Δx1 and the 2×2 soft iron k00, k10, k11
 // (k01 = 0 as K is lower triangular). What a board that can only yaw determines.
 inline constexpr uint16_t kYawOnlyMask =
