@@ -109,8 +109,11 @@ void add_accelerometer(core::Dataset& d, uint64_t seed) {
 TEST(FastGa, EveryEvaluatorGivesTheBoardsBits) {
   const auto evaluators = fastga::available_evaluators();
   ASSERT_GE(evaluators.size(), 1u);
-  for (uint64_t data_seed : {1u, 2u, 3u, 4u}) {
-    auto d = test::paper_data(data_seed, data_seed == 3 ? 1000 : data_seed == 4 ? 256 : 4096);
+  // Sizes: 4096 (strata of 64), 1000 (uneven strata), 256 (a subset that is the whole set),
+  // 4032 (strata of 63, where the subset draw's below16 rejects now and then: 65536 % 63 = 16).
+  const uint32_t sizes[] = {0, 4096, 4096, 1000, 256, 4032};
+  for (uint64_t data_seed : {1u, 2u, 3u, 4u, 5u}) {
+    auto d = test::paper_data(data_seed, sizes[data_seed]);
     add_accelerometer(*d.data, data_seed);
     core::Normalisation n{};
     ASSERT_EQ(core::normalise_sphere_fit(*d.data, n), core::Status::ok);
