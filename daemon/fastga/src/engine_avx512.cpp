@@ -89,10 +89,10 @@ class Engine : public core::GaRun {
   uint32_t pick_[kScratchPair + 1];
   uint32_t pair_cut_[kScratchPair + 1];
   uint32_t pairs_ = 0;  // pairs bred per generation
-  uint32_t cross_below_ = 0;
+  uint32_t cross_below_ = 0;  // x < this exactly when x·2^-16 < crossover_probability
   // GaRun's strata (stratum_) as first sample and length, for vector loads.
   alignas(64) uint32_t stratum_first_[core::kMaxSubset];
-  alignas(64) uint32_t stratum_len_[core::kMaxSubset];  // x < this exactly when x·2^-16 < crossover_probability
+  alignas(64) uint32_t stratum_len_[core::kMaxSubset];
   // The walk's mutations in stream order (at most one per slot, plus the token past the end).
   uint16_t mutation_slot_[kScratchSlot + 1];
   float mutation_delta_[kScratchSlot + 1];
@@ -130,9 +130,10 @@ void Engine::store_rows() {
 void Engine::draw_picks() {
   const uint32_t n = settings_.subset;
   if (n != data_->count) {
-    // Four strata per pair of numbers drawn at once (Pcg32::next_pair). That is GaRun's stream
-    // as long as no below16 rejects; where one might (its low half below the bound, which for
-    // strata of 2^k samples never happens), the subset is drawn again GaRun's way.
+    // Four strata per pair of numbers drawn at once (Pcg32::next_pair), sixteen per register
+    // where the subset allows. That is GaRun's stream as long as no below16 rejects; where one
+    // might (its low half below the bound, which for strata of 2^k samples never happens), the
+    // subset is drawn again GaRun's way.
     const core::Pcg32 saved = rng_;
     uint32_t suspect = 0;
     uint32_t k = 0;

@@ -34,6 +34,10 @@ bool uses_engine(const core::GaSettings& settings, const RunOptions& options) {
   return options.engine && options.sample_table && avx512 && detail::engine_supports(settings);
 }
 
+const char* path_name(const core::GaSettings& settings, const RunOptions& options) {
+  return uses_engine(settings, options) ? "engine-avx512" : options.evaluator.name;
+}
+
 core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,
                     const core::GaSettings& settings, core::GaResult& out,
                     const RunOptions& options) {

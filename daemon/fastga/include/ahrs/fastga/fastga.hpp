@@ -38,6 +38,10 @@ struct RunOptions {
 // Whether run_ga with these options and settings runs the engine.
 bool uses_engine(const core::GaSettings& settings, const RunOptions& options);
 
+// What run_ga runs for these settings and options, for reports: "engine-avx512", or the
+// evaluator's name ("avx512", "avx2", "scalar") under the core's generation loop.
+const char* path_name(const core::GaSettings& settings, const RunOptions& options = RunOptions{});
+
 // Runs a whole GA on the host; the result is bit-identical to the board's for the same inputs.
 [[nodiscard]] core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,
                                   const core::GaSettings& settings, core::GaResult& out,
