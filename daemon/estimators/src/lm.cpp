@@ -439,7 +439,10 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
     return fit;
   }
   if (termination == nullptr) {
-    fit.error = "did not converge in " + std::to_string(fit.iterations) +
+    // On data that hardly determine some genes (e.g. yaw-only with all nine), F + Q can be too
+    // flat for the Gauss-Newton matrix of F alone to lead; say which fit it was.
+    fit.error = std::string(prob.noise_var > 0.0 ? "the noise-aware fit " : "") +
+                "did not converge in " + std::to_string(fit.iterations) +
                 " iterations (last relative decrease of F " + detail::num(last_decrease) + ")";
     detail::summarise(fit, samples);
     return fit;

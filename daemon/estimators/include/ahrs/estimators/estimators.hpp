@@ -82,7 +82,8 @@ Fit fit_rls(std::span<const Vec3d> normalised, const RlsOptions& options);
 // Levenberg-Marquardt over the genes of options.gene_mask (all nine by default; the others held
 // at 0) minimising F on the whole dataset, with the accelerometer term when options ask for it,
 // started from a closed-form ellipsoid fit, with the GA's mirror and degeneracy guards. Errors:
-// no convergence within max_iterations; a diagonal element of I - K entering |1 - k_ii| < 0.05 on
+// no convergence within max_iterations (per descent: the plain one, then each noise-aware one,
+// whose error says so); a diagonal element of I - K entering |1 - k_ii| < 0.05 on
 // the way (F's infimum is the collapse of every sample onto one point, which LM follows on poorly
 // covered data); the guards of check_genes on the result; JᵀJ of the fitted genes rank-deficient
 // at the optimum (the data do not determine them, e.g. one plane); gravity not one entry per
