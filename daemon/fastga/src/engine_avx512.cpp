@@ -27,6 +27,10 @@ V neg_v(V a) {  // a sign flip, as the scalar unary minus
                                               _mm512_set1_epi32(static_cast<int>(0x80000000u))));
 }
 
+// Every loop over the two 16-lane halves carries `#pragma GCC unroll 2`: rolled, GCC keeps the
+// per-half vectors (coefficients, sums, parent indices) in memory, and each sum of the sample
+// loop then waits on a store (measured: the evaluation ran about 10% slower).
+
 // GCC 12's unmasked forms of these start from an "undefined" vector that trips
 // -Wmaybe-uninitialized; the masked forms with every lane set are the same instructions.
 constexpr __mmask16 kAll = 0xFFFF;
@@ -193,6 +197,7 @@ void Engine::evaluate_rows() {
   const V one = _mm512_set1_ps(1.0f);
   V a00[2], a10[2], a11[2], a20[2], a21[2], a22[2], nb0[2], nb1[2], nb2[2];
   V sse[2], s1[2], s2[2];
+  #pragma GCC unroll 2
   for (int h = 0; h < 2; ++h) {
     auto gene = [&](int j) { return _mm512_load_ps(&rows_[j][16 * h]); };
     a00[h] = _mm512_sub_ps(one, gene(kK00));
@@ -212,6 +217,7 @@ void Engine::evaluate_rows() {
     for (uint32_t s = 0; s < n; ++s) {
       const core::Vec3f& x = table_[all ? s : picked_[s]];
       const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
+      #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
         const V cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
         const V cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
@@ -222,6 +228,7 @@ void Engine::evaluate_rows() {
         sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
       }
     }
+    #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) _mm512_store_ps(&fit_[16 * h], sse[h]);
   } else {
     const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
@@ -233,6 +240,7 @@ void Engine::evaluate_rows() {
       const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
       const V gx = _mm512_set1_ps(g.x), gy = _mm512_set1_ps(g.y), gz = _mm512_set1_ps(g.z);
       const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
+      #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
         const V cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
         const V cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
@@ -252,6 +260,7 @@ void Engine::evaluate_rows() {
     const bool term = settings_.dip_weight > 0.0f && subset_gravity_ > 0;
     const V ng = _mm512_set1_ps(static_cast<float>(subset_gravity_));
     const V w = _mm512_set1_ps(settings_.dip_weight);
+    #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) {
       const V spread = _mm512_sub_ps(s2[h], _mm512_div_ps(_mm512_mul_ps(s1[h], s1[h]), ng));
       _mm512_store_ps(&fit_[16 * h], term ? _mm512_fmadd_ps(w, spread, sse[h]) : sse[h]);
@@ -411,6 +420,7 @@ void Engine::breed_rows() {
   const V total = _mm512_set1_ps(cum);
   const V w_lo = _mm512_loadu_ps(weight_), w_hi = _mm512_loadu_ps(weight_ + 16);
   VI own[2];
+  #pragma GCC unroll 2
   for (int hf = 0; hf < 2; ++hf) {
     const V r = _mm512_mul_ps(
         _mm512_mul_ps(_mm512_mask_cvtepi32_ps(_mm512_setzero_ps(), kAll, _mm512_load_si512(&r16_[16 * hf])),
@@ -435,6 +445,7 @@ void Engine::breed_rows() {
     own[hf] = parent;
   }
   VI other[2], cut[2];
+  #pragma GCC unroll 2
   for (int hf = 0; hf < 2; ++hf) {
     other[hf] = _mm512_permutex2var_epi32(own[0], _mm512_load_si512(&partner_[16 * hf]), own[1]);
     cut[hf] = _mm512_load_si512(&cut_[16 * hf]);
@@ -445,6 +456,7 @@ void Engine::breed_rows() {
     const V row_lo = _mm512_load_ps(rows_[j]), row_hi = _mm512_load_ps(rows_[j] + 16);
     const V b = _mm512_set1_ps(bound_[j]);
     const V nb = neg_v(b);
+    #pragma GCC unroll 2
     for (int hf = 0; hf < 2; ++hf) {
       const __mmask16 before = _mm512_cmpgt_epu32_mask(cut[hf], _mm512_set1_epi32(j));
       const VI src = _mm512_mask_blend_epi32(before, other[hf], own[hf]);
