@@ -84,16 +84,30 @@ float mutation_step(float h0, float a, uint32_t generation) {
   return h0 - (h0 * i) / (i + a);
 }
 
+DiagonalCheck check_diagonal(const Genes& g) {
+  DiagonalCheck out;
+  const int diag[3] = {kK00, kK11, kK22};
+  for (int gene : diag)
+    if (!(1.0f - g.s[gene] > 0.0f)) {
+      out.mirror = gene;
+      break;
+    }
+  // det(I - K) is the product of the diagonal for a triangular matrix; an element near zero
+  // flattens the corrected field onto a plane.
+  for (int gene : diag)
+    if (1.0f - g.s[gene] < 0.05f) {
+      out.degenerate = gene;
+      break;
+    }
+  return out;
+}
+
 Status check_solution(const Genes& g, const Dataset& data, const Normalisation& n) {
   for (float v : g.s)
     if (!finite(v)) return Status::not_finite;
-  const float diag[3] = {1.0f - g.s[kK00], 1.0f - g.s[kK11], 1.0f - g.s[kK22]};
-  for (float d : diag)
-    if (!(d > 0.0f)) return Status::mirror_solution;
-  // det(I - K) is the product of the diagonal for a triangular matrix; an element near zero
-  // flattens the corrected field onto a plane.
-  for (float d : diag)
-    if (d < 0.05f) return Status::degenerate_solution;
+  const DiagonalCheck diag = check_diagonal(g);
+  if (diag.mirror != kGeneCount) return Status::mirror_solution;
+  if (diag.degenerate != kGeneCount) return Status::degenerate_solution;
   // A solution that maps every sample to (nearly) one point has a tiny fitness on any data:
   // compare the spread of corrected directions with that of the measured ones.
   SpreadAcc raw, corrected;

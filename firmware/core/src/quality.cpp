@@ -104,19 +104,12 @@ void fail(GateVerdict& v, Gate g, uint32_t detail = 0) {
 }
 
 // mirror / degenerate (diagonal and genes outside the mask): the solution itself is invalid.
+// The diagonal is check_solution's own test (ga.hpp), with the gene it found.
 void validity_gates(const Genes& g, uint16_t mask, GateVerdict& v) {
-  const int diag[3] = {kK00, kK11, kK22};
-  for (int gene : diag)
-    if (!(1.0f - g.s[gene] > 0.0f)) {
-      fail(v, Gate::mirror, static_cast<uint32_t>(gene));
-      break;
-    }
-  // det(I - K) is the product of the diagonal: an element near 0 flattens the field.
-  for (int gene : diag)
-    if (1.0f - g.s[gene] < 0.05f) {
-      fail(v, Gate::degenerate, static_cast<uint32_t>(gene));
-      break;
-    }
+  const DiagonalCheck diag = check_diagonal(g);
+  if (diag.mirror != kGeneCount) fail(v, Gate::mirror, static_cast<uint32_t>(diag.mirror));
+  if (diag.degenerate != kGeneCount)
+    fail(v, Gate::degenerate, static_cast<uint32_t>(diag.degenerate));
   for (int i = 0; i < kGeneCount; ++i)
     if ((mask & (1u << i)) == 0 && g.s[i] != 0.0f) {
       fail(v, Gate::degenerate, static_cast<uint32_t>(i));
@@ -312,8 +305,10 @@ GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
                                  accel_tolerance);
   uint32_t detail = 0;
   if (!covered(f.coverage, limits, detail)) fail(v, Gate::coverage, detail);
-  // The core's own check also finds every sample corrected towards one point: after coverage,
-  // since that collapse is what a fit on data that do not determine it tends to end in.
+  // check_solution's result: its diagonal part is validity_gates' above (the same reasons, so
+  // failing degenerate again changes nothing); what it adds is every sample corrected towards one
+  // point, after coverage, since that collapse is what a fit on data that do not determine it
+  // tends to end in.
   if (check_solution(g, data, n) == Status::degenerate_solution) fail(v, Gate::degenerate);
   bound_gates(g, limits, v);
 

@@ -120,6 +120,16 @@ struct GaResult {
 // I - K is (nearly) singular or the corrected samples collapse towards one direction.
 [[nodiscard]] Status check_solution(const Genes& g, const Dataset& data, const Normalisation& n);
 
+// check_solution's diagonal checks, which need no dataset, with the gene each one found: the
+// first k_ii whose 1 - k_ii is not positive (mirror) and the first whose 1 - k_ii is below 0.05
+// (degenerate: det(I - K), the product of the diagonal, near 0); kGeneCount where none. The
+// gates (quality.hpp) report that gene, so they take it from here instead of repeating the test.
+struct DiagonalCheck {
+  int mirror = kGeneCount;
+  int degenerate = kGeneCount;
+};
+[[nodiscard]] DiagonalCheck check_diagonal(const Genes& g);
+
 class GaRun {
  public:
   GaRun() = default;
