@@ -51,6 +51,9 @@ struct Options {
   double accel_noise_factor = 1.0;
   std::vector<std::string> methods;  // empty: all
   bool gene_stats = false;
+  // lm+accel+nc-true: the σ handed to the fit is the simulator's times this (how much a wrong σ,
+  // e.g. inflated by model error on a real sensor, costs).
+  double nc_sigma_scale = 1.0;
 };
 
 // The yaw-only manoeuvre: level with a wobble of at most this much in pitch and roll (a real
@@ -105,6 +108,7 @@ Outcome from_fit(const est::Fit& f) {
 // fit (as the product does) or, for comparison only, the simulator's true σ.
 struct NoiseAware {
   bool on = false, magnitude = true, dip = true, true_sigma = false;
+  double sigma_scale = 1.0;  // with true_sigma
 };
 
 Outcome run_lm(const bench::Scenario& sc, double lambda, uint16_t mask, NoiseAware na = {}) {
@@ -113,7 +117,9 @@ Outcome run_lm(const bench::Scenario& sc, double lambda, uint16_t mask, NoiseAwa
   o.noise_aware = na.on;
   o.correct_magnitude = na.magnitude;
   o.correct_dip = na.dip;
-  if (na.true_sigma) o.noise_sigma = sc.settings.noise_sigma / (sc.info.mag_unit * sc.norm.scale);
+  if (na.true_sigma)
+    o.noise_sigma =
+        na.sigma_scale * sc.settings.noise_sigma / (sc.info.mag_unit * sc.norm.scale);
   if (lambda > 0) {
     o.gravity = sc.gravity;
     o.dip_weight = lambda;
@@ -224,6 +230,10 @@ int main(int argc, char** argv) {
   app.add_option("--methods", opt.methods,
                  "run only these methods (comma-separated names as in the table)")
       ->delimiter(',');
+  app.add_option("--nc-sigma-scale", opt.nc_sigma_scale,
+                 "lm+accel+nc-true: hand the fit the simulator's σ times this")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   app.add_flag("--gene-stats", opt.gene_stats,
                "per envelope and method: each gene's mean signed error against the truth, its "
                "standard deviation over the seeds, and the heading RMS split into the part of "
@@ -315,7 +325,7 @@ int main(int argc, char** argv) {
         if (m == "lm+accel+nc-dip")
           o = run_lm(sc, opt.lambda, est::kAllGenes, {true, false, true});
         if (m == "lm+accel+nc-true")
-          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, true, true});
+          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, true, true, opt.nc_sigma_scale});
         if (m == "lm-reduced") o = run_lm(sc, 0.0, est::kYawGenes);
         if (m == "lm-reduced+accel") o = run_lm(sc, opt.lambda, est::kYawGenes);
         Row& r = rows[m];
