@@ -2,15 +2,15 @@
 
 #include <math.h>
 
+#include "sim_common.hpp"
+
 namespace ahrs::sim {
 namespace {
 
 // The simulator's PRNG stream, distinct from the GA's, so a GA seeded like the simulator does
 // not replay the same numbers.
 constexpr uint64_t kStream = 0x5eed0f5a5e4d1a7bULL;
-constexpr double kPi = 3.14159265358979323846;
-
-bool finite(double v) { return v == v && v - v == 0.0; }
+using detail::kPi;
 
 }  // namespace
 
@@ -29,31 +29,15 @@ SimSettings preset_paper() {
 }
 
 core::Status validate(const SimSettings& s) {
-  const Distortion& d = s.distortion;
-  for (int i = 0; i < 3; ++i) {
-    if (!finite(d.bias[i])) return core::Status::invalid_settings;
-    for (int j = 0; j < 3; ++j) {
-      if (!finite(d.K[i][j])) return core::Status::invalid_settings;
-      if (j > i && d.K[i][j] != 0.0) return core::Status::invalid_settings;
-    }
-    if (!(1.0 + d.K[i][i] > 0.0)) return core::Status::invalid_settings;
-  }
-  if (!finite(d.scale) || !(d.scale > 0.0)) return core::Status::invalid_settings;
-  if (!finite(s.noise_sigma) || s.noise_sigma < 0.0) return core::Status::invalid_settings;
-  if (s.samples < 1 || s.samples > kMaxSimSamples) return core::Status::invalid_settings;
-  return core::Status::ok;
+  return detail::validate_sensor(s.distortion, s.noise_sigma, s.samples);
 }
 
 core::Status MagSim::start(const SimSettings& s) {
-  running_ = false;
-  const core::Status st = validate(s);
+  const core::Status st =
+      detail::start_run(validate(s), s, kStream, settings_, rng_, produced_, running_);
   if (st != core::Status::ok) return st;
-  settings_ = s;
-  rng_ = core::Pcg32(s.seed, kStream);
-  produced_ = 0;
   has_spare_ = false;
   spare_ = 0.0;
-  running_ = true;
   return core::Status::ok;
 }
 
@@ -86,14 +70,12 @@ bool MagSim::next(double out[3]) {
   const double u = kPi * (uniform_open() - 0.5);        // (-π/2, π/2)
   const double v = 2.0 * kPi * (uniform_open() - 0.5);  // (-π, π)
   const double x[3] = {cos(u) * cos(v), sin(u), cos(u) * sin(v)};
-  const Distortion& d = settings_.distortion;
+  double clean[3];
+  detail::distort(settings_.distortion, x, clean);
   for (int i = 0; i < 3; ++i) {
-    // (I + K)·X̂, row i, with K lower-triangular.
-    double row = x[i];
-    for (int j = 0; j <= i; ++j) row = row + d.K[i][j] * x[j];
     // The noise is drawn even when σ = 0, so noisy and noise-free runs of one seed share
     // their directions X̂.
-    const double value = (d.scale * row + d.bias[i]) + settings_.noise_sigma * gaussian();
+    const double value = clean[i] + settings_.noise_sigma * gaussian();
     out[i] = settings_.integer ? round(value) : value;
   }
   ++produced_;

@@ -2,15 +2,16 @@
 
 #include <math.h>
 
+#include "sim_common.hpp"
+
 namespace ahrs::sim {
 namespace {
 
 // Distinct from mag_sim's stream, so both generators seeded alike draw different numbers.
 constexpr uint64_t kStream = 0x7e41c1e5a3d0b1f9ULL;
-constexpr double kPi = 3.14159265358979323846;
+using detail::finite;
+using detail::kPi;
 constexpr double kRad = kPi / 180.0;
-
-bool finite(double v) { return v == v && v - v == 0.0; }
 
 // v (NED) in body axes: Rᵀ·v, R = Rz(ψ)·Ry(θ)·Rx(φ).
 void ned_to_body(const Attitude& a, const double v[3], double out[3]) {
@@ -45,22 +46,11 @@ core::Status validate(const VehicleSettings& s) {
   if (!finite(s.inclination_deg) || s.inclination_deg < -90.0 || s.inclination_deg > 90.0)
     return core::Status::invalid_settings;
   if (!finite(s.accel_sigma) || s.accel_sigma < 0.0) return core::Status::invalid_settings;
-  SimSettings m{};
-  m.distortion = s.distortion;
-  m.noise_sigma = s.noise_sigma;
-  m.samples = s.samples;
-  return validate(m);
+  return detail::validate_sensor(s.distortion, s.noise_sigma, s.samples);
 }
 
 core::Status VehicleSim::start(const VehicleSettings& s) {
-  running_ = false;
-  const core::Status st = validate(s);
-  if (st != core::Status::ok) return st;
-  settings_ = s;
-  rng_ = core::Pcg32(s.seed, kStream);
-  produced_ = 0;
-  running_ = true;
-  return core::Status::ok;
+  return detail::start_run(validate(s), s, kStream, settings_, rng_, produced_, running_);
 }
 
 double VehicleSim::uniform() {
@@ -104,12 +94,7 @@ void reading(const VehicleSettings& s, const Attitude& a, double mag[3], double 
   double x[3];
   ned_to_body(a, field_ned, x);
   ned_to_body(a, down, gravity);
-  const Distortion& d = s.distortion;
-  for (int i = 0; i < 3; ++i) {
-    double row = x[i];  // (I + K)·X̂, K lower-triangular
-    for (int j = 0; j <= i; ++j) row += d.K[i][j] * x[j];
-    mag[i] = d.scale * row + d.bias[i];
-  }
+  detail::distort(s.distortion, x, mag);
 }
 
 double heading_of(const double b[3], double pitch, double roll) {
