@@ -31,3 +31,12 @@ add_custom_target(firmware-budget ALL
   COMMAND ${CMAKE_COMMAND} -DSIZE=arm-none-eabi-size -DELF=$<TARGET_FILE:firmware.elf>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/print_budget.cmake
   DEPENDS firmware.elf)
+# The sizes of the core's dataset and GA state on the board, which README.md quotes, at every
+# build: read from a probe object that is never linked (ram_sizes.cpp).
+add_library(ram_sizes OBJECT ram_sizes.cpp)
+target_link_libraries(ram_sizes PRIVATE ahrs_core)
+ahrs_portable(ram_sizes)
+add_custom_target(ram-sizes ALL
+  COMMAND ${CMAKE_COMMAND} -DNM=arm-none-eabi-nm "-DOBJ=$<TARGET_OBJECTS:ram_sizes>"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/print_ram_sizes.cmake
+  DEPENDS ram_sizes)

@@ -1,0 +1,18 @@
+# Prints the sizes of the core's large static objects on the board (ram_sizes.cpp):
+#   cmake -DNM=arm-none-eabi-nm -DOBJ=ram_sizes.cpp.obj -P print_ram_sizes.cmake
+execute_process(COMMAND ${NM} -S ${OBJ} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "print_ram_sizes: ${NM} failed on ${OBJ}")
+endif()
+set(report "")
+string(REPLACE "\n" ";" lines "${out}")
+foreach(line ${lines})
+  if(line MATCHES "^[0-9a-fA-F]+ ([0-9a-fA-F]+) [bBdD] ahrs_sizeof_([A-Za-z_]+)$")
+    math(EXPR size "0x${CMAKE_MATCH_1}")
+    string(APPEND report " ahrs::core::${CMAKE_MATCH_2} ${size}")
+  endif()
+endforeach()
+if(report STREQUAL "")
+  message(FATAL_ERROR "print_ram_sizes: no ahrs_sizeof_ symbols in ${OBJ}")
+endif()
+message(STATUS "Cortex-M4F sizeof (bytes):${report}")
