@@ -259,13 +259,20 @@ est::LmOptions noise_aware(const Data& d, double sigma = 0.0) {
 TEST(LmNoiseAware, RemovesTheNoiseBiasOfTheVerticalGenes) {
   constexpr int kSeeds = 6;
   double plain_k22 = 0, aware_k22 = 0, plain_dx2 = 0, aware_dx2 = 0, plain_rms = 0,
-         aware_rms = 0;
+         aware_rms = 0, weighted_k22 = 0, weighted_dx2 = 0, weighted_rms = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     const Data d = vehicle(15, static_cast<uint64_t>(seed));
     const est::Fit plain = est::fit_lm(d.mag, with_accel(d, 64.0));
     const est::Fit aware = est::fit_lm(d.mag, noise_aware(d));
     ASSERT_TRUE(plain.ok()) << plain.error;
     ASSERT_TRUE(aware.ok()) << aware.error;
+    est::LmOptions wo = with_accel(d, 64.0);
+    wo.noise_weighted = true;
+    const est::Fit weighted = est::fit_lm(d.mag, wo);
+    ASSERT_TRUE(weighted.ok()) << weighted.error;
+    weighted_k22 += (weighted.genes[8] - truth()[8]) / kSeeds;
+    weighted_dx2 += (weighted.genes[2] - truth()[2]) / kSeeds;
+    weighted_rms += heading_rms_deg(d, weighted.genes, 15) / kSeeds;
     plain_k22 += (plain.genes[8] - truth()[8]) / kSeeds;
     aware_k22 += (aware.genes[8] - truth()[8]) / kSeeds;
     plain_dx2 += (plain.genes[2] - truth()[2]) / kSeeds;
@@ -274,10 +281,11 @@ TEST(LmNoiseAware, RemovesTheNoiseBiasOfTheVerticalGenes) {
     aware_rms += heading_rms_deg(d, aware.genes, 15) / kSeeds;
   }
   std::printf("±15°, %d seeds: mean error k22 %+.4f plain, %+.4f noise-aware; Δx2 %+.4f, %+.4f; "
-              "heading RMS %.3f°, %.3f°\n",
-              kSeeds, plain_k22, aware_k22, plain_dx2, aware_dx2, plain_rms, aware_rms);
+              "heading RMS %.3f°, %.3f°; noise-weighted (no σ) k22 %+.4f, Δx2 %+.4f, %.3f°\n",
+              kSeeds, plain_k22, aware_k22, plain_dx2, aware_dx2, plain_rms, aware_rms,
+              weighted_k22, weighted_dx2, weighted_rms);
   // Measured (printed above): k22 +0.057 plain, +0.001 noise-aware; Δx2 -0.097, -0.003; heading
-  // 1.35°, 0.15°. The plain means are far outside the seeds' spread (bench/limited_rotation
+  // 1.35°, 0.15°; noise-weighted +0.003, -0.005, 0.14°. The plain means are far outside the seeds' spread (bench/limited_rotation
   // --gene-stats: t = 53 for k22 over 40 seeds), the noise-aware ones near the truth.
   EXPECT_GT(plain_k22, 0.04);
   EXPECT_LT(plain_dx2, -0.05);
@@ -285,6 +293,19 @@ TEST(LmNoiseAware, RemovesTheNoiseBiasOfTheVerticalGenes) {
   EXPECT_LT(std::abs(aware_dx2), 0.01);
   EXPECT_GT(plain_rms, 0.8);
   EXPECT_LT(aware_rms, 0.3);
+  // The noise-weighted fit needs no σ and removes the same bias.
+  EXPECT_LT(std::abs(weighted_k22), 0.006);
+  EXPECT_LT(std::abs(weighted_dx2), 0.01);
+  EXPECT_LT(weighted_rms, 0.3);
+}
+
+TEST(LmNoiseAware, BothNoiseModelsOrABadSigmaAreErrors) {
+  const Data d = vehicle(30, 7);
+  est::LmOptions o = noise_aware(d);
+  o.noise_weighted = true;
+  EXPECT_NE(est::fit_lm(d.mag, o).error.find("choose one"), std::string::npos);
+  o = noise_aware(d, -0.1);
+  EXPECT_NE(est::fit_lm(d.mag, o).error.find("noise_sigma"), std::string::npos);
 }
 
 TEST(LmNoiseAware, EstimatesTheNoiseFromTheResidual) {
@@ -314,6 +335,12 @@ TEST(LmNoiseAware, GivenSigmaIsUsedAndNoiseFreeDataStayExact) {
   ASSERT_TRUE(fit.ok()) << fit.error;
   EXPECT_LT(fit.extra.at("noise_sigma").get<double>(), 1e-6);
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], truth()[i], 1e-6) << "gene " << i;
+  est::LmOptions wo = with_accel(clean, 64.0);
+  wo.noise_weighted = true;
+  const est::Fit weighted = est::fit_lm(clean.mag, wo);
+  ASSERT_TRUE(weighted.ok()) << weighted.error;
+  for (int i = 0; i < 9; ++i)
+    EXPECT_NEAR(weighted.genes[i], truth()[i], 1e-6) << "noise-weighted gene " << i;
 }
 
 }  // namespace

@@ -31,6 +31,14 @@
 // where the full gradient vanishes). σ² is estimated from the magnitude residual at the fit:
 // E[r²] = σ²·uᵀPu + O(σ⁴), so σ² = Σr²/Σ uᵀPu · n/(n - p); model error not in the noise
 // model inflates it.
+//
+// Noise-weighted fit (LmOptions::noise_weighted), needing no σ: each residual is divided by its
+// own noise variance up to the common σ², r²/uᵀPu and (c - m)²/wᵀPw (m the weighted mean of c),
+// so every sample's expected noise share is σ² whatever the genes, and the A-dependent pull of
+// the noise is gone (the curvature terms of the expansion above remain). The dip part is scaled
+// by the constant 1 - ref², ref the mean dip cosine at the identity, so that λ weighs it about
+// as in F (wᵀPw ≈ 1 - c² near the identity). Minimised the same way: F_w - F is the smooth extra
+// term, with F_w's own Gauss-Newton matrix (weights held at the current genes).
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -71,6 +79,10 @@ struct Problem {
   uint16_t mask = kAllGenes;
   double noise_var = 0;            // σ² of the noise-aware fit; 0: plain F
   bool correct_magnitude = true, correct_dip = true;
+  bool weighted = false;           // the noise-weighted F_w instead
+  double dip_scale = 1;            // F_w: 1 - ref²
+  double ref = 0;                  // F_w: dip sums centred on it (no cancellation)
+  bool extra() const { return noise_var > 0.0 || weighted; }
   bool dip() const { return weight > 0.0 && !gravity.empty(); }
 };
 
@@ -194,22 +206,98 @@ Normal evaluate(const Genes9& genes, const Problem& p, bool derivatives) {
   return out;
 }
 
-// F (+ Q when noise-aware) and, when `derivatives`, JᵀJ of F alone and the full gradient / 2.
+// F_w of the header comment.
+double weighted_f(const Genes9& genes, const Problem& p) {
+  Eigen::Matrix3d a;
+  a << 1.0 - genes[3], 0, 0, -genes[4], 1.0 - genes[5], 0, -genes[6], -genes[7], 1.0 - genes[8];
+  const Eigen::Matrix3d at = a.transpose();
+  double mag = 0, t0 = 0, t1 = 0, t2 = 0;
+  for (std::size_t i = 0; i < p.samples.size(); ++i) {
+    const Vec3d e = correct(genes, p.samples[i]);
+    const Eigen::Vector3d ev(e[0], e[1], e[2]);
+    const double rho = ev.norm();
+    if (!(rho > 0.0)) continue;
+    const Eigen::Vector3d u = ev / rho;
+    mag += (1.0 - rho) * (1.0 - rho) / (at * u).squaredNorm();
+    if (!p.dip() || !has_direction(p.gravity[i])) continue;
+    const Eigen::Vector3d g(p.gravity[i][0], p.gravity[i][1], p.gravity[i][2]);
+    const double c = g.dot(u);
+    const double v = (at * ((g - c * u) / rho)).squaredNorm();
+    if (!(v > 0.0)) continue;
+    const double d = c - p.ref;
+    t0 += 1.0 / v;
+    t1 += d / v;
+    t2 += d * d / v;
+  }
+  return mag + (t0 > 0.0 ? p.weight * p.dip_scale * (t2 - t1 * t1 / t0) : 0.0);
+}
+
+// The Gauss-Newton matrix of F_w with its weights held at the genes' values: F's alone would
+// make the descent crawl where the weights differ from 1 (measured: no convergence within 200
+// iterations at ±15° and twice the paper's noise).
+Mat9 weighted_hessian(const Genes9& genes, const Problem& p) {
+  Eigen::Matrix3d a;
+  a << 1.0 - genes[3], 0, 0, -genes[4], 1.0 - genes[5], 0, -genes[6], -genes[7], 1.0 - genes[8];
+  const Eigen::Matrix3d at = a.transpose();
+  Mat9 h = Mat9::Zero(), h2 = Mat9::Zero();
+  Vec9 g1 = Vec9::Zero();
+  double t0 = 0;
+  for (std::size_t i = 0; i < p.samples.size(); ++i) {
+    const Vec3d& n = p.samples[i];
+    const Vec3d e = correct(genes, n);
+    const Eigen::Vector3d ev(e[0], e[1], e[2]);
+    const double rho = ev.norm();
+    if (!(rho > 0.0)) continue;
+    const Eigen::Vector3d u = ev / rho;
+    Vec9 j;
+    j << u[0], u[1], u[2], u[0] * n[0], u[1] * n[0], u[1] * n[1], u[2] * n[0], u[2] * n[1],
+        u[2] * n[2];
+    h.selfadjointView<Eigen::Lower>().rankUpdate(j, 1.0 / (at * u).squaredNorm());
+    if (!p.dip() || !has_direction(p.gravity[i])) continue;
+    const Eigen::Vector3d g(p.gravity[i][0], p.gravity[i][1], p.gravity[i][2]);
+    const double c = g.dot(u);
+    const Eigen::Vector3d w = (g - c * u) / rho;
+    const double v = (at * w).squaredNorm();
+    if (!(v > 0.0)) continue;
+    Vec9 dc;
+    dc << -w[0], -w[1], -w[2], -w[0] * n[0], -w[1] * n[0], -w[1] * n[1], -w[2] * n[0],
+        -w[2] * n[1], -w[2] * n[2];
+    h2.selfadjointView<Eigen::Lower>().rankUpdate(dc, 1.0 / v);
+    g1 += dc / v;
+    t0 += 1.0 / v;
+  }
+  h = h.selfadjointView<Eigen::Lower>();
+  if (t0 > 0.0) {
+    h2 = h2.selfadjointView<Eigen::Lower>();
+    h += p.weight * p.dip_scale * (h2 - g1 * g1.transpose() / t0);
+  }
+  return h;
+}
+
+// The smooth term added to F: Q when noise-aware, F_w - F when noise-weighted.
+double extra_term(const Genes9& genes, const Problem& p) {
+  if (p.weighted) return weighted_f(genes, p) - evaluate(genes, p, false).f;
+  return noise_correction(genes, p);
+}
+
+// F (+ the extra term) and, when `derivatives`, JᵀJ of F alone and the full gradient / 2.
 Normal evaluate_full(const Genes9& genes, const Problem& p, bool derivatives) {
   Normal out = evaluate(genes, p, derivatives);
-  if (!(p.noise_var > 0.0)) return out;
-  out.q = noise_correction(genes, p);
+  if (!p.extra()) return out;
+  out.q = extra_term(genes, p);
   out.f += out.q;
+  if (derivatives && p.weighted) out.h = weighted_hessian(genes, p);
   if (derivatives) {
     // Central differences: Q is smooth and of order n·σ², so a step of 1e-6 leaves a rounding
-    // error near 1e-10 in each component, far below what moves the genes.
+    // error near 1e-10 in each component, far below what moves the genes (F_w - F: its sums are
+    // centred, the same order).
     constexpr double kStep = 1e-6;
     for (int j = 0; j < 9; ++j) {
       if (!(p.mask & (1u << j))) continue;
       Genes9 up = genes, down = genes;
       up[j] += kStep;
       down[j] -= kStep;
-      out.g[j] += 0.5 * (noise_correction(up, p) - noise_correction(down, p)) / (2.0 * kStep);
+      out.g[j] += 0.5 * (extra_term(up, p) - extra_term(down, p)) / (2.0 * kStep);
     }
   }
   return out;
@@ -336,6 +424,14 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
                 " must select at least one of the nine genes and no other bit";
     return fit;
   }
+  if (options.noise_aware && options.noise_weighted) {
+    fit.error = "noise_aware and noise_weighted are two answers to the same bias: choose one";
+    return fit;
+  }
+  if (!(options.noise_sigma >= 0.0) || !detail::finite(options.noise_sigma)) {
+    fit.error = "noise_sigma must be finite and >= 0 (0: estimated)";
+    return fit;
+  }
   if (!(options.dip_weight >= 0.0) || !detail::finite(options.dip_weight)) {
     fit.error = "the accelerometer weight must be finite and >= 0";
     return fit;
@@ -411,6 +507,25 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
     fit.extra["noise_sigma_source"] = given ? "given" : "estimated";
     fit.extra["noise_correction"] = -run.ne.q;
   }
+  if (options.noise_weighted && run.termination != nullptr && run.collapsed < 0) {
+    prob.weighted = true;
+    double sum = 0;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < samples.size() && prob.dip(); ++i) {
+      if (!has_direction(options.gravity[i])) continue;
+      const Vec3d& n = samples[i];
+      const Vec3d& g = options.gravity[i];
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (!(len > 0.0)) continue;
+      sum += (g[0] * n[0] + g[1] * n[1] + g[2] * n[2]) / len;
+      ++count;
+    }
+    prob.ref = count > 0 ? sum / static_cast<double>(count) : 0.0;
+    prob.dip_scale = 1.0 - prob.ref * prob.ref;
+    run = iterate(prob, to_genes(run.theta), idx, options);
+    fit.iterations += run.iterations;
+    fit.extra["noise_weighted_total"] = run.ne.f;
+  }
   const Vec9& theta = run.theta;
   const Normal& ne = run.ne;
   const Eigen::MatrixXd& h = run.h;
@@ -441,7 +556,9 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   if (termination == nullptr) {
     // On data that hardly determine some genes (e.g. yaw-only with all nine), F + Q can be too
     // flat for the Gauss-Newton matrix of F alone to lead; say which fit it was.
-    fit.error = std::string(prob.noise_var > 0.0 ? "the noise-aware fit " : "") +
+    fit.error = std::string(prob.weighted            ? "the noise-weighted fit "
+                            : prob.noise_var > 0.0 ? "the noise-aware fit "
+                                                   : "") +
                 "did not converge in " + std::to_string(fit.iterations) +
                 " iterations (last relative decrease of F " + detail::num(last_decrease) + ")";
     detail::summarise(fit, samples);
@@ -465,11 +582,12 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
                 "); cover more of the sphere" + (p == 9 ? " or fit a reduced model" : "");
     return fit;
   }
-  // Standard errors from the Gauss-Newton covariance σ²(JᵀJ)⁻¹, σ² = F/(n - p).
+  // Standard errors from the Gauss-Newton covariance σ²(JᵀJ)⁻¹, σ² = F/(n - p) (noise-weighted:
+  // F_w and its own JᵀJ, whose residuals are in units of σ).
   const double dof = static_cast<double>(samples.size()) - static_cast<double>(p);
   const Eigen::MatrixXd cov = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() *
                               eig.eigenvectors().transpose() *
-                              (dof > 0 ? (ne.f - ne.q) / dof : 0.0);
+                              (dof > 0 ? (prob.weighted ? ne.f : ne.f - ne.q) / dof : 0.0);
   nlohmann::json se = nlohmann::json::array();
   for (int i = 0; i < 9; ++i) se.push_back(nullptr);
   for (std::size_t a = 0; a < p; ++a) {

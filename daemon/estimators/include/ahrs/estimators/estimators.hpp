@@ -71,6 +71,10 @@ struct LmOptions {
   // Which terms are corrected (for the measurement that tells which one is biased; both in use).
   bool correct_magnitude = true;
   bool correct_dip = true;
+  // Noise-weighted fit, needing no σ (exclusive with noise_aware): each residual divided by its
+  // own noise variance up to σ², (1 - |e|)²/uᵀAAᵀu and (c - m)²/wᵀAAᵀw (see lm.cpp), so the
+  // noise's share of the objective no longer depends on the genes. extra: noise_weighted_total.
+  bool noise_weighted = false;
 };
 
 // The paper's linearised 6-coefficient model (section 1) by recursive least squares, converted
