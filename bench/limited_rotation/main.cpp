@@ -109,12 +109,14 @@ Outcome from_fit(const est::Fit& f) {
 struct NoiseAware {
   bool on = false, magnitude = true, dip = true, true_sigma = false;
   double sigma_scale = 1.0;  // with true_sigma
+  bool weighted = false;     // the σ-free noise-weighted fit instead (LmOptions::noise_weighted)
 };
 
 Outcome run_lm(const bench::Scenario& sc, double lambda, uint16_t mask, NoiseAware na = {}) {
   est::LmOptions o;
   o.gene_mask = mask;
-  o.noise_aware = na.on;
+  o.noise_aware = na.on && !na.weighted;
+  o.noise_weighted = na.weighted;
   o.correct_magnitude = na.magnitude;
   o.correct_dip = na.dip;
   if (na.true_sigma)
@@ -274,7 +276,9 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    std::vector<std::string> names{"ga", "ga+accel", "rls", "lm", "lm+accel", "lm+accel+nc"};
+    std::vector<std::string> names{"ga",       "ga+accel",    "rls",
+                                   "lm",       "lm+accel",    "lm+accel+nc",
+                                   "lm+accel+nw"};
     // The noise-aware lm with one term corrected, or with the true σ: diagnostics, run only
     // when --methods names them.
     for (const char* m : {"lm+accel+nc-mag", "lm+accel+nc-dip", "lm+accel+nc-true"})
@@ -320,6 +324,8 @@ int main(int argc, char** argv) {
         if (m == "lm") o = run_lm(sc, 0.0, est::kAllGenes);
         if (m == "lm+accel") o = run_lm(sc, opt.lambda, est::kAllGenes);
         if (m == "lm+accel+nc") o = run_lm(sc, opt.lambda, est::kAllGenes, {true});
+        if (m == "lm+accel+nw")
+          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, true, false, 1.0, true});
         if (m == "lm+accel+nc-mag")
           o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, false});
         if (m == "lm+accel+nc-dip")
