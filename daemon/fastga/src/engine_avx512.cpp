@@ -211,6 +211,14 @@ void Engine::evaluate_rows() {
     nb2[h] = neg_v(gene(kDx2));
     sse[h] = s1[h] = s2[h] = _mm512_setzero_ps();
   }
+  // core::corrected and the length of the result (core::residual's square root), half h.
+  auto corrected = [&](int h, V dx, V dy, V dz, V& cx, V& cy, V& cz) {
+    cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
+    cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
+    cz = _mm512_fmadd_ps(a22[h], dz,
+                         _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
+    return sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+  };
   const uint32_t n = settings_.subset;
   const bool all = n == data_->count;  // then picked_ is not drawn: the subset is the dataset
   if (!dip_) {
@@ -219,11 +227,8 @@ void Engine::evaluate_rows() {
       const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
       #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
-        const V cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
-        const V cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
-        const V cz = _mm512_fmadd_ps(
-            a22[h], dz, _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
-        const V len = sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+        V cx, cy, cz;
+        const V len = corrected(h, dx, dy, dz, cx, cy, cz);
         const V r = _mm512_sub_ps(one, len);
         sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
       }
@@ -242,11 +247,8 @@ void Engine::evaluate_rows() {
       const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
       #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
-        const V cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
-        const V cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
-        const V cz = _mm512_fmadd_ps(
-            a22[h], dz, _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
-        const V len = sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+        V cx, cy, cz;
+        const V len = corrected(h, dx, dy, dz, cx, cy, cz);
         const V r = _mm512_sub_ps(one, len);
         sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
         const V dot = _mm512_fmadd_ps(gz, cz, _mm512_fmadd_ps(gy, cy, _mm512_mul_ps(gx, cx)));
