@@ -89,7 +89,7 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
     gs = fastga::run_ga(data, norm, settings, host);
   }
   out["replay"] = {{"status", core::status_text(gs)},
-                   {"evaluator", fastga::fastest_evaluator().name},
+                   {"evaluator", fastga::path_name(settings)},
                    {"elapsed_ms", elapsed_ms(t0)}};
   // The board's finish() reports mirror and degenerate solutions with their result (its gate
   // refuses them): the replay compares those too.
