@@ -321,6 +321,14 @@ TEST(LmNoiseAware, EstimatesTheNoiseFromTheResidual) {
               fit.extra.at("total").get<double>(), 1e-9 * fit.extra.at("total").get<double>());
   EXPECT_GT(fit.extra.at("noise_correction").get<double>(),
             0.8 * fit.extra.at("total").get<double>());
+  // The noise-weighted fit reports the σ its residual implies (magcal prints it), unused.
+  est::LmOptions wo = with_accel(d, 64.0);
+  wo.noise_weighted = true;
+  const est::Fit weighted = est::fit_lm(d.mag, wo);
+  ASSERT_TRUE(weighted.ok()) << weighted.error;
+  EXPECT_NE(weighted.extra.at("noise_sigma_source").get<std::string>().find("not used"),
+            std::string::npos);
+  EXPECT_NEAR(weighted.extra.at("noise_sigma").get<double>(), 0.024, 0.024 * 0.03);
 }
 
 TEST(LmNoiseAware, GivenSigmaIsUsedAndNoiseFreeDataStayExact) {

@@ -362,6 +362,10 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
     run = iterate(prob, to_genes(run.theta), idx, options);
     fit.iterations += run.iterations;
     fit.extra["noise_weighted_total"] = run.ne.f;
+    // Not used by the fit; reported so that a user can compare it with the sensor's own noise
+    // (the correction assumes white isotropic noise, bench/README issue 9).
+    fit.extra["noise_sigma"] = std::sqrt(estimate_noise_var(to_genes(run.theta), samples, p));
+    fit.extra["noise_sigma_source"] = "estimated (not used by the noise-weighted fit)";
   }
   const Vec9& theta = run.theta;
   const Normal& ne = run.ne;

@@ -73,7 +73,8 @@ struct LmOptions {
   bool correct_dip = true;
   // Noise-weighted fit, needing no σ (exclusive with noise_aware): each residual divided by its
   // own noise variance up to σ², (1 - |e|)²/uᵀAAᵀu and (c - m)²/wᵀAAᵀw (see lm.cpp), so the
-  // noise's share of the objective no longer depends on the genes. extra: noise_weighted_total.
+  // noise's share of the objective no longer depends on the genes. extra: noise_weighted_total,
+  // and noise_sigma, the σ the magnitude residual at the fit implies (reported, not used).
   bool noise_weighted = false;
 };
 
