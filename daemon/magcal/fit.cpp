@@ -27,13 +27,15 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
       "int16 with unit max|value|/30000.\n"
       "With columns ax, ay, az the accelerometer term (the constancy of the dip) is added to "
       "the fitness of ga and lm (--accel-weight, --no-accel); samples whose |a| is not within "
-      "1 g +- --accel-tolerance are left out of it. --model yaw fits dx0, dx1, k00, k10, k11 "
+      "1 g +- --accel-tolerance are left out of it. With the term, lm also corrects the bias "
+      "that magnetometer noise gives the fit on a vehicle that cannot tumble (--lm-noise, "
+      "--plain-lm). --model yaw fits dx0, dx1, k00, k10, k11 "
       "only (a vehicle that can only yaw); auto picks full or yaw from the coverage. Genes not "
       "fitted are listed under \"fixed\" and reported as null, never as calibrated values. "
       "Every result passes the core's quality gates (coverage, gains, misalignment, residual, "
       "dip spread, and with --radius-range the field radius) or nothing is written.\n"
       "Exit codes: 0 success, 1 bad input, 2 usage, 3 calibration failed (mirror or degenerate "
-      "solution), 4 refused by a quality gate.");
+      "solution, or an lm descent that did not converge), 4 refused by a quality gate.");
   c->add_option("--method", o.method, "calibration method: " + method_names())
       ->capture_default_str();
   c->add_option("--preset", o.preset, "GA settings preset: paper (Table 1)")
@@ -70,6 +72,17 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
                 "|a| must be within 1 g +- this (g) for a sample to enter the accelerometer term")
       ->check(CLI::Range(0.001f, 1.0f))
       ->capture_default_str();
+  CLI::Option* lm_noise = c->add_option("--lm-noise", o.lm_noise,
+                "lm with the accelerometer term: correct the noise's bias of the fit by "
+                "weighting each residual by its noise (weighted, needs no sigma), by "
+                "subtracting the expected noise with sigma from the residual (aware), or not "
+                "(off); the JSON says which ran (lm_noise) and the sigma (noise_sigma)")
+      ->check(CLI::IsMember({"weighted", "aware", "off"}))
+      ->capture_default_str();
+  c->add_flag_callback(
+      "--plain-lm", [&o] { o.lm_noise = "off"; },
+      "lm minimises the GA's own fitness, without the noise correction (--lm-noise off)")
+      ->excludes(lm_noise);
   c->add_option("--model", o.model,
                 "parameters fitted: full (all nine), yaw (dx0, dx1, k00, k10, k11), auto (from "
                 "the coverage)")

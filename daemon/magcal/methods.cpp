@@ -45,11 +45,23 @@ MethodResult method_rls(const MethodInput& in) {
 MethodResult method_lm(const MethodInput& in) {
   est::LmOptions o;
   o.gene_mask = in.gene_mask;
+  std::string variant = "off";
   if (in.dip_weight > 0.0f) {
     o.gravity = in.gravity;
     o.dip_weight = in.dip_weight;
+    variant = in.options.lm_noise;
+    o.noise_weighted = variant == "weighted";
+    o.noise_aware = variant == "aware";
   }
-  return from_estimator(est::fit_lm(in.normalised, o));
+  MethodResult r = from_estimator(est::fit_lm(in.normalised, o));
+  r.extra["lm_noise"] = variant;  // noise_sigma (normalised units) comes from fit_lm when on
+  // fit_lm's message says which descent did not converge; add what the user can do about it.
+  if (r.error.find("did not converge") != std::string::npos)
+    r.error += variant == "off"
+                   ? "; the data may not determine all nine genes (--model auto or yaw)"
+                   : "; the data may not determine all nine genes (--model auto or yaw), or "
+                     "--plain-lm fits without the noise correction";
+  return r;
 }
 
 // The core GA's gene mask (GaSettings::gene_mask) is the lead's change in progress: detected,

@@ -2,7 +2,7 @@
 # method dispatcher directly.
 ahrs_test(magcal_test
   SOURCES cli_errors_test.cpp cli_fit_test.cpp real_data_test.cpp dispatch_test.cpp
-          accel_model_test.cpp
+          accel_model_test.cpp lm_noise_test.cpp
   LIBS ahrs_magcal ahrs_hostcal ahrs_core)
 target_compile_definitions(magcal_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
 add_dependencies(magcal_test magcal)
