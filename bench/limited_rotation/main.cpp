@@ -251,9 +251,10 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   std::printf("limited_rotation: %d seeds, 4096 samples, inclination 70°, paper distortion "
               "(K = 0.2·I, bias 0.5) and noise (σ 0.024 × %g), accelerometer σ 0.003 g × %g; "
-              "λ = %g, GA %u generations (evaluator %s)\n",
+              "λ = %g, GA %u generations (GA path %s)\n",
               opt.seeds, opt.noise_factor * opt.mag_noise_factor,
-              opt.noise_factor * opt.accel_noise_factor, opt.lambda, opt.generations, fastga::fastest_evaluator().name);
+              opt.noise_factor * opt.accel_noise_factor, opt.lambda, opt.generations,
+              fastga::path_name(core::preset_paper()));
   std::printf("heading: tilt-compensated with the true attitude, headings every 5° at pitch and "
               "roll in {-e, -e/2, 0, e/2, e}, e = min(envelope, 60°); yaw-only: level only\n\n");
   std::printf("%-9s %-16s %7s %10s %10s %10s %10s %10s\n", "envelope", "method", "ok",
