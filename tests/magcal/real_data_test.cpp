@@ -1,8 +1,11 @@
 // The two real recordings in ../shared/data (no ground truth): the corrected field magnitude
-// against the raw one, and the stability of the result across seeds, through the real binary.
+// against the raw one, and the stability of the result across seeds, through the real binary;
+// and a tilt-limited part of the accmag recording against the fit of its full sphere.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -125,6 +128,93 @@ TEST(MagcalRealData, Qmc5883lFullSphere) {
   // with the paper preset: the 0.01 holds on accmag-fullsphere and the paper's data, not
   // on this recording (reported). Asserted: the seeds agree within 0.04.
   EXPECT_LE(seed_spread(fits), 0.04);
+}
+
+// Heading RMS (degrees) between two corrections over the recording's rows, tilt-compensated
+// with each row's accelerometer: the angle between the horizontal parts of the corrected fields.
+double heading_rms(const hostcal::Recording& r, const hostcal::Correction& a,
+                   const hostcal::Correction& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < r.mag.size(); ++i) {
+    const hostcal::Vec3d& g = r.acc[i];
+    const double gn = std::hypot(g[0], g[1], g[2]);
+    const hostcal::Vec3d d{g[0] / gn, g[1] / gn, g[2] / gn};
+    hostcal::Vec3d h[2];
+    for (int k = 0; k < 2; ++k) {
+      const hostcal::Vec3d m = hostcal::apply_correction(k == 0 ? a : b, r.mag[i]);
+      const double p = m[0] * d[0] + m[1] * d[1] + m[2] * d[2];
+      for (int j = 0; j < 3; ++j) h[k][j] = m[j] - p * d[j];
+    }
+    const hostcal::Vec3d x{h[0][1] * h[1][2] - h[0][2] * h[1][1],
+                           h[0][2] * h[1][0] - h[0][0] * h[1][2],
+                           h[0][0] * h[1][1] - h[0][1] * h[1][0]};
+    const double ang = std::atan2(x[0] * d[0] + x[1] * d[1] + x[2] * d[2],
+                                  h[0][0] * h[1][0] + h[0][1] * h[1][1] + h[0][2] * h[1][2]);
+    s += ang * ang;
+  }
+  return std::sqrt(s / static_cast<double>(r.mag.size())) * 180.0 / M_PI;
+}
+
+// A real limited rotation: the accmag rows tilted at most 30° from z down (2812 of 12000),
+// calibrated alone, against the plain lm on the whole (full-sphere) recording. The noise-weighted
+// lm, magcal's default with the accelerometer, must point clearly closer to the reference than
+// the plain lm. Measured: 0.99° against 3.44°. The noise-aware variant does not converge on this
+// subset: its σ̂ (about 0.024) is about three times the white noise of consecutive samples
+// (0.007-0.009 per axis), so the residual is mostly unmodelled error (accelerometer and
+// magnetometer misaligned, README of the data) and a σ² correction over-corrects.
+TEST(MagcalRealData, AccMagTiltedAtMost30DegreesAgainstTheFullSphere) {
+  const hostcal::Recording all = hostcal::read_csv(kAccMag);
+  ASSERT_TRUE(all.has_acc);
+  const std::string sub = (magcal_test::scratch() / "accmag_tilt30.csv").string();
+  {
+    std::ofstream out(sub);
+    out << "ax,ay,az,mx,my,mz\n";
+    out.precision(17);
+    for (std::size_t i = 0; i < all.mag.size(); ++i) {
+      const hostcal::Vec3d& a = all.acc[i];
+      if (-a[2] / std::hypot(a[0], a[1], a[2]) < std::cos(30.0 * M_PI / 180.0)) continue;
+      out << a[0] << ',' << a[1] << ',' << a[2] << ',' << all.mag[i][0] << ','
+          << all.mag[i][1] << ',' << all.mag[i][2] << '\n';
+    }
+  }
+  const hostcal::Recording tilted = hostcal::read_csv(sub);
+  ASSERT_EQ(tilted.mag.size(), 2812u);
+  auto lm = [](const std::string& file, std::vector<std::string> extra) {
+    std::vector<std::string> args{"fit", "--method", "lm", "--residual-max", "0.1",
+                                  "--dip-spread-max", "4"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    args.push_back(file);
+    return run_magcal(args);
+  };
+  const magcal_test::Run ref = lm(kAccMag, {"--plain-lm"}), plain = lm(sub, {"--plain-lm"}),
+                         weighted = lm(sub, {}), aware = lm(sub, {"--lm-noise", "aware"});
+  ASSERT_EQ(ref.code, 0) << ref.err;
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  ASSERT_EQ(weighted.code, 0) << weighted.err;
+  const json w = json::parse(weighted.out);
+  EXPECT_EQ(w["lm_noise"], "weighted");
+  const hostcal::Correction c_ref = correction_of(json::parse(ref.out));
+  const double e_plain = heading_rms(tilted, c_ref, correction_of(json::parse(plain.out)));
+  const double e_weighted = heading_rms(tilted, c_ref, correction_of(w));
+  // The sensor's white noise per axis, from consecutive samples of the reference-corrected
+  // field (whose magnitude is about 1, as σ̂'s normalised units): sd of the difference / √2.
+  double white[3] = {0, 0, 0};
+  for (int j = 0; j < 3; ++j) {
+    double s2 = 0;
+    for (std::size_t i = 1; i < all.mag.size(); ++i) {
+      const double dv = hostcal::apply_correction(c_ref, all.mag[i])[j] -
+                        hostcal::apply_correction(c_ref, all.mag[i - 1])[j];
+      s2 += dv * dv;
+    }
+    white[j] = std::sqrt(s2 / static_cast<double>(all.mag.size() - 1) / 2.0);
+  }
+  std::printf("accmag white noise per axis %.4f %.4f %.4f\n", white[0], white[1], white[2]);
+  std::printf("accmag tilt <= 30 deg against the full sphere: heading RMS plain %.3f deg, "
+              "noise-weighted %.3f deg (sigma %.4f); noise-aware: %s\n",
+              e_plain, e_weighted, w["noise_sigma"].get<double>(),
+              aware.code == 0 ? "converged" : aware.err.c_str());
+  EXPECT_LT(e_weighted, 1.5);
+  EXPECT_LT(e_weighted, 0.5 * e_plain);
 }
 
 }  // namespace
