@@ -70,7 +70,6 @@ class Engine : public core::GaRun {
   void rank_rows();
   void breed_rows();
   void archive_best();
-  uint32_t draw_gap(core::Pcg32& rng) const;
 
   // The population gene by gene: rows_[j][i] is gene j of individual i.
   alignas(64) float rows_[core::kGeneCount][kLanes];
@@ -133,55 +132,37 @@ void Engine::store_rows() {
 // GaRun::draw_subset without the gather: the evaluator reads the table through picked_.
 void Engine::draw_picks() {
   const uint32_t n = settings_.subset;
-  if (n != data_->count) {
-    // Four strata per pair of numbers drawn at once (Pcg32::next_pair), sixteen per register
-    // where the subset allows. That is GaRun's stream as long as no below16 rejects; where one
-    // might (its low half below the bound, which for strata of 2^k samples never happens), the
-    // subset is drawn again GaRun's way.
-    const core::Pcg32 saved = rng_;
-    uint32_t suspect = 0;
-    uint32_t k = 0;
-    if (n % 16 == 0) {
-      // Sixteen strata per register: the 16-bit halves of eight numbers, low half first, are
-      // the picks' random bits in stratum order.
-      alignas(64) uint32_t r[core::kMaxSubset / 2];
-      for (uint32_t i = 0; i < n / 2; i += 2) rng_.next_pair(r[i], r[i + 1]);
-      __mmask16 low = 0;
-      for (; k < n; k += 16) {
-        const VI r16 = _mm512_maskz_cvtepu16_epi32(
-            kAll, _mm256_load_si256(reinterpret_cast<const __m256i*>(&r[k / 2])));
-        const VI bound = _mm512_loadu_si512(&stratum_len_[k]);
-        const VI m = _mm512_mullo_epi32(r16, bound);
-        low |= _mm512_cmplt_epu32_mask(_mm512_and_si512(m, _mm512_set1_epi32(0xFFFF)), bound);
-        const VI pick = _mm512_add_epi32(_mm512_loadu_si512(&stratum_first_[k]),
-                                         _mm512_maskz_srli_epi32(kAll, m, 16));
-        _mm512_mask_cvtepi32_storeu_epi16(&picked_[k], kAll, pick);
-      }
-      suspect = low;
+  if (n == data_->count) {
+    if (dip_) subset_gravity_ = data_gravity_;  // every sample, in order
+    return;
+  }
+  // Sixteen strata per register: the 16-bit halves of eight numbers (drawn in pairs,
+  // Pcg32::next_pair), low half first, are the picks' random bits in stratum order. That is
+  // GaRun's stream as long as no below16 rejects. Where one might (its low half below the bound,
+  // which for strata of 2^k samples never happens), and for subsets that are not a multiple of
+  // 16, GaRun draws the subset itself (its gather into samples_ is then spare work).
+  bool ours = n % 16 == 0;
+  const core::Pcg32 saved = rng_;
+  if (ours) {
+    alignas(64) uint32_t r[core::kMaxSubset / 2];
+    for (uint32_t i = 0; i < n / 2; i += 2) rng_.next_pair(r[i], r[i + 1]);
+    __mmask16 low = 0;
+    for (uint32_t k = 0; k < n; k += 16) {
+      const VI r16 = _mm512_maskz_cvtepu16_epi32(
+          kAll, _mm256_load_si256(reinterpret_cast<const __m256i*>(&r[k / 2])));
+      const VI bound = _mm512_loadu_si512(&stratum_len_[k]);
+      const VI m = _mm512_mullo_epi32(r16, bound);
+      low |= _mm512_cmplt_epu32_mask(_mm512_and_si512(m, _mm512_set1_epi32(0xFFFF)), bound);
+      const VI pick = _mm512_add_epi32(_mm512_loadu_si512(&stratum_first_[k]),
+                                       _mm512_maskz_srli_epi32(kAll, m, 16));
+      _mm512_mask_cvtepi32_storeu_epi16(&picked_[k], kAll, pick);
     }
-    for (; k + 4 <= n; k += 4) {
-      uint32_t r0 = 0, r1 = 0;
-      rng_.next_pair(r0, r1);
-      const uint32_t r16[4] = {r0 & 0xFFFFu, r0 >> 16, r1 & 0xFFFFu, r1 >> 16};
-      for (uint32_t i = 0; i < 4; ++i) {
-        const uint32_t bound = stratum_[k + i + 1] - stratum_[k + i];
-        const uint32_t m = r16[i] * bound;
-        suspect |= (m & 0xFFFFu) < bound ? 1u : 0u;
-        picked_[k + i] = static_cast<uint16_t>(stratum_[k + i] + (m >> 16));
-      }
-    }
-    if (suspect != 0) {
-      rng_ = saved;
-      k = 0;
-    }
-    for (; k < n; k += 2) {
-      const uint32_t r = rng_.next();
-      picked_[k] = static_cast<uint16_t>(
-          stratum_[k] + core::below16(rng_, r & 0xFFFFu, stratum_[k + 1] - stratum_[k]));
-      if (k + 1 < n)
-        picked_[k + 1] = static_cast<uint16_t>(
-            stratum_[k + 1] + core::below16(rng_, r >> 16, stratum_[k + 2] - stratum_[k + 1]));
-    }
+    ours = low == 0;
+  }
+  if (!ours) {
+    rng_ = saved;
+    draw_subset();  // sets picked_ and subset_gravity_
+    return;
   }
   if (!dip_) return;
   uint32_t count = 0;
@@ -302,20 +283,6 @@ void Engine::rank_rows() {
   best_ = order_[0];
 }
 
-// GaRun::draw_gap on a generator held in registers; the same draws, the same gap.
-inline uint32_t Engine::draw_gap(core::Pcg32& rng) const {
-  uint32_t skipped = 0;
-  for (;;) {
-    const uint32_t r = rng.next();
-    if (r < gap_cdf_[core::kGapTable - 1]) [[likely]] {
-      uint32_t k = gap_guess_[r >> 24];
-      while (!(r < gap_cdf_[k])) ++k;
-      return skipped + k;
-    }
-    skipped += core::kGapTable;
-  }
-}
-
 // GaRun::archive_elite, with the best individual read from the rows.
 void Engine::archive_best() {
   const uint32_t iv = settings_.archive_interval;
@@ -384,7 +351,10 @@ void Engine::breed_rows() {
       if (crowded_[b >> 24]) [[unlikely]]
         while (!(b < gap_cdf_[gap])) ++gap;
     } else if (is_mutation) {
-      gap = core::kGapTable + draw_gap(rng);
+      // A gap of 64 or more, once in about 2000 mutations: GaRun's own draw, on its generator.
+      rng_ = rng;
+      gap = core::kGapTable + draw_gap();
+      rng = rng_;
     }
     // (b & 0xFFFF)·2^-16 < p, in integers (cross_below_).
     const uint32_t cut =

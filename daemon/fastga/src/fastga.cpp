@@ -41,7 +41,6 @@ const char* path_name(const core::GaSettings& settings, const RunOptions& option
 core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,
                     const core::GaSettings& settings, core::GaResult& out,
                     const RunOptions& options) {
-  auto run = std::make_unique<core::GaRun>();  // ~30 KB: not for the stack
   std::vector<core::Vec3f> field, gravity;
   if (options.sample_table) {
     field.resize(data.count);
@@ -53,8 +52,10 @@ core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,
     if (uses_engine(settings, options))
       return detail::run_engine_avx512(data, norm, settings, field.data(),
                                        gravity.empty() ? nullptr : gravity.data(), out);
-    run->set_sample_table(field.data(), gravity.empty() ? nullptr : gravity.data());
   }
+  auto run = std::make_unique<core::GaRun>();  // ~30 KB: not for the stack
+  if (options.sample_table)
+    run->set_sample_table(field.data(), gravity.empty() ? nullptr : gravity.data());
   run->set_evaluator(options.evaluator.function);
   const core::Status st = run->start(data, norm, settings);
   if (st != core::Status::ok) return st;
