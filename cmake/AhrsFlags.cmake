@@ -1,3 +1,13 @@
+# ccache, when scripts/setup has installed it: a clean clone (CI, a second worktree) then
+# recompiles only what changed. The base directory and no hashing of the build folder let clones
+# in other folders share the cache.
+find_program(AHRS_CCACHE ccache)
+if(AHRS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(launcher env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1 ${AHRS_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${launcher})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${launcher})
+endif()
+
 # Flags every target in the project gets.
 # -ffp-contract=off: no silent fused multiply-add, so host and board round every float operation
 # the same way (the GA must give bit-identical results on both). Never -ffast-math.
