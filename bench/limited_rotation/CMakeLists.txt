@@ -1,11 +1,19 @@
-# Issue 9's benchmark: heading error of every method on a vehicle that cannot tumble.
+# Heading error of every method on a vehicle that cannot tumble (bench/README.md).
 # Run: build/bench/limited_rotation/limited_rotation [--seeds 10] [--lambda 64] (about 10 s);
-# --quick is the CTest smoke case (tests/estimators).
+# --quick is the CTest case below.
 find_package(CLI11 REQUIRED)
 add_executable(limited_rotation main.cpp scenario.cpp)
 target_link_libraries(limited_rotation PRIVATE ahrs_core ahrs_fastga ahrs_sim ahrs_hostcal
                       ahrs_estimators CLI11::CLI11)
-# Smoke case: runs and prints its table (figures are not asserted; the targets are in the report).
-add_test(NAME limited_rotation_quick COMMAND limited_rotation --quick)
-set_tests_properties(limited_rotation_quick PROPERTIES TIMEOUT 60
-  PASS_REGULAR_EXPRESSION "yaw-only +lm-reduced +[0-9]+/1 ")
+# The quick run (1 seed) must meet bench/README's targets for the rows that have one: the
+# noise-corrected lm fits at ±30° (≤ 0.5°) and the reduced model on yaw-only data (≤ 1°). A
+# method that fails, a missing row or a crash fails the test through the exit code.
+add_test(NAME limited_rotation_quick
+         COMMAND limited_rotation --quick --max-rms 30/lm+accel+nw=0.5 --max-rms 30/lm+accel+nc=0.5
+                 --max-rms yaw/lm-reduced=1 --max-rms yaw/ga-reduced=1)
+set_tests_properties(limited_rotation_quick PROPERTIES TIMEOUT 120)
+# The bound is enforced: an impossible one exits 1 naming the row, and so does a misspelt row.
+add_test(NAME limited_rotation_bound_enforced
+         COMMAND sh -c "out=$($0 --envelopes yaw --seeds 1 --methods lm-reduced --max-rms yaw/lm-reduced=0.001 --max-rms yaw/lm-redcued=1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q 'yaw/lm-reduced=0.001: heading RMS' && echo \"$out\" | grep -q 'yaw/lm-redcued=1: no such row'"
+                 $<TARGET_FILE:limited_rotation>)
+set_tests_properties(limited_rotation_bound_enforced PROPERTIES TIMEOUT 60)

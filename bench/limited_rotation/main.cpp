@@ -14,8 +14,9 @@
 // The metric is the tilt-compensated heading against the truth over headings within the
 // envelope (scenario.hpp); a failed fit (the method's own guards) is counted, not averaged.
 // Prints one table: per envelope and method the fits that succeeded, heading RMS mean and worst
-// over the seeds, the worst maximum error, and the field-magnitude residual. Exit 0 when it ran
-// (targets are reported in the table, not asserted), 2 on bad options.
+// over the seeds, the worst maximum error, and the field-magnitude residual. Exit 0 when it ran,
+// 1 when a --max-rms bound is not met (a method over its bound, failed on a seed, or a bound
+// naming no row of the table), 2 on bad options.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -54,6 +55,8 @@ struct Options {
   // lm+accel+nc-true: the σ handed to the fit is the simulator's times this (how much a wrong σ,
   // e.g. inflated by model error on a real sensor, costs).
   double nc_sigma_scale = 1.0;
+  // "ENVELOPE/METHOD=DEG": that row's mean heading RMS must be at most DEG on every seed's fit.
+  std::vector<std::string> max_rms;
 };
 
 // The yaw-only manoeuvre: level with a wobble of at most this much in pitch and roll (a real
@@ -139,6 +142,28 @@ struct Row {
   std::vector<Genes9> error;
   std::vector<Genes9> std_error;
 };
+
+// --max-rms: the bounds of one envelope's rows; adds a line per violation and marks each bound
+// that named a row, so that a misspelt bound is itself a failure.
+void check_bounds(const std::vector<std::string>& bounds, const std::string& envelope,
+                  const std::map<std::string, Row>& rows, std::vector<bool>& matched,
+                  std::vector<std::string>& violations) {
+  for (size_t i = 0; i < bounds.size(); ++i) {
+    const std::string& b = bounds[i];
+    const size_t slash = b.find('/'), eq = b.find('=');
+    if (b.substr(0, slash) != envelope) continue;
+    const auto it = rows.find(b.substr(slash + 1, eq - slash - 1));
+    if (it == rows.end()) continue;
+    matched[i] = true;
+    const Row& r = it->second;
+    const double bound = std::stod(b.substr(eq + 1));
+    if (r.ok < r.runs)
+      violations.push_back(b + ": failed on " + std::to_string(r.runs - r.ok) + " of " +
+                           std::to_string(r.runs) + " seeds: " + r.first_error);
+    else if (!(r.rms_sum / r.ok <= bound))
+      violations.push_back(b + ": heading RMS " + std::to_string(r.rms_sum / r.ok) + "°");
+  }
+}
 
 constexpr const char* kGeneNames[9] = {"Δx0", "Δx1", "Δx2", "k00", "k10",
                                        "k11", "k20", "k21", "k22"};
@@ -240,6 +265,20 @@ int main(int argc, char** argv) {
                "per envelope and method: each gene's mean signed error against the truth, its "
                "standard deviation over the seeds, and the heading RMS split into the part of "
                "the mean error (bias) and the rest (variance)");
+  app.add_option("--max-rms", opt.max_rms,
+                 "ENVELOPE/METHOD=DEG (repeatable): exit 1 unless that row's mean heading RMS is "
+                 "at most DEG and it succeeded on every seed, e.g. 30/lm+accel+nw=0.5")
+      ->check([](const std::string& v) -> std::string {
+        const size_t slash = v.find('/'), eq = v.find('=');
+        if (slash == std::string::npos || eq == std::string::npos || eq < slash)
+          return "'" + v + "' is not ENVELOPE/METHOD=DEG";
+        try {
+          (void)std::stod(v.substr(eq + 1));
+        } catch (const std::exception&) {
+          return "'" + v + "': DEG is not a number";
+        }
+        return "";
+      });
   app.add_flag("--quick", opt.quick,
                "smoke run: envelopes 30 and yaw, 1 seed, 1500 generations");
   CLI11_PARSE(app, argc, argv);
@@ -260,6 +299,8 @@ int main(int argc, char** argv) {
   std::printf("%-9s %-16s %7s %10s %10s %10s %10s %10s\n", "envelope", "method", "ok",
               "RMS mean", "RMS worst", "max worst", "level RMS", "|X| rms");
   const float lambda = static_cast<float>(opt.lambda);
+  std::vector<bool> matched(opt.max_rms.size(), false);
+  std::vector<std::string> violations;
   for (const std::string& env_name : opt.envelopes) {
     const bool yaw = env_name == "yaw";
     double env = kYawWobbleDeg;
@@ -377,10 +418,14 @@ int main(int argc, char** argv) {
     }
     if (opt.gene_stats)
       for (const std::string& m : names) print_gene_stats(label, m, rows[m], kept, yaw);
+    check_bounds(opt.max_rms, env_name, rows, matched, violations);
     std::fflush(stdout);
   }
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("\n%.1f s\n", secs);
-  return 0;
+  for (size_t i = 0; i < matched.size(); ++i)
+    if (!matched[i]) violations.push_back(opt.max_rms[i] + ": no such row in the table");
+  for (const std::string& v : violations) std::fprintf(stderr, "limited_rotation: --max-rms %s\n", v.c_str());
+  return violations.empty() ? 0 : 1;
 }

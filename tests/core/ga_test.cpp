@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <vector>
+#include <algorithm>
 
 #include "ahrs/core/ga.hpp"
 #include "convert.hpp"
@@ -230,12 +232,64 @@ TEST(Ga, ProgressReportsGenerationsAndADecayingStep) {
   EXPECT_EQ(ga->finish(r), Status::not_running);
 }
 
+namespace {
+
+// What the GA's evaluator is handed, recorded by a PopulationEvaluator that forwards to the
+// board's scalar one (the hook is a plain function pointer, hence the file-scope state).
+struct EvaluatorCalls {
+  std::vector<std::vector<Vec3f>> fields;  // the samples of every call
+  std::vector<Genes> last_population;
+  std::vector<float> last_sse;
+};
+EvaluatorCalls g_calls;
+
+void recording_evaluator(const Genes* pop, uint32_t n_pop, const Vec3f* field,
+                         const Vec3f* gravity, uint32_t n, Accum* acc) {
+  evaluate_population_scalar(pop, n_pop, field, gravity, n, acc);
+  g_calls.fields.emplace_back(field, field + n);
+  g_calls.last_population.assign(pop, pop + n_pop);
+  g_calls.last_sse.clear();
+  for (uint32_t i = 0; i < n_pop; ++i) g_calls.last_sse.push_back(acc[i].sse);
+}
+
+bool vec_less(const Vec3f& a, const Vec3f& b) {
+  return std::memcmp(&a, &b, sizeof a) < 0;
+}
+
+}  // namespace
+
 TEST(Ga, SubsetAsLargeAsTheDatasetUsesEverySample) {
   auto d = paper_data(8, 200);
   GaSettings s = paper(8, 300);
   s.subset = 200;
-  const Outcome r = run_ga(*d.data, s);
-  EXPECT_EQ(r.status, Status::ok);
+  Normalisation n{};
+  ASSERT_EQ(normalise_sphere_fit(*d.data, n), Status::ok);
+  std::vector<Vec3f> all(200);
+  dataset_normalised(*d.data, n, all.data());
+  std::sort(all.begin(), all.end(), vec_less);
+
+  g_calls = {};
+  auto ga = std::make_unique<GaRun>();
+  ASSERT_EQ(ga->start(*d.data, n, s), Status::ok);
+  ga->set_evaluator(recording_evaluator);
+  while (!ga->step(50)) {
+  }
+  GaResult res{};
+  EXPECT_EQ(ga->finish(res), Status::ok);
+  // Every call sees each of the 200 samples exactly once: the generations' subsets and the
+  // archive's whole-dataset scoring alike.
+  ASSERT_GE(g_calls.fields.size(), 300u);
+  for (std::vector<Vec3f>& f : g_calls.fields) {
+    ASSERT_EQ(f.size(), 200u);
+    std::sort(f.begin(), f.end(), vec_less);
+    ASSERT_EQ(std::memcmp(f.data(), all.data(), 200 * sizeof(Vec3f)), 0);
+  }
+  // So the fitness the GA ranks by is the whole dataset's (up to the order of the sum).
+  ASSERT_FALSE(g_calls.last_population.empty());
+  for (size_t i = 0; i < g_calls.last_population.size(); ++i) {
+    const float whole = dataset_fitness(g_calls.last_population[i], *d.data, n).sse;
+    EXPECT_NEAR(g_calls.last_sse[i], whole, 1e-5f * whole) << "individual " << i;
+  }
   s.subset = 201;
   EXPECT_EQ(run_ga(*d.data, s).status, Status::too_few_samples);
 }

@@ -3,6 +3,9 @@
 // table. Several seeds and presets, odd population sizes (vector remainders) included.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -109,6 +112,12 @@ void add_accelerometer(core::Dataset& d, uint64_t seed) {
 TEST(FastGa, EveryEvaluatorGivesTheBoardsBits) {
   const auto evaluators = fastga::available_evaluators();
   ASSERT_GE(evaluators.size(), 1u);
+  // The engine needs AVX-512F, as the avx512 evaluator does: with it, the engine must run for
+  // the roulette cases; without it, the output says that this path went unchecked.
+  const bool avx512 = std::any_of(evaluators.begin(), evaluators.end(), [](const auto& e) {
+    return std::string(e.name) == "avx512";
+  });
+  int engine_runs = 0;
   // Sizes: 4096 (strata of 64), 1000 (uneven strata), 256 (a subset that is the whole set),
   // 4032 (strata of 63, where the subset draw's below16 rejects now and then: 65536 % 63 = 16).
   const uint32_t sizes[] = {0, 4096, 4096, 1000, 256, 4032};
@@ -139,6 +148,7 @@ TEST(FastGa, EveryEvaluatorGivesTheBoardsBits) {
           if (o.engine && (&e != &evaluators.back() || !fastga::uses_engine(c.settings, o)))
             continue;
           ASSERT_EQ(fastga::run_ga(*d.data, n, c.settings, got, o), core::Status::ok);
+          if (o.engine) ++engine_runs;
           const std::string what = std::string(c.name) + "/" + e.name +
                                    (table ? "/table" : "") + (o.engine ? "/engine" : "") +
                                    "/data" + std::to_string(data_seed);
@@ -148,6 +158,13 @@ TEST(FastGa, EveryEvaluatorGivesTheBoardsBits) {
         }
       }
     }
+  }
+  RecordProperty("engine_runs", engine_runs);
+  if (avx512) {
+    EXPECT_GT(engine_runs, 0) << "AVX-512F is here but the engine never ran";
+  } else {
+    std::printf("[   NOTE   ] this CPU has no AVX-512F: the host engine's bit-identity was NOT "
+                "checked here (evaluators only)\n");
   }
 }
 

@@ -47,6 +47,18 @@ MethodResult returns_genes(const hostcal::GeneVector& g) {
   return r;
 }
 
+// Runs m and returns the CalibrationFailed message ("" when it did not fail that way), so that
+// each case checks which guard refused, not only that something did.
+std::string failure_of(const Method& m, const MethodInput& in, const hostcal::DatasetInfo& info,
+                       const std::string& source) {
+  try {
+    run_method(m, in, info, source);
+  } catch (const CalibrationFailed& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(MagcalMethods, TableFindsGaAndRejectsUnknownNames) {
   ASSERT_NE(find_method("ga"), nullptr);
   EXPECT_EQ(find_method("ga")->name, "ga");
@@ -92,7 +104,8 @@ TEST(MagcalMethods, DegenerateSolutionIsAFailure) {
   const Method m{"collapse", "test", [](const MethodInput&) {
                    return returns_genes({1.0, 0, 0, 0.99, 0, 0.99, 0, 0, 0.99});
                  }};
-  EXPECT_THROW(run_method(m, p.input(), p.info, p.rec.source), CalibrationFailed);
+  const std::string why = failure_of(m, p.input(), p.info, p.rec.source);
+  EXPECT_EQ(why.rfind("sphere.csv: method collapse: degenerate_solution: ", 0), 0u) << why;
 }
 
 TEST(MagcalMethods, MethodErrorsAndNonFiniteGenesAreFailures) {
@@ -111,7 +124,8 @@ TEST(MagcalMethods, MethodErrorsAndNonFiniteGenesAreFailures) {
   const Method nan{"nan", "test", [](const MethodInput&) {
                      return returns_genes({NAN, 0, 0, 0, 0, 0, 0, 0, 0});
                    }};
-  EXPECT_THROW(run_method(nan, p.input(), p.info, p.rec.source), CalibrationFailed);
+  const std::string why = failure_of(nan, p.input(), p.info, p.rec.source);
+  EXPECT_EQ(why.rfind("sphere.csv: method nan: not_finite: ", 0), 0u) << why;
 }
 
 TEST(MagcalMethods, EstimatorResultsAdaptWithOneCall) {
@@ -138,7 +152,9 @@ TEST(MagcalMethods, GaOnTheSphereFindsTheIdentity) {
   EXPECT_EQ(r.extra["subset"], 64);
   // Settings outside the core's ranges are the method's error, not a crash.
   p.options.population = 65;
-  EXPECT_THROW(run_method(*find_method("ga"), p.input(), p.info, p.rec.source), CalibrationFailed);
+  const std::string why = failure_of(*find_method("ga"), p.input(), p.info, p.rec.source);
+  EXPECT_EQ(why.rfind("sphere.csv: method ga: ", 0), 0u) << why;
+  EXPECT_NE(why.find("population"), std::string::npos) << why;
 }
 
 }  // namespace
