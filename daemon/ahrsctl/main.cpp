@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "ahrs/version.hpp"
 #include "commands.hpp"
 
 namespace ahrs::ahrsctl {
@@ -55,6 +56,7 @@ int main(int argc, char** argv) {
   app.add_option("--socket", g.socket, "ahrsd's control socket")->capture_default_str();
   app.add_option("--board", g.board, "the board: serial number or port (default: the only one)");
   app.add_flag("--json", g.json, "one JSON document on stdout");
+  app.set_version_flag("--version", "ahrsctl " AHRS_VERSION, "print the version and exit");
   Registry registry;
   add_board_commands(app, registry);
   add_stream_commands(app, registry);
@@ -65,6 +67,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     return fail(kExitUsage, std::string(e.what()) + " (see ahrsctl --help)");

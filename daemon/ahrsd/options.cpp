@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "ahrs/version.hpp"
+
 namespace ahrs::ahrsd {
 
 std::string default_data_dir() {
@@ -50,9 +52,12 @@ int parse_options(int argc, char** argv, DaemonOptions& o) {
   cli.add_option("--watch-interval-ms", o.watch_interval_ms, "how often --watch lists the ports")
       ->check(CLI::Range(100u, 60000u))
       ->capture_default_str();
+  cli.set_version_flag("--version", "ahrsd " AHRS_VERSION, "print the version and exit");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return cli.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "ahrsd: %s (see ahrsd --help)\n", e.what());

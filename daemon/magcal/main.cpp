@@ -8,6 +8,7 @@
 #include <string>
 
 #include "ahrs/hostcal/error.hpp"
+#include "ahrs/version.hpp"
 #include "commands.hpp"
 
 namespace {
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   app.footer("Exit codes: 0 success, 1 bad input or output, 2 usage, 3 calibration failed, "
              "4 refused by a quality gate.\n"
              "Run magcal SUBCOMMAND --help for a subcommand's options.");
+  app.set_version_flag("--version", "magcal " AHRS_VERSION, "print the version and exit");
   SimulateOptions sim;
   FitOptions fit;
   CLI::App* sim_cmd = add_simulate(app, sim);
@@ -38,6 +40,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     return fail(2, std::string(e.what()) + " (see magcal --help)");

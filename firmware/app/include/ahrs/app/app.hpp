@@ -35,12 +35,14 @@
 #include "ahrs/protocol/msg_link.hpp"
 #include "ahrs/protocol/msg_stream.hpp"
 #include "ahrs/protocol/session.hpp"
+#include "ahrs/version.hpp"
 
 namespace ahrs::app {
 
-inline constexpr uint8_t kFirmwareMajor = 0;
-inline constexpr uint8_t kFirmwareMinor = 1;
-inline constexpr uint8_t kFirmwarePatch = 0;
+// The project's version (top-level CMakeLists.txt), which every host program's --version prints.
+inline constexpr uint8_t kFirmwareMajor = ahrs::kVersionMajor;
+inline constexpr uint8_t kFirmwareMinor = ahrs::kVersionMinor;
+inline constexpr uint8_t kFirmwarePatch = ahrs::kVersionPatch;
 inline constexpr size_t kRxChunk = 64;                  // bytes read from the Uart per call
 inline constexpr uint64_t kLogIntervalUs = 1000000;     // rate limit of repeated warnings
 inline constexpr int kMaxSamplesPerPoll = 64;           // catch-up bound of one poll()
