@@ -321,5 +321,27 @@ TEST(Document, ErrorCodeTableListsExactlyTheLibrarysCodes) {
   EXPECT_EQ(documented, library);
 }
 
+// Section 7: every type byte the board does not implement, 0x00 and 0xff included, is answered
+// with a nack naming it, so a nack must be able to carry any type in request_type.
+TEST(Document, ANackCanNameEveryTypeByte) {
+  std::string text;
+  for (const std::string& l : document_lines()) text += l + "\n";
+  EXPECT_NE(text.find("0x00 and 0xff included; `nack.request_type` repeats it"), std::string::npos);
+  for (int type = 0; type < 256; ++type) {
+    Nack n;
+    n.request_type = static_cast<MsgType>(type);
+    n.code = ErrorCode::unknown_message;
+    EncodedFrame f;
+    ASSERT_EQ(encode_reply(n, FrameHeader{}, f), Status::ok) << type;
+    FrameDecoder d;
+    FeedResult r = FeedResult::none;
+    for (size_t i = 0; i < f.size; ++i) r = d.feed(f.bytes[i]);
+    ASSERT_EQ(r, FeedResult::frame) << type;
+    Nack back;
+    ASSERT_EQ(decode_message(d.frame(), back), Status::ok) << type;
+    EXPECT_EQ(static_cast<int>(back.request_type), type);
+  }
+}
+
 }  // namespace
 }  // namespace ahrs::protocol

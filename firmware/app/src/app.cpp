@@ -75,6 +75,10 @@ void App::boot() {
   }
   next_dataset_id_ = boot_id_;
   (void)sampler_.set_rate(kDefaultRateHz, now);
+  // One delimiter first (PROTOCOL.md section 2): it ends whatever partial frame the host's
+  // decoder holds from before the reset, so the boot log that follows is not lost with it.
+  const uint8_t delimiter = 0x00;
+  (void)tx_.push(&delimiter, 1, TxQueue::Priority::reply);
   char version[proto::kLogTextMax + 1] = "ahrs firmware ";
   append_number(version, sizeof version, kFirmwareMajor);
   append(version, sizeof version, ".");

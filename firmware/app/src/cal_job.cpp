@@ -47,6 +47,8 @@ Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t d
   reported_generation_ = 0;
   reported_samples_ = 0;
   coverage_.reset();
+  live_ = CoverageVerdict{};
+  judged_count_ = 0;
   ended_ = false;
   set_phase(CalPhase::collecting);
   return Status::ok;
@@ -68,15 +70,27 @@ bool CalJob::add_sample(const SensorReading& r) {
   coverage_.add(r.mag);
   ++data_.count;
   const bool full = data_.count >= settings_.sample_count;
-  // Re-binned at every 1 % of the collection: about 0.4 M sample visits for 4096 samples.
+  // The acceptance centre, re-binned at every 1 % of the collection.
   if (data_.count % one_percent(settings_.sample_count) == 0 || full) coverage_.refresh(data_);
-  // A coverage target ends collection early, but never below what the GA needs.
-  const bool covered = settings_.coverage_target > 0.0f && coverage() >= settings_.coverage_target &&
-                       data_.count >= settings_.ga.subset &&
-                       data_.count >= static_cast<uint32_t>(ahrs::core::kGeneCount);
-  if (!full && !covered) return false;
+  if (!full) return false;
   set_phase(CalPhase::normalising);
   return true;
+}
+
+void CalJob::judge_coverage() {
+  // The sphere fit and the coverage gate over the samples so far (one determination, two more to
+  // choose the model for gene_mask 0): O(n) in double, one piece of work() rather than part of
+  // the sampling loop, and on exactly the samples the run stops with when it passes.
+  live_ = live_coverage(data_, settings_.field_counts, settings_.gene_mask, settings_.ga);
+  judged_count_ = data_.count;
+}
+
+bool CalJob::covered() const {
+  // A coverage target ends collection early only when the coverage gate would pass, and never
+  // below what the GA needs.
+  return settings_.coverage_target > 0.0f && live_.passes &&
+         live_.figure >= settings_.coverage_target && data_.count >= settings_.ga.subset &&
+         data_.count >= static_cast<uint32_t>(ahrs::core::kGeneCount);
 }
 
 uint32_t CalJob::slice_generations() const {
@@ -96,9 +110,17 @@ bool CalJob::work(uint64_t now_us) {
       if (settings_.collect_timeout_us != 0 && now_us - start_us_ >= settings_.collect_timeout_us) {
         outcome_.timed_out = true;
         set_phase(CalPhase::failed);
+        return false;
+      }
+      // Judged again at every 1 % of the collection.
+      if (data_.count >= judged_count_ + one_percent(settings_.sample_count)) {
+        judge_coverage();
+        if (covered()) set_phase(CalPhase::normalising);
       }
       return false;
     case CalPhase::normalising: {
+      // The figure reported from now on is that of the whole dataset.
+      if (judged_count_ != data_.count) judge_coverage();
       // Sphere fit over the whole dataset: one piece (some tens of ms of software double on the
       // M4F; it is not part of the GA's elapsed time).
       Status st = settings_.field_counts > 0.0f

@@ -111,6 +111,8 @@ void App::end_of_run() {
       // The quality gate: nothing becomes active (or can be stored) without passing it.
       const DipStats dip = dip_stats(res.genes, res.norm, d);
       const GateVerdict v = gate_on_device(res, d, job_.settings().ga, o.gene_mask);
+      // The coverage as the gate judged it, in the measure the live figure used.
+      r.coverage = coverage_figure(v.figures, v.reasons);
       r.dip_deg = dip.mean_deg;
       // The spread as the gate judged it: over the samples the accelerometer term counts.
       r.dip_spread_deg = v.figures.dip_count > 0 ? v.figures.dip_spread_deg : dip.spread_deg;
@@ -155,7 +157,11 @@ proto::CalState App::cal_state() const {
 }
 
 void App::fill_params(proto::CalParams& p) const {
-  if (active_.source == CalSource::none) return;  // all zero with state none
+  if (active_.source == CalSource::none) {
+    p = proto::CalParams{};
+    p.gene_mask = 0;  // all zero with state none: no gene is calibrated
+    return;
+  }
   p.source = active_.source;
   p.method = active_.method;
   p.gene_mask = active_.gene_mask;

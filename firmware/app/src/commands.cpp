@@ -55,7 +55,10 @@ const void* bad_cal_start_field(const proto::CalStart& m) {
 }  // namespace
 
 void App::on(const proto::Hello& m, const FrameHeader& h) {
-  if (m.min_version > m.max_version) return nack(h, ErrorCode::bad_value, payload_offset(m, &m.max_version));
+  if (m.min_version > m.max_version) {
+    cache_.reset();  // a refused hello opens no session, whatever the reason
+    return nack(h, ErrorCode::bad_value, payload_offset(m, &m.max_version));
+  }
   if (m.min_version > proto::kProtocolVersion || m.max_version < proto::kProtocolVersion) {
     cache_.reset();  // no common version: no session opens
     return nack(h, ErrorCode::unsupported_version, proto::kNoOffset,

@@ -2,7 +2,48 @@
 
 #include <math.h>
 
+#include "ahrs/app/run_settings.hpp"
+#include "ahrs/core/normalise.hpp"
+
 namespace ahrs::app {
+
+float coverage_figure(const ahrs::core::QualityFigures& f, uint32_t reasons) {
+  if ((reasons & ahrs::core::gate_bit(ahrs::core::Gate::field_radius)) != 0) return 0.0f;
+  const ahrs::core::Coverage& c = f.coverage;
+  uint32_t fitted = 0, determined = 0;
+  for (int i = 0; i < ahrs::core::kGeneCount; ++i) {
+    if ((c.det.mask & (1u << i)) == 0) continue;
+    ++fitted;
+    if ((c.det.determined & (1u << i)) != 0) ++determined;
+  }
+  if (fitted == 0) return 0.0f;
+  return c.share * static_cast<float>(determined) / static_cast<float>(fitted);
+}
+
+CoverageVerdict gate_coverage(const ahrs::core::Genes& g, uint16_t gene_mask,
+                              const ahrs::core::Dataset& data, const ahrs::core::Normalisation& n,
+                              const ahrs::core::GaSettings& s) {
+  const ahrs::core::GateVerdict v = ahrs::core::check_gates(g, gene_mask, data, n, board_gate_limits(),
+                                                            s.dip_weight, s.accel_tolerance);
+  CoverageVerdict out;
+  out.figure = coverage_figure(v.figures, v.reasons);
+  const uint32_t judged = ahrs::core::gate_bit(ahrs::core::Gate::coverage) |
+                          ahrs::core::gate_bit(ahrs::core::Gate::field_radius);
+  out.passes = (v.reasons & judged) == 0;
+  return out;
+}
+
+CoverageVerdict live_coverage(const ahrs::core::Dataset& data, float field_counts,
+                              uint16_t gene_mask, const ahrs::core::GaSettings& s) {
+  ahrs::core::Normalisation n;
+  const ahrs::core::Status st = field_counts > 0.0f
+                                    ? ahrs::core::normalise_with_field(data, field_counts, n)
+                                    : ahrs::core::normalise_sphere_fit(data, n);
+  if (st != ahrs::core::Status::ok) return CoverageVerdict{};
+  ahrs::core::GaSettings run = s;
+  const uint16_t mask = resolve_gene_mask(run, gene_mask, data, n);
+  return gate_coverage(ahrs::core::Genes{}, mask, data, n, run);
+}
 
 void CoverageMeter::reset() { *this = CoverageMeter{}; }
 

@@ -10,11 +10,13 @@
 #include <chrono>
 #include <cstdint>
 
+#include "ahrs/app/cal_job.hpp"
 #include "ahrs/app/hal.hpp"
 
 namespace ahrs::emu {
 
-inline constexpr uint64_t kMaxStepUs = 100000;  // 0.1 s of device time per loop turn
+// The firmware's bound on one main-loop turn (cal_job.hpp): its progress reports rely on it.
+inline constexpr uint64_t kMaxStepUs = ahrs::app::kMaxTurnUs;
 
 class SpeedClock final : public ahrs::app::Clock {
  public:

@@ -26,11 +26,10 @@ constexpr uint8_t kind_bit(Kind k) { return static_cast<uint8_t>(1u << static_ca
 // The named values are declared next to their messages (namespace msg_type in msg_*.hpp), so
 // that a new message type touches only its group header and the registry.
 enum class MsgType : uint8_t {};
-// Any byte is a possible type on the wire (unknown ones are answered with a nack), so MsgType
-// fields accept every value except the two never used.
-constexpr bool is_valid(MsgType t) {
-  return static_cast<uint8_t>(t) != 0x00 && static_cast<uint8_t>(t) != 0xff;
-}
+// Any byte is a possible type on the wire, including 0x00 and 0xff, which no message uses: an
+// unknown one is answered with a nack that names it in request_type, so MsgType fields accept
+// every value.
+constexpr bool is_valid(MsgType) { return true; }
 
 // Error codes carried by nack (and by cal_result.status). 0x01-0x3f generic, 0x40-0x5f the
 // calibration quality gates (one bit each in cal_result.quality_reasons: bit = code - 0x40).

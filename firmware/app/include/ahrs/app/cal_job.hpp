@@ -20,7 +20,15 @@
 namespace ahrs::app {
 
 inline constexpr uint32_t kSliceResiduals = 16384;
-inline constexpr uint64_t kProgressIntervalUs = 250000;  // report at least every 250 ms
+// PROTOCOL.md promises a cal_progress at least every 250 ms of device time. The board checks
+// once per main-loop turn, so a report can be one turn late: it reports 200 ms after the last
+// one, which keeps the promise while a turn takes at most kMaxTurnUs of device time. A GA slice
+// is a few ms on the Cortex-M4F, the emulator caps its turns at kMaxTurnUs, and the longer
+// single pieces (normalisation, the final evaluation) each begin and end with a phase change,
+// which is reported at once.
+inline constexpr uint64_t kProgressPromiseUs = 250000;
+inline constexpr uint64_t kMaxTurnUs = 50000;
+inline constexpr uint64_t kProgressIntervalUs = kProgressPromiseUs - kMaxTurnUs;
 
 enum class CalPhase : uint8_t {
   idle = 0,
@@ -80,8 +88,8 @@ class CalJob {
   // true when this sample completed the dataset.
   bool add_sample(const SensorReading& r);
 
-  // Does one bounded piece of work at device time now_us (collect timeout, normalisation, a GA
-  // slice, the finish). Returns true while fitting work remains (the caller must not sleep).
+  // Does one bounded piece of work at device time now_us (collect timeout and coverage
+  // judgement, normalisation, a GA slice, the finish). Returns true while fitting work remains (the caller must not sleep).
   bool work(uint64_t now_us);
 
   void cancel();
@@ -91,8 +99,9 @@ class CalJob {
   CalPhase phase() const { return phase_; }
   CalProgress progress(uint64_t now_us) const;
 
-  // True when a progress report is due at now_us: on every phase change, 250 ms after the last
-  // report, or 1 % of the samples / generations after it. mark_reported() restarts the counters.
+  // True when a progress report is due at now_us: on every phase change, kProgressIntervalUs
+  // after the last report, or 1 % of the samples / generations after it. mark_reported()
+  // restarts the counters.
   bool progress_due(uint64_t now_us) const;
   void mark_reported(uint64_t now_us);
 
@@ -109,13 +118,17 @@ class CalJob {
   const ahrs::core::Dataset& dataset() const { return data_; }
   uint32_t dataset_id() const { return dataset_id_; }
   uint32_t dataset_crc() const { return crc_; }  // CRC-32C of the samples so far
-  float coverage() const { return coverage_.coverage(); }
+  // The coverage gate's figure on the samples so far (coverage.hpp), judged again at every 1 %
+  // of the collection; after collection, that of the whole dataset.
+  float coverage() const { return live_.figure; }
   uint32_t rejected_samples() const { return rejected_; }  // by min_angle_deg
   const CalJobSettings& settings() const { return settings_; }
 
  private:
   void set_phase(CalPhase p);
   uint32_t slice_generations() const;
+  void judge_coverage();
+  bool covered() const;
 
   CalPhase phase_ = CalPhase::idle;
   bool phase_changed_ = false;
@@ -135,7 +148,9 @@ class CalJob {
   uint64_t reported_us_ = 0;
   uint32_t reported_generation_ = 0;
   uint32_t reported_samples_ = 0;
-  CoverageMeter coverage_{};
+  CoverageMeter coverage_{};   // the centre for min_angle_deg
+  CoverageVerdict live_{};     // the coverage gate on the first judged_count_ samples
+  uint32_t judged_count_ = 0;
 };
 
 }  // namespace ahrs::app

@@ -1,7 +1,14 @@
-// Live coverage of the sphere of field directions while a dataset is collected, so the
-// technician (and coverage_target) knows when the board has been turned enough.
+// Coverage of the sphere of field directions while a dataset is collected, so the technician
+// (and coverage_target) knows when the board has been turned enough.
 //
-// The centre of the field sphere is unknown until the fit, and the bounding box of a partial
+// The figure reported (cal_progress.coverage, cal_result.coverage) is the coverage gate's own
+// measure (gate_coverage below): the run's normalisation of the samples so far, the cells around
+// its centre and the determination of every gene the run fits, by the very check_gates the
+// result must pass. So the figure cannot read full while the gate would refuse for coverage (a
+// board held still: its noise fills every cell around a tiny sphere, but it determines nothing),
+// and collection stops on coverage_target only when the gate would pass.
+//
+// CoverageMeter below serves sample acceptance. The centre of the field sphere is unknown until the fit, and the bounding box of a partial
 // manoeuvre puts it far off (a polar cap has its box centre inside the cap, so every direction
 // looks covered). So a running linear least-squares sphere fit, |m|² = 2·c·m + d, is kept in
 // double (10 sums, O(1) per sample) and solved at each refresh; directions from that centre are
@@ -17,11 +24,38 @@
 #include <cstdint>
 
 #include "ahrs/core/dataset.hpp"
+#include "ahrs/core/ga.hpp"
 #include "ahrs/core/quality.hpp"
 
 namespace ahrs::app {
 
 inline constexpr uint32_t kCoverageCells = ahrs::core::kCoverageCells;
+
+// The coverage figure of a gate verdict: the share of cells hit, times the share of the fitted
+// genes the samples determine, and 0 when the field_radius gate failed (the samples are no
+// sphere of an Earth field around that centre, e.g. a board held still, whose noise makes a
+// sphere of a few counts). It equals the cells' share exactly when every fitted gene is
+// determined, which with enough cells is when the coverage gate passes.
+float coverage_figure(const ahrs::core::QualityFigures& f, uint32_t reasons);
+
+struct CoverageVerdict {
+  float figure = 0.0f;   // coverage_figure of the gate's verdict
+  bool passes = false;   // the coverage and field_radius gates pass
+};
+
+// The coverage and field_radius gates (check_gates with the board's limits and the run's
+// accelerometer term) on solution g fitting gene_mask: what can be judged of the samples before
+// the fit.
+CoverageVerdict gate_coverage(const ahrs::core::Genes& g, uint16_t gene_mask,
+                              const ahrs::core::Dataset& data, const ahrs::core::Normalisation& n,
+                              const ahrs::core::GaSettings& s);
+
+// The same on samples still being collected, before any fit: normalised as the run will
+// normalise them (field_counts > 0: that field strength, else the sphere fit), the model the
+// run will fit (gene_mask 0: chosen by coverage, as after collection), at g = 0. Nothing passes
+// while the samples cannot be normalised.
+CoverageVerdict live_coverage(const ahrs::core::Dataset& data, float field_counts,
+                              uint16_t gene_mask, const ahrs::core::GaSettings& s);
 
 class CoverageMeter {
  public:
