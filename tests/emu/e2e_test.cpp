@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "ahrs/app/cal_job.hpp"
 #include "e2e_support.hpp"
 #include "emu_client.hpp"
 
@@ -48,10 +49,11 @@ TEST(EmuE2E, InfoAndPing) {
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_TRUE(c.call(proto::Ping{}, b, n));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
-  // Device time runs at most 10 times faster than wall time, and pauses (at 0.1 s of device
-  // time per loop turn) rather than jumps when the machine is busy, so over 0.1 s of wall time
-  // it moves between 0.1 s and 10 × the wall time that passed.
-  EXPECT_GE(b.device_time_us - a.device_time_us, 100000u);
+  // Device time runs at most 10 times faster than wall time, and pauses (at 50 ms of device
+  // time per loop turn, the firmware's bound on a turn) rather than jumps when the machine is
+  // busy, so over 0.1 s of wall time, at least one turn, it moves between 50 ms and 10 × the
+  // wall time that passed.
+  EXPECT_GE(b.device_time_us - a.device_time_us, ahrs::app::kMaxTurnUs);
   EXPECT_LE(b.device_time_us - a.device_time_us, uint64_t(wall * 10e6) + 1000);
   EXPECT_EQ(emu.stop(SIGTERM), 0);
 }

@@ -92,6 +92,8 @@ class Client {
   // Next event of type E within timeout_s (other events are dropped); false on timeout.
   template <class E>
   bool wait_event(E& out, double timeout_s);
+  // Next event of any type within timeout_s; false on timeout.
+  bool next_event(Received& out, double timeout_s);
   // Drops every queued event.
   void clear_events() { events_.clear(); }
 

@@ -56,4 +56,19 @@ bool Client::wait_event(E& out, double timeout_s) {
   }
 }
 
+inline bool Client::next_event(Received& out, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  for (;;) {
+    if (!events_.empty()) {
+      out = std::move(events_.front());
+      events_.pop_front();
+      return true;
+    }
+    const double left =
+        std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
+    if (left <= 0.0) return false;
+    pump(left < 0.05 ? left : 0.05);
+  }
+}
+
 }  // namespace emu_test

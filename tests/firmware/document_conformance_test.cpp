@@ -182,6 +182,14 @@ TEST(BoardDocument, BestFitnessIsTheSubsetsWhileFittingAndTheDatasetsWhenDone) {
     if (p.phase == proto::CalPhase::fitting && p.generation > 0) last_fitting = &p;
   ASSERT_NE(last_fitting, nullptr);
   EXPECT_LT(last_fitting->best_fitness, result->sse / 4);
+  // And the coverage shown once the dataset is complete is the gates' figure on the result: the
+  // full sphere, every gene determined.
+  const proto::CalProgress* first_fitting = nullptr;
+  for (const auto& p : progress)
+    if (first_fitting == nullptr && p.phase == proto::CalPhase::fitting) first_fitting = &p;
+  ASSERT_NE(first_fitting, nullptr);
+  EXPECT_EQ(first_fitting->coverage, result->coverage);
+  EXPECT_EQ(result->coverage, 1.0f);
 }
 
 TEST(BoardDocument, DipIsReportedWhenTheDatasetHasAccelerometerData) {

@@ -1,25 +1,27 @@
 // Coverage of the sphere of field directions while a dataset is collected, so the technician
 // (and coverage_target) knows when the board has been turned enough.
 //
-// The figure reported (cal_progress.coverage, cal_result.coverage) is the coverage gate's own
+// The figure reported (cal_progress.coverage, cal_result.coverage) is the quality gates' own
 // measure (gate_coverage below): the run's normalisation of the samples so far, the cells around
-// its centre and the determination of every gene the run fits, by the very check_gates the
-// result must pass. So the figure cannot read full while the gate would refuse for coverage (a
-// board held still: its noise fills every cell around a tiny sphere, but it determines nothing),
-// and collection stops on coverage_target only when the gate would pass.
+// its centre, the determination of every gene the run fits and the field radius, by the very
+// check_gates the result must pass. So the figure cannot read full while the gates would refuse
+// for coverage, nor for a board held still: its noise alone fills every cell around a sphere of
+// a few counts, which the field_radius gate refuses. Collection stops on coverage_target only
+// when both gates would pass. Cost: O(n) in double per judgement (the sphere fit and up to three
+// determinations), at every 1 % of the collection.
 //
-// CoverageMeter below serves sample acceptance. The centre of the field sphere is unknown until the fit, and the bounding box of a partial
-// manoeuvre puts it far off (a polar cap has its box centre inside the cap, so every direction
-// looks covered). So a running linear least-squares sphere fit, |m|² = 2·c·m + d, is kept in
-// double (10 sums, O(1) per sample) and solved at each refresh; directions from that centre are
-// binned into the calibration core's 32 equal-area cells (ahrs/core/quality.hpp: the same cells
-// the gates and magcal use, there around the normalisation centre).
+// CoverageMeter below serves sample acceptance (cal_start.min_angle_deg). The centre of the
+// field sphere is unknown until the fit, and the bounding box of a partial manoeuvre puts it far
+// off (a polar cap has its box centre inside the cap). So a running linear least-squares sphere
+// fit, |m|² = 2·c·m + d, is kept in double (10 sums, O(1) per sample) and solved at each
+// refresh; directions from that centre are binned into the calibration core's 32 equal-area
+// cells (ahrs/core/quality.hpp).
 //
-// Sample acceptance (cal_start.min_angle_deg) also lives here, since it needs that centre: a
-// new sample is kept only if its direction from the centre is at least the angle away from every
-// sample kept so far. Cost: one dot product per kept sample (at most the 4096 of the dataset,
-// no square root: ~50 k float operations, under 1 ms on the Cortex-M4F), no extra memory. Until
-// the first centre exists (the first refresh with 4 or more samples) every sample is kept.
+// Sample acceptance needs that centre: a new sample is kept only if its direction from the
+// centre is at least the angle away from every sample kept so far. Cost: one dot product per
+// kept sample (at most the 4096 of the dataset, no square root: ~50 k float operations, under
+// 1 ms on the Cortex-M4F), no extra memory. Until the first centre exists (the first refresh
+// with 4 or more samples) every sample is kept.
 #pragma once
 #include <cstdint>
 
