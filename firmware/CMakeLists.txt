@@ -2,10 +2,10 @@
 # ports/ for the host emulator.
 add_subdirectory(core)
 add_subdirectory(sim)
-# ports/emu is host-only; ports/mps2 exists only in the cross build.
+# ports/emu is host-only; ports/mps2 and ports/stm32f405 exist only in the cross build.
 set(parts physics app)
 if(CMAKE_CROSSCOMPILING)
-  list(APPEND parts ports/mps2)
+  list(APPEND parts ports/mps2 ports/stm32f405)
 else()
   list(APPEND parts ports/emu)
 endif()

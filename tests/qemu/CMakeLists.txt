@@ -3,10 +3,11 @@
 # missing QEMU fails the tests, never skips them.
 include(${PROJECT_SOURCE_DIR}/bench/onboard/firmware_image.cmake)
 
-# Portable pieces of firmware/ports/mps2 (boot arguments, interrupt/main-loop ring), on the host.
-ahrs_test(qemu_port_test SOURCES port_test.cpp ${PROJECT_SOURCE_DIR}/firmware/ports/mps2/boot_args.cpp
+# Portable pieces of the Cortex-M ports (firmware/ports/common: boot arguments, interrupt/main-loop
+# ring), on the host.
+ahrs_test(qemu_port_test SOURCES port_test.cpp ${PROJECT_SOURCE_DIR}/firmware/ports/common/boot_args.cpp
           LIBS)
-target_include_directories(qemu_port_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/ports/mps2)
+target_include_directories(qemu_port_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/ports/common)
 
 if(NOT AHRS_FIRMWARE_ELF STREQUAL "")
   # scripts/run-qemu itself: bad options refused, a clean stop (seconds each).
@@ -15,25 +16,36 @@ if(NOT AHRS_FIRMWARE_ELF STREQUAL "")
     add_dependencies(qemu_run_qemu_test ${AHRS_FIRMWARE_TARGET})
   endif()
 
-  # ahrsd + ahrsctl on the QEMU board, with the daemon tests' harness. Not through ahrs_test:
-  # these cases get their own label and a timeout that fits them (each takes well under a
-  # minute; a hang fails at 240 s instead of 600).
+  # ahrsd + ahrsctl on the QEMU boards, with the daemon tests' harness, once per machine. Not
+  # through ahrs_test: these cases get their own label and a timeout that fits them (each takes
+  # well under a minute; a hang fails at 240 s instead of 600).
   if(TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu)
     find_package(nlohmann_json REQUIRED)
-    add_executable(qemu_daemon_e2e_test daemon_e2e_test.cpp qemu_harness.cpp
-                   ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp)
-    target_include_directories(qemu_daemon_e2e_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
-    target_link_libraries(qemu_daemon_e2e_test PRIVATE nlohmann_json::nlohmann_json
-                          GTest::gtest GTest::gtest_main)
-    target_compile_definitions(qemu_daemon_e2e_test PRIVATE
-      AHRS_RUN_QEMU="${AHRS_RUN_QEMU}" AHRS_FIRMWARE_ELF="${AHRS_FIRMWARE_ELF}"
-      AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-      AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
-    add_dependencies(qemu_daemon_e2e_test ahrs-emu ahrsd ahrsctl)
-    if(AHRS_FIRMWARE_TARGET)
-      add_dependencies(qemu_daemon_e2e_test ${AHRS_FIRMWARE_TARGET})
+    function(qemu_e2e_test name)
+      add_executable(${name} daemon_e2e_test.cpp qemu_harness.cpp
+                     ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp)
+      target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
+      target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json
+                            GTest::gtest GTest::gtest_main)
+      target_compile_definitions(${name} PRIVATE ${ARGN}
+        AHRS_RUN_QEMU="${AHRS_RUN_QEMU}" AHRS_FIRMWARE_ELF="${AHRS_FIRMWARE_ELF}"
+        AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
+        AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
+      add_dependencies(${name} ahrs-emu ahrsd ahrsctl)
+      if(AHRS_FIRMWARE_TARGET)
+        add_dependencies(${name} ${AHRS_FIRMWARE_TARGET})
+      endif()
+      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 LABELS qemu)
+    endfunction()
+    qemu_e2e_test(qemu_daemon_e2e_test)
+    # The STM32F405 image on netduinoplus2: the same cases, shorter (300 samples, 200
+    # generations) to keep CI time; the sensor model carries "+hsi" because QEMU does not model
+    # the RCC, so the clock tree's fallback is what `info` must show.
+    if(NOT AHRS_STM32_FIRMWARE_ELF STREQUAL "")
+      qemu_e2e_test(stm32_qemu_e2e_test AHRS_E2E_MACHINE="netduinoplus2"
+        AHRS_E2E_ELF="${AHRS_STM32_FIRMWARE_ELF}" AHRS_E2E_SUITE=Stm32QemuE2E
+        AHRS_E2E_MODEL="emu-rouv+hsi" AHRS_E2E_SERIAL="F405" AHRS_E2E_SAMPLES=300
+        AHRS_E2E_GENERATIONS=200)
     endif()
-    gtest_discover_tests(qemu_daemon_e2e_test DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 240 LABELS qemu)
   endif()
 endif()

@@ -3,6 +3,8 @@
 // an on-device calibration that the host replays bit for bit (the strongest proof that host
 // verification means something: the board ran another instruction set), store, and the
 // calibration still active after QEMU restarts with the same NV file and ahrsd reconnects.
+// Built once per QEMU machine (tests/qemu/CMakeLists.txt): the machine, its image, the sensor
+// model its `info` shows, the serial numbers' prefix and the test's size come from definitions.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,8 +17,26 @@
 
 #include "qemu_harness.hpp"
 
+#ifndef AHRS_E2E_MACHINE
+#define AHRS_E2E_MACHINE "mps2-an386"
+#define AHRS_E2E_ELF AHRS_FIRMWARE_ELF
+#define AHRS_E2E_SUITE QemuDaemonE2E
+#define AHRS_E2E_MODEL "emu-rouv"
+#define AHRS_E2E_SERIAL "MPS2"
+#define AHRS_E2E_SAMPLES 1000
+#define AHRS_E2E_GENERATIONS 600
+#endif
+
 namespace qemu_test {
 namespace {
+
+QemuOptions machine_options(const std::string& serial_suffix) {
+  QemuOptions o;
+  o.machine = AHRS_E2E_MACHINE;
+  o.elf = AHRS_E2E_ELF;
+  o.serial = std::string(AHRS_E2E_SERIAL) + "-" + serial_suffix;
+  return o;
+}
 
 using daemon_test::CtlResult;
 using daemon_test::Daemon;
@@ -47,10 +67,9 @@ const std::vector<std::string> kDaemonArgs = {"--reply-timeout-ms", "500"};
 // real board's does: 1000 samples at 100 Hz take 10 s, and the pty and the daemon keep up on a
 // loaded machine (without it idle device time runs about 100x ahead and samples arrive far
 // faster than a real board sends them).
-TEST(QemuDaemonE2E, InfoAndGapFreeStream) {
+TEST(AHRS_E2E_SUITE, InfoAndGapFreeStream) {
   TempDir dir("qemu-stream");
-  QemuOptions o;
-  o.serial = "MPS2-STREAM";
+  QemuOptions o = machine_options("STREAM");
   o.seed = 7;
   o.realtime = true;
   QemuBoard board(dir, "board", o);
@@ -58,22 +77,22 @@ TEST(QemuDaemonE2E, InfoAndGapFreeStream) {
 
   const CtlResult human = d.ctl({"info"});
   ASSERT_EQ(human.code, 0) << human.err;
-  EXPECT_NE(human.out.find("MPS2-STREAM"), std::string::npos) << human.out;
-  EXPECT_NE(human.out.find("emu-rouv"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find(o.serial), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find(AHRS_E2E_MODEL), std::string::npos) << human.out;
   const json info = doc_of(d.ctl({"--json", "info"}), "info");
-  EXPECT_EQ(info["id"], "MPS2-STREAM");
+  EXPECT_EQ(info["id"], o.serial);
   EXPECT_EQ(info["state"], "online");
   EXPECT_EQ(info["port"], board.link());
   EXPECT_EQ(info["firmware"], "0.1.0");
-  EXPECT_EQ(info["info"]["serial"], "MPS2-STREAM");
-  EXPECT_EQ(info["info"]["sensor_model"], "emu-rouv");
+  EXPECT_EQ(info["info"]["serial"], o.serial);
+  EXPECT_EQ(info["info"]["sensor_model"], AHRS_E2E_MODEL);
   EXPECT_EQ(info["info"]["protocol_version"], 1);
   EXPECT_EQ(info["info"]["sample_rate_hz"], 100);
   EXPECT_EQ(info["info"]["dataset_capacity"], 4096);
   EXPECT_NE(info["info"]["boot_id"], 0);
   EXPECT_EQ(info["calibration"]["state"], "none");
 
-  constexpr int kSamples = 1000;
+  constexpr int kSamples = AHRS_E2E_SAMPLES;
   const json s = doc_of(d.ctl({"--json", "stream", "--count", std::to_string(kSamples)}), "stream");
   EXPECT_EQ(s["received"], kSamples);
   EXPECT_EQ(s["lost_samples"], 0);
@@ -84,7 +103,8 @@ TEST(QemuDaemonE2E, InfoAndGapFreeStream) {
   EXPECT_EQ(s["link"]["crc_errors"], 0);
   EXPECT_EQ(s["last_seq"].get<uint32_t>() - s["first_seq"].get<uint32_t>(), uint32_t{kSamples - 1});
   // Every sample one step after the last, 10 ms of device time apart: across the clock's first
-  // 32-bit timer wrap (0.67 s after boot, firmware/ports/mps2 clock) without stepping back.
+  // 32-bit timer wrap (mps2: 0.67 s after boot) or its SysTick periods (stm32f405: every 1 ms)
+  // without stepping back.
   const json& samples = s["samples"];
   ASSERT_EQ(samples.size(), size_t{kSamples});
   int mag_min = INT32_MAX, mag_max = INT32_MIN;
@@ -97,7 +117,7 @@ TEST(QemuDaemonE2E, InfoAndGapFreeStream) {
     ASSERT_EQ(samples[i]["t_us"].get<uint64_t>(), samples[i - 1]["t_us"].get<uint64_t>() + 10000) << i;
   }
   EXPECT_GT(mag_max - mag_min, 1000) << "the simulated board turns: its field changes";
-  EXPECT_NEAR(s["device_seconds"].get<double>(), 9.99, 0.011);
+  EXPECT_NEAR(s["device_seconds"].get<double>(), (kSamples - 1) / 100.0, 0.011);
 
   EXPECT_EQ(d.stop(), 0);
   EXPECT_EQ(board.stop(), 0) << board.messages();
@@ -105,14 +125,13 @@ TEST(QemuDaemonE2E, InfoAndGapFreeStream) {
 
 // Generations reduced from the paper's 7500 for CI time; the full dataset, so collection, the
 // download of 4096 samples and the replay are those of a real run.
-constexpr int kGenerations = 600;
+constexpr int kGenerations = AHRS_E2E_GENERATIONS;
 constexpr int kSeed = 20240607;
 
-TEST(QemuDaemonE2E, OnDeviceCalibrationVerifiesBitIdenticalAndSurvivesARestart) {
+TEST(AHRS_E2E_SUITE, OnDeviceCalibrationVerifiesBitIdenticalAndSurvivesARestart) {
   TempDir dir("qemu-cal");
   const std::string nv = dir / "nv.bin";
-  QemuOptions o;
-  o.serial = "MPS2-CAL";
+  QemuOptions o = machine_options("CAL");
   o.seed = 3;
   o.nv = nv;
   auto board = std::make_unique<QemuBoard>(dir, "board", o);
@@ -173,7 +192,7 @@ TEST(QemuDaemonE2E, OnDeviceCalibrationVerifiesBitIdenticalAndSurvivesARestart) 
   EXPECT_LT(stack->first, stack->second) << "the GA's deepest stack stayed inside its region";
   ASSERT_EQ(fs::file_size(nv), 4096u);
   board = std::make_unique<QemuBoard>(dir, "board", o);
-  ASSERT_TRUE(d.wait_online("MPS2-CAL", 60)) << "ahrsd did not take the restarted board back";
+  ASSERT_TRUE(d.wait_online(o.serial, 60)) << "ahrsd did not take the restarted board back";
 
   const json after = doc_of(d.ctl({"--json", "info"}), "info after restart");
   EXPECT_NE(after["info"]["boot_id"], before["info"]["boot_id"]) << "a restarted board has a new boot id";

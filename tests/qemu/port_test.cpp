@@ -1,4 +1,4 @@
-// The portable parts of the Cortex-M4F port (firmware/ports/mps2), compiled for the host: the
+// The portable parts of the Cortex-M4F ports (firmware/ports/common), compiled for the host: the
 // boot-argument parser and the interrupt-to-main-loop byte ring.
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@
 
 namespace {
 
-using ahrs::mps2::BootArgs;
-using ahrs::mps2::ByteRing;
-using ahrs::mps2::parse_boot_args;
+using ahrs::port::BootArgs;
+using ahrs::port::ByteRing;
+using ahrs::port::parse_boot_args;
 
 TEST(BootArgs, DefaultsWhenOnlyTheProgramName) {
   BootArgs a;

@@ -21,8 +21,9 @@ constexpr double kStopTimeoutS = 20;
 
 QemuBoard::QemuBoard(const TempDir& dir, const std::string& name, const QemuOptions& o)
     : link_(dir / name) {
-  std::vector<std::string> argv{AHRS_RUN_QEMU, "--elf", AHRS_FIRMWARE_ELF, "--link", link_,
-                                "--serial", o.serial, "--seed", std::to_string(o.seed)};
+  std::vector<std::string> argv{AHRS_RUN_QEMU, "--machine", o.machine, "--elf", o.elf,
+                                "--link", link_, "--serial", o.serial,
+                                "--seed", std::to_string(o.seed)};
   if (!o.nv.empty()) argv.insert(argv.end(), {"--nv", o.nv});
   if (o.realtime) argv.push_back("--realtime");
   argv.insert(argv.end(), o.extra.begin(), o.extra.end());
@@ -58,7 +59,7 @@ int QemuBoard::stop() {
 std::string QemuBoard::messages() const { return read_file(proc_->err_path()); }
 
 std::optional<std::pair<uint32_t, uint32_t>> QemuBoard::stack_high_water() const {
-  static const std::string kTag = "ahrs-mps2: stack high-water ";
+  static const std::string kTag = ": stack high-water ";  // after either port's prefix
   const std::string text = messages();
   std::optional<std::pair<uint32_t, uint32_t>> last;
   for (size_t at = text.find(kTag); at != std::string::npos; at = text.find(kTag, at + kTag.size())) {

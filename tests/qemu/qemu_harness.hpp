@@ -17,6 +17,8 @@ using daemon_test::Process;
 using daemon_test::TempDir;
 
 struct QemuOptions {
+  std::string machine = "mps2-an386";  // run-qemu --machine
+  std::string elf = AHRS_FIRMWARE_ELF;
   std::string serial = "MPS2-E2E";
   std::string nv;         // empty: a fresh erased memory, deleted by run-qemu at exit
   bool realtime = false;  // --realtime: idle device time follows the wall clock
@@ -33,7 +35,8 @@ class QemuBoard {
   const std::string& pty() const { return pty_; }
   // SIGTERM (run-qemu quits QEMU through its monitor and removes the link) and wait: exit code.
   int stop();
-  // Everything run-qemu wrote to stderr so far: its own errors and the image's "ahrs-mps2:" lines.
+  // Everything run-qemu wrote to stderr so far: its own errors and the image's console lines
+  // ("ahrs-mps2: ..." or "ahrs-stm32: ...").
   std::string messages() const;
   // The last "stack high-water USED of SIZE bytes" line of the image, if any.
   std::optional<std::pair<uint32_t, uint32_t>> stack_high_water() const;

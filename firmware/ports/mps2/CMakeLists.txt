@@ -13,8 +13,11 @@ if(NOT TARGET ahrs_app OR NOT EXISTS ${PROJECT_SOURCE_DIR}/firmware/app/src/app.
 endif()
 
 set(ld_script ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
-add_executable(firmware.elf startup.cpp main.cpp uart.cpp clock.cpp semihost.cpp console.cpp
-                            nv_semihost.cpp stack.cpp boot_args.cpp)
+set(common ${CMAKE_CURRENT_SOURCE_DIR}/../common)
+add_executable(firmware.elf startup.cpp main.cpp uart.cpp clock.cpp ${common}/startup.cpp
+               ${common}/semihost.cpp ${common}/console.cpp ${common}/nv_semihost.cpp
+               ${common}/stack.cpp ${common}/boot_args.cpp)
+target_include_directories(firmware.elf PRIVATE ${common})
 set_target_properties(firmware.elf PROPERTIES SUFFIX "" LINK_DEPENDS ${ld_script})
 target_link_libraries(firmware.elf PRIVATE ahrs_app ahrs_physics ahrs_core ahrs_protocol m)
 ahrs_portable(firmware.elf)
@@ -24,12 +27,12 @@ target_link_options(firmware.elf PRIVATE -T${ld_script} -nostartfiles
 add_custom_command(TARGET firmware.elf POST_BUILD
   COMMAND arm-none-eabi-size $<TARGET_FILE:firmware.elf>
   COMMAND ${CMAKE_COMMAND} -DNM=arm-none-eabi-nm -DELF=$<TARGET_FILE:firmware.elf>
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap.cmake
+          -P ${common}/check_no_heap.cmake
   COMMENT "firmware.elf: flash = text + data, RAM = data + bss (stack included)")
 # The budget line at every build, not only when the image relinks.
 add_custom_target(firmware-budget ALL
   COMMAND ${CMAKE_COMMAND} -DSIZE=arm-none-eabi-size -DELF=$<TARGET_FILE:firmware.elf>
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/print_budget.cmake
+          -DFLASH_BYTES=262144 -DRAM_BYTES=98304 -P ${common}/print_budget.cmake
   DEPENDS firmware.elf)
 # The sizes of the core's dataset and GA state on the board, which README.md quotes, at every
 # build: read from a probe object that is never linked (ram_sizes.cpp).

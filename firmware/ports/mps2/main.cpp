@@ -17,21 +17,20 @@
 #include "nv_semihost.hpp"
 #include "regs.hpp"
 #include "semihost.hpp"
-#include "stack.hpp"
+#include "stack_watch.hpp"
 #include "uart.hpp"
 
 namespace {
 
 using namespace ahrs;
-using mps2::Line;
+using port::Line;
 
 constexpr uint32_t kBaud = 115200;
 constexpr uint32_t kCommandLineMax = 512;
-constexpr uint64_t kStackCheckUs = 1000000;  // high-water check: once a second of device time
 
 [[noreturn]] void fail(const char* what, const char* detail) {
   Line().text(what).text(detail).emit();
-  mps2::semihost::exit(false);
+  port::halt(false);
 }
 
 // Sleeps until an interrupt is pending. Interrupts are masked around the check so that a byte
@@ -49,47 +48,23 @@ void idle(const mps2::Mps2Uart& uart) {
   mps2::irq_restore(primask);
 }
 
-// Reports the stack's high-water mark whenever it grows (checked only while idle, so the scan
-// never runs inside a measured GA phase; the paint keeps the GA's deepest use for the next look).
-class StackWatch {
- public:
-  void check(uint64_t now_us) {
-    if (now_us < next_us_) return;
-    next_us_ = now_us + kStackCheckUs;
-    if (mps2::stack_overflowed()) {
-      Line().text("stack overflow: all ").dec(mps2::stack_size()).text(" bytes used").emit();
-      mps2::semihost::exit(false);
-    }
-    const uint32_t used = mps2::stack_high_water();
-    if (used > reported_) {
-      reported_ = used;
-      Line().text("stack high-water ").dec(used).text(" of ").dec(mps2::stack_size())
-          .text(" bytes").emit();
-    }
-  }
-
- private:
-  uint64_t next_us_ = 0;
-  uint32_t reported_ = 0;
-};
-
 }  // namespace
 
 int main() {
   static char command_line[kCommandLineMax];
-  static mps2::BootArgs args;
+  static port::BootArgs args;
   static char error[128];
-  if (!mps2::semihost::command_line(command_line, sizeof command_line)) command_line[0] = '\0';
-  if (!mps2::parse_boot_args(command_line, args, error, sizeof error)) fail(error, "");
+  if (!port::semihost::command_line(command_line, sizeof command_line)) command_line[0] = '\0';
+  if (!port::parse_boot_args(command_line, args, error, sizeof error)) fail(error, "");
 
-  static mps2::SemihostNv nv;
+  static port::SemihostNv nv;
   if (args.nv[0] != '\0') {
     switch (nv.open(args.nv)) {
-      case mps2::SemihostNv::OpenResult::ok:
+      case port::SemihostNv::OpenResult::ok:
         break;
-      case mps2::SemihostNv::OpenResult::cannot_open:
+      case port::SemihostNv::OpenResult::cannot_open:
         fail("nv: cannot open ", args.nv);
-      case mps2::SemihostNv::OpenResult::wrong_size:
+      case port::SemihostNv::OpenResult::wrong_size:
         fail("nv: not a 4096-byte file: ", args.nv);
     }
   }
@@ -112,7 +87,7 @@ int main() {
   static app::App firmware(board, clock, uart, nv, &board, args.serial, args.boot_id);
   firmware.boot();
 
-  StackWatch stack;
+  port::StackWatch stack;
   for (;;) {
     if (firmware.poll()) continue;
     stack.check(clock.now_us());

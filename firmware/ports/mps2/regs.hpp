@@ -9,13 +9,11 @@
 #pragma once
 #include <cstdint>
 
+#include "cortex_m.hpp"
+
 namespace ahrs::mps2 {
 
 inline constexpr uint32_t kSysClockHz = 25000000;  // PCLK of the APB timers and UARTs
-
-inline volatile uint32_t& reg(uintptr_t address) {
-  return *reinterpret_cast<volatile uint32_t*>(address);
-}
 
 // CMSDK APB UART (ARM DDI 0479C, section 4.3).
 namespace uart {
@@ -64,41 +62,13 @@ inline constexpr uint32_t kUartOverrun = 12;
 inline constexpr uint32_t kCount = 32;  // lines QEMU gives the AN386's NVIC
 }  // namespace irq
 
-// Cortex-M4 System Control Space (ARMv7-M Architecture Reference Manual, B3).
-namespace scs {
-inline constexpr uintptr_t kNvicIser = 0xE000E100;  // set-enable, one bit per line
-inline constexpr uintptr_t kNvicIcer = 0xE000E180;  // clear-enable
-inline constexpr uintptr_t kNvicIspr = 0xE000E200;  // set-pending
-inline constexpr uintptr_t kNvicIcpr = 0xE000E280;  // clear-pending
-inline constexpr uintptr_t kCpacr = 0xE000ED88;     // coprocessor access (CP10/CP11 = the FPU)
-inline constexpr uint32_t kCpacrFpuFull = 0xFu << 20;
-}  // namespace scs
-
-inline void nvic_enable(uint32_t line) { reg(scs::kNvicIser + 4 * (line / 32)) = 1u << (line % 32); }
-inline void nvic_clear_pending(uint32_t line) {
-  reg(scs::kNvicIcpr + 4 * (line / 32)) = 1u << (line % 32);
-}
-inline void nvic_set_pending(uint32_t line) {
-  reg(scs::kNvicIspr + 4 * (line / 32)) = 1u << (line % 32);
-}
-
-// PRIMASK: masks every configurable interrupt. Saved and restored so critical sections nest.
-inline uint32_t irq_save() {
-  uint32_t primask;
-  asm volatile("mrs %0, primask\n cpsid i" : "=r"(primask)::"memory");
-  return primask;
-}
-inline void irq_restore(uint32_t primask) { asm volatile("msr primask, %0" ::"r"(primask) : "memory"); }
-
-class CriticalSection {
- public:
-  CriticalSection() : saved_(irq_save()) {}
-  ~CriticalSection() { irq_restore(saved_); }
-  CriticalSection(const CriticalSection&) = delete;
-  CriticalSection& operator=(const CriticalSection&) = delete;
-
- private:
-  uint32_t saved_;
-};
+// The core's registers, the NVIC and interrupt masking are those of every Cortex-M4 port.
+using port::CriticalSection;
+using port::irq_restore;
+using port::irq_save;
+using port::nvic_clear_pending;
+using port::nvic_enable;
+using port::nvic_set_pending;
+using port::reg;
 
 }  // namespace ahrs::mps2

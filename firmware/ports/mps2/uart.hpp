@@ -51,8 +51,8 @@ class Mps2Uart final : public ahrs::app::Uart {
   void on_overrun_interrupt();
 
  private:
-  ByteRing<kUartRxRing> rx_;
-  ByteRing<kUartTxRing> tx_;
+  port::ByteRing<kUartRxRing> rx_;
+  port::ByteRing<kUartTxRing> tx_;
   UartCounters counters_{};
 };
 

@@ -1,10 +1,10 @@
 #include "console.hpp"
 
-#include "semihost.hpp"
+#include "port_hooks.hpp"
 
-namespace ahrs::mps2 {
+namespace ahrs::port {
 
-Line::Line() { text("ahrs-mps2: "); }
+Line::Line() { text(kConsolePrefix); }
 
 void Line::put(char c) {
   if (len_ < kLineMax) buf_[len_++] = c;
@@ -36,9 +36,9 @@ Line& Line::hex(uint32_t v) {
 void Line::emit() {
   buf_[len_] = '\n';
   buf_[len_ + 1] = '\0';
-  semihost::print(buf_);
+  console_write(buf_);
   len_ = 0;
-  text("ahrs-mps2: ");
+  text(kConsolePrefix);
 }
 
-}  // namespace ahrs::mps2
+}  // namespace ahrs::port

@@ -7,7 +7,7 @@
 #pragma once
 #include <cstdint>
 
-namespace ahrs::mps2::semihost {
+namespace ahrs::port::semihost {
 
 // Open modes of SYS_OPEN (ISO C fopen modes, in this order).
 inline constexpr uint32_t kModeReadBinary = 1;         // "rb"
@@ -33,4 +33,4 @@ void print(const char* text);
 // Ends the emulation: QEMU exits with status 0 (success) or 1.
 [[noreturn]] void exit(bool success);
 
-}  // namespace ahrs::mps2::semihost
+}  // namespace ahrs::port::semihost

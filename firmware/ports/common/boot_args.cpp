@@ -2,7 +2,7 @@
 
 #include <string.h>
 
-namespace ahrs::mps2 {
+namespace ahrs::port {
 namespace {
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
@@ -93,4 +93,4 @@ bool parse_boot_args(const char* line, BootArgs& out, char* error, uint32_t erro
   }
 }
 
-}  // namespace ahrs::mps2
+}  // namespace ahrs::port

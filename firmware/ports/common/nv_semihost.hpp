@@ -9,7 +9,7 @@
 
 #include "ahrs/app/hal.hpp"
 
-namespace ahrs::mps2 {
+namespace ahrs::port {
 
 inline constexpr uint32_t kNvBytes = 4096;
 
@@ -33,4 +33,4 @@ class SemihostNv final : public ahrs::app::NvStorage {
   int handle_ = -1;
 };
 
-}  // namespace ahrs::mps2
+}  // namespace ahrs::port

@@ -10,7 +10,7 @@
 #pragma once
 #include <cstdint>
 
-namespace ahrs::mps2 {
+namespace ahrs::port {
 
 inline constexpr uint32_t kBootPathMax = 255;
 inline constexpr uint32_t kBootSerialMax = 24;
@@ -29,4 +29,4 @@ struct BootArgs {
 [[nodiscard]] bool parse_boot_args(const char* line, BootArgs& out, char* error,
                                    uint32_t error_cap);
 
-}  // namespace ahrs::mps2
+}  // namespace ahrs::port

@@ -2,7 +2,7 @@
 
 #include "semihost.hpp"
 
-namespace ahrs::mps2 {
+namespace ahrs::port {
 
 SemihostNv::OpenResult SemihostNv::open(const char* path) {
   const int h = semihost::open(path, semihost::kModeReadWriteBinary);
@@ -27,4 +27,4 @@ bool SemihostNv::write(uint32_t offset, const uint8_t* buf, uint32_t n) {
   return semihost::seek(handle_, offset) && semihost::write(handle_, buf, n);
 }
 
-}  // namespace ahrs::mps2
+}  // namespace ahrs::port

@@ -6,7 +6,7 @@
 #pragma once
 #include <cstdint>
 
-namespace ahrs::mps2 {
+namespace ahrs::port {
 
 inline constexpr uint32_t kStackPaint = 0x5AC3A55Cu;
 
@@ -19,4 +19,4 @@ uint32_t stack_size();
 // True once the bottom word was overwritten: the stack overflowed (or came within 4 bytes).
 bool stack_overflowed();
 
-}  // namespace ahrs::mps2
+}  // namespace ahrs::port

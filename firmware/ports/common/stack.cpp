@@ -1,10 +1,10 @@
 #include "stack.hpp"
 
-// Defined by mps2.ld: the stack occupies [__stack_start__, __stack_end__).
+// Defined by the port's linker script: the stack occupies [__stack_start__, __stack_end__).
 extern "C" uint32_t __stack_start__[];
 extern "C" uint32_t __stack_end__[];
 
-namespace ahrs::mps2 {
+namespace ahrs::port {
 
 // Runs with the stack in use, so it stops a little below its own frame; everything above that
 // has been written by reset already and counts as used anyway. Not inlined, so that its frame
@@ -33,4 +33,4 @@ bool stack_overflowed() {
   return *static_cast<const volatile uint32_t*>(__stack_start__) != kStackPaint;
 }
 
-}  // namespace ahrs::mps2
+}  // namespace ahrs::port

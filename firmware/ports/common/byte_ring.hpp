@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace ahrs::mps2 {
+namespace ahrs::port {
 
 template <uint32_t N>
 class ByteRing {
@@ -62,4 +62,4 @@ class ByteRing {
   uint8_t buf_[N] = {};
 };
 
-}  // namespace ahrs::mps2
+}  // namespace ahrs::port

@@ -1,5 +1,6 @@
-# Prints the image's use of its budget (mps2.ld: 256 KB flash, 96 KB RAM) at every build:
-#   cmake -DSIZE=arm-none-eabi-size -DELF=firmware.elf -P print_budget.cmake
+# Prints an image's use of its target's flash and RAM at every build:
+#   cmake -DSIZE=arm-none-eabi-size -DELF=firmware.elf -DFLASH_BYTES=262144 -DRAM_BYTES=98304
+#         [-DNAME=label] [-DRAM_NOTE=text] -P print_budget.cmake
 # flash = vectors + code + constants + the .data image; RAM = stack + .data + .bss.
 execute_process(COMMAND ${SIZE} -A ${ELF} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
@@ -24,7 +25,10 @@ foreach(line ${lines})
     endif()
   endif()
 endforeach()
-math(EXPR flash_pct "${flash} * 100 / 262144")
-math(EXPR ram_pct "${ram} * 100 / 98304")
-message(STATUS "firmware.elf: flash ${flash} of 262144 bytes (${flash_pct}%), RAM ${ram} of 98304 "
-               "bytes (${ram_pct}%, stack ${stack} included)")
+math(EXPR flash_pct "${flash} * 100 / ${FLASH_BYTES}")
+math(EXPR ram_pct "${ram} * 100 / ${RAM_BYTES}")
+if(NOT NAME)
+  get_filename_component(NAME ${ELF} NAME)
+endif()
+message(STATUS "${NAME}: flash ${flash} of ${FLASH_BYTES} bytes (${flash_pct}%), RAM ${ram} of "
+               "${RAM_BYTES} bytes (${ram_pct}%, stack ${stack} included)${RAM_NOTE}")

@@ -2,7 +2,7 @@
 
 #include <string.h>
 
-namespace ahrs::mps2::semihost {
+namespace ahrs::port::semihost {
 namespace {
 
 // Operation numbers (ARM IHI 0092, table 5-1).
@@ -81,4 +81,4 @@ void exit(bool success) {
   }
 }
 
-}  // namespace ahrs::mps2::semihost
+}  // namespace ahrs::port::semihost

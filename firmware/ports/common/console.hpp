@@ -1,10 +1,12 @@
-// One-line messages of the port on QEMU's console (semihosting, so on run-qemu's stderr), e.g.
+// One-line messages of the port on its console (under QEMU: semihosting, so on run-qemu's
+// stderr), e.g.
 //   Line().text("stack high-water ").dec(1234).text(" bytes").emit();
-// prints "ahrs-mps2: stack high-water 1234 bytes". Lines longer than kLineMax are cut.
+// prints "ahrs-mps2: stack high-water 1234 bytes", the prefix being the port's
+// (port_hooks.hpp). Lines longer than kLineMax are cut.
 #pragma once
 #include <cstdint>
 
-namespace ahrs::mps2 {
+namespace ahrs::port {
 
 inline constexpr uint32_t kLineMax = 160;
 
@@ -23,4 +25,4 @@ class Line {
   uint32_t len_ = 0;
 };
 
-}  // namespace ahrs::mps2
+}  // namespace ahrs::port
