@@ -17,7 +17,8 @@
 //     taken branch 1 + 2 (pipeline refill), other FP and integer instructions 1. The residuals
 //     evaluated come from the host replay of the same run, which counts them. The rest (subset
 //     draw, selection, mutation, sorting, the App) is integer code, costed at 1.3 cycles per
-//     instruction (loads, stores and branches above 1). Time = cycles / 100 MHz.
+//     instruction (loads, stores and branches above 1). Time = cycles / 100 MHz on mps2 (the budget
+//     it stands for), / 168 MHz on netduinoplus2 (the STM32F405, --machine netduinoplus2).
 //
 // With --verify (default) every run's dataset is downloaded and replayed on the host
 // (daemon/fastga): the table says whether the result was bit-identical.
@@ -44,7 +45,9 @@ namespace core = ahrs::core;
 
 constexpr double kInstructionsPerUs = 125.0;  // 1000 ns / 2^3 ns
 constexpr double kOtherCpi = 1.3;
-constexpr double kClockHz = 100e6;
+// The clock the estimated cycles are turned into seconds at: the 100 MHz of the STM32F411-class
+// budget mps2 stands for, or the STM32F405's 168 MHz.
+double clock_hz(const std::string& machine) { return machine == "netduinoplus2" ? 168e6 : 100e6; }
 
 // Residuals counted by the host replay: every individual × sample the evaluator sees. The
 // evaluator's signature is (population, count, <sample arrays>, count_samples, <sums>): the one
@@ -209,9 +212,20 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   cli.add_flag("--no-verify", no_verify, "skip the bit-identity check of the host replay");
   cli.add_option("--timeout", timeout_s, "wall-clock seconds allowed per run");
-  cli.add_option("--elf", paths.elf, "firmware image")->check(CLI::ExistingFile);
+  cli.add_option("--machine", paths.machine, "QEMU board: mps2-an386 or netduinoplus2 (STM32F405)")
+      ->check(CLI::IsMember({"mps2-an386", "netduinoplus2"}));
+  std::string elf;
+  cli.add_option("--elf", elf, "firmware image (default: the machine's image of the build)")
+      ->check(CLI::ExistingFile);
   cli.add_option("--run-qemu", paths.run_qemu, "scripts/run-qemu")->check(CLI::ExistingFile);
   CLI11_PARSE(cli, argc, argv);
+  if (!elf.empty())
+    paths.elf = elf;
+  else if (paths.machine == "netduinoplus2")
+    paths.elf = AHRS_STM32_FIRMWARE_ELF;
+  const double kClockHz = clock_hz(paths.machine);
+  char clock_column[16];
+  std::snprintf(clock_column, sizeof clock_column, "s@%.0fMHz", kClockHz / 1e6);
   for (const auto& p : presets)
     if (p != "paper" && p != "fast" && p != "small") {
       std::fprintf(stderr, "ahrs-onboard-bench: --presets: unknown preset '%s'\n", p.c_str());
@@ -225,7 +239,7 @@ int main(int argc, char** argv) {
     for (const auto& p : presets)
       rows.push_back(run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s));
 
-    std::printf("Cortex-M4F image %s\n", paths.elf.c_str());
+    std::printf("Cortex-M4F image %s on %s\n", paths.elf.c_str(), paths.machine.c_str());
     std::printf("inner loop (one residual): %zu instructions, %.0f cycles (%.2f per instruction):",
                 loop.mnemonics.size(), loop.cycles, loop.cycles / loop_n);
     std::map<std::string, int> count;
@@ -234,7 +248,7 @@ int main(int argc, char** argv) {
     std::printf("\nsample rate during the GA: %u Hz\n\n", rate_hz);
     std::printf("%-6s %-13s %10s %12s %14s %9s %8s %10s %12s %9s %7s  %s\n", "preset",
                 "gen×pop×sub", "residuals", "GA µs", "instructions", "instr/res", "loop %",
-                "other/gen", "est. cycles", "s@100MHz", "stack", "host replay");
+                "other/gen", "est. cycles", clock_column, "stack", "host replay");
     for (const Row& r : rows) {
       const double instr = static_cast<double>(r.result.elapsed_us) * kInstructionsPerUs;
       const double res = static_cast<double>(r.residuals);

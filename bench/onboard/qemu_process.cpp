@@ -35,7 +35,7 @@ QemuBoard::QemuBoard(const QemuPaths& paths, const std::vector<std::string>& arg
     ::close(err_fd);
     throw QemuError("pipe failed");
   }
-  std::vector<std::string> argv_s{paths.run_qemu, "--elf", paths.elf};
+  std::vector<std::string> argv_s{paths.run_qemu, "--machine", paths.machine, "--elf", paths.elf};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
@@ -139,7 +139,7 @@ bool QemuBoard::wait_for_message(const std::string& text, double timeout_s) cons
 }
 
 std::optional<std::pair<uint32_t, uint32_t>> QemuBoard::stack_high_water() const {
-  static const std::string kTag = "ahrs-mps2: stack high-water ";
+  static const std::string kTag = ": stack high-water ";  // after either port's prefix
   const std::string text = messages();
   std::optional<std::pair<uint32_t, uint32_t>> last;
   for (size_t at = text.find(kTag); at != std::string::npos; at = text.find(kTag, at + 1)) {

@@ -20,6 +20,7 @@ struct QemuError : std::runtime_error {
 struct QemuPaths {
   std::string run_qemu;  // scripts/run-qemu
   std::string elf;       // firmware.elf of the cross build
+  std::string machine = "mps2-an386";  // run-qemu --machine
 };
 
 class QemuBoard {
@@ -47,7 +48,7 @@ class QemuBoard {
   // Waits up to timeout_s until messages() contains text.
   bool wait_for_message(const std::string& text, double timeout_s) const;
   // The image's last reported stack high-water mark in bytes, and the stack size
-  // ("ahrs-mps2: stack high-water N of M bytes"), when it reported one.
+  // ("ahrs-mps2: stack high-water N of M bytes", or ahrs-stm32:), when it reported one.
   std::optional<std::pair<uint32_t, uint32_t>> stack_high_water() const;
 
  private:
