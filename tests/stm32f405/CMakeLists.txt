@@ -6,3 +6,5 @@ target_include_directories(stm32_flash_nv_test PRIVATE ${port})
 ahrs_test(stm32_sensors_test SOURCES sensors_test.cpp ${port}/lis3mdl.cpp ${port}/mpu6000.cpp
           ${port}/board_sensors.cpp LIBS ahrs_app)
 target_include_directories(stm32_sensors_test PRIVATE ${port})
+# scripts/flash's commands and refusals (--dry-run: no probe needed).
+ahrs_test(stm32_flash_script_test SOURCES flash_script_test.cpp LIBS)
