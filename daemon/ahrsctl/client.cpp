@@ -10,6 +10,35 @@
 
 namespace ahrs::ahrsctl {
 
+int exit_code_of(const std::string& code) {
+  static const struct {
+    const char* code;
+    int exit;
+  } table[] = {
+      {"usage", kExitUsage},           {"bad_parameter", kExitUsage},
+      {"unknown_command", kExitUsage}, {"bad_request", kExitUsage},
+      {"ambiguous_board", kExitUsage}, {"no_daemon", kExitNoDaemon},
+      {"shutting_down", kExitNoDaemon}, {"no_board", kExitNotFound},
+      {"board_not_found", kExitNotFound}, {"board_offline", kExitOffline},
+      {"board_rebooted", kExitOffline}, {"board_busy", kExitBusy},
+      {"gate_refused", kExitGate},     {"different", kExitDifferent},
+      {"not_verified", kExitDifferent}, {"interrupted", kExitInterrupted},
+  };
+  for (const auto& row : table)
+    if (code == row.code) return row.exit;
+  return kExitFailed;
+}
+
+std::string CtlError::code() const {
+  if (!code_.empty()) return code_;
+  switch (exit_code_) {
+    case kExitUsage: return "usage";
+    case kExitNoDaemon: return "no_daemon";
+    case kExitInterrupted: return "interrupted";
+    default: return "failed";
+  }
+}
+
 std::string default_socket() {
   if (const char* s = std::getenv("AHRSD_SOCKET"); s != nullptr && s[0] != '\0') return s;
   if (const char* x = std::getenv("XDG_RUNTIME_DIR"); x != nullptr && x[0] != '\0')
@@ -49,9 +78,15 @@ std::string Client::read_line() {
       buffer_.erase(0, nl + 1);
       return line;
     }
+    // Checked before each read too: a signal that came between two reads (events arrive every
+    // 250 ms) is seen at the next one.
+    if (interrupt_ != nullptr && *interrupt_ != 0) throw Interrupted{};
     char buf[65536];
     const ssize_t n = ::read(fd_, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && errno == EINTR) {
+      if (interrupt_ != nullptr && *interrupt_ != 0) throw Interrupted{};
+      continue;
+    }
     if (n <= 0) throw CtlError(kExitNoDaemon, "the daemon at " + path_ + " closed the connection");
     buffer_.append(buf, static_cast<size_t>(n));
   }
@@ -59,6 +94,10 @@ std::string Client::read_line() {
 
 ojson Client::call(const std::string& cmd, ojson params,
                    const std::function<void(const ojson&)>& on_event) {
+  return wait(send(cmd, std::move(params)), on_event);
+}
+
+long Client::send(const std::string& cmd, ojson params) {
   const long id = next_id_++;
   ojson req{{"id", id}, {"cmd", cmd}};
   for (auto& [k, v] : params.items())
@@ -71,12 +110,16 @@ ojson Client::call(const std::string& cmd, ojson params,
     if (w <= 0) throw CtlError(kExitNoDaemon, "the daemon at " + path_ + " closed the connection");
     done += static_cast<size_t>(w);
   }
+  return id;
+}
+
+ojson Client::wait(long id, const std::function<void(const ojson&)>& on_event) {
   for (;;) {
     const std::string text = read_line();
     ojson msg = ojson::parse(text, nullptr, false);
     if (msg.is_discarded() || !msg.is_object())
       throw CtlError(kExitFailed, "the daemon sent a line that is not a JSON object");
-    if (msg.value("id", ojson()) != ojson(id)) continue;  // not ours (cannot happen: one request)
+    if (msg.value("id", ojson()) != ojson(id)) continue;  // another request's
     if (msg.contains("event")) {
       if (on_event) on_event(msg);
       continue;
@@ -84,7 +127,8 @@ ojson Client::call(const std::string& cmd, ojson params,
     if (msg.value("ok", false)) return msg.value("result", ojson::object());
     const ojson err = msg.value("error", ojson::object());
     last_error_code_ = err.value("code", "error");
-    throw CtlError(kExitFailed, err.value("message", "the daemon reported an error"));
+    throw CtlError(exit_code_of(last_error_code_), err.value("message", "the daemon reported an error"),
+                   last_error_code_);
   }
 }
 

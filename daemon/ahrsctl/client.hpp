@@ -10,20 +10,41 @@ namespace ahrs::ahrsctl {
 
 using ojson = nlohmann::ordered_json;
 
-// What ahrsctl prints as its one line on stderr, and its exit code.
+// ahrsctl's exit codes (one table; `ahrsctl --help` and daemon/CONTROL.md list them).
+inline constexpr int kExitFailed = 1;        // the command failed for another reason
+inline constexpr int kExitUsage = 2;         // bad options or parameters, or which board is unclear
+inline constexpr int kExitNoDaemon = 3;      // no daemon on the socket, or it went away
+inline constexpr int kExitNotFound = 4;      // no such board (or the daemon has none)
+inline constexpr int kExitOffline = 5;       // the board does not answer, or dropped out
+inline constexpr int kExitBusy = 6;          // the board is busy with another calibration
+inline constexpr int kExitGate = 7;          // a quality gate refused the calibration
+inline constexpr int kExitDifferent = 8;     // verification DIFFERENT, or store refused (not verified)
+inline constexpr int kExitInterrupted = 130; // Ctrl-C (SIGINT) or SIGTERM: the run was cancelled
+
+// The exit code of an error code of the daemon (CONTROL.md) or of ahrsctl itself.
+int exit_code_of(const std::string& error_code);
+
+// What ahrsctl prints as its one line on stderr (and with --json as one error object on
+// stdout), its error code and its exit code.
 class CtlError : public std::runtime_error {
  public:
-  CtlError(int exit_code, const std::string& message)
-      : std::runtime_error(message), exit_code_(exit_code) {}
+  CtlError(int exit_code, const std::string& message, std::string code = "")
+      : std::runtime_error(message), exit_code_(exit_code), code_(std::move(code)) {}
   int exit_code() const { return exit_code_; }
+  // The daemon's error code, or ahrsctl's own: usage, no_daemon, failed, different, interrupted.
+  std::string code() const;
+  // The command already printed its JSON document (with the error in it).
+  bool printed = false;
+  // What the failure concerns beyond the command and the board (e.g. the run_id).
+  ojson concerns = ojson::object();
 
  private:
   int exit_code_;
+  std::string code_;
 };
 
-inline constexpr int kExitFailed = 1;     // the command failed (board, verification, ...)
-inline constexpr int kExitUsage = 2;      // bad options
-inline constexpr int kExitNoDaemon = 3;   // no daemon on the socket, or it went away
+// Thrown out of a call when the interrupt flag (set_interrupt_flag) is raised by a signal.
+struct Interrupted {};
 
 class Client {
  public:
@@ -38,10 +59,16 @@ class Client {
   // CtlError(kExitFailed, its message), with the error's code in error_code().
   ojson call(const std::string& cmd, ojson params,
              const std::function<void(const ojson& event)>& on_event = {});
+  // The two halves of call: send (returns the request's id) and wait for that id's reply.
+  long send(const std::string& cmd, ojson params);
+  ojson wait(long id, const std::function<void(const ojson& event)>& on_event = {});
   const std::string& last_error_code() const { return last_error_code_; }
+  // While *flag is non-zero, a read interrupted by a signal throws Interrupted (nullptr: off).
+  void set_interrupt_flag(const volatile int* flag) { interrupt_ = flag; }
 
  private:
   std::string read_line();
+  const volatile int* interrupt_ = nullptr;
 
   std::string path_;
   int fd_ = -1;

@@ -168,12 +168,21 @@ int cmd_calibration(const Globals& g) {
 
 struct SlotOptions {
   std::string slot;
+  bool force = false;
+  std::string reason;
 };
 
 int cmd_store(const Globals& g, const SlotOptions& o) {
+  if (o.force && o.reason.find_first_not_of(" \t") == std::string::npos)
+    throw CtlError(kExitUsage, "store: --force needs --reason TEXT (recorded with the run)");
+  if (!o.force && !o.reason.empty()) throw CtlError(kExitUsage, "store: --reason goes with --force");
   Client c(g.socket);
   ojson p = board_params(g);
   if (!o.slot.empty()) p["slot"] = o.slot;
+  if (o.force) {
+    p["force"] = true;
+    p["reason"] = o.reason;
+  }
   const ojson r = c.call("store", p);
   if (g.json) {
     print_json(r);
@@ -182,6 +191,8 @@ int cmd_store(const Globals& g, const SlotOptions& o) {
   std::printf("stored on %s: slot %s, sequence %s%s\n", text(r, "board").c_str(),
               text(r, "slot").c_str(), text(r, "sequence").c_str(),
               r.contains("run_id") ? (" (run " + text(r, "run_id") + ")").c_str() : "");
+  if (r.value("forced", false))
+    std::printf("  FORCED over: %s (reason recorded: %s)\n", text(r, "overridden").c_str(), o.reason.c_str());
   return 0;
 }
 
@@ -203,7 +214,7 @@ int cmd_cancel(const Globals& g) {
   Client c(g.socket);
   const ojson r = c.call("cancel", board_params(g));
   if (g.json) print_json(r);
-  else std::printf("cancelled run %s on %s\n", text(r, "dataset_id").c_str(), text(r, "board").c_str());
+  else std::printf("cancelled the %s on %s\n", text(r, "cancelled", "calibration").c_str(), text(r, "board").c_str());
   return 0;
 }
 
@@ -266,9 +277,13 @@ void add_board_commands(CLI::App& app, Registry& r) {
   r.push_back({app.add_subcommand("calibration", "the active calibration and both NV slots"),
                cmd_calibration});
   auto store = std::make_shared<SlotOptions>();
-  CLI::App* s = app.add_subcommand("store", "write the active calibration to non-volatile memory");
+  CLI::App* s = app.add_subcommand(
+      "store", "write the active calibration to non-volatile memory: only a run verified IDENTICAL "
+               "(on-device) or a host run that passed its gates (exit 8 otherwise)");
   s->add_option("--slot", store->slot, "0, 1 or auto (the slot not holding the newest copy)")
       ->check(CLI::IsMember({"0", "1", "auto"}));
+  s->add_flag("--force", store->force, "store although the run is not verified (needs --reason)");
+  s->add_option("--reason", store->reason, "why --force: recorded in the run's store.json");
   r.push_back({s, [store](const Globals& g) { return cmd_store(g, *store); }});
   auto erase = std::make_shared<SlotOptions>();
   CLI::App* e = app.add_subcommand("erase", "erase stored calibrations");

@@ -1,6 +1,8 @@
 // calibrate (on the device or on the host) and verify.
+#include <signal.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -12,8 +14,9 @@ namespace ahrs::ahrsctl {
 namespace {
 
 struct CalibrateOptions {
-  bool on_device = false, on_host = false;
+  bool on_device = false, on_host = false, detach = false;
   std::string method = "ga";
+  bool method_given = false;
   std::string preset = "paper";
   std::optional<uint64_t> seed;
   std::optional<uint32_t> generations, samples, divider, population, subset, elite, timeout_s;
@@ -59,16 +62,28 @@ void print_result(const ojson& r) {
               r.value("mode", "") == "host" ? ("host " + r.value("method", "")).c_str()
                                             : "on the device");
   std::printf(", run %s)\n", r.value("run_id", "").c_str());
-  std::printf("  %-13s %s\n", "genes", vec_text(res["solution"]).c_str());
+  std::printf("  %-13s %s (normalised units)\n", "genes", vec_text(res["solution"]).c_str());
   const ojson& f = res["fitness"];
   std::printf("  %-13s rms %s, sse %s over %s samples\n", "fitness", num(f.value("rms", 0.0)).c_str(),
               num(f.value("sse", 0.0)).c_str(), std::to_string(res.value("samples", 0)).c_str());
   if (res.value("generations", 0) > 0)
     std::printf("  %-13s %d generations, seed %llu, %.2f s\n", "ga", res.value("generations", 0),
                 res.value("seed", 0ull), res.value("elapsed_ms", 0.0) / 1000.0);
-  std::printf("  %-13s %s uT\n", "bias", vec_text(res["bias"]).c_str());
-  std::printf("  %-13s %s %s %s\n", "K", vec_text(res["K"][0]).c_str(), vec_text(res["K"][1]).c_str(),
-              vec_text(res["K"][2]).c_str());
+  if (res.contains("physical")) {
+    // In physical terms, sensor axes: B = W·(D − hard iron), |B| the fitted field strength.
+    const ojson& ph = res["physical"];
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "[%.2f %.2f %.2f] uT", ph["hard_iron_ut"][0].get<double>(),
+                  ph["hard_iron_ut"][1].get<double>(), ph["hard_iron_ut"][2].get<double>());
+    std::printf("  %-13s %s (sensor axes)\n", "hard iron", buf);
+    const ojson& w = ph["soft_iron"];
+    for (int i = 0; i < 3; ++i)
+      std::printf("  %-13s [%8.5f %8.5f %8.5f]\n", i == 0 ? "soft iron W" : "", w[i][0].get<double>(),
+                  w[i][1].get<double>(), w[i][2].get<double>());
+    std::printf("  %-13s %.2f uT\n", "field", ph.value("field_ut", 0.0));
+    std::printf("  %-13s %.3f uT rms (%.2f %% of the field)\n", "residual",
+                ph.value("residual_rms_ut", 0.0), ph.value("residual_rms_percent", 0.0));
+  }
   if (res.contains("gene_mask"))
     std::printf("  %-13s %s\n", "genes fitted", genes_text(res.value("gene_mask", 0x1ffu)).c_str());
   if (res.contains("coverage"))
@@ -79,9 +94,41 @@ void print_result(const ojson& r) {
   std::printf("  %-13s %s\n", "record", r.value("record", "").c_str());
 }
 
-int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
+// Raised by SIGINT or SIGTERM while a calibration runs: the board's run is then cancelled.
+volatile int g_interrupted = 0;
+extern "C" void on_interrupt(int) { g_interrupted = 1; }
+
+// Installs the handler without SA_RESTART, so the blocked read returns EINTR at once; restores
+// the previous handlers at the end (a second Ctrl-C while cancelling then ends ahrsctl).
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    struct sigaction sa {};
+    sa.sa_handler = on_interrupt;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~InterruptGuard() { restore(); }
+  void restore() {
+    if (restored_) return;
+    restored_ = true;
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+  bool restored_ = false;
+};
+
+ojson calibrate_params(const Globals& g, const CalibrateOptions& o) {
   if (o.on_device == o.on_host)
     throw CtlError(kExitUsage, "calibrate: give exactly one of --on-device and --host");
+  if (o.on_device && o.method_given)
+    throw CtlError(kExitUsage, "calibrate: --method is for --host (on the device the board always "
+                               "runs the GA)");
   ojson p = board_params(g);
   p["mode"] = o.on_host ? "host" : "device";
   if (o.on_host) p["method"] = o.method;
@@ -105,22 +152,144 @@ int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
   if (o.gene_mask) p["gene_mask"] = gene_mask_of(*o.gene_mask);
   if (o.min_angle_deg) p["min_angle_deg"] = *o.min_angle_deg;
   if (o.coverage_target) p["coverage_target"] = *o.coverage_target;
-  Client c(g.socket);
-  ProgressView view(stderr, ::isatty(STDERR_FILENO) != 0);
-  const ojson r = [&] {
-    try {
-      return c.call("calibrate", p, [&](const ojson& e) {
-        if (e.value("event", "") == "progress") view.update(e);
-      });
-    } catch (...) {
-      view.finish();
+  if (o.detach) p["detach"] = true;
+  return p;
+}
+
+// Thrown out of the event callback once a detached run has started.
+struct StartedDetached {
+  ojson event;
+};
+
+// Ctrl-C: cancel the run on a second connection, then wait on the first for how it ended.
+int cancel_after_interrupt(const Globals& g, Client& c, long id, const ojson& started) {
+  const std::string board = started.value("board", g.board);
+  const std::string run = started.value("run_id", "");
+  ojson concerns{{"run_id", run.empty() ? ojson(nullptr) : ojson(run)}};
+  if (run.empty()) {
+    // Not started yet: closing the connection lets the daemon cancel it as it starts.
+    CtlError e(kExitInterrupted, "calibrate: interrupted before the run started: it is cancelled "
+                                 "(nothing is applied)", "interrupted");
+    throw e;
+  }
+  std::fprintf(stderr, "ahrsctl: interrupted: cancelling run %s on %s\n", run.c_str(), board.c_str());
+  ojson q = ojson::object();
+  if (!board.empty()) q["board"] = board;
+  q["reason"] = "interrupted (Ctrl-C or SIGTERM) on ahrsctl calibrate";
+  try {
+    Client(g.socket).call("cancel", q);
+  } catch (const CtlError& e) {
+    std::fprintf(stderr, "ahrsctl: cancel: %s\n", e.what());
+  }
+  try {
+    const ojson r = c.wait(id);
+    // The run ended before the cancel reached it.
+    if (g.json) print_json(r);
+    else print_result(r);
+    std::fprintf(stderr, "ahrsctl: the run had already ended before the cancel: its result is applied\n");
+    return 0;
+  } catch (CtlError& e) {
+    if (e.code() != "cancelled") {
+      e.concerns = concerns;
       throw;
     }
-  }();
+    CtlError out(kExitInterrupted, std::string("calibrate: ") + e.what(), "interrupted");
+    out.concerns = concerns;
+    throw out;
+  }
+}
+
+int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
+  const ojson p = calibrate_params(g, o);
+  Client c(g.socket);
+  ProgressView view(stderr, ::isatty(STDERR_FILENO) != 0);
+  ojson started = ojson::object();
+  InterruptGuard guard;
+  g_interrupted = 0;
+  c.set_interrupt_flag(&g_interrupted);
+  const long id = c.send("calibrate", p);
+  ojson r;
+  try {
+    r = c.wait(id, [&](const ojson& e) {
+      const std::string ev = e.value("event", "");
+      if (ev == "started") {
+        started = e;
+        if (o.detach) throw StartedDetached{e};
+      }
+      if (ev == "progress") view.update(e);
+    });
+  } catch (const StartedDetached& d) {
+    view.finish();
+    if (g.json) print_json({{"board", d.event.value("board", "")}, {"run_id", d.event.value("run_id", "")},
+                            {"record", d.event.value("record", "")}, {"detached", true}});
+    else std::printf("run %s started on %s, detached: it goes on without this client (ahrsctl runs, "
+                     "ahrsctl verify, ahrsctl cancel)\n", d.event.value("run_id", "").c_str(),
+                     d.event.value("board", "").c_str());
+    return 0;
+  } catch (const Interrupted&) {
+    view.finish();
+    c.set_interrupt_flag(nullptr);
+    guard.restore();
+    return cancel_after_interrupt(g, c, id, started);
+  } catch (CtlError& e) {
+    view.finish();
+    if (started.contains("run_id")) e.concerns["run_id"] = started["run_id"];
+    throw;
+  }
   view.finish();
   if (g.json) print_json(r);
   else print_result(r);
   return 0;
+}
+
+void print_host_verification(const ojson& r) {
+  const bool ok = r.value("identical", false);
+  std::printf("verify %s: the board applies HOST run %s (%s): nothing ran on the board to replay\n",
+              r.value("board", "").c_str(), r.value("run_id", "").c_str(),
+              r.value("method", ojson("?")).is_string() ? r.value("method", "?").c_str() : "?");
+  std::printf("  checked  the host quality gate: %s (run status %s)\n", r.value("host_gate", "").c_str(),
+              r.value("run_status", "").c_str());
+  std::printf("  checked  the parameters the board applies against those uploaded, bit for bit: %s\n",
+              r.value("applied_matches_upload", false) ? "identical" : "DIFFERENT");
+  for (const auto& v : r.value("parameters", ojson::array()))
+    std::printf("    %-10s %-16s %s\n", v.value("name", "").c_str(), num(v.value("board", 0.0)).c_str(),
+                v.value("identical", false) ? "=" : "DIFFERS");
+  std::printf("  %s\n", ok ? "OK: what the board applies is the host run that passed its gates"
+                           : "DIFFERENT: what the board applies is not what this host run uploaded");
+  std::printf("  record   %s\n", r.value("record", "").c_str());
+}
+
+void print_device_verification(const ojson& r) {
+  const bool identical = r.value("identical", false);
+  const ojson& d = r["dataset"];
+  std::printf("verify %s on-device run %s (board run %s): %s\n", r.value("board", "").c_str(),
+              r.value("run_id", "").c_str(), std::to_string(r.value("dataset_id", 0ull)).c_str(),
+              identical ? "IDENTICAL: the host replay matches the board bit for bit"
+                        : "DIFFERENT: the host replay does not match the board");
+  std::printf("  dataset  %s samples, CRC-32C %s checked%s\n",
+              std::to_string(d.value("count", 0)).c_str(), d.value("crc", "").c_str(),
+              d.value("matches_result", false) ? "" : " (NOT the dataset of the result)");
+  if (!r.value("applied_matches_result", true))
+    std::printf("  applied  the parameters the board applies are NOT its reported result\n");
+  std::printf("  %-9s %-16s %-11s %-16s %-11s\n", "", "board", "bits", "host", "bits");
+  for (const char* group : {"genes", "normalisation", "fitness"}) {
+    if (!r.contains(group)) continue;
+    for (const auto& v : r[group])
+      std::printf("  %-9s %-16s %-11s %-16s %-11s %s\n", v.value("name", "").c_str(),
+                  num(v.value("board", 0.0)).c_str(), v.value("board_bits", "").c_str(),
+                  num(v.value("host", 0.0)).c_str(), v.value("host_bits", "").c_str(),
+                  v.value("identical", false) ? "=" : "DIFFERS");
+  }
+  if (r.contains("reference")) {
+    const ojson& ref = r["reference"];
+    if (ref.contains("sse"))
+      std::printf("  lm optimum sse %s, board %s: board %+.3f %% from it (max gene difference %s)\n",
+                  num(ref.value("sse", 0.0)).c_str(), num(ref.value("board_sse", 0.0)).c_str(),
+                  ref.value("sse_excess_percent", 0.0), num(ref.value("max_gene_difference", 0.0)).c_str());
+    else
+      std::printf("  lm reference: %s\n", ref.value("error", "").c_str());
+  }
+  std::printf("  record   %s\n", r.value("record", "").c_str());
 }
 
 int cmd_verify(const Globals& g) {
@@ -138,42 +307,31 @@ int cmd_verify(const Globals& g) {
   }();
   view.finish();
   const bool identical = r.value("identical", false);
-  if (g.json) {
-    print_json(r);
-  } else {
-    const ojson& d = r["dataset"];
-    std::printf("verify %s run %s: %s\n", r.value("board", "").c_str(),
-                std::to_string(r.value("dataset_id", 0ull)).c_str(),
-                identical ? "IDENTICAL: the host replay matches the board bit for bit"
-                          : "DIFFERENT: the host replay does not match the board");
-    std::printf("  dataset  %s samples, CRC-32C %s checked%s\n",
-                std::to_string(d.value("count", 0)).c_str(), d.value("crc", "").c_str(),
-                d.value("matches_result", false) ? "" : " (NOT the dataset of the result)");
-    std::printf("  %-9s %-16s %-11s %-16s %-11s\n", "", "board", "bits", "host", "bits");
-    for (const char* group : {"genes", "normalisation", "fitness"}) {
-      if (!r.contains(group)) continue;
-      for (const auto& v : r[group])
-        std::printf("  %-9s %-16s %-11s %-16s %-11s %s\n", v.value("name", "").c_str(),
-                    num(v.value("board", 0.0)).c_str(), v.value("board_bits", "").c_str(),
-                    num(v.value("host", 0.0)).c_str(), v.value("host_bits", "").c_str(),
-                    v.value("identical", false) ? "=" : "DIFFERS");
-    }
-    if (r.contains("reference")) {
-      const ojson& ref = r["reference"];
-      if (ref.contains("sse"))
-        std::printf("  lm optimum sse %s, board %s: board %+.3f %% from it (max gene difference %s)\n",
-                    num(ref.value("sse", 0.0)).c_str(), num(ref.value("board_sse", 0.0)).c_str(),
-                    ref.value("sse_excess_percent", 0.0), num(ref.value("max_gene_difference", 0.0)).c_str());
-      else
-        std::printf("  lm reference: %s\n", ref.value("error", "").c_str());
-    }
-    std::printf("  record   %s\n", r.value("record", "").c_str());
-  }
+  const bool host = r.value("kind", "") == "host";
+  std::string message;
   if (!identical) {
     std::string diffs;
     for (const auto& d : r.value("differences", ojson::array()))
       diffs += (diffs.empty() ? "" : ", ") + d.get<std::string>();
-    throw CtlError(kExitFailed, "verify: the host replay differs from the board in " + diffs);
+    message = host ? "verify: host run " + r.value("run_id", "") +
+                         ": the board does not apply what it uploaded, or it did not pass its gates"
+                   : "verify: the host replay differs from the board in " + diffs;
+  }
+  if (g.json) {
+    ojson out = r;
+    if (!identical)
+      out["error"] = {{"code", "different"}, {"message", message}, {"exit_code", kExitDifferent},
+                      {"command", "verify"}, {"board", r.value("board", "")}, {"run_id", r.value("run_id", "")}};
+    print_json(out);
+  } else if (host) {
+    print_host_verification(r);
+  } else {
+    print_device_verification(r);
+  }
+  if (!identical) {
+    CtlError e(kExitDifferent, message, "different");
+    e.printed = g.json;
+    throw e;
   }
   return 0;
 }
@@ -187,8 +345,13 @@ void add_calibrate_commands(CLI::App& app, Registry& r) {
                    "--host (the host collects by streaming, fits, uploads)");
   c->add_flag("--on-device", o->on_device, "the board collects its dataset and runs the GA");
   c->add_flag("--host", o->on_host, "the host collects, fits and uploads (cal_set)");
-  c->add_option("--method", o->method, "host fit: ga, lm or rls")
-      ->check(CLI::IsMember({"ga", "lm", "rls"}))->capture_default_str();
+  c->add_option("--method", o->method, "host fit: ga, lm or rls (--host only)")
+      ->check(CLI::IsMember({"ga", "lm", "rls"}))
+      ->each([o](const std::string&) { o->method_given = true; })
+      ->capture_default_str();
+  c->add_flag("--detach", o->detach,
+              "return once the run has started; it goes on without this client (otherwise Ctrl-C, "
+              "or this client going away, cancels it)");
   c->add_option("--preset", o->preset, "GA preset")->check(CLI::IsMember({"paper"}))->capture_default_str();
   c->add_option("--seed", o->seed, "GA seed (default: random, recorded)");
   c->add_option("--generations", o->generations, "GA generations (paper: 7500)")->check(CLI::Range(1, 10000000));
@@ -215,9 +378,10 @@ void add_calibrate_commands(CLI::App& app, Registry& r) {
                 "on the device: stop collecting once this share of the sphere of field directions "
                 "is covered (0..1)")->check(CLI::Range(0.0, 1.0));
   r.push_back({c, [o](const Globals& g) { return cmd_calibrate(g, *o); }});
-  r.push_back({app.add_subcommand("verify", "replay the board's last on-device run on the host and "
-                                            "compare genes, normalisation and fitness bit for bit "
-                                            "(exit 1 on any difference)"),
+  r.push_back({app.add_subcommand("verify", "check the run the board applies: an on-device run is "
+                                            "replayed on the host and compared bit for bit; a host "
+                                            "run is checked against what it uploaded (exit 8 on any "
+                                            "difference)"),
                cmd_verify});
 }
 

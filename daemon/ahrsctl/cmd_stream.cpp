@@ -111,9 +111,12 @@ int cmd_stream(const Globals& g, const StreamOptions& o) {
                  static_cast<unsigned long long>(lost), r.value("gaps", 0ull),
                  l.value("lost_events", 0ull), l.value("crc_errors", 0ull));
   }
-  if (r.value("received", 0ull) < o.count)
-    throw CtlError(kExitFailed, "stream: only " + std::to_string(r.value("received", 0ull)) +
-                                    " of " + std::to_string(o.count) + " samples");
+  if (r.value("received", 0ull) < o.count) {
+    CtlError e(kExitFailed, "stream: only " + std::to_string(r.value("received", 0ull)) + " of " +
+                                std::to_string(o.count) + " samples");
+    e.printed = g.json;
+    throw e;
+  }
   return 0;
 }
 
@@ -122,9 +125,15 @@ struct HeadingOptions {
   uint32_t divider = 10;
   bool true_north = false;
   double declination = 0;
+  bool declination_given = false;
 };
 
 int cmd_heading(const Globals& g, const HeadingOptions& o) {
+  // A declination means true north: refused without --true rather than silently ignored (a
+  // heading labelled magnetic that the technician believes true would be off by it).
+  if (o.declination_given && !o.true_north)
+    throw CtlError(kExitUsage, "heading: --declination applies to the true heading: add --true "
+                               "(without it the heading is magnetic)");
   Client c(g.socket);
   ojson p = board_params(g);
   p["count"] = o.count;
@@ -184,7 +193,9 @@ void add_stream_commands(CLI::App& app, Registry& r) {
   h->add_option("--divider", ho->divider, "one heading per this many sensor samples")
       ->check(CLI::Range(1, 65535))->capture_default_str();
   h->add_flag("--true", ho->true_north, "true heading (magnetic + --declination)");
-  h->add_option("--declination", ho->declination, "degrees, east positive")->check(CLI::Range(-180.0, 180.0));
+  h->add_option("--declination", ho->declination, "degrees, east positive (with --true)")
+      ->check(CLI::Range(-180.0, 180.0))
+      ->each([ho](const std::string&) { ho->declination_given = true; });
   r.push_back({h, [ho](const Globals& g) { return cmd_heading(g, *ho); }});
 }
 

@@ -114,7 +114,9 @@ int cmd_swing(const Globals& g, const SwingOptions& o) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "swing: FAIL: RMS %.2f° (limit %g°), max |error| %.2f° (limit %g°)",
                   r.value("rms", 0.0), limits.rms, r.value("max", 0.0), limits.max);
-    throw CtlError(kExitFailed, buf);
+    CtlError e(kExitFailed, buf, "swing_failed");
+    e.printed = g.json;  // the result (pass false) is the JSON document
+    throw e;
   }
   return 0;
 }

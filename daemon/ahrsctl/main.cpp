@@ -1,7 +1,8 @@
 // ahrsctl: the command-line client of ahrsd (daemon/CONTROL.md).
 //   ahrsctl [--socket PATH] [--board ID] [--json] COMMAND [options]
-// Human-readable output by default, one JSON document on stdout with --json. Exit codes: 0 ok,
-// 1 the command failed, 2 usage, 3 no daemon (or it went away); the reason is one line on stderr.
+// Human-readable output by default, one JSON document on stdout with --json (on a failure one
+// JSON error object). Exit codes: client.hpp's table, listed in --help and daemon/CONTROL.md; the
+// reason is one line on stderr.
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -33,12 +34,45 @@ std::string num(double v) {
 
 namespace {
 
-int fail(int code, std::string message) {
+using ahrs::ahrsctl::ojson;
+
+constexpr const char* kExitCodes =
+    "Exit codes: 0 ok, 1 the command failed, 2 usage (bad options or parameters, or several\n"
+    "boards and no --board), 3 no daemon (or it went away), 4 board not found (or the daemon\n"
+    "has none), 5 board offline, 6 board busy, 7 quality gate refused the calibration,\n"
+    "8 verification DIFFERENT or store refused (not verified), 130 interrupted (Ctrl-C:\n"
+    "the board's run is cancelled).\n"
+    "With --json a failure prints one object on stdout: {\"error\": {\"code\", \"message\",\n"
+    "\"exit_code\", \"command\", \"board\", ...}}.\n"
+    "Run ahrsctl COMMAND --help for a command's options.";
+
+// The failure: one line on stderr, and with --json one error object on stdout.
+int fail(int code, std::string message, const std::string& error_code, bool json,
+         const std::string& command, const std::string& board, const ojson& concerns = ojson::object()) {
   for (char& c : message)
     if (c == '\n' || c == '\r') c = ' ';
+  if (json) {
+    ojson e{{"code", error_code}, {"message", message}, {"exit_code", code},
+            {"command", command.empty() ? ojson(nullptr) : ojson(command)},
+            {"board", board.empty() ? ojson(nullptr) : ojson(board)}};
+    for (auto& [k, v] : concerns.items()) e[k] = v;
+    std::cout << ojson{{"error", e}}.dump(2) << std::endl;
+  }
   std::cout.flush();
   std::fprintf(stderr, "ahrsctl: %s\n", message.c_str());
   return code;
+}
+
+// The first word that is neither an option nor an option's value: the command asked for.
+std::string command_word(const CLI::App& app, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("-", 0) != 0) return a;
+    if (a.find('=') != std::string::npos) continue;
+    const CLI::Option* o = app.get_option_no_throw(a);
+    if (o != nullptr && o->get_type_size() != 0) ++i;  // its value
+  }
+  return "";
 }
 
 }  // namespace
@@ -48,8 +82,7 @@ int main(int argc, char** argv) {
   CLI::App app{"ahrsctl: control the AHRS boards through ahrsd (daemon/CONTROL.md)."};
   app.require_subcommand(1);
   app.fallthrough();
-  app.footer("Exit codes: 0 ok, 1 the command failed, 2 usage, 3 no daemon.\n"
-             "Run ahrsctl COMMAND --help for a command's options.");
+  app.footer(kExitCodes);
   Globals g;
   g.socket = default_socket();
   app.add_option("--socket", g.socket, "ahrsd's control socket")->capture_default_str();
@@ -60,6 +93,12 @@ int main(int argc, char** argv) {
   add_stream_commands(app, registry);
   add_calibrate_commands(app, registry);
   add_swing_commands(app, registry);
+  const bool json = [&] {
+    for (int i = 1; i < argc; ++i)
+      if (std::string(argv[i]) == "--json") return true;
+    return false;
+  }();
+  std::string word = command_word(app, argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -67,15 +106,26 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return fail(kExitUsage, std::string(e.what()) + " (see ahrsctl --help)");
+    bool known = word.empty();
+    for (const Command& c : registry) known = known || c.app->get_name() == word;
+    if (!known)
+      return fail(kExitUsage, "unknown command '" + word + "' (see ahrsctl --help for the commands)",
+                  "usage", json, word, g.board);
+    return fail(kExitUsage, std::string(e.what()) + " (see ahrsctl --help)", "usage", json, word, g.board);
   }
+  for (const Command& c : registry)
+    if (c.app->parsed()) word = c.app->get_name();
   try {
     for (const Command& c : registry)
       if (c.app->parsed()) return c.run(g);
   } catch (const CtlError& e) {
-    return fail(e.exit_code(), e.what());
+    if (e.printed) {
+      std::fprintf(stderr, "ahrsctl: %s\n", e.what());
+      return e.exit_code();
+    }
+    return fail(e.exit_code(), e.what(), e.code(), g.json, word, g.board, e.concerns);
   } catch (const std::exception& e) {
-    return fail(kExitFailed, std::string("internal error: ") + e.what());
+    return fail(kExitFailed, std::string("internal error: ") + e.what(), "internal", g.json, word, g.board);
   }
-  return fail(kExitUsage, "no command (see ahrsctl --help)");
+  return fail(kExitUsage, "no command (see ahrsctl --help)", "usage", g.json, word, g.board);
 }

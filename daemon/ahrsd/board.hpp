@@ -102,7 +102,15 @@ class Board final : public link::LinkObserver {
   // One calibration (or verification) at a time per board.
   bool busy() const { return !busy_with_.empty(); }
   const std::string& busy_with() const { return busy_with_; }
-  void set_busy(std::string what) { busy_with_ = std::move(what); }
+  void set_busy(std::string what) {
+    busy_with_ = std::move(what);
+    cancel_reason_.clear();
+  }
+  // A cancel asked for the run that keeps the board busy (`cancel`, a client gone): the run
+  // looks at it between its steps and ends "cancelled" with this reason.
+  void request_cancel(std::string why) { cancel_reason_ = why.empty() ? "cancelled" : std::move(why); }
+  bool cancel_requested() const { return !cancel_reason_.empty(); }
+  const std::string& cancel_reason() const { return cancel_reason_; }
 
   uint64_t bad_events() const { return bad_events_; }
 
@@ -134,6 +142,7 @@ class Board final : public link::LinkObserver {
   bool watched_;
   bool stopped_ = false;
   std::string busy_with_;
+  std::string cancel_reason_;
   uint64_t bad_events_ = 0;
   uint64_t unexpected_events_ = 0;
 

@@ -1,5 +1,7 @@
 // Commands about the boards themselves: boards, subscribe, info, ping, calibration, store,
 // erase, cancel, turntable, runs.
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 
 #include "ahrs/hostcal/correction.hpp"
@@ -8,6 +10,7 @@
 #include "control.hpp"
 #include "daemon.hpp"
 #include "json_msg.hpp"
+#include "run_files.hpp"
 
 namespace ahrs::ahrsd {
 namespace {
@@ -90,10 +93,44 @@ uint8_t slot_param(CommandContext& ctx, const char* auto_name) {
   return ctx.get_string("slot", "") == "0" ? 0 : 1;
 }
 
+// Why the calibration the board applies may not be stored (empty: it may): an on-device run
+// must be verified IDENTICAL by the host replay, a host run must have passed its gates.
+std::string store_refusal(const AppliedRun& a) {
+  const proto::CalParams& p = a.state.params;
+  if (a.state.state == proto::CalState::none) return "the board applies no calibration";
+  const std::string run = a.run ? "run " + a.run->run_id : std::string();
+  if (p.source == proto::CalSource::host_upload) {
+    if (!a.run) return "the board applies a host upload this daemon has no record of";
+    if (a.row.value("status", "") != "ok")
+      return "host " + run + " did not pass its gates (status " + a.row.value("status", "?") + ")";
+    return "";
+  }
+  if (p.source != proto::CalSource::on_device_ga) return "the board's calibration has no known source";
+  if (!a.run)
+    return "the board applies its on-device run " + std::to_string(p.dataset_id) +
+           ", which this daemon has no record of: run ahrsctl verify first";
+  const ojson v = a.row.value("verified", ojson());
+  if (v.is_null()) return run + " was not verified: run ahrsctl verify first";
+  if (v != "identical") return "the verification of " + run + " found the host replay DIFFERENT from the board";
+  return "";
+}
+
 asio::awaitable<ojson> cmd_store(CommandContext& ctx) {
-  ctx.allow({"slot"});
+  ctx.allow({"slot", "force", "reason"});
   const uint8_t slot = slot_param(ctx, "auto");
+  const bool force = ctx.get_bool("force", false);
+  const std::string reason = ctx.get_string("reason", "");
+  if (force && reason.find_first_not_of(" \t") == std::string::npos)
+    throw CommandError("bad_parameter", "store: force needs a reason (it is recorded with the run)");
   auto b = ctx.online_board(true);
+  Records& records = ctx.daemon.records();
+  const AppliedRun applied = co_await applied_run(records, *b);
+  const std::string refusal = store_refusal(applied);
+  if (!refusal.empty() && (!force || applied.state.state == proto::CalState::none)) {
+    spdlog::info("board {}: store refused: {}", b->id(), refusal);
+    throw CommandError("not_verified", "board " + b->id() + ": store refused: " + refusal +
+                                           " (store --force --reason TEXT overrides, recorded)");
+  }
   proto::CalStore req;
   req.slot = slot;
   const link::Response r = co_await b->call_patiently(req, kPatience);
@@ -101,27 +138,24 @@ asio::awaitable<ojson> cmd_store(CommandContext& ctx) {
   proto::CalStored st;
   std::string why;
   if (!r.decode(st, &why)) throw CommandError("internal", "board " + b->id() + ": " + why);
-  ojson out{{"board", b->id()}, {"slot", st.slot}, {"sequence", st.sequence}};
-  // The record of the run whose result is now stored.
-  const link::Response g = co_await b->call_patiently(proto::CalGet{}, kPatience);
-  proto::CalStateReply s;
-  if (g.decode(s)) {
-    const std::string serial = b->info().serial;
-    std::optional<RunRecord> run;
-    if (s.params.source == proto::CalSource::on_device_ga)
-      run = ctx.daemon.records().find(serial, b->info().boot_id, s.params.dataset_id, "on_device");
-    else if (s.params.source == proto::CalSource::host_upload)
-      run = ctx.daemon.records().find_number(serial, s.params.dataset_id);
-    if (run) {
-      const std::string now = utc_now();
-      ctx.daemon.records().write_json(*run, "store.json",
-                                      {{"stored_utc", now}, {"slot", st.slot},
-                                       {"sequence", st.sequence}, {"calibration", to_json(s)}});
-      RunUpdate u;
-      u.stored_utc = now;
-      ctx.daemon.records().update(*run, u);
-      out["run_id"] = run->run_id;
-    }
+  spdlog::info("board {}: stored in slot {} (sequence {}){}{}", b->id(), st.slot, st.sequence,
+               applied.run ? ", run " + applied.run->run_id : std::string(),
+               refusal.empty() ? std::string() : ", FORCED over: " + refusal + " (" + reason + ")");
+  ojson out{{"board", b->id()}, {"slot", st.slot}, {"sequence", st.sequence}, {"forced", !refusal.empty()}};
+  if (!refusal.empty()) out["overridden"] = refusal;
+  if (applied.run) {
+    const std::string now = utc_now();
+    ojson rec{{"stored_utc", now}, {"slot", st.slot}, {"sequence", st.sequence},
+              {"verified", applied.row.value("verified", ojson())},
+              {"forced", !refusal.empty()},
+              {"force_reason", refusal.empty() ? ojson(nullptr) : ojson(reason)},
+              {"overridden", refusal.empty() ? ojson(nullptr) : ojson(refusal)},
+              {"calibration", to_json(applied.state)}};
+    records.write_json(*applied.run, "store.json", rec);
+    RunUpdate u;
+    u.stored_utc = now;
+    records.update(*applied.run, u);
+    out["run_id"] = applied.run->run_id;
   }
   co_return out;
 }
@@ -142,14 +176,27 @@ asio::awaitable<ojson> cmd_erase(CommandContext& ctx) {
   co_return ojson{{"board", b->id()}, {"erased_slots", erased}};
 }
 
+// Cancels what keeps the board busy: a host calibration stops before it uploads anything; an
+// on-device run is cancelled on the board (cal_cancel). `reason` goes into the run's record.
 asio::awaitable<ojson> cmd_cancel(CommandContext& ctx) {
-  ctx.allow({});
+  ctx.allow({"reason"});
+  const std::string reason = ctx.get_string("reason", "cancelled by a cancel request");
   auto b = ctx.online_board();
+  spdlog::info("board {}: cancel ({}){}", b->id(), reason, b->busy() ? ": " + b->busy_with() : "");
+  if (b->busy_with() == "host calibration") {
+    b->request_cancel(reason);
+    co_return ojson{{"board", b->id()}, {"cancelled", "host calibration"}, {"dataset_id", nullptr}};
+  }
+  // The reason first: the run's cal_result (cancelled) may arrive before this reply.
+  if (b->busy_with() == "on-device calibration") b->request_cancel(reason);
   const link::Response r = co_await b->call_patiently(proto::CalCancel{}, kPatience);
+  if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::not_running)
+    throw CommandError("failed", "board " + b->id() + ": nothing to cancel: no calibration is "
+                                 "collecting or fitting on it");
   require_reply(*b, "cannot cancel", r);
   proto::Ack ack;
   (void)r.decode(ack);
-  co_return ojson{{"board", b->id()}, {"dataset_id", ack.value}};
+  co_return ojson{{"board", b->id()}, {"cancelled", "on-device calibration"}, {"dataset_id", ack.value}};
 }
 
 asio::awaitable<ojson> cmd_turntable(CommandContext& ctx) {

@@ -1,6 +1,8 @@
 // calibrate: on the device (the board collects its dataset and runs the GA; the daemon follows
 // its progress and records the run) or on the host (the daemon collects by streaming, fits with
 // ga, lm or rls, checks the host gate, uploads with cal_set and reads it back).
+#include <spdlog/spdlog.h>
+
 #include <random>
 #include <variant>
 
@@ -75,12 +77,11 @@ bool ended(proto::CalPhase p) {
          p == proto::CalPhase::cancelled;
 }
 
-ojson run_json(const RunRecord& rec, const Board& b, const std::string& started,
-               const std::string& status, ojson more) {
-  ojson o{{"run_id", rec.run_id}, {"kind", rec.kind}, {"board", rec.serial},
-          {"port", b.port()},     {"started_utc", started}, {"status", status}};
-  for (auto& [k, v] : more.items()) o[k] = v;
-  return o;
+// The code of a run that ended without a usable result: a quality gate, a cancel, or another
+// failure of the calibration.
+std::string failure_code(proto::ErrorCode status) {
+  if (status == proto::ErrorCode::cancelled) return "cancelled";
+  return proto::is_quality_gate(status) ? "gate_refused" : "calibration_failed";
 }
 
 // --- On the device --------------------------------------------------------------------------
@@ -118,93 +119,117 @@ asio::awaitable<uint32_t> start_run(Board& b, const proto::CalStart& start) {
   throw CommandError("board_offline", "board " + b.id() + ": cal_start got no answer");
 }
 
-asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
-  ctx.allow({"mode", "preset", "seed", "generations", "samples", "divider", "population",
-             "subset", "elite", "timeout_s", "field_ut", "accel_weight", "gene_mask",
-             "min_angle_deg", "coverage_target"});
-  (void)ctx.get_string("preset", "paper", {"paper"});
-  const auto samples =
-      static_cast<uint16_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));
-  const core::GaSettings ga = ga_request(ctx, samples);
-  proto::CalStart start;
-  start.preset = proto::Preset::paper;
-  start.dataset_size = samples;
-  start.sample_divider = static_cast<uint16_t>(ctx.get_uint("divider", 1, 1, 65535));
-  start.collect_timeout_s = static_cast<uint16_t>(ctx.get_uint("timeout_s", 0, 0, 65535));
-  start.field_ut = static_cast<float>(ctx.get_number("field_ut", 0.0, 0.0, 10000.0));
-  start = cal_start_of(ga, start);
-  // Issue 9: coverage, sample acceptance, the reduced model (gene_mask 0: chosen by coverage).
-  start.gene_mask = static_cast<uint16_t>(ctx.get_uint("gene_mask", proto::kAllGenes, 0, proto::kAllGenes));
-  start.min_angle_deg = static_cast<float>(ctx.get_number("min_angle_deg", 0.0, 0.0, 60.0));
-  start.coverage_target = static_cast<float>(ctx.get_number("coverage_target", 0.0, 0.0, 1.0));
+// The client went away from a run it did not start detached: the board is told to cancel, once
+// (its cal_result with status cancelled ends the run). A `cancel` request tells the board itself.
+asio::awaitable<void> cancel_if_asked(CommandContext& ctx, Board& b, bool detach, bool& sent) {
+  if (sent || b.cancel_requested() || detach || !ctx.client_gone()) co_return;
+  sent = true;
+  b.request_cancel("the client went away (the run was not started detached)");
+  spdlog::info("board {}: cancelling the on-device run: {}", b.id(), b.cancel_reason());
+  const link::Response r = co_await b.call_patiently(proto::CalCancel{}, kPatience);
+  (void)r;  // nack not_running: it ended meanwhile, and its result says how
+}
 
-  auto b = ctx.online_board(true);
-  if (start.use_accelerometer && (b->info().capabilities & proto::capability::accel_term) == 0)
-    throw CommandError("unsupported", "board " + b->id() + " has no accelerometer term in its GA");
-  if (start.min_angle_deg > 0.0f &&
-      (b->info().capabilities & proto::capability::sample_acceptance) == 0)
-    throw CommandError("unsupported", "board " + b->id() + " does not accept min_angle_deg");
-  Busy busy(*b, "on-device calibration");
-  Records& records = ctx.daemon.records();
-  const std::string serial = b->info().serial;
-  const RunRecord rec = records.begin_run(serial, "on_device");
-  const std::string started = utc_now();
-  records.write_json(rec, "run.json", run_json(rec, *b, started, "running", {}));
-  records.write_json(rec, "board.json", board_json(*b));
-  ojson settings = to_json(start);
-  settings["preset_name"] = "paper";
-  records.write_json(rec, "settings.json", settings);
-
-  auto watcher = b->watch_calibration();
-  const uint32_t boot = b->info().boot_id;
-  const uint32_t id = co_await start_run(*b, start);
-  RunUpdate u;
-  u.dataset_id = id;
-  u.boot_id = boot;
-  u.seed = static_cast<int64_t>(start.seed);
-  u.method = "ga";
-  records.update(rec, u);
-  ctx.event("started", {{"board", b->id()}, {"run_id", rec.run_id}, {"dataset_id", id},
-                        {"seed", start.seed}, {"samples", samples}, {"generations", start.generations}});
-
-  std::optional<proto::CalResult> result;
-  while (!result) {
-    auto ev = co_await watcher->pop(std::chrono::seconds(1));
-    if (watcher->closed())
-      throw CommandError("shutting_down", "ahrsd is shutting down: board " + b->id() +
+// Follows the run to its cal_result: events, or asking the board after a second without one.
+asio::awaitable<proto::CalResult> await_result(CommandContext& ctx, Board& b, uint32_t id,
+                                               uint32_t boot, bool detach,
+                                               Mailbox<CalEvent>& watcher) {
+  bool cancel_sent = false;
+  for (;;) {
+    co_await cancel_if_asked(ctx, b, detach, cancel_sent);
+    auto ev = co_await watcher.pop(std::chrono::seconds(1));
+    if (watcher.closed())
+      throw CommandError("shutting_down", "ahrsd is shutting down: board " + b.id() +
                                               " goes on with run " + std::to_string(id) +
                                               "; ahrsctl verify fetches it after a restart");
     if (ev) {
       if (const auto* p = std::get_if<proto::CalProgress>(&*ev)) {
         if (p->dataset_id == id) ctx.event("progress", progress_json(*p));
       } else if (const auto* r = std::get_if<proto::CalResult>(&*ev)) {
-        if (r->dataset_id == id) result = *r;
+        if (r->dataset_id == id) co_return *r;
       }
       continue;
     }
     // No event for a second (lost, or the board dropped out): ask.
-    if (!b->online() && !co_await b->wait_online(kRebootWait))
-      throw CommandError("board_offline", "board " + b->id() + " went offline during the run");
-    if (b->info().boot_id != boot)
-      throw CommandError("board_rebooted", "board " + b->id() + " rebooted during the run: it is lost");
-    const proto::CalProgress p = co_await cal_status(*b);
+    if (!b.online() && !co_await b.wait_online(kRebootWait))
+      throw CommandError("board_offline", "board " + b.id() + ": the link was lost during run " +
+                                              std::to_string(id) + " (offline for " +
+                                              std::to_string(kRebootWait.count() / 1000) + " s)");
+    if (b.info().boot_id != boot)
+      throw CommandError("board_rebooted", "board " + b.id() + " rebooted during run " +
+                                               std::to_string(id) + ": the run is lost");
+    const proto::CalProgress p = co_await cal_status(b);
     if (p.dataset_id != id)
-      throw CommandError("failed", "board " + b->id() + ": another run replaced run " + std::to_string(id));
+      throw CommandError("failed", "board " + b.id() + ": another run replaced run " + std::to_string(id));
     ctx.event("progress", progress_json(p));
     if (ended(p.phase)) {
-      const link::Response r = co_await b->call_patiently(proto::CalResultGet{}, kPatience);
-      require_reply(*b, "cal_result_get", r);
+      const link::Response r = co_await b.call_patiently(proto::CalResultGet{}, kPatience);
+      require_reply(b, "cal_result_get", r);
       proto::CalResult res;
       std::string why;
-      if (!r.decode(res, &why)) throw CommandError("internal", "board " + b->id() + ": " + why);
-      if (res.dataset_id == id) result = res;
+      if (!r.decode(res, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+      if (res.dataset_id == id) co_return res;
     }
   }
-  const proto::CalResult& res = *result;
-  const bool ok = res.status == proto::ErrorCode::ok;
+}
+
+// Why a run that ended on the board without a usable result failed, in plain words.
+std::string device_failure(const Board& b, const proto::CalResult& res) {
+  if (res.status == proto::ErrorCode::cancelled)
+    return "cancelled" + (b.cancel_requested() ? " (" + b.cancel_reason() + ")" : std::string(" on the board")) +
+           ": nothing was applied";
+  std::string why = gate_sentence(res.status);
+  if (proto::is_quality_gate(res.status)) {
+    why = "quality gate: " + why;
+    const std::string rest = reasons_sentence(res.quality_reasons & ~proto::quality_bit(res.status));
+    if (!rest.empty()) why += "; also " + rest;
+  }
+  return why;
+}
+
+// The result file of an on-device run: the board's result, in the units of the sensor too.
+ojson device_result_file(const Board& b, const proto::CalResult& res, const proto::CalStart& start) {
   ojson board_result = to_json(res);
   board_result["quality_reasons_names"] = quality_reason_names(res.quality_reasons);
   if (res.quality_reasons != 0) board_result["quality_reasons_text"] = reasons_sentence(res.quality_reasons);
+  if (!(res.scale > 0.0f))
+    return ojson{{"method", "ga"}, {"status", enum_name(res.status)}, {"board_result", board_result}};
+  core::Genes g{};
+  for (int i = 0; i < 9; ++i) g.s[i] = res.genes[i];
+  const core::Normalisation n{{res.centre[0], res.centre[1], res.centre[2]}, res.scale};
+  core::FitnessSummary f{};
+  f.sse = res.sse;
+  f.rms = res.rms;
+  f.mean_abs = res.mean_abs;
+  f.count = res.dataset_count;
+  ojson out = result_json("ga", g, n, b.info().mag_scale, f, res.dataset_count, res.generations,
+                          res.seed, res.elapsed_us * 1e-3,
+                          {{"board_result", board_result},
+                           {"gene_mask", res.gene_mask},
+                           {"coverage", res.coverage},
+                           {"accelerometer_term", start.use_accelerometer}});
+  if (res.status != proto::ErrorCode::ok) out["status"] = enum_name(res.status);
+  return out;
+}
+
+asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& log,
+                                         const proto::CalStart& start, bool detach) {
+  Records& records = ctx.daemon.records();
+  const RunRecord& rec = log.rec();
+  auto watcher = b.watch_calibration();
+  const uint32_t boot = b.info().boot_id;
+  const uint32_t id = co_await start_run(b, start);
+  RunUpdate u;
+  u.dataset_id = id;
+  u.boot_id = boot;
+  u.seed = static_cast<int64_t>(start.seed);
+  u.method = "ga";
+  records.update(rec, u);
+  ctx.event("started", {{"board", b.id()}, {"run_id", rec.run_id}, {"dataset_id", id},
+                        {"seed", start.seed}, {"samples", start.dataset_size},
+                        {"generations", start.generations}, {"detached", detach}, {"record", rec.dir}});
+  const proto::CalResult res = co_await await_result(ctx, b, id, boot, detach, *watcher);
+  const bool ok = res.status == proto::ErrorCode::ok;
 
   // The dataset, for the record and for a later replay.
   ctx.event("progress", {{"phase", "download"}, {"samples", 0}, {"samples_target", res.dataset_count}});
@@ -217,177 +242,149 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
       if (n == total || n % 400 < 20)
         ctx.event("progress", {{"phase", "download"}, {"samples", n}, {"samples_target", total}});
     };
-    fetched = co_await fetch_dataset(*b, id, report);
+    fetched = co_await fetch_dataset(b, id, report);
     records.write_text(rec, "dataset.csv", dataset_csv(*fetched->data));
   } catch (const CommandError& e) {
     fetch_error = e.what();
   }
-  ojson result_file;
-  const double unit = b->info().mag_scale;
-  if (res.scale > 0.0f) {
-    core::Genes g{};
-    for (int i = 0; i < 9; ++i) g.s[i] = res.genes[i];
-    const core::Normalisation n{{res.centre[0], res.centre[1], res.centre[2]}, res.scale};
-    core::FitnessSummary f{};
-    f.sse = res.sse;
-    f.rms = res.rms;
-    f.mean_abs = res.mean_abs;
-    f.count = res.dataset_count;
-    result_file = result_json("ga", g, n, unit, f, res.dataset_count, res.generations, res.seed,
-                              res.elapsed_us * 1e-3,
-                              {{"board_result", board_result},
-                               {"gene_mask", res.gene_mask},
-                               {"coverage", res.coverage},
-                               {"accelerometer_term", start.use_accelerometer}});
-    if (!ok) result_file["status"] = enum_name(res.status);
-  } else {
-    result_file = {{"method", "ga"}, {"status", enum_name(res.status)}, {"board_result", board_result}};
-  }
+  const ojson result_file = device_result_file(b, res, start);
   records.write_json(rec, "result.json", result_file);
-  RunUpdate fin;
-  fin.status = enum_name(res.status);
-  fin.finished = true;
-  records.update(rec, fin);
-  records.write_json(rec, "run.json",
-                     run_json(rec, *b, started, enum_name(res.status),
-                              {{"finished_utc", utc_now()}, {"dataset_id", id}, {"seed", start.seed},
-                               {"dataset_file", fetched ? ojson("dataset.csv") : ojson(nullptr)},
-                               {"dataset_error", fetch_error.empty() ? ojson(nullptr) : ojson(fetch_error)}}));
-  if (!ok) {
-    std::string why = gate_sentence(res.status);
-    if (proto::is_quality_gate(res.status)) {
-      why = "quality gate: " + why;
-      const std::string rest = reasons_sentence(res.quality_reasons & ~proto::quality_bit(res.status));
-      if (!rest.empty()) why += "; also " + rest;
-    }
-    throw CommandError("calibration_failed", "board " + b->id() + ": calibration failed: " + why +
-                                                 " (run " + rec.run_id + ")");
-  }
-  ojson out{{"board", b->id()}, {"mode", "device"}, {"run_id", rec.run_id}, {"record", rec.dir},
+  const std::string why = ok ? std::string() : device_failure(b, res);
+  log.finish(enum_name(res.status), why,
+             {{"dataset_id", id}, {"seed", start.seed},
+              {"dataset_file", fetched ? ojson("dataset.csv") : ojson(nullptr)},
+              {"dataset_error", fetch_error.empty() ? ojson(nullptr) : ojson(fetch_error)}});
+  if (!ok)
+    throw CommandError(failure_code(res.status), "board " + b.id() + ": calibration failed: " + why +
+                                                     " (run " + rec.run_id + ")");
+  ojson out{{"board", b.id()}, {"mode", "device"}, {"run_id", rec.run_id}, {"record", rec.dir},
             {"dataset_id", id}, {"status", "ok"}, {"result", result_file}};
   if (!fetch_error.empty()) out["dataset_error"] = fetch_error;
   co_return out;
 }
 
-// --- On the host ----------------------------------------------------------------------------
-
-asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
-  ctx.allow({"mode", "method", "preset", "seed", "generations", "samples", "divider",
-             "population", "subset", "elite", "timeout_s", "accel_weight"});
-  const std::string method = ctx.get_string("method", "ga", {"ga", "lm", "rls"});
+asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
+  ctx.allow({"mode", "preset", "seed", "generations", "samples", "divider", "population",
+             "subset", "elite", "timeout_s", "field_ut", "accel_weight", "gene_mask",
+             "min_angle_deg", "coverage_target", "detach"});
   (void)ctx.get_string("preset", "paper", {"paper"});
   const auto samples =
-      static_cast<uint32_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));
-  const auto divider = static_cast<uint16_t>(ctx.get_uint("divider", 1, 1, 65535));
-  const double timeout_s = ctx.get_number("timeout_s", 5.0, 0.1, 3600.0);
+      static_cast<uint16_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));
   const core::GaSettings ga = ga_request(ctx, samples);
+  proto::CalStart start;
+  start.preset = proto::Preset::paper;
+  start.dataset_size = samples;
+  start.sample_divider = static_cast<uint16_t>(ctx.get_uint("divider", 1, 1, 65535));
+  start.collect_timeout_s = static_cast<uint16_t>(ctx.get_uint("timeout_s", 0, 0, 65535));
+  start.field_ut = static_cast<float>(ctx.get_number("field_ut", 0.0, 0.0, 10000.0));
+  start = cal_start_of(ga, start);
+  // Coverage, sample acceptance, the reduced model (gene_mask 0: chosen by coverage).
+  start.gene_mask = static_cast<uint16_t>(ctx.get_uint("gene_mask", proto::kAllGenes, 0, proto::kAllGenes));
+  start.min_angle_deg = static_cast<float>(ctx.get_number("min_angle_deg", 0.0, 0.0, 60.0));
+  start.coverage_target = static_cast<float>(ctx.get_number("coverage_target", 0.0, 0.0, 1.0));
 
   auto b = ctx.online_board(true);
-  Busy busy(*b, "host calibration");
+  if (start.use_accelerometer && (b->info().capabilities & proto::capability::accel_term) == 0)
+    throw CommandError("unsupported", "board " + b->id() + " has no accelerometer term in its GA");
+  if (start.min_angle_deg > 0.0f &&
+      (b->info().capabilities & proto::capability::sample_acceptance) == 0)
+    throw CommandError("unsupported", "board " + b->id() + " does not accept min_angle_deg");
+  Busy busy(*b, "on-device calibration");
+  const bool detach = ctx.get_bool("detach", false);
   Records& records = ctx.daemon.records();
-  const std::string serial = b->info().serial;
-  const RunRecord rec = records.begin_run(serial, "host");
-  const std::string started = utc_now();
-  records.write_json(rec, "run.json", run_json(rec, *b, started, "running", {}));
+  RunLog log(records, records.begin_run(b->info().serial, "on_device"), *b);
+  const RunRecord& rec = log.rec();
+  log.write("running");
   records.write_json(rec, "board.json", board_json(*b));
-  ojson settings{{"method", method}, {"samples", samples}, {"divider", divider}};
-  if (method == "ga") {
-    settings["preset_name"] = "paper";
-    settings["ga"] = to_json(cal_start_of(ga, proto::CalStart{}));
-  }
+  ojson settings = to_json(start);
+  settings["preset_name"] = "paper";
   records.write_json(rec, "settings.json", settings);
-  RunUpdate u;
-  u.method = method;
-  u.boot_id = b->info().boot_id;
-  if (method == "ga") u.seed = static_cast<int64_t>(ga.seed);
-  records.update(rec, u);
-  ctx.event("started", {{"board", b->id()}, {"run_id", rec.run_id}, {"method", method},
-                        {"samples", samples}});
+  spdlog::info("board {}: calibrate on the device, run {} (seed {}, {} samples, {} generations{})",
+               b->id(), rec.run_id, start.seed, samples, start.generations, detach ? ", detached" : "");
+  try {
+    co_return co_await follow_device_run(ctx, *b, log, start, detach);
+  } catch (const CommandError& e) {
+    // The board goes on with the run while the daemon stops: it did not end ("running").
+    if (e.code() != "shutting_down") log.finish(e.code(), e.what());
+    throw;
+  }
+}
 
-  // Collect by streaming.
+// --- On the host ----------------------------------------------------------------------------
+
+// The genes a host method fits: rls fits the bias and the diagonal gains only (its k10, k20,
+// k21 are 0 by construction, not calibrated); ga and lm all nine.
+uint16_t host_gene_mask(const std::string& method) {
+  if (method == "rls") return 0x12f;  // dx0 dx1 dx2 k00 k11 k22
+  return proto::kAllGenes;
+}
+
+struct HostRequest {
+  std::string method;
+  uint32_t samples = 0;
+  uint16_t divider = 1;
+  double timeout_s = 5;
+  bool detach = false;
+  core::GaSettings ga{};
+};
+
+// A cancel asked for (`cancel`), or the client gone from a run not started detached: the host
+// run stops before anything more reaches the board.
+void stop_if_cancelled(CommandContext& ctx, Board& b, const HostRequest& q, const char* when) {
+  if (!b.cancel_requested() && ctx.client_gone() && !q.detach)
+    b.request_cancel("the client went away (the run was not started detached)");
+  if (b.cancel_requested())
+    throw CommandError("cancelled", "board " + b.id() + ": host calibration cancelled " + when +
+                                        " (" + b.cancel_reason() + "): nothing was uploaded");
+}
+
+asio::awaitable<std::unique_ptr<core::Dataset>> host_collect(CommandContext& ctx, Board& b,
+                                                             const HostRequest& q) {
   auto data = make_dataset();
-  data->mag_scale = b->info().mag_scale;
-  data->acc_scale = b->info().acc_scale;
-  {
-    auto mb = co_await b->subscribe_raw(divider);
-    struct Release {
-      Board& b;
-      std::shared_ptr<Mailbox<proto::RawSample>> m;
-      ~Release() { b.release_raw(m); }
-    } release{*b, mb};
-    const auto wait = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(timeout_s));
-    const auto t0 = std::chrono::steady_clock::now();
-    auto last_report = t0;
-    while (data->count < samples) {
-      auto s = co_await mb->pop(wait);
-      if (!s)
-        throw CommandError(mb->closed() ? "shutting_down" : "board_offline",
-                           "board " + b->id() + ": no samples for " +
-                               std::to_string(static_cast<int>(timeout_s)) + " s while collecting");
-      core::RawSample& d = data->samples[data->count++];
-      for (int k = 0; k < 3; ++k) {
-        d.mag[k] = s->mag[k];
-        d.acc[k] = s->acc[k];
-      }
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_report > std::chrono::milliseconds(250) || data->count == samples) {
-        last_report = now;
-        ctx.event("progress", {{"phase", "collecting"}, {"samples", data->count},
-                               {"samples_target", samples},
-                               {"elapsed_s", std::chrono::duration<double>(now - t0).count()}});
-      }
+  data->mag_scale = b.info().mag_scale;
+  data->acc_scale = b.info().acc_scale;
+  auto mb = co_await b.subscribe_raw(q.divider);
+  struct Release {
+    Board& b;
+    std::shared_ptr<Mailbox<proto::RawSample>> m;
+    ~Release() { b.release_raw(m); }
+  } release{b, mb};
+  const auto wait = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(q.timeout_s));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_report = t0;
+  while (data->count < q.samples) {
+    stop_if_cancelled(ctx, b, q, "while collecting");
+    auto s = co_await mb->pop(wait);
+    if (!s)
+      throw CommandError(mb->closed() ? "shutting_down" : "board_offline",
+                         "board " + b.id() + ": no samples for " +
+                             std::to_string(static_cast<int>(q.timeout_s)) + " s while collecting");
+    core::RawSample& d = data->samples[data->count++];
+    for (int k = 0; k < 3; ++k) {
+      d.mag[k] = s->mag[k];
+      d.acc[k] = s->acc[k];
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_report > std::chrono::milliseconds(250) || data->count == q.samples) {
+      last_report = now;
+      ctx.event("progress", {{"phase", "collecting"}, {"samples", data->count},
+                             {"samples_target", q.samples},
+                             {"elapsed_s", std::chrono::duration<double>(now - t0).count()}});
     }
   }
-  records.write_text(rec, "dataset.csv", dataset_csv(*data));
+  co_return data;
+}
 
-  // Fit on the worker pool: the io thread keeps serving the other boards.
-  ctx.event("progress", {{"phase", "fitting"}, {"method", method}, {"generation", 0},
-                         {"generations", method == "ga" ? ga.generations : 0}});
-  const core::Dataset& dref = *data;
-  const auto job = [&dref, &method, &ga]() { return host_fit(dref, method, ga); };
-  const HostFit fit = co_await ctx.daemon.compute<HostFit>(job);
-  auto fail = [&](const std::string& status, const std::string& code, const std::string& why) {
-    records.write_json(rec, "result.json", {{"method", method}, {"status", status}, {"error", why}});
-    RunUpdate f;
-    f.status = status;
-    f.finished = true;
-    records.update(rec, f);
-    records.write_json(rec, "run.json", run_json(rec, *b, started, status, {{"finished_utc", utc_now()}}));
-    throw CommandError(code, "board " + b->id() + ": " + why + " (run " + rec.run_id + ")");
-  };
-  if (!fit.error.empty()) fail("fit_failed", "calibration_failed", "host " + method + " fit failed: " + fit.error);
-  // The board's gates, with the accelerometer rows when the GA used them.
-  const GateResult gate = check_host_calibration(fit.genes, fit.norm, *data, core::kAllGenes,
-                                                 method == "ga" ? ga.dip_weight : 0.0f);
-  if (!gate.ok())
-    fail(enum_name(gate.code), "calibration_failed", "calibration failed: quality gate: " + gate.reason);
-
-  // Upload, then read back what the board applies.
-  proto::CalSet set;
-  set.params.source = proto::CalSource::host_upload;
-  set.params.method = method == "ga" ? proto::FitMethod::ga
-                      : method == "lm" ? proto::FitMethod::lm
-                                       : proto::FitMethod::rls;
-  set.params.gene_mask = proto::kAllGenes;
-  for (int i = 0; i < 9; ++i) set.params.genes[i] = fit.genes.s[i];
-  for (int i = 0; i < 3; ++i) set.params.centre[i] = fit.norm.centre[i];
-  set.params.scale = fit.norm.scale;
-  set.params.rms = fit.fitness.rms;
-  set.params.dataset_id = static_cast<uint32_t>(rec.number);
-  const link::Response r = co_await b->call_patiently(set, kPatience);
-  if (!r.ok()) {
-    try {
-      require_reply(*b, "cannot upload the calibration", r);
-    } catch (const CommandError& e) {
-      fail(r.outcome == link::Outcome::nack ? enum_name(r.nack.code) : "failed", e.code(), e.what());
-    }
-  }
-  const link::Response g = co_await b->call_patiently(proto::CalGet{}, kPatience);
-  require_reply(*b, "cannot read the calibration back", g);
+// cal_set, then cal_get: what the board applies must be what was sent, bit for bit.
+asio::awaitable<proto::CalStateReply> upload(Board& b, const proto::CalSet& set) {
+  const link::Response r = co_await b.call_patiently(set, kPatience);
+  require_reply(b, "cannot upload the calibration", r);
+  const link::Response g = co_await b.call_patiently(proto::CalGet{}, kPatience);
+  require_reply(b, "cannot read the calibration back", g);
   proto::CalStateReply back;
   std::string why;
-  if (!g.decode(back, &why)) throw CommandError("internal", "board " + b->id() + ": " + why);
+  if (!g.decode(back, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
   uint8_t sent[proto::kMaxPayload], got[proto::kMaxPayload];
   size_t ns = 0, ng = 0;
   proto::CalSet echo;
@@ -395,7 +392,53 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
   const bool same = proto::encode_payload(set, sent, sizeof sent, ns) == proto::Status::ok &&
                     proto::encode_payload(echo, got, sizeof got, ng) == proto::Status::ok &&
                     ns == ng && std::equal(sent, sent + ns, got);
-  if (!same) fail("readback_mismatch", "failed", "the calibration read back differs from the one uploaded");
+  if (!same)
+    throw CommandError("failed", "board " + b.id() + ": the calibration read back differs from the one uploaded");
+  co_return back;
+}
+
+asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, const HostRequest& q) {
+  Records& records = ctx.daemon.records();
+  const RunRecord& rec = log.rec();
+  const std::string& method = q.method;
+  ctx.event("started", {{"board", b.id()}, {"run_id", rec.run_id}, {"method", method},
+                        {"samples", q.samples}, {"detached", q.detach}, {"record", rec.dir}});
+  std::unique_ptr<core::Dataset> data = co_await host_collect(ctx, b, q);
+  records.write_text(rec, "dataset.csv", dataset_csv(*data));
+
+  // Fit on the worker pool: the io thread keeps serving the other boards.
+  ctx.event("progress", {{"phase", "fitting"}, {"method", method}, {"generation", 0},
+                         {"generations", method == "ga" ? q.ga.generations : 0}});
+  const core::Dataset& dref = *data;
+  const core::GaSettings& ga = q.ga;
+  const auto job = [&dref, &method, &ga]() { return host_fit(dref, method, ga); };
+  const HostFit fit = co_await ctx.daemon.compute<HostFit>(job);
+  auto fail = [&](const std::string& status, const std::string& code, const std::string& why) {
+    records.write_json(rec, "result.json", {{"method", method}, {"status", status}, {"error", why}});
+    log.finish(status, why);
+    throw CommandError(code, "board " + b.id() + ": " + why + " (run " + rec.run_id + ")");
+  };
+  if (!fit.error.empty()) fail("fit_failed", "calibration_failed", "host " + method + " fit failed: " + fit.error);
+  const uint16_t mask = host_gene_mask(method);
+  // The board's gates, with the accelerometer rows when the GA used them.
+  const GateResult gate = check_host_calibration(fit.genes, fit.norm, *data, mask,
+                                                 method == "ga" ? ga.dip_weight : 0.0f);
+  if (!gate.ok())
+    fail(enum_name(gate.code), "gate_refused", "calibration failed: quality gate: " + gate.reason);
+  stop_if_cancelled(ctx, b, q, "after the fit");
+
+  proto::CalSet set;
+  set.params.source = proto::CalSource::host_upload;
+  set.params.method = method == "ga" ? proto::FitMethod::ga
+                      : method == "lm" ? proto::FitMethod::lm
+                                       : proto::FitMethod::rls;
+  set.params.gene_mask = mask;
+  for (int i = 0; i < 9; ++i) set.params.genes[i] = fit.genes.s[i];
+  for (int i = 0; i < 3; ++i) set.params.centre[i] = fit.norm.centre[i];
+  set.params.scale = fit.norm.scale;
+  set.params.rms = fit.fitness.rms;
+  set.params.dataset_id = static_cast<uint32_t>(rec.number);
+  const proto::CalStateReply back = co_await upload(b, set);
 
   ojson result_file = result_json(method, fit.genes, fit.norm, data->mag_scale, fit.fitness,
                                   data->count, fit.generations, fit.seed, fit.elapsed_ms,
@@ -404,14 +447,51 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
                                    {"gene_mask", set.params.gene_mask},
                                    {"method_details", fit.extra}});
   records.write_json(rec, "result.json", result_file);
-  RunUpdate fin;
-  fin.status = "ok";
-  fin.finished = true;
-  records.update(rec, fin);
-  records.write_json(rec, "run.json", run_json(rec, *b, started, "ok", {{"finished_utc", utc_now()}}));
-  co_return ojson{{"board", b->id()}, {"mode", "host"}, {"method", method}, {"run_id", rec.run_id},
+  log.finish("ok", "");
+  co_return ojson{{"board", b.id()}, {"mode", "host"}, {"method", method}, {"run_id", rec.run_id},
                   {"record", rec.dir}, {"status", "ok"}, {"read_back", "identical"},
                   {"calibration", to_json(back)}, {"result", result_file}};
+}
+
+asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
+  ctx.allow({"mode", "method", "preset", "seed", "generations", "samples", "divider",
+             "population", "subset", "elite", "timeout_s", "accel_weight", "detach"});
+  HostRequest q;
+  q.method = ctx.get_string("method", "ga", {"ga", "lm", "rls"});
+  (void)ctx.get_string("preset", "paper", {"paper"});
+  q.samples = static_cast<uint32_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));
+  q.divider = static_cast<uint16_t>(ctx.get_uint("divider", 1, 1, 65535));
+  q.timeout_s = ctx.get_number("timeout_s", 5.0, 0.1, 3600.0);
+  q.detach = ctx.get_bool("detach", false);
+  q.ga = ga_request(ctx, q.samples);
+
+  auto b = ctx.online_board(true);
+  Busy busy(*b, "host calibration");
+  Records& records = ctx.daemon.records();
+  RunLog log(records, records.begin_run(b->info().serial, "host"), *b);
+  const RunRecord& rec = log.rec();
+  log.write("running");
+  records.write_json(rec, "board.json", board_json(*b));
+  ojson settings{{"method", q.method}, {"samples", q.samples}, {"divider", q.divider}};
+  if (q.method == "ga") {
+    settings["preset_name"] = "paper";
+    settings["ga"] = to_json(cal_start_of(q.ga, proto::CalStart{}));
+  }
+  records.write_json(rec, "settings.json", settings);
+  RunUpdate u;
+  u.method = q.method;
+  u.boot_id = b->info().boot_id;
+  if (q.method == "ga") u.seed = static_cast<int64_t>(q.ga.seed);
+  records.update(rec, u);
+  spdlog::info("board {}: calibrate on the host with {}, run {} ({} samples{})", b->id(), q.method,
+               rec.run_id, q.samples, q.detach ? ", detached" : "");
+  try {
+    co_return co_await host_run(ctx, *b, log, q);
+  } catch (const CommandError& e) {
+    if (e.code() != "shutting_down") log.finish(e.code(), e.what());
+    else log.finish("interrupted", e.what());
+    throw;
+  }
 }
 
 asio::awaitable<ojson> cmd_calibrate(CommandContext& ctx) {

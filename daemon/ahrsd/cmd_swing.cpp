@@ -370,7 +370,7 @@ std::string rows_csv(const std::vector<swing::Row>& rows, const ojson& extra) {
     std::string label = r.label;
     for (char& c : label)
       if (c == ',' || c == '"' || c == '\n') c = ' ';
-    out += std::to_string(i + 1) + "," + label + buf;
+    out += std::to_string(i) + "," + label + buf;  // from 0, as the rows of swing.json
   }
   return out;
 }
@@ -452,13 +452,17 @@ asio::awaitable<ojson> run_swing(CommandContext& ctx, Board& b, Swing& sw, const
                                        {"port", b.port()}, {"status", *u.status},
                                        {"calibration_run", out["calibration_run"]}});
   if (!p.out.empty()) {
+    // Joined as paths: an --out given with a trailing slash gives no "//".
+    const std::filesystem::path dir = std::filesystem::path(p.out).lexically_normal();
+    const std::string csv_path = (dir / "swing.csv").lexically_normal().string();
+    const std::string json_path = (dir / "swing.json").lexically_normal().string();
+    out["files"] = {csv_path, json_path};
     try {
-      hostcal::write_file_atomic(p.out + "/swing.csv", csv);
-      hostcal::write_file_atomic(p.out + "/swing.json", out.dump(2) + "\n");
+      hostcal::write_file_atomic(csv_path, csv);
+      hostcal::write_file_atomic(json_path, out.dump(2) + "\n");
     } catch (const hostcal::UserError& e) {
       throw CommandError("failed", std::string("swing: ") + e.what());
     }
-    out["files"] = {p.out + "/swing.csv", p.out + "/swing.json"};
   }
   co_return out;
 }
@@ -468,10 +472,14 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
   auto b = ctx.online_board(true);
   Swing sw(ctx, *b, p);
   sw.turntable = p.use_turntable && (b->info().capabilities & proto::capability::turntable) != 0;
-  if (!sw.turntable && p.nmea.empty() && !p.interactive)
-    throw CommandError("failed", "board " + b->id() + ": swing: nobody can turn the board: it has no "
-                                 "turntable, no nmea reference compass was given and the client cannot "
-                                 "answer prompts (not a terminal)");
+  if (!sw.turntable && p.nmea.empty() && !p.interactive) {
+    const bool has_table = (b->info().capabilities & proto::capability::turntable) != 0;
+    throw CommandError("failed", "board " + b->id() + ": swing: nobody can turn the board: " +
+                                     std::string(has_table ? "its turntable is not to be used (manual swing), "
+                                                           : "it has no turntable, ") +
+                                     "no nmea reference compass was given and the client cannot "
+                                     "answer prompts (not a terminal)");
+  }
   struct Busy {
     Board& b;
     ~Busy() { b.set_busy(""); }

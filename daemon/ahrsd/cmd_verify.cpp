@@ -1,8 +1,15 @@
-// verify: the host replay of the board's last on-device run. Downloads the dataset (checked
-// against its CRC) and the settings, replays the GA with the same code and seed (daemon/fastga,
-// on the worker pool) and compares the 9 float32 genes, the normalisation and the final fitness
-// bit for bit; fits lm on the same data for reference. The report goes into the run's record.
+// verify: checks the calibration the board applies, exactly that run. An on-device run: the
+// host replay (downloads the dataset, checked against its CRC, and the settings, replays the GA
+// with the same code and seed on the worker pool, compares the 9 float32 genes, the
+// normalisation and the final fitness bit for bit; fits lm on the same data for reference). A
+// host run: nothing ran on the board to replay, so it checks that the parameters the board
+// applies are bit for bit the ones the host fitted, gated and uploaded. The report goes into
+// the run's record, and `store` reads its verdict there.
+#include <spdlog/spdlog.h>
+
+#include <bit>
 #include <cstdio>
+#include <fstream>
 
 #include "board.hpp"
 #include "commands.hpp"
@@ -22,6 +29,72 @@ std::string hex32(uint32_t v) {
   return buf;
 }
 
+// Each float of `board` against the one recorded, bit for bit.
+ojson compare_floats(const std::string& name, const ojson& board, const ojson& recorded, bool& same) {
+  ojson out = ojson::array();
+  for (size_t i = 0; i < board.size(); ++i) {
+    const auto fb = static_cast<float>(board[i].get<double>());
+    const bool have = recorded.is_array() && i < recorded.size() && recorded[i].is_number();
+    const float fr = have ? static_cast<float>(recorded[i].get<double>()) : 0.0f;
+    const bool eq = have && std::bit_cast<uint32_t>(fb) == std::bit_cast<uint32_t>(fr);
+    same = same && eq;
+    out.push_back({{"name", name + "[" + std::to_string(i) + "]"}, {"board", board[i]},
+                   {"recorded", have ? recorded[i] : ojson(nullptr)}, {"identical", eq}});
+  }
+  return out;
+}
+
+// A host run: the board runs nothing to replay. What is checked: the run passed the host's
+// quality gate and its read-back, and the parameters the board applies now are bit for bit the
+// ones recorded as uploaded.
+ojson verify_host_run(CommandContext& ctx, Board& b, const AppliedRun& a) {
+  if (!a.run)
+    throw CommandError("failed", "board " + b.id() + " applies a host upload (number " +
+                                     std::to_string(a.state.params.dataset_id) +
+                                     ") this daemon has no record of: nothing to check it against");
+  ojson result;
+  try {
+    std::ifstream in(a.run->dir + "/result.json");
+    result = ojson::parse(in);
+  } catch (const std::exception&) {
+    result = ojson::object();
+  }
+  const ojson applied = to_json(a.state.params);
+  const ojson uploaded = result.value("uploaded", ojson::object());
+  bool same = uploaded.is_object() && !uploaded.empty();
+  ojson checks = ojson::array();
+  for (const char* k : {"genes", "centre"}) {
+    ojson c = compare_floats(k, applied[k], uploaded.value(k, ojson()), same);
+    for (auto& x : c) checks.push_back(x);
+  }
+  for (auto& x : compare_floats("scale", ojson::array({applied["scale"]}),
+                                ojson::array({uploaded.value("scale", ojson())}), same))
+    checks.push_back(x);
+  const bool gate = a.row.value("status", "") == "ok" && result.value("host_gate", "") == "passed";
+  const bool ok = same && gate;
+  ojson report{{"board", b.id()},
+               {"kind", "host"},
+               {"method", a.row.value("method", ojson())},
+               {"run_id", a.run->run_id},
+               {"record", a.run->dir},
+               {"identical", ok},
+               {"replayed", false},
+               {"what", "a host run: nothing ran on the board to replay; checked that the run passed "
+                        "the host quality gate and its read-back, and that the parameters the board "
+                        "applies are bit for bit those uploaded"},
+               {"host_gate", gate ? "passed" : "not passed"},
+               {"run_status", a.row.value("status", "")},
+               {"applied_matches_upload", same},
+               {"parameters", checks},
+               {"verified_utc", utc_now()}};
+  Records& records = ctx.daemon.records();
+  records.write_json(*a.run, "verification.json", report);
+  RunUpdate u;
+  u.verified = ok ? "identical" : "different";
+  records.update(*a.run, u);
+  return report;
+}
+
 asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   ctx.allow({});
   auto b = ctx.online_board(true);
@@ -31,6 +104,16 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   } busy{*b};
   b->set_busy("verification");
 
+  // Exactly the run whose calibration the board applies.
+  const AppliedRun applied = co_await applied_run(ctx.daemon.records(), *b);
+  if (applied.state.state == proto::CalState::none)
+    throw CommandError("no_dataset", "board " + b->id() + " applies no calibration: nothing to verify");
+  if (applied.state.params.source == proto::CalSource::host_upload) {
+    ojson report = verify_host_run(ctx, *b, applied);
+    spdlog::info("board {}: verify host run {}: {}", b->id(), report.value("run_id", ""),
+                 report.value("identical", false) ? "identical" : "DIFFERENT");
+    co_return report;
+  }
   const link::Response r = co_await b->call_patiently(proto::CalResultGet{}, kPatience);
   if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::no_dataset)
     throw CommandError("no_dataset", "board " + b->id() + " has no calibration run to verify");
@@ -38,6 +121,12 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   proto::CalResult res;
   std::string why;
   if (!r.decode(res, &why)) throw CommandError("internal", "board " + b->id() + ": " + why);
+  if (res.dataset_id != applied.state.params.dataset_id)
+    throw CommandError("failed", "board " + b->id() + " applies the calibration of its run " +
+                                     std::to_string(applied.state.params.dataset_id) +
+                                     ", but its dataset is of run " + std::to_string(res.dataset_id) +
+                                     " (" + enum_name(res.status) +
+                                     "): the applied run cannot be replayed any more");
   if (!(res.scale > 0.0f))
     throw CommandError("failed", "board " + b->id() + ": run " + std::to_string(res.dataset_id) +
                                      " ended with " + enum_name(res.status) +
@@ -66,8 +155,20 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
                        {"crc_checked", true},
                        {"matches_result", dataset_ok},
                        {"requests", fetched.requests}};
-  const bool identical = v.identical && dataset_ok;
+  // What the board applies must be the result it reported (and replayed).
+  bool applied_same = true;
+  const proto::CalParams& ap = applied.state.params;
+  for (int i = 0; i < 9; ++i)
+    applied_same = applied_same && std::bit_cast<uint32_t>(ap.genes[i]) == std::bit_cast<uint32_t>(res.genes[i]);
+  for (int i = 0; i < 3; ++i)
+    applied_same = applied_same && std::bit_cast<uint32_t>(ap.centre[i]) == std::bit_cast<uint32_t>(res.centre[i]);
+  applied_same = applied_same && std::bit_cast<uint32_t>(ap.scale) == std::bit_cast<uint32_t>(res.scale);
+  report["applied_matches_result"] = applied_same;
+  report["kind"] = "on_device";
+  report["replayed"] = true;
+  const bool identical = v.identical && dataset_ok && applied_same;
   if (!dataset_ok) report["differences"].push_back("dataset");
+  if (!applied_same) report["differences"].push_back("applied_parameters");
   report["identical"] = identical;
   report["board_status"] = enum_name(res.status);
   report["verified_utc"] = utc_now();
@@ -100,6 +201,8 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   u.verified = identical ? "identical" : "different";
   records.update(*rec, u);
 
+  spdlog::info("board {}: verify on-device run {} (board run {}): {}", b->id(), rec->run_id,
+               res.dataset_id, identical ? "identical" : "DIFFERENT");
   ojson out{{"board", b->id()}, {"run_id", rec->run_id}, {"record", rec->dir},
             {"dataset_id", res.dataset_id}, {"identical", identical}};
   for (auto& [k, val] : report.items())

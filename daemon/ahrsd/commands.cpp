@@ -144,7 +144,8 @@ void require_reply(const Board& board, const std::string& what, const link::Resp
                              : gate_sentence(r.nack.code);
       if (r.nack.code == proto::ErrorCode::bad_value && r.nack.offset != proto::kNoOffset)
         text += " (field at byte " + std::to_string(r.nack.offset) + ")";
-      throw CommandError("nack", where + "the board refused: " + text);
+      throw CommandError(proto::is_quality_gate(r.nack.code) ? "gate_refused" : "nack",
+                         where + "the board refused: " + text);
     }
     case link::Outcome::offline:
     case link::Outcome::closed: throw CommandError("board_offline", where + r.error);

@@ -133,6 +133,11 @@ Records::Records(std::string data_dir) : dir_(std::move(data_dir)) {
     Statement cols(db_, "SELECT 1 FROM pragma_table_info('runs') WHERE name = 'linked_run'");
     if (cols.step() != SQLITE_ROW) exec("ALTER TABLE runs ADD COLUMN linked_run TEXT");
   }
+  // Why a run ended as it did (a failed run's reason): an older index gets the column.
+  {
+    Statement cols(db_, "SELECT 1 FROM pragma_table_info('runs') WHERE name = 'reason'");
+    if (cols.step() != SQLITE_ROW) exec("ALTER TABLE runs ADD COLUMN reason TEXT");
+  }
   exec("CREATE INDEX IF NOT EXISTS runs_board ON runs(serial, boot_id, dataset_id)");
 }
 
@@ -187,6 +192,7 @@ void Records::update(const RunRecord& r, const RunUpdate& u) {
   if (u.verified) sql += ", verified = :verified";
   if (u.stored_utc) sql += ", stored_utc = :stored_utc";
   if (u.linked_run) sql += ", linked_run = :linked_run";
+  if (u.reason) sql += ", reason = :reason";
   if (u.finished) sql += ", finished_utc = :finished";
   sql += " WHERE number = :number";
   Statement s(db_, sql.c_str());
@@ -199,6 +205,7 @@ void Records::update(const RunRecord& r, const RunUpdate& u) {
   if (u.verified) s.bind(i++, *u.verified);
   if (u.stored_utc) s.bind(i++, *u.stored_utc);
   if (u.linked_run) s.bind(i++, *u.linked_run);
+  if (u.reason) s.bind(i++, *u.reason);
   if (u.finished) s.bind(i++, utc_now());
   s.bind(i, r.number);
   s.step();
@@ -238,36 +245,50 @@ std::optional<RunRecord> Records::find_number(const std::string& serial, int64_t
   return row_record(s, dir_);
 }
 
+namespace {
+
+// The columns of a listed run, in row_json's order (a literal, joined to each query's tail).
+#define AHRSD_RUN_COLUMNS                                                                    \
+  "SELECT number, run_id, serial, kind, dir, started_utc, finished_utc, status, method, "     \
+  "dataset_id, seed, verified, stored_utc, linked_run, reason FROM runs "
+
+ojson row_json(Statement& s, const std::string& data_dir) {
+  auto opt_text = [&](int c) { return s.null(c) ? ojson(nullptr) : ojson(s.text(c)); };
+  auto opt_int = [&](int c) { return s.null(c) ? ojson(nullptr) : ojson(s.integer(c)); };
+  return ojson{{"number", s.integer(0)},
+               {"run_id", s.text(1)},
+               {"serial", s.text(2)},
+               {"kind", s.text(3)},
+               {"dir", data_dir + "/" + s.text(4)},
+               {"started_utc", s.text(5)},
+               {"finished_utc", opt_text(6)},
+               {"status", s.text(7)},
+               {"method", opt_text(8)},
+               {"dataset_id", opt_int(9)},
+               {"seed", opt_int(10)},
+               {"verified", opt_text(11)},
+               {"stored_utc", opt_text(12)},
+               {"linked_run", opt_text(13)},
+               {"reason", opt_text(14)}};
+}
+
+}  // namespace
+
 ojson Records::list(const std::string& serial, int limit) {
-  Statement s(db_, serial.empty()
-                       ? "SELECT number, run_id, serial, kind, dir, started_utc, finished_utc, "
-                         "status, method, dataset_id, seed, verified, stored_utc, linked_run FROM runs "
-                         "WHERE ? = '' ORDER BY number DESC LIMIT ?"
-                       : "SELECT number, run_id, serial, kind, dir, started_utc, finished_utc, "
-                         "status, method, dataset_id, seed, verified, stored_utc, linked_run FROM runs "
-                         "WHERE serial = ? ORDER BY number DESC LIMIT ?");
+  Statement s(db_, serial.empty() ? AHRSD_RUN_COLUMNS "WHERE ? = '' ORDER BY number DESC LIMIT ?"
+                                  : AHRSD_RUN_COLUMNS "WHERE serial = ? ORDER BY number DESC LIMIT ?");
   s.bind(1, serial);
   s.bind(2, static_cast<int64_t>(limit));
   ojson out = ojson::array();
-  auto opt_text = [&](int c) { return s.null(c) ? ojson(nullptr) : ojson(s.text(c)); };
-  auto opt_int = [&](int c) { return s.null(c) ? ojson(nullptr) : ojson(s.integer(c)); };
-  while (s.step() == SQLITE_ROW) {
-    out.push_back({{"number", s.integer(0)},
-                   {"run_id", s.text(1)},
-                   {"serial", s.text(2)},
-                   {"kind", s.text(3)},
-                   {"dir", dir_ + "/" + s.text(4)},
-                   {"started_utc", s.text(5)},
-                   {"finished_utc", opt_text(6)},
-                   {"status", s.text(7)},
-                   {"method", opt_text(8)},
-                   {"dataset_id", opt_int(9)},
-                   {"seed", opt_int(10)},
-                   {"verified", opt_text(11)},
-                   {"stored_utc", opt_text(12)},
-                   {"linked_run", opt_text(13)}});
-  }
+  while (s.step() == SQLITE_ROW) out.push_back(row_json(s, dir_));
   return out;
+}
+
+ojson Records::row(const RunRecord& r) {
+  Statement s(db_, AHRSD_RUN_COLUMNS "WHERE number = ?");
+  s.bind(1, r.number);
+  if (s.step() != SQLITE_ROW) return ojson::object();
+  return row_json(s, dir_);
 }
 
 }  // namespace ahrs::ahrsd

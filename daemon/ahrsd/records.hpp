@@ -47,6 +47,7 @@ struct RunUpdate {
   std::optional<std::string> verified;  // identical, different
   std::optional<std::string> stored_utc;
   std::optional<std::string> linked_run;  // a swing: the run_id of the calibration it measured
+  std::optional<std::string> reason;  // why the run ended so (a failed or cancelled run)
   bool finished = false;  // sets finished_utc to now
 };
 
@@ -75,6 +76,8 @@ class Records {
   std::optional<RunRecord> find_number(const std::string& serial, int64_t number);
   // The newest runs, of one board or all (serial empty), newest first.
   ojson list(const std::string& serial, int limit);
+  // One run's index row (the fields of list), or an empty object.
+  ojson row(const RunRecord& r);
 
  private:
   void exec(const std::string& sql);

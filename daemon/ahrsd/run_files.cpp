@@ -1,7 +1,10 @@
 #include "run_files.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 
+#include "ahrs/hostcal/correction.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "errors.hpp"
 #include "json_msg.hpp"
@@ -88,10 +91,87 @@ asio::awaitable<FetchedDataset> fetch_dataset(
   co_return out;
 }
 
+RunLog::RunLog(Records& records, RunRecord rec, const Board& board)
+    : records_(records), rec_(std::move(rec)), board_(board), started_(utc_now()) {}
+
+void RunLog::write(const std::string& status, ojson more) {
+  ojson o{{"run_id", rec_.run_id}, {"kind", rec_.kind},          {"board", rec_.serial},
+          {"port", board_.port()}, {"started_utc", started_}, {"status", status}};
+  for (auto& [k, v] : more.items()) o[k] = v;
+  records_.write_json(rec_, "run.json", o);
+}
+
+void RunLog::finish(const std::string& status, const std::string& reason, ojson more) {
+  if (finished_) return;
+  finished_ = true;
+  RunUpdate u;
+  u.status = status;
+  if (!reason.empty()) u.reason = reason;
+  u.finished = true;
+  records_.update(rec_, u);
+  more["finished_utc"] = utc_now();
+  more["reason"] = reason.empty() ? ojson(nullptr) : ojson(reason);
+  write(status, std::move(more));
+  if (reason.empty())
+    spdlog::info("board {}: {} run {} ended: {}", rec_.serial, rec_.kind, rec_.run_id, status);
+  else
+    spdlog::info("board {}: {} run {} ended: {}: {}", rec_.serial, rec_.kind, rec_.run_id, status, reason);
+}
+
+asio::awaitable<AppliedRun> applied_run(Records& records, Board& b) {
+  AppliedRun a;
+  const link::Response r = co_await b.call_patiently(proto::CalGet{}, kPatience);
+  if (!r.ok()) throw CommandError("board_offline", "board " + b.id() + ": cal_get: " + r.error);
+  std::string why;
+  if (!r.decode(a.state, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  if (a.state.state == proto::CalState::none) co_return a;
+  const std::string serial = b.info().serial;
+  const proto::CalParams& p = a.state.params;
+  if (p.source == proto::CalSource::on_device_ga) {
+    a.run = records.find(serial, b.info().boot_id, p.dataset_id, "on_device");
+    if (!a.run) a.run = records.find(serial, b.info().boot_id, p.dataset_id, "verify");
+  } else if (p.source == proto::CalSource::host_upload) {
+    a.run = records.find_number(serial, p.dataset_id);
+  }
+  if (a.run) a.row = records.row(*a.run);
+  co_return a;
+}
+
 ojson board_json(const Board& b) {
   ojson o = b.describe();
   if (b.has_info()) o["info"] = to_json(b.info());
   return o;
+}
+
+ojson physical_json(const core::Genes& genes, const core::Normalisation& norm, double unit,
+                    const core::FitnessSummary& f) {
+  hostcal::GeneVector g{};
+  for (int i = 0; i < 9; ++i) g[i] = genes.s[i];
+  const hostcal::Correction c = hostcal::genes_to_correction(g);  // normalised units
+  // A = I - K (lower-triangular); the sample that corrects to zero is n = A⁻¹·Δx, by forward
+  // substitution, and in µT the hard iron is u·(c + s·n).
+  hostcal::Mat3d a{};
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) a[r][k] = (r == k ? 1.0 : 0.0) - c.K[r][k];
+  hostcal::Vec3d n{};
+  for (int r = 0; r < 3; ++r) {
+    double v = c.bias[r];
+    for (int k = 0; k < r; ++k) v -= a[r][k] * n[k];
+    n[r] = v / a[r][r];
+  }
+  const double field = static_cast<double>(norm.scale) * unit;
+  ojson hard = ojson::array(), soft = ojson::array();
+  for (int r = 0; r < 3; ++r) {
+    hard.push_back(unit * (static_cast<double>(norm.centre[r]) + static_cast<double>(norm.scale) * n[r]));
+    soft.push_back(ojson::array({a[r][0], a[r][1], a[r][2]}));
+  }
+  return ojson{{"unit", "uT"},
+               {"hard_iron_ut", hard},
+               {"soft_iron", soft},
+               {"field_ut", field},
+               {"residual_rms_ut", static_cast<double>(f.rms) * field},
+               {"residual_rms_percent", 100.0 * static_cast<double>(f.rms)},
+               {"model", "B = soft_iron * (D - hard_iron_ut), |B| = field_ut; D the reading in uT, sensor axes"}};
 }
 
 ojson result_json(const std::string& method, const core::Genes& genes,
@@ -109,7 +189,9 @@ ojson result_json(const std::string& method, const core::Genes& genes,
   r.generations = generations;
   r.seed = seed;
   r.elapsed_ms = elapsed_ms;
-  r.extra = nlohmann::json(extra);
+  ojson all = extra;
+  all["physical"] = physical_json(genes, norm, unit, f);
+  r.extra = nlohmann::json(all);
   return hostcal::fit_result_json(r);
 }
 

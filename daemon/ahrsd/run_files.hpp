@@ -14,6 +14,7 @@
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/protocol/protocol.hpp"
 #include "board.hpp"
+#include "records.hpp"
 
 namespace ahrs::ahrsd {
 
@@ -31,11 +32,50 @@ asio::awaitable<FetchedDataset> fetch_dataset(
     Board& board, std::optional<uint32_t> expect_id,
     const std::function<void(uint32_t read, uint32_t total)>& progress);
 
+// A calibration run's record from its start to its end. Every way a run ends (a result, a gate,
+// the link lost, a reboot, a cancel) goes through finish(): run.json and the index get the final
+// status and its reason, so no run that ended is left "running". Only a daemon that stops while
+// the board goes on leaves it "running" (the run did not end; verify fetches it later).
+class RunLog {
+ public:
+  RunLog(Records& records, RunRecord rec, const Board& board);
+  const RunRecord& rec() const { return rec_; }
+  const std::string& started() const { return started_; }
+  // run.json now (status "running" at the start, with `more`).
+  void write(const std::string& status, ojson more = ojson::object());
+  // The end, once (later calls do nothing): status, reason (empty for a success), more fields.
+  void finish(const std::string& status, const std::string& reason, ojson more = ojson::object());
+  bool finished() const { return finished_; }
+
+ private:
+  Records& records_;
+  RunRecord rec_;
+  const Board& board_;
+  std::string started_;
+  bool finished_ = false;
+};
+
+// The calibration the board applies now (cal_get) and the run it came from, when this daemon
+// recorded it: an on-device run by (boot, dataset id), a host upload by its run number. `row`
+// is the run's index row (status, verified, ...), empty when there is no record.
+struct AppliedRun {
+  proto::CalStateReply state{};
+  std::optional<RunRecord> run;
+  ojson row = ojson::object();
+};
+asio::awaitable<AppliedRun> applied_run(Records& records, Board& board);
+
 // board.json: what the board said about itself, its port and link state.
 ojson board_json(const Board& board);
 
-// result.json of a run that produced parameters (hostcal's result schema; the board's own
-// result under "board_result" when there is one).
+// The calibration in physical terms: the hard iron in µT in sensor axes (where the field's
+// centre really is, the normalisation centre included), the soft-iron matrix W with
+// B = W·(D − hard iron), the fitted field strength |B| and the residual in µT and in %.
+ojson physical_json(const core::Genes& genes, const core::Normalisation& norm, double unit,
+                    const core::FitnessSummary& f);
+
+// result.json of a run that produced parameters: hostcal's result schema, "physical" (as
+// physical_json), the board's own result under "board_result" when there is one.
 ojson result_json(const std::string& method, const core::Genes& genes,
                   const core::Normalisation& norm, double unit, const core::FitnessSummary& f,
                   uint32_t samples, uint32_t generations, uint64_t seed, double elapsed_ms,

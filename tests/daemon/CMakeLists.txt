@@ -20,6 +20,12 @@ if(TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu)
     AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
     AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
   add_dependencies(gates_e2e_test ahrs-emu ahrsd ahrsctl)
+  # Only verified runs are stored, cancels, final statuses, exit codes and JSON errors.
+  ahrs_test(trust_e2e_test SOURCES trust_e2e_test.cpp harness.cpp LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(trust_e2e_test PRIVATE
+    AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
+    AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
+  add_dependencies(trust_e2e_test ahrs-emu ahrsd ahrsctl)
 endif()
 
 # The daemon's parts without processes (replay, records, JSON).

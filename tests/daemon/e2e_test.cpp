@@ -195,7 +195,7 @@ TEST(AhrsdE2E, WrongResultFaultMakesVerifyFail) {
   const CtlResult cal = d.ctl(cat({"calibrate", "--on-device", "--seed", "5"}, kSmallRun));
   ASSERT_EQ(cal.code, 0) << cal.err;
   const CtlResult ver = d.ctl({"--json", "verify"});
-  EXPECT_EQ(ver.code, 1);
+  EXPECT_EQ(ver.code, 8);
   EXPECT_NE(ver.err.find("differs from the board in dx0"), std::string::npos) << ver.err;
   const json v = ver.doc();
   EXPECT_FALSE(v["identical"].get<bool>());
@@ -240,6 +240,7 @@ TEST(AhrsdE2E, StoredCalibrationSurvivesAnEmulatorRestart) {
   auto emu = std::make_unique<Emulator>(dir, "board", opts("EMU-NV", 10, "", nv));
   Daemon d(dir, {emu->link()});
   ASSERT_EQ(d.ctl(cat({"calibrate", "--on-device", "--seed", "9"}, kSmallRun)).code, 0);
+  ASSERT_EQ(d.ctl({"verify"}).code, 0);  // store takes only a verified run
   const CtlResult st = d.ctl({"--json", "store"});
   ASSERT_EQ(st.code, 0) << st.err;
   const json before = d.ctl({"--json", "calibration"}).doc();
@@ -323,7 +324,7 @@ TEST(AhrsdE2E, DaemonReconnectsAfterTheEmulatorIsKilledAndRestarted) {
   }
   ASSERT_TRUE(offline);
   const CtlResult p = d.ctl({"ping"});
-  EXPECT_EQ(p.code, 1);
+  EXPECT_EQ(p.code, 5);
   EXPECT_NE(p.err.find("offline"), std::string::npos) << p.err;
   emu = std::make_unique<Emulator>(dir, "board", opts("EMU-BACK"));
   ASSERT_TRUE(d.wait_online("EMU-BACK", 30)) << "the daemon took the board back by itself";
@@ -384,7 +385,7 @@ TEST(AhrsdE2E, MalformedControlRequestsGetAnErrorAndTheDaemonCarriesOn) {
   EXPECT_TRUE(d.process().running());
   // ahrsctl states its failures plainly, with distinct exit codes.
   const CtlResult nf = d.ctl({"--board", "NOPE", "ping"});
-  EXPECT_EQ(nf.code, 1);
+  EXPECT_EQ(nf.code, 4);
   EXPECT_EQ(nf.err, "ahrsctl: board not found: NOPE\n");
   const std::string nowhere = dir / "nowhere.sock";
   Process p({AHRSCTL_BIN, "--socket", nowhere, "ping"}, dir / "nd.out", dir / "nd.err");
@@ -402,7 +403,7 @@ TEST(AhrsdE2E, TwoBoardsCalibratedConcurrently) {
   Daemon d(dir, {a.link(), b.link()});
   // Without --board the choice is ambiguous: said so.
   const CtlResult amb = d.ctl({"ping"});
-  EXPECT_EQ(amb.code, 1);
+  EXPECT_EQ(amb.code, 2);
   EXPECT_NE(amb.err.find("several boards"), std::string::npos) << amb.err;
   auto ca = d.ctl_async(cat({"--json", "--board", "EMU-A1", "calibrate", "--on-device", "--seed", "1"}, kSmallRun), "a");
   auto cb = d.ctl_async(cat({"--json", "--board", "EMU-B2", "calibrate", "--on-device", "--seed", "2"}, kSmallRun), "b");
@@ -440,7 +441,7 @@ TEST(AhrsdE2E, WatchModeSignalsAndStartErrors) {
   }
   if (boards["boards"].empty()) {
     const CtlResult p = d.ctl({"ping"});
-    EXPECT_EQ(p.code, 1);
+    EXPECT_EQ(p.code, 4);
     EXPECT_EQ(p.err, "ahrsctl: no board: ahrsd has no port open\n");
   }
   // SIGHUP: the log is reopened (a rotated-away file is let go, a new one started).

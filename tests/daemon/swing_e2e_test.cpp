@@ -423,7 +423,7 @@ TEST(SwingE2E, BadInputIsRefusedBeforeAnythingMoves) {
   const std::string few = dir / "few.csv";
   std::ofstream(few) << "reference_deg\n0\n90\n180\n";
   const CtlResult f = d.ctl({"swing", "--reference", few, "--out", out});
-  EXPECT_EQ(f.code, 1);
+  EXPECT_EQ(f.code, 2);  // a parameter refused by the daemon: a usage error
   EXPECT_NE(f.err.find("swing: parameter reference"), std::string::npos) << f.err;
   EXPECT_FALSE(fs::exists(out));
   // No turntable, no compass and a client that cannot answer prompts: nobody can turn the board.
