@@ -234,6 +234,7 @@ int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
   } catch (CtlError& e) {
     view.finish();
     if (started.contains("run_id")) e.concerns["run_id"] = started["run_id"];
+    if (started.contains("board")) e.concerns["board"] = started["board"];
     throw;
   }
   view.finish();
