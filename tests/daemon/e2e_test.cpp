@@ -479,7 +479,7 @@ TEST(AhrsdE2E, SigtermDuringACalibrationAnswersTheClientAndExitsCleanly) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(d.stop(), 0);
   const CtlResult r = Daemon::finish(*cal, 30);
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 3);  // the daemon went away
   EXPECT_NE(r.err.find("ahrsctl: ahrsd is shutting down: board EMU-TERM goes on with run"),
             std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d.socket()));

@@ -236,7 +236,7 @@ TEST(SwingE2E, VehicleWithinThirtyDegreesPassesWithTheAccelerometerTerm) {
   Daemon d(dir, {emu.link()});
   const CtlResult refused = d.ctl({"--json", "calibrate", "--on-device", "--seed", "7",
                                    "--generations", "1500"});
-  EXPECT_EQ(refused.code, 1) << refused.out;
+  EXPECT_EQ(refused.code, 7) << refused.out;  // a quality gate refused it
   EXPECT_NE(refused.err.find("cover too little of the sphere"), std::string::npos) << refused.err;
   const CtlResult cal = d.ctl({"--json", "calibrate", "--on-device", "--seed", "7",
                                "--generations", "1500", "--accelerometer", "64"});
