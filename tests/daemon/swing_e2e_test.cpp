@@ -236,7 +236,7 @@ TEST(SwingE2E, VehicleWithinThirtyDegreesPassesWithTheAccelerometerTerm) {
   Daemon d(dir, {emu.link()});
   const CtlResult refused = d.ctl({"--json", "calibrate", "--on-device", "--seed", "7",
                                    "--generations", "1500"});
-  EXPECT_EQ(refused.code, 1) << refused.out;
+  EXPECT_EQ(refused.code, 7) << refused.out;  // a quality gate refused it
   EXPECT_NE(refused.err.find("cover too little of the sphere"), std::string::npos) << refused.err;
   const CtlResult cal = d.ctl({"--json", "calibrate", "--on-device", "--seed", "7",
                                "--generations", "1500", "--accelerometer", "64"});
@@ -423,7 +423,7 @@ TEST(SwingE2E, BadInputIsRefusedBeforeAnythingMoves) {
   const std::string few = dir / "few.csv";
   std::ofstream(few) << "reference_deg\n0\n90\n180\n";
   const CtlResult f = d.ctl({"swing", "--reference", few, "--out", out});
-  EXPECT_EQ(f.code, 1);
+  EXPECT_EQ(f.code, 2);  // a parameter refused by the daemon: a usage error
   EXPECT_NE(f.err.find("swing: parameter reference"), std::string::npos) << f.err;
   EXPECT_FALSE(fs::exists(out));
   // No turntable, no compass and a client that cannot answer prompts: nobody can turn the board.
