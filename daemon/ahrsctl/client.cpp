@@ -10,10 +10,12 @@
 
 namespace ahrs::ahrsctl {
 
-std::string default_socket() {
-  if (const char* s = std::getenv("AHRSD_SOCKET"); s != nullptr && s[0] != '\0') return s;
+std::string default_socket(const std::string& data_dir) {
+  if (data_dir.empty())
+    if (const char* s = std::getenv("AHRSD_SOCKET"); s != nullptr && s[0] != '\0') return s;
   if (const char* x = std::getenv("XDG_RUNTIME_DIR"); x != nullptr && x[0] != '\0')
     return std::string(x) + "/ahrsd.sock";
+  if (!data_dir.empty()) return data_dir + "/ahrsd.sock";
   if (const char* x = std::getenv("XDG_DATA_HOME"); x != nullptr && x[0] != '\0')
     return std::string(x) + "/ahrsd/ahrsd.sock";
   if (const char* h = std::getenv("HOME"); h != nullptr && h[0] != '\0')

@@ -50,8 +50,9 @@ class Client {
   std::string last_error_code_;
 };
 
-// The default socket: $AHRSD_SOCKET, else $XDG_RUNTIME_DIR/ahrsd.sock, else the daemon's
-// default data directory's ahrsd.sock.
-std::string default_socket();
+// The socket ahrsd chose, by the daemon's own rule: $XDG_RUNTIME_DIR/ahrsd.sock, else
+// DATA-DIR/ahrsd.sock (data_dir as given to `ahrsd --data-dir`, else the daemon's default data
+// directory). Without a data_dir, $AHRSD_SOCKET comes first.
+std::string default_socket(const std::string& data_dir = {});
 
 }  // namespace ahrs::ahrsctl

@@ -51,8 +51,15 @@ int main(int argc, char** argv) {
   app.footer("Exit codes: 0 ok, 1 the command failed, 2 usage, 3 no daemon.\n"
              "Run ahrsctl COMMAND --help for a command's options.");
   Globals g;
-  g.socket = default_socket();
-  app.add_option("--socket", g.socket, "ahrsd's control socket")->capture_default_str();
+  std::string data_dir;
+  auto* socket_opt =
+      app.add_option("--socket", g.socket,
+                     "ahrsd's control socket (default $AHRSD_SOCKET, else as ahrsd chooses it: "
+                     "$XDG_RUNTIME_DIR/ahrsd.sock, else DATA-DIR/ahrsd.sock)");
+  app.add_option("--data-dir", data_dir,
+                 "the daemon's --data-dir, to find its socket there the way ahrsd does "
+                 "(when XDG_RUNTIME_DIR is unset)")
+      ->excludes(socket_opt);
   app.add_option("--board", g.board, "the board: serial number or port (default: the only one)");
   app.add_flag("--json", g.json, "one JSON document on stdout");
   Registry registry;
@@ -69,6 +76,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return fail(kExitUsage, std::string(e.what()) + " (see ahrsctl --help)");
   }
+  if (g.socket.empty()) g.socket = default_socket(data_dir);
   try {
     for (const Command& c : registry)
       if (c.app->parsed()) return c.run(g);

@@ -17,7 +17,7 @@ find_package(CLI11 REQUIRED)
 add_library(ahrsd_core STATIC
   board.cpp control.cpp commands.cpp cmd_board.cpp cmd_stream.cpp cmd_calibrate.cpp
   cmd_verify.cpp cmd_swing.cpp daemon.cpp gates.cpp json_msg.cpp logging.cpp options.cpp records.cpp
-  replay.cpp run_files.cpp)
+  replay.cpp request.cpp run_files.cpp)
 target_include_directories(ahrsd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ahrsd_core PUBLIC ahrs_link ahrs_hostcal ahrs_fastga ahrs_estimators
                       ahrs_swing ahrs_app ahrs_core ahrs_protocol spdlog::spdlog nlohmann_json::nlohmann_json

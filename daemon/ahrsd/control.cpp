@@ -1,6 +1,9 @@
 #include "control.hpp"
 
 #include <spdlog/spdlog.h>
+#include <malloc.h>
+#include <poll.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 
 #include <boost/asio/co_spawn.hpp>
@@ -13,6 +16,7 @@
 
 #include "commands.hpp"
 #include "daemon.hpp"
+#include "request.hpp"
 
 namespace ahrs::ahrsd {
 
@@ -42,15 +46,22 @@ asio::awaitable<void> run_command(CommandFn fn, std::shared_ptr<CommandContext> 
     spdlog::error("command {}: {}", ctx->command(), e.what());
     reply = error_reply(id, "internal", std::string("internal error: ") + e.what());
   }
-  if (auto c = conn.lock()) c->send(reply);
+  if (auto c = conn.lock()) {
+    c->send(reply);
+    c->request_ended();
+  }
 }
 
 }  // namespace
 
 // --- Connection ---------------------------------------------------------------------------
 
-Connection::Connection(stream::socket socket, Daemon& daemon, size_t max_line)
-    : socket_(std::move(socket)), daemon_(daemon), max_line_(max_line) {}
+Connection::Connection(stream::socket socket, Daemon& daemon, ControlServer& server)
+    : socket_(std::move(socket)),
+      daemon_(daemon),
+      server_(server),
+      hangup_timer_(socket_.get_executor()),
+      fd_(socket_.native_handle()) {}
 
 void Connection::start() {
   asio::co_spawn(socket_.get_executor(),
@@ -68,8 +79,43 @@ void Connection::close() {
   error_code ec;
   socket_.shutdown(stream::socket::shutdown_both, ec);
   socket_.close(ec);
+  hangup_timer_.cancel();
+  const size_t held = queued_;
   out_.clear();
+  out_.shrink_to_fit();
+  server_.queued_changed(-static_cast<ptrdiff_t>(queued_));
   queued_ = 0;
+  // A large queue leaves freed blocks that malloc keeps: give them back to the system.
+  if (held > (1u << 20)) ::malloc_trim(0);
+}
+
+void Connection::close_because(const std::string& why) {
+  if (closed_) return;
+  spdlog::warn("control: connection {} closed: {}", fd_, why);
+  close();
+}
+
+void Connection::request_ended() {
+  if (pending_ > 0) --pending_;
+  finish_if_done();
+}
+
+// After the client's half-close: closed once the last request has ended and its reply is out.
+void Connection::finish_if_done() {
+  if (read_closed_ && pending_ == 0 && !writing_ && out_.empty()) close();
+}
+
+// A half-closed client may still be there for its replies, or gone for good. The kernel tells
+// the two apart by POLLHUP (both directions shut down); look every 200 ms while requests run,
+// so an operation of a client that vanished sees client_gone().
+void Connection::watch_hangup() {
+  if (closed_) return;
+  pollfd p{socket_.native_handle(), 0, 0};
+  if (::poll(&p, 1, 0) == 1 && (p.revents & (POLLHUP | POLLERR)) != 0) return close();
+  hangup_timer_.expires_after(std::chrono::milliseconds(200));
+  hangup_timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+    if (!ec) self->watch_hangup();
+  });
 }
 
 asio::awaitable<void> Connection::read_loop() {
@@ -77,76 +123,70 @@ asio::awaitable<void> Connection::read_loop() {
   std::string line;
   bool discarding = false;  // inside an oversize request: drop bytes up to its newline
   char buf[8192];
-  while (!closed_) {
-    error_code ec;
-    const size_t n =
-        co_await socket_.async_read_some(asio::buffer(buf), asio::redirect_error(asio::use_awaitable, ec));
-    if (ec) break;
-    for (size_t i = 0; i < n; ++i) {
-      const char c = buf[i];
-      if (c == '\n') {
-        if (!discarding) handle_line(line);
-        discarding = false;
-        line.clear();
-        continue;
+  try {
+    while (!closed_) {
+      error_code ec;
+      const size_t n = co_await socket_.async_read_some(
+          asio::buffer(buf), asio::redirect_error(asio::use_awaitable, ec));
+      if (ec == asio::error::eof) {
+        if (!line.empty() && !discarding) handle_line(line);  // a last request without newline
+        read_closed_ = true;
+        finish_if_done();
+        watch_hangup();
+        co_return;
       }
-      if (discarding) continue;
-      if (line.size() >= max_line_) {
-        send(error_reply(nullptr, "oversize",
-                         "request longer than " + std::to_string(max_line_) +
-                             " bytes: dropped up to its newline"));
-        discarding = true;
-        line.clear();
-        continue;
-      }
-      line.push_back(c);
+      if (ec) break;
+      read_bytes(buf, n, line, discarding);
     }
+  } catch (const std::exception& e) {
+    close_because(std::string("unexpected error: ") + e.what());
   }
   close();
 }
 
-void Connection::handle_line(const std::string& raw) {
-  std::string line = raw;
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line.find_first_not_of(" \t") == std::string::npos) return;  // blank line
-  nlohmann::json req;
-  try {
-    req = nlohmann::json::parse(line);
-  } catch (const nlohmann::json::parse_error& e) {
-    send(error_reply(nullptr, "bad_request", std::string("not valid JSON: ") + e.what()));
-    return;
-  }
-  if (!req.is_object()) {
-    send(error_reply(nullptr, "bad_request", "a request is a JSON object"));
-    return;
-  }
-  ojson id = nullptr;
-  if (auto it = req.find("id"); it != req.end()) {
-    if (!(it->is_number_integer() || it->is_string())) {
-      send(error_reply(nullptr, "bad_request", "field id: expected an integer or a string"));
-      return;
+void Connection::read_bytes(const char* data, size_t n, std::string& line, bool& discarding) {
+  const size_t max_line = server_.limits().max_line;
+  for (size_t i = 0; i < n && !closed_; ++i) {
+    const char c = data[i];
+    if (c == '\n') {
+      if (!discarding) handle_line(line);
+      discarding = false;
+      line.clear();
+      continue;
     }
-    id = ojson(*it);
-  } else {
-    send(error_reply(nullptr, "bad_request", "field id: missing"));
+    if (discarding) continue;
+    if (line.size() >= max_line) {
+      send(error_reply(nullptr, "oversize",
+                       "request longer than " + std::to_string(max_line) +
+                           " bytes: dropped up to its newline"));
+      discarding = true;
+      line.clear();
+      continue;
+    }
+    line.push_back(c);
+  }
+}
+
+void Connection::handle_line(const std::string& raw) {
+  ParsedRequest p = parse_request(raw);
+  if (p.blank) return;
+  if (!p.ok) {
+    send(error_reply(p.id, p.error_code, p.error_message));
     return;
   }
-  auto cmd = req.find("cmd");
-  if (cmd == req.end() || !cmd->is_string()) {
-    send(error_reply(id, "bad_request", "field cmd: missing or not a string"));
-    return;
-  }
+  const ojson& id = p.id;
   const auto& table = command_table();
-  const auto fn = table.find(cmd->get<std::string>());
+  const auto fn = table.find(p.cmd);
   if (fn == table.end()) {
-    send(error_reply(id, "unknown_command", "unknown command '" + cmd->get<std::string>() + "'"));
+    send(error_reply(id, "unknown_command", "unknown command '" + p.cmd + "'"));
     return;
   }
   if (daemon_.stopping()) {
     send(error_reply(id, "shutting_down", "ahrsd is shutting down"));
     return;
   }
-  auto ctx = std::make_shared<CommandContext>(daemon_, weak_from_this(), id, std::move(req));
+  auto ctx = std::make_shared<CommandContext>(daemon_, weak_from_this(), id, std::move(p.request));
+  ++pending_;
   asio::co_spawn(socket_.get_executor(), run_command(fn->second, ctx, id, weak_from_this()),
                  asio::detached);
 }
@@ -155,12 +195,16 @@ void Connection::send(const ojson& message) {
   if (closed_) return;
   std::string text = message.dump(-1, ' ', false, ojson::error_handler_t::replace);
   text.push_back('\n');
+  const size_t limit = server_.limits().client_queue;
+  if (queued_ + text.size() > limit)
+    return close_because("the client does not read its replies (over " +
+                         std::to_string(limit) + " bytes queued)");
+  if (!server_.reserve(*this, text.size()))
+    return close_because("the clients together do not read their replies (over " +
+                         std::to_string(server_.limits().total_queue) +
+                         " bytes queued), this one has the longest queue");
   queued_ += text.size();
-  if (queued_ > kMaxQueued) {
-    spdlog::warn("control: a client does not read its replies: disconnected");
-    close();
-    return;
-  }
+  server_.queued_changed(static_cast<ptrdiff_t>(text.size()));
   out_.push_back(std::move(text));
   pump();
 }
@@ -176,9 +220,12 @@ void Connection::pump() {
                         self->close();
                         return;
                       }
-                      self->queued_ -= self->out_.front().size();
+                      const size_t done = self->out_.front().size();
+                      self->queued_ -= done;
+                      self->server_.queued_changed(-static_cast<ptrdiff_t>(done));
                       self->out_.pop_front();
                       if (self->out_.empty() && self->draining_) return self->close();
+                      self->finish_if_done();
                       self->pump();
                     });
 }
@@ -186,8 +233,8 @@ void Connection::pump() {
 // --- Server -------------------------------------------------------------------------------
 
 ControlServer::ControlServer(asio::io_context& io, Daemon& daemon, std::string path,
-                             size_t max_line)
-    : io_(io), daemon_(daemon), path_(std::move(path)), max_line_(max_line), acceptor_(io) {}
+                             ControlLimits limits)
+    : io_(io), daemon_(daemon), path_(std::move(path)), limits_(limits), acceptor_(io) {}
 
 ControlServer::~ControlServer() { stop(); }
 
@@ -210,30 +257,86 @@ void ControlServer::start() {
   }
   error_code ec;
   acceptor_.open(stream(), ec);
-  if (!ec) acceptor_.bind(stream::endpoint(path_), ec);
+  if (!ec) {
+    // bind() creates the socket file with 0777 & ~umask: with this umask it is born 0660, never
+    // wider for an instant. (The daemon is one thread here: no other file is being created.)
+    const mode_t old = ::umask(0117);
+    acceptor_.bind(stream::endpoint(path_), ec);
+    ::umask(old);
+  }
   if (ec) fail(ec.message());
   bound_ = true;
-  if (::chmod(path_.c_str(), 0660) != 0) fail("chmod 0660 failed");
   acceptor_.listen(asio::socket_base::max_listen_connections, ec);
   if (ec) fail(ec.message());
   asio::co_spawn(io_, accept_loop(), asio::detached);
 }
 
+void ControlServer::prune() {
+  for (auto it = connections_.begin(); it != connections_.end();)
+    it = (*it)->closed() ? connections_.erase(it) : std::next(it);
+}
+
+// One connection too many: told why in one error line (a non-blocking write: a client that
+// does not read gets nothing), then closed.
+void ControlServer::refuse(stream::socket& s) {
+  const std::string line =
+      error_reply(nullptr, "too_many_clients",
+                  "ahrsd serves at most " + std::to_string(limits_.max_clients) +
+                      " clients at once (--max-clients): try again later")
+          .dump() +
+      "\n";
+  [[maybe_unused]] const ssize_t n =
+      ::send(s.native_handle(), line.data(), line.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+  error_code ec;
+  s.close(ec);
+}
+
 asio::awaitable<void> ControlServer::accept_loop() {
+  asio::steady_timer backoff(io_);
+  int delay_ms = 0;        // current back-off after accept errors, 0 when none
+  uint64_t refused = 0;    // refused since the last logged refusal
   while (acceptor_.is_open()) {
     error_code ec;
     stream::socket s = co_await acceptor_.async_accept(asio::redirect_error(asio::use_awaitable, ec));
     if (ec) {
       if (!acceptor_.is_open()) break;
-      spdlog::warn("control: accept failed: {}", ec.message());
+      // Out of descriptors (or memory): the pending connection stays in the backlog and every
+      // retry fails at once. Wait, doubling up to 1 s, instead of spinning; log once per episode.
+      if (delay_ms == 0) spdlog::warn("control: accept failed: {}; backing off", ec.message());
+      delay_ms = std::min(delay_ms == 0 ? 10 : delay_ms * 2, 1000);
+      prune();
+      backoff.expires_after(std::chrono::milliseconds(delay_ms));
+      co_await backoff.async_wait(asio::redirect_error(asio::use_awaitable, ec));
       continue;
     }
-    for (auto it = connections_.begin(); it != connections_.end();)
-      it = (*it)->closed() ? connections_.erase(it) : std::next(it);
-    auto c = std::make_shared<Connection>(std::move(s), daemon_, max_line_);
+    if (delay_ms != 0) spdlog::info("control: accepting again");
+    delay_ms = 0;
+    prune();
+    if (connections_.size() >= limits_.max_clients) {
+      if (refused++ % 100 == 0)
+        spdlog::warn("control: connection refused: {} clients already (--max-clients)",
+                     connections_.size());
+      refuse(s);
+      continue;
+    }
+    auto c = std::make_shared<Connection>(std::move(s), daemon_, *this);
     connections_.insert(c);
     c->start();
   }
+}
+
+bool ControlServer::reserve(const Connection& asking, size_t bytes) {
+  while (total_queued_ + bytes > limits_.total_queue) {
+    Connection* longest = nullptr;
+    for (const auto& c : connections_)
+      if (!c->closed() && (longest == nullptr || c->queued() > longest->queued()))
+        longest = c.get();
+    if (longest == nullptr || longest == &asking || longest->queued() == 0) return false;
+    longest->close_because("the clients together do not read their replies (over " +
+                           std::to_string(limits_.total_queue) +
+                           " bytes queued), this one has the longest queue");
+  }
+  return true;
 }
 
 void ControlServer::stop_accepting() {

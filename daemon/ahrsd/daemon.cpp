@@ -1,6 +1,8 @@
 #include "daemon.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <set>
@@ -30,11 +32,44 @@ link::LinkOptions Daemon::link_options(const std::string& path) const {
 void Daemon::start() {
   records_ = std::make_unique<Records>(options_.data_dir);
   pool_ = std::make_unique<asio::thread_pool>(2);
-  control_ = std::make_unique<ControlServer>(io_, *this, options_.socket, options_.max_request_bytes);
+  ControlLimits limits;
+  limits.max_line = options_.max_request_bytes;
+  limits.max_clients = options_.max_clients;
+  limits.client_queue = options_.client_queue_kib << 10;
+  limits.total_queue = options_.total_queue_kib << 10;
+  control_ = std::make_unique<ControlServer>(io_, *this, options_.socket, limits);
   control_->start();
+  share_with_socket_group();
   spdlog::info("ahrsd: control socket {}, data in {}", options_.socket, records_->data_dir());
   for (const std::string& p : options_.ports) add_board(p, false);
   if (options_.watch) poll_ports();
+}
+
+// The data directory belongs to the socket's group: whoever may use the socket may read the
+// records (the umask set in main makes everything inside 0750/0640). When the socket's group
+// is another one (a setgid runtime directory), the data directory takes it, with the setgid
+// bit so that what is created inside inherits it. A directory the daemon does not own, it
+// leaves alone (and says so when others can read it).
+void Daemon::share_with_socket_group() {
+  struct stat sock {}, dir {};
+  const std::string& d = records_->data_dir();
+  if (::stat(control_->path().c_str(), &sock) != 0 || ::stat(d.c_str(), &dir) != 0) return;
+  if (dir.st_uid != ::geteuid()) {
+    if ((dir.st_mode & 0007) != 0)
+      spdlog::warn("data directory {} is readable by every local user (mode {:o})", d,
+                   dir.st_mode & 07777);
+    return;
+  }
+  mode_t mode = 0750;
+  if (dir.st_gid != sock.st_gid) {
+    if (::chown(d.c_str(), static_cast<uid_t>(-1), sock.st_gid) == 0)
+      mode |= S_ISGID;
+    else
+      spdlog::warn("data directory {}: cannot give it the socket's group {}", d, sock.st_gid);
+  } else {
+    mode |= dir.st_mode & S_ISGID;
+  }
+  if (::chmod(d.c_str(), mode) != 0) spdlog::warn("data directory {}: chmod failed", d);
 }
 
 std::shared_ptr<Board> Daemon::add_board(const std::string& path, bool watched) {

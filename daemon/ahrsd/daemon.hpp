@@ -90,6 +90,7 @@ class Daemon final : public BoardSink {
   std::shared_ptr<Board> add_board(const std::string& path, bool watched);
   link::LinkOptions link_options(const std::string& path) const;
   void poll_ports();
+  void share_with_socket_group();
 
   asio::io_context& io_;
   DaemonOptions options_;

@@ -1,5 +1,7 @@
 // ahrsd: the host daemon of the AHRS bench. See daemon/CONTROL.md for its control interface and
 // `ahrsd --help` for its options.
+#include <sys/stat.h>
+
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -61,6 +63,9 @@ int main(int argc, char** argv) {
   const int code = parse_options(argc, argv, o);
   if (code >= 0) return code;
   std::signal(SIGPIPE, SIG_IGN);
+  // Records and logs are the bench's: readable by the socket's group, by nobody else, whatever
+  // umask the daemon was started with (directories 0750, files 0640).
+  ::umask(0027);
   try {
     std::filesystem::create_directories(o.data_dir);
     start_log(o.log_file, o.log_level);

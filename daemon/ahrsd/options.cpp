@@ -50,6 +50,18 @@ int parse_options(int argc, char** argv, DaemonOptions& o) {
   cli.add_option("--watch-interval-ms", o.watch_interval_ms, "how often --watch lists the ports")
       ->check(CLI::Range(100u, 60000u))
       ->capture_default_str();
+  cli.add_option("--max-clients", o.max_clients,
+                 "control connections served at once; one more is refused with a message")
+      ->check(CLI::Range(size_t{1}, size_t{4096}))
+      ->capture_default_str();
+  cli.add_option("--client-queue-kib", o.client_queue_kib,
+                 "replies queued for a client that does not read them before it is disconnected")
+      ->check(CLI::Range(size_t{64}, size_t{1} << 20))
+      ->capture_default_str();
+  cli.add_option("--total-queue-kib", o.total_queue_kib,
+                 "the same for all clients together (the longest queues are cut first)")
+      ->check(CLI::Range(size_t{64}, size_t{1} << 22))
+      ->capture_default_str();
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -19,6 +19,9 @@ struct DaemonOptions {
   uint32_t retries = 3;
   uint32_t watch_interval_ms = 1000;
   size_t max_request_bytes = 65536;  // longest control request line
+  size_t max_clients = 64;           // control connections at once (--max-clients)
+  size_t client_queue_kib = 4096;    // replies queued for one client that does not read
+  size_t total_queue_kib = 32768;    // the same, all clients together
 };
 
 // Returns -1 to run, else the exit code (0 after --help, 2 after a usage error, with the

@@ -1,0 +1,1 @@
+regress_daemon_test(regress_001_control_number_out_of_range test.cpp)

@@ -1,0 +1,1 @@
+regress_daemon_test(regress_002_control_half_close_and_discovery test.cpp)

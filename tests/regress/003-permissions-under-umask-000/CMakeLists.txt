@@ -1,0 +1,1 @@
+regress_daemon_test(regress_003_permissions_under_umask_000 test.cpp)

@@ -1,0 +1,1 @@
+regress_daemon_test(regress_004_slow_clients_memory test.cpp)
