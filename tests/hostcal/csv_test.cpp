@@ -138,7 +138,7 @@ TEST(HostcalCsv, NonFinite) {
   EXPECT_EQ(error_of("mx,my,mz\n" + rows() + "-inf,2,3\n"),
             "t.csv:14: field mx: '-inf' is not a finite number");
   EXPECT_EQ(error_of("mx,my,mz\n1,1e999,3\n" + rows()),
-            "t.csv:2: field my: '1e999' is not a finite number");
+            "t.csv:2: field my: '1e999' is beyond the range of a double (about 1.8e308)");
   // Recognised optional columns are checked too.
   EXPECT_EQ(error_of("mx,my,mz,t_s\n1,2,3,inf\n" + rows()),
             "t.csv:2: field t_s: 'inf' is not a finite number");

@@ -4,11 +4,14 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <string_view>
+#include <vector>
 
 #include "ahrs/hostcal/error.hpp"
 
@@ -95,6 +98,27 @@ bool parse_header(std::string_view line, const std::string& source, uint32_t num
   return true;
 }
 
+// A field as an error message shows it: at most 40 characters, bytes outside printable ASCII
+// as \xHH (a NUL would end the message, a control character garble the terminal), and a note of
+// the full length when cut.
+std::string quoted(std::string_view text) {
+  constexpr std::size_t kShown = 40;
+  std::string out = "'";
+  for (std::size_t i = 0; i < text.size() && i < kShown; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    }
+  }
+  out += "'";
+  if (text.size() > kShown) out += " (cut: " + std::to_string(text.size()) + " bytes in all)";
+  return out;
+}
+
 double parse_number(std::string_view text, int slot, const std::string& source,
                     uint32_t number) {
   const std::string field = "field " + std::string(kNames[slot]) + ": ";
@@ -104,27 +128,70 @@ double parse_number(std::string_view text, int slot, const std::string& source,
   double value = 0.0;
   const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
   if (end != digits.data() + digits.size() || ec == std::errc::invalid_argument || digits.empty())
-    throw UserError(where(source, number) + field + "'" + std::string(text) +
-                    "' is not a number");
-  if (ec == std::errc::result_out_of_range || !std::isfinite(value))
-    throw UserError(where(source, number) + field + "'" + std::string(text) +
-                    "' is not a finite number");
+    throw UserError(where(source, number) + field + quoted(text) + " is not a number");
+  if (ec == std::errc::result_out_of_range) {
+    // from_chars leaves the value alone: strtod says which way it is out of range. Too large
+    // is an error; too small (1e-400) is a number that rounds to zero, as strtod gives it.
+    const std::string copy(digits);
+    value = std::strtod(copy.c_str(), nullptr);
+    if (std::isinf(value))
+      throw UserError(where(source, number) + field + quoted(text) +
+                      " is beyond the range of a double (about 1.8e308)");
+  }
+  if (!std::isfinite(value))
+    throw UserError(where(source, number) + field + quoted(text) + " is not a finite number");
   return value;
+}
+
+double max_abs(const Recording& r) {
+  double m = 0.0;
+  for (const Vec3d& v : r.mag)
+    for (int j = 0; j < 3; ++j) m = std::max(m, std::fabs(v[j]));
+  return m;
+}
+
+// One sample far from all others (a corrupt value, 1e300 among values near 50) would dominate
+// any fit: name it. "Far" is over 1000 times the median magnitude, which no sensor turned in a
+// field produces (hard iron shifts the sphere, it does not blow it up by three decades).
+void check_outliers(const Recording& r, double scale) {
+  std::vector<double> norm(r.mag.size());
+  for (std::size_t i = 0; i < r.mag.size(); ++i) {
+    const Vec3d& m = r.mag[i];
+    norm[i] = std::hypot(m[0] / scale, m[1] / scale, m[2] / scale);
+  }
+  std::vector<double> sorted = norm;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  for (std::size_t i = 0; i < norm.size(); ++i)
+    if (norm[i] > 1000.0 * median) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "sample (%.6g, %.6g, %.6g) is over 1000 times the median magnitude (%.6g) of "
+                    "the samples: a corrupt value?",
+                    r.mag[i][0], r.mag[i][1], r.mag[i][2], median * scale);
+      throw UserError(where(r.source, r.line[i]) + text);
+    }
 }
 
 // Every sample at (almost) the same point: the spread about the mean is below 1% of the RMS
 // magnitude. A calibration needs the sensor turned through many orientations, which spreads the
-// samples over a large part of the field's sphere.
+// samples over a large part of the field's sphere. The sums run on values divided by the
+// largest magnitude, so neither 1e300 (whose square overflows) nor 1e-300 (whose square is 0)
+// breaks them.
 void check_spread(const Recording& r) {
+  const double scale = max_abs(r);
+  if (scale > 0.0) check_outliers(r, scale);
   const double n = static_cast<double>(r.mag.size());
+  const double s = scale > 0.0 ? scale : 1.0;
   Vec3d mean{0, 0, 0};
   for (const Vec3d& m : r.mag)
-    for (int j = 0; j < 3; ++j) mean[j] += m[j] / n;
+    for (int j = 0; j < 3; ++j) mean[j] += m[j] / s / n;
   double var = 0.0, sq = 0.0;
   for (const Vec3d& m : r.mag)
     for (int j = 0; j < 3; ++j) {
-      var += (m[j] - mean[j]) * (m[j] - mean[j]) / n;
-      sq += m[j] * m[j] / n;
+      const double x = m[j] / s;
+      var += (x - mean[j]) * (x - mean[j]) / n;
+      sq += x * x / n;
     }
   if (std::sqrt(var) <= 0.01 * std::sqrt(sq))
     throw UserError(sample_lines(r) + ": all " + std::to_string(r.mag.size()) +

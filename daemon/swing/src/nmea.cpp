@@ -21,13 +21,52 @@ int hex(char c) {
   return -1;
 }
 
+// An NMEA decimal field: digits with at most one point ("123.4", "5", ".5"); no sign, exponent,
+// hex, "inf" or spaces, which strtod would take. At most 15 characters (NMEA's fields are short;
+// the sentence is 82 at most anyway).
 std::optional<double> number(const std::string& s) {
-  if (s.empty()) return std::nullopt;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (*end != '\0' || !std::isfinite(v)) return std::nullopt;
-  return v;
+  if (s.empty() || s.size() > 15) return std::nullopt;
+  int points = 0, digits = 0;
+  for (char c : s) {
+    if (c == '.')
+      ++points;
+    else if (c >= '0' && c <= '9')
+      ++digits;
+    else
+      return std::nullopt;
+  }
+  if (points > 1 || digits == 0) return std::nullopt;
+  return std::strtod(s.c_str(), nullptr);
 }
+
+// An angle field with its E/W hemisphere (HDG's deviation and variation): empty together, or a
+// number in [0, 180] and E or W. Returns the signed value (east positive), 0 when empty.
+bool signed_angle(const std::string& value, const std::string& hemi, double* out) {
+  if (value.empty() && hemi.empty()) {
+    *out = 0;
+    return true;
+  }
+  const auto v = number(value);
+  if (!v || *v > 180.0 || (hemi != "E" && hemi != "W")) return false;
+  *out = hemi == "E" ? *v : -*v;
+  return true;
+}
+
+// Into [0, 360): fmod keeps the sign of its argument, and -1e-15 + 360 rounds to 360.
+double wrap_degrees(double d) {
+  double m = std::fmod(d, 360.0);
+  if (m < 0) m += 360.0;
+  return m >= 360.0 ? 0.0 : m;
+}
+
+bool is_upper_alpha(const std::string& s) {
+  for (char c : s)
+    if (c < 'A' || c > 'Z') return false;
+  return true;
+}
+
+// The number of fields of each sentence, the address included.
+std::size_t field_count(const std::string& type) { return type == "HDG" ? 6 : 3; }
 
 }  // namespace
 
@@ -54,7 +93,8 @@ std::optional<NmeaHeading> parse_nmea(std::string_view s, std::string* why) {
     }
   }
   fields.push_back(cur);
-  if (fields[0].size() != 5) return fail(why, "address field is not a talker and a type");
+  if (fields[0].size() != 5 || !is_upper_alpha(fields[0]))
+    return fail(why, "address field is not a talker and a type");
   NmeaHeading h;
   h.talker = fields[0].substr(0, 2);
   h.type = fields[0].substr(2);
@@ -62,23 +102,26 @@ std::optional<NmeaHeading> parse_nmea(std::string_view s, std::string* why) {
     return fail(why, "not a heading sentence (HDG, HDM or HDT): " + h.type);
   if (fields.size() < 2) return fail(why, h.type + " without a heading field");
   const auto heading = number(fields[1]);
-  if (!heading || *heading < 0 || *heading >= 360.0)
+  if (!heading || *heading >= 360.0)
     return fail(why, h.type + " heading '" + fields[1] + "' is not a number in [0, 360)");
+  if (fields.size() != field_count(h.type))
+    return fail(why, h.type + " has " + std::to_string(fields.size() - 1) + " fields, not " +
+                         std::to_string(field_count(h.type) - 1));
   h.degrees = *heading;
   h.is_true = h.type == "HDT";
-  if (h.type == "HDM" && (fields.size() < 3 || fields[2] != "M"))
-    return fail(why, "HDM without the M indicator");
-  if (h.type == "HDT" && (fields.size() < 3 || fields[2] != "T"))
-    return fail(why, "HDT without the T indicator");
+  if (h.type == "HDM" && fields[2] != "M") return fail(why, "HDM without the M indicator");
+  if (h.type == "HDT" && fields[2] != "T") return fail(why, "HDT without the T indicator");
   if (h.type == "HDG") {
     // $--HDG,heading,deviation,E/W,variation,E/W: magnetic = sensor heading + deviation (E +).
-    if (fields.size() >= 4 && !fields[2].empty()) {
-      const auto dev = number(fields[2]);
-      if (!dev || (fields[3] != "E" && fields[3] != "W"))
-        return fail(why, "HDG deviation field is malformed");
-      h.degrees += fields[3] == "E" ? *dev : -*dev;
-      h.degrees = std::fmod(h.degrees + 360.0, 360.0);
-    }
+    // Variation (magnetic to true) is not used, but a malformed one makes the sentence suspect.
+    double dev = 0, var = 0;
+    if (!signed_angle(fields[2], fields[3], &dev))
+      return fail(why, "HDG deviation '" + fields[2] + "," + fields[3] +
+                           "' is not an angle in [0, 180] with E or W");
+    if (!signed_angle(fields[4], fields[5], &var))
+      return fail(why, "HDG variation '" + fields[4] + "," + fields[5] +
+                           "' is not an angle in [0, 180] with E or W");
+    h.degrees = wrap_degrees(h.degrees + dev);
   }
   return h;
 }
@@ -92,9 +135,11 @@ std::optional<double> magnetic_heading(const NmeaHeading& h, std::optional<doubl
              "): give --declination to convert it to magnetic";
     return std::nullopt;
   }
-  double m = std::fmod(h.degrees - *declination_deg, 360.0);
-  if (m < 0) m += 360.0;
-  return m;
+  if (!std::isfinite(*declination_deg) || std::fabs(*declination_deg) > 180.0) {
+    if (why) *why = "declination must be within [-180, 180] degrees";
+    return std::nullopt;
+  }
+  return wrap_degrees(h.degrees - *declination_deg);
 }
 
 std::optional<std::string> NmeaLineReader::feed(char c) {
