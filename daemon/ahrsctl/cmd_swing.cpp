@@ -9,6 +9,7 @@
 
 #include "ahrs/swing/swing.hpp"
 #include "commands.hpp"
+#include "out_files.hpp"
 
 namespace ahrs::ahrsctl {
 namespace {
@@ -77,7 +78,7 @@ int cmd_swing(const Globals& g, const SwingOptions& o) {
   if (o.declination) p["declination"] = *o.declination;
   // The daemon runs elsewhere: paths relative to here mean nothing to it.
   if (!o.nmea.empty()) p["nmea"] = std::filesystem::absolute(o.nmea).string();
-  if (!o.out.empty()) p["out"] = std::filesystem::absolute(o.out).lexically_normal().string();
+  if (!o.out.empty()) check_out_dir(o.out, "--out");
   const bool terminal = ::isatty(STDIN_FILENO) != 0;
   p["interactive"] = terminal;
   // --manual: the technician turns the board even on the emulator, whose turntable would
@@ -85,7 +86,7 @@ int cmd_swing(const Globals& g, const SwingOptions& o) {
   p["use_turntable"] = !o.manual;
 
   Client c(g.socket);
-  const ojson r = c.call("swing", p, [&](const ojson& e) {
+  ojson r = c.call("swing", p, [&](const ojson& e) {
     const std::string ev = e.value("event", "");
     const size_t n = e.value("count", size_t{0});
     if (ev == "swing_move") {
@@ -108,6 +109,11 @@ int cmd_swing(const Globals& g, const SwingOptions& o) {
                    e.value("heading", 0.0), signed_deg(e.value("error", 0.0)).c_str());
     }
   });
+  // --out: written here with the user's rights, from what the daemon recorded.
+  const std::string csv = r.value("swing_csv", "");
+  r.erase("swing_csv");
+  if (!o.out.empty())
+    r["files"] = write_out_files(o.out, {{"swing.csv", csv}, {"swing.json", r.dump(2) + "\n"}});
   if (g.json) print_json(r);
   else print_table(r);
   if (!r.value("pass", false)) {

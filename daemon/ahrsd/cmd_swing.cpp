@@ -113,12 +113,18 @@ struct Params {
   uint64_t average;
   swing::Limits limits;
   std::optional<double> declination;
-  std::string nmea, out;
+  std::string nmea;
   bool interactive, use_turntable;
 };
 
 Params read_params(CommandContext& ctx) {
-  ctx.allow({"reference", "settle_s", "average", "limits", "declination", "nmea", "out",
+  // The daemon (often root) creates files only in its data directory: a path a client picks
+  // could make it write where the client itself cannot.
+  if (ctx.has("out"))
+    throw CommandError("bad_parameter",
+                       "swing: parameter out: ahrsd writes only in its data directory (the run's "
+                       "record); `ahrsctl swing --out DIR` writes the files itself");
+  ctx.allow({"reference", "settle_s", "average", "limits", "declination", "nmea",
              "interactive", "use_turntable", "timeout_s", "max_rate", "max_spread"});
   Params p;
   p.settle_s = ctx.get_number("settle_s", 2.0, 0.0, 600.0);
@@ -128,7 +134,6 @@ Params read_params(CommandContext& ctx) {
   p.average = ctx.get_uint("average", 100, 1, 100000);
   if (ctx.has("declination")) p.declination = ctx.get_number("declination", 0, -180.0, 180.0);
   p.nmea = ctx.get_string("nmea", "");
-  p.out = ctx.get_string("out", "");
   p.interactive = ctx.get_bool("interactive", false);
   p.use_turntable = ctx.get_bool("use_turntable", true);
   const nlohmann::json& req = ctx.request();
@@ -168,12 +173,6 @@ Params read_params(CommandContext& ctx) {
     (void)swing::fit_deviation(ref, zero);
   } catch (const std::invalid_argument& e) {
     throw CommandError("bad_parameter", std::string("swing: parameter reference: ") + e.what());
-  }
-  if (!p.out.empty()) {
-    std::error_code ec;
-    fs::create_directories(p.out, ec);
-    if (ec || !fs::is_directory(p.out))
-      throw CommandError("bad_parameter", "swing: parameter out: " + p.out + ": cannot create the directory" + (ec ? ": " + ec.message() : ""));
   }
   return p;
 }
@@ -451,15 +450,9 @@ asio::awaitable<ojson> run_swing(CommandContext& ctx, Board& b, Swing& sw, const
   records.write_json(rec, "run.json", {{"run_id", rec.run_id}, {"kind", "swing"}, {"board", b.info().serial},
                                        {"port", b.port()}, {"status", *u.status},
                                        {"calibration_run", out["calibration_run"]}});
-  if (!p.out.empty()) {
-    try {
-      hostcal::write_file_atomic(p.out + "/swing.csv", csv);
-      hostcal::write_file_atomic(p.out + "/swing.json", out.dump(2) + "\n");
-    } catch (const hostcal::UserError& e) {
-      throw CommandError("failed", std::string("swing: ") + e.what());
-    }
-    out["files"] = {p.out + "/swing.csv", p.out + "/swing.json"};
-  }
+  // The table as in the record's swing.csv, for a client that wants its own copy (the daemon
+  // writes nowhere but its data directory: ahrsctl swing --out writes with the user's rights).
+  out["swing_csv"] = csv;
   co_return out;
 }
 

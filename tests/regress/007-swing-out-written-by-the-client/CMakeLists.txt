@@ -1,0 +1,1 @@
+regress_daemon_test(regress_007_swing_out_written_by_the_client test.cpp)
