@@ -15,6 +15,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(AHRS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AHRS_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; see scripts/fuzz)" OFF)
 option(AHRS_CROSS_FIRMWARE "From a host build, also build the board firmware with arm-none-eabi" ON)
 
 include(cmake/AhrsFlags.cmake)

@@ -28,6 +28,13 @@ if(AHRS_SANITIZE)
   add_link_options(-fsanitize=address,undefined -fno-sanitize=vptr)
 endif()
 
+# The fuzz configuration (scripts/fuzz): clang's coverage instrumentation on every target, so
+# the libFuzzer harnesses of tests/fuzz see inside the libraries. Warnings stay on but do not
+# fail this build (clang's set differs from GCC's, which the normal build is held to).
+if(AHRS_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link -Wno-error -Wno-unknown-warning-option)
+endif()
+
 # Portable code that must also build for the board: no exceptions, no RTTI, no heap.
 # Applied per target with ahrs_portable(target).
 function(ahrs_portable target)
