@@ -85,8 +85,15 @@ int main(int argc, char** argv) {
   app.fallthrough();
   app.footer(kExitCodes);
   Globals g;
-  g.socket = default_socket();
-  app.add_option("--socket", g.socket, "ahrsd's control socket")->capture_default_str();
+  std::string data_dir;
+  auto* socket_opt =
+      app.add_option("--socket", g.socket,
+                     "ahrsd's control socket (default $AHRSD_SOCKET, else as ahrsd chooses it: "
+                     "$XDG_RUNTIME_DIR/ahrsd.sock, else DATA-DIR/ahrsd.sock)");
+  app.add_option("--data-dir", data_dir,
+                 "the daemon's --data-dir, to find its socket there the way ahrsd does "
+                 "(when XDG_RUNTIME_DIR is unset)")
+      ->excludes(socket_opt);
   app.add_option("--board", g.board, "the board: serial number or port (default: the only one)");
   app.add_flag("--json", g.json, "one JSON document on stdout");
   app.set_version_flag("--version", "ahrsctl " AHRS_VERSION, "print the version and exit");
@@ -119,6 +126,7 @@ int main(int argc, char** argv) {
   }
   for (const Command& c : registry)
     if (c.app->parsed()) word = c.app->get_name();
+  if (g.socket.empty()) g.socket = default_socket(data_dir);
   try {
     for (const Command& c : registry)
       if (c.app->parsed()) return c.run(g);
