@@ -69,6 +69,27 @@ void csv_line(std::ostream& out, const ojson& s, const double scale[3], bool raw
   out << '\n';
 }
 
+// The units and scales, in the preamble magcal fit reads (hostcal csv.hpp): with --raw the
+// values are counts of the scale, else in the unit, with the count beside it.
+std::string preamble(const double scale[3], bool raw) {
+  const char* group[3] = {"mag", "acc", "gyro"};
+  const char* unit[3] = {"uT", "g", "dps"};
+  std::string out = raw ? "# ahrsbench stream: sensor counts; t_s device seconds\n"
+                        : "# ahrsbench stream: uT, g, dps; t_s device seconds\n";
+  char buf[96];
+  for (int gi = 0; gi < 3; ++gi) {
+    if (!(scale[gi] > 0.0))  // a board without that sensor
+      std::snprintf(buf, sizeof buf, "# %s: none\n", group[gi]);
+    else if (raw)
+      std::snprintf(buf, sizeof buf, "# %s: counts of %.9g %s\n", group[gi], scale[gi], unit[gi]);
+    else
+      std::snprintf(buf, sizeof buf, "# %s: %s (counts of %.9g %s)\n", group[gi], unit[gi],
+                    scale[gi], unit[gi]);
+    out += buf;
+  }
+  return out;
+}
+
 int cmd_stream(const Globals& g, const StreamOptions& o) {
   Client c(g.socket);
   ojson p = board_params(g);
@@ -88,7 +109,7 @@ int cmd_stream(const Globals& g, const StreamOptions& o) {
       scale[0] = e.value("mag_scale", 1.0);
       scale[1] = e.value("acc_scale", 1.0);
       scale[2] = e.value("gyro_scale", 1.0);
-      if (csv != nullptr) *csv << "t_s,seq,mx,my,mz,ax,ay,az,gx,gy,gz\n";
+      if (csv != nullptr) *csv << preamble(scale, o.raw) << "t_s,seq,mx,my,mz,ax,ay,az,gx,gy,gz\n";
     } else if (ev == "sample") {
       if (csv != nullptr) csv_line(*csv, e, scale, o.raw);
       else samples.push_back({{"t_us", e["t_us"]}, {"seq", e["seq"]}, {"mag", e["mag"]},
@@ -169,7 +190,8 @@ void add_stream_commands(CLI::App& app, Registry& r) {
   auto so = std::make_shared<StreamOptions>();
   CLI::App* s = app.add_subcommand(
       "stream", "raw samples as CSV t_s,seq,mx,my,mz,ax,ay,az,gx,gy,gz (device seconds, uT, g, "
-                "dps; counts with --raw), readable by magcal fit; gaps reported on stderr");
+                "dps; counts with --raw) after a '#' preamble naming units and scales, readable "
+                "by magcal fit; gaps reported on stderr");
   s->add_option("--count", so->count, "samples to receive")->check(CLI::Range(1, 10000000))->capture_default_str();
   s->add_option("--out", so->out, "write the CSV to FILE (whole or not at all) instead of stdout");
   s->add_flag("--raw", so->raw, "sensor counts instead of units");

@@ -1,5 +1,7 @@
 #include "gates.hpp"
 
+#include <cstdio>
+
 #include "ahrs/app/quality.hpp"
 #include "ahrs/app/run_settings.hpp"
 #include "ahrs/protocol/registry.hpp"
@@ -47,14 +49,33 @@ std::string gate_sentence(ErrorCode code) {
              "scale)";
     case ErrorCode::gain_range: return "a diagonal gain is out of range";
     case ErrorCode::off_diagonal: return "an off-diagonal (misalignment) term is too large";
-    case ErrorCode::residual: return "the fit residual is above the limit";
+    case ErrorCode::residual: {
+      const core::GateLimits& l = app::board_gate_limits();
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "the fit residual is above what the sensor's own noise explains (more than "
+                    "%g %% of the field and %g times the noise measured from consecutive "
+                    "samples, or above %g %%): the correction leaves an error that follows the "
+                    "orientation",
+                    static_cast<double>(l.residual_max) * 100.0, static_cast<double>(l.noise_factor),
+                    static_cast<double>(l.residual_ceiling) * 100.0);
+      return buf;
+    }
     case ErrorCode::coverage:
       return "the samples cover too little of the sphere of field directions for the parameters "
              "fitted: turn the board through more orientations, use the accelerometer term, or "
              "fit the reduced model (gene mask 0: chosen by coverage)";
-    case ErrorCode::dip_spread:
-      return "the dip angle varies too much between samples (the board moved or accelerated, or "
-             "iron nearby)";
+    case ErrorCode::dip_spread: {
+      const core::GateLimits& l = app::board_gate_limits();
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "the dip angle varies between samples more than the sensors' own noise "
+                    "explains (more than %g degrees and %g times its noise from consecutive "
+                    "samples, or above %g degrees: the board moved or accelerated, or iron nearby)",
+                    static_cast<double>(l.dip_spread_max_deg), static_cast<double>(l.noise_factor),
+                    static_cast<double>(l.dip_spread_ceiling_deg));
+      return buf;
+    }
     case ErrorCode::mirror_solution:
       return "the solution mirrors the field (a diagonal element of I - K is not positive)";
     case ErrorCode::degenerate_solution:

@@ -94,9 +94,19 @@ std::string safe_name(const std::string& s) {
 }
 
 std::string dataset_csv(const core::Dataset& d) {
-  std::string out = "mx,my,mz,ax,ay,az\n";
-  out.reserve(out.size() + d.count * 40);
+  // The preamble says what a count is (hostcal csv.hpp), so magcal fit reads the file as the
+  // board's exact dataset: counts and scales.
   char line[96];
+  std::string out = "# ahrsbench dataset: the board's samples in counts\n";
+  std::snprintf(line, sizeof line, "# mag: counts of %.9g uT\n", static_cast<double>(d.mag_scale));
+  out += line;
+  if (d.acc_scale > 0.0f)
+    std::snprintf(line, sizeof line, "# acc: counts of %.9g g\n", static_cast<double>(d.acc_scale));
+  else
+    std::snprintf(line, sizeof line, "# acc: none\n");
+  out += line;
+  out += "mx,my,mz,ax,ay,az\n";
+  out.reserve(out.size() + d.count * 40);
   for (uint32_t i = 0; i < d.count; ++i) {
     const core::RawSample& s = d.samples[i];
     std::snprintf(line, sizeof line, "%d,%d,%d,%d,%d,%d\n", s.mag[0], s.mag[1], s.mag[2], s.acc[0],

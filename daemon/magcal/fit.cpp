@@ -92,12 +92,19 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
                 "field-radius gate MIN,MAX in input units (e.g. 15,100 for uT); off by default")
       ->delimiter(',');
   c->add_option("--residual-max", o.residual_max,
-                "residual gate: rms of 1 - |X| at most this, normalised units")
+                "residual gate: rms of 1 - |X| at most this, or at most 1.5 times the noise "
+                "of consecutive samples (up to 0.15), normalised units")
       ->check(CLI::Range(0.0001f, 1.0f))
       ->capture_default_str();
   c->add_option("--dip-spread-max", o.dip_spread_max_deg,
-                "dip-spread gate: standard deviation of the dip at most this, degrees")
+                "dip-spread gate: standard deviation of the dip at most this, or at most 1.5 "
+                "times its noise of consecutive samples (up to 6), degrees")
       ->check(CLI::Range(0.01f, 90.0f))
+      ->capture_default_str();
+  c->add_option("--noise-factor", o.noise_factor,
+                "residual and dip-spread gates: pass up to this many times the noise of "
+                "consecutive samples (0: the fixed limits alone)")
+      ->check(CLI::Range(0.0f, 10.0f))
       ->capture_default_str();
   c->add_option("--out", o.out, "write the JSON result here (atomically) instead of stdout");
   c->add_option("FILE", o.file, "CSV recording, or - for standard input")->required();
@@ -160,21 +167,38 @@ void run_fit(const FitOptions& o) {
                          red ? std::span<const hostcal::Vec3d>{} : std::span(gravity)};
     return run_method(*method, in, info, rec.source);
   };
+  // The coverage estimate before the fit (at the identity, with the accelerometer term's heavy
+  // weight) can pass a full model that the data do not determine: the solution's own coverage
+  // then refuses it, or the fit runs off along an undetermined direction (a degenerate or
+  // mirrored solution, a descent that does not converge). Either way the full model is not
+  // determined, and auto fits the reduced one, saying why.
+  std::string not_full;
   hostcal::FitReport report;
+  const bool may_reduce = o.model == "auto" && mask == core::kAllGenes;
   try {
     report = fit_model(mask);
   } catch (const GateFailed& e) {
-    // The coverage estimate before the fit (at the identity) can pass a full model that the
-    // solution's own coverage then refuses: auto falls back to the reduced model once.
-    if (o.model != "auto" || mask != core::kAllGenes || e.gate != core::Gate::coverage)
-      throw;
+    if (!may_reduce || e.gate != core::Gate::coverage) throw;
+    not_full = e.what();
+  } catch (const CalibrationFailed& e) {
+    if (!may_reduce) throw;
+    not_full = e.what();
+  }
+  if (!not_full.empty()) {
     mask = core::kYawOnlyMask;
     report = fit_model(mask);
   }
   const bool reduced = mask != core::kAllGenes;
   hostcal::FitReport rep = report;
+  if (o.model == "auto")
+    rep.extra["model_choice"] =
+        not_full.empty() ? std::string(reduced ? "yaw: the coverage determines only it"
+                                               : "full: the coverage determines all nine genes")
+                         : "yaw: the full model is not determined by these data (" + not_full +
+                               ")";
   if (accel && reduced)
     rep.extra["accel_term"] = "not used: the reduced model fixes the vertical genes the dip needs";
+  if (!rec.mag_unit.empty()) rep.extra["input_unit"] = rec.mag_unit;  // from the preamble
   nlohmann::ordered_json result = hostcal::fit_result_json(rep);
   null_uncalibrated(result, mask);
   const std::string text = result.dump(2) + "\n";

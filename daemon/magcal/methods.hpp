@@ -58,6 +58,9 @@ struct FitOptions {
   // horizontal field, so the same noise is a larger share of it.
   float residual_max = 0.05f;
   float dip_spread_max_deg = 2.0f;  // the dip-spread gate (the board's 2°)
+  // Both also pass up to this many times their noise of consecutive samples (the board's 1.5;
+  // 0: the fixed limits alone).
+  float noise_factor = 1.5f;
   std::string out;  // result file, written atomically; empty: standard output
 };
 

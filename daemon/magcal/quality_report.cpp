@@ -18,6 +18,12 @@ constexpr uint16_t kRowGenes[3] = {(1u << core::kDx0) | (1u << core::kK00),
                                    (1u << core::kDx2) | (1u << core::kK20) | (1u << core::kK21) |
                                        (1u << core::kK22)};
 
+// How many times the noise a figure is (infinite for no measurable noise).
+double times(float figure, float noise) {
+  return noise > 0.0f ? static_cast<double>(figure) / static_cast<double>(noise)
+                      : std::numeric_limits<double>::infinity();
+}
+
 std::string why(const core::GateVerdict& v, const core::GateLimits& l) {
   const core::QualityFigures& f = v.figures;
   switch (v.first) {
@@ -36,10 +42,27 @@ std::string why(const core::GateVerdict& v, const core::GateLimits& l) {
       return fmt::format("radius {:.4g}, allowed {:.4g}..{:.4g}", f.field_radius, l.radius_min,
                          l.radius_max);
     case core::Gate::residual:
-      return fmt::format("rms {:.4g}, limit {:.4g}", f.rms, l.residual_max);
+      if (!(f.rms_noise > 0.0f))
+        return fmt::format("rms {:.4g}, limit {:.4g}; the sensor's noise could not be measured "
+                           "from consecutive samples (they are not of one continuous turn)",
+                           f.rms, f.residual_limit);
+      return fmt::format("rms {:.4g} is {:.3g} times the noise of consecutive samples, {:.4g}; "
+                         "a good fit leaves about the noise: limit {:.4g}, the larger of {:.3g} "
+                         "and {:.3g} times the noise, at most {:.3g}; the correction leaves an "
+                         "error that follows the orientation",
+                         f.rms, times(f.rms, f.rms_noise), f.rms_noise, f.residual_limit,
+                         l.residual_max, l.noise_factor, l.residual_ceiling);
     case core::Gate::dip_spread:
-      return fmt::format("dip spread {:.3g}°, limit {:.3g}°", f.dip_spread_deg,
-                         l.dip_spread_max_deg);
+      if (!(f.dip_noise_deg > 0.0f))
+        return fmt::format("dip spread {:.3g}°, limit {:.3g}°; the noise could not be measured "
+                           "from consecutive samples",
+                           f.dip_spread_deg, f.dip_spread_limit_deg);
+      return fmt::format("dip spread {:.3g}° is {:.3g} times the noise of consecutive samples, "
+                         "{:.3g}°: limit {:.3g}°, the larger of {:.3g}° and {:.3g} times the "
+                         "noise, at most {:.3g}°",
+                         f.dip_spread_deg, times(f.dip_spread_deg, f.dip_noise_deg),
+                         f.dip_noise_deg, f.dip_spread_limit_deg, l.dip_spread_max_deg,
+                         l.noise_factor, l.dip_spread_ceiling_deg);
     case core::Gate::gain_range:
       return fmt::format("limit |k_ii| <= {:.3g}", l.gain_max);
     case core::Gate::off_diagonal:
@@ -60,6 +83,7 @@ core::GateLimits gate_limits(const FitOptions& o) {
   l.radius_max = std::numeric_limits<float>::max();
   l.residual_max = o.residual_max;
   l.dip_spread_max_deg = o.dip_spread_max_deg;
+  l.noise_factor = o.noise_factor;
   if (o.radius_range) {
     l.radius_min = o.radius_range->first;
     l.radius_max = o.radius_range->second;
@@ -95,7 +119,11 @@ nlohmann::json quality_json(const core::GateVerdict& v) {
           {"failed", failed},
           {"field_radius", f.field_radius},
           {"rms", f.rms},
+          {"rms_noise", f.rms_noise},
+          {"residual_limit", f.residual_limit},
           {"dip_spread_deg", f.dip_spread_deg},
+          {"dip_noise_deg", f.dip_noise_deg},
+          {"dip_spread_limit_deg", f.dip_spread_limit_deg},
           {"dip_count", f.dip_count},
           {"coverage",
            {{"cells_hit", core::cells_hit(f.coverage.cells)},

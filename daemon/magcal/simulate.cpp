@@ -18,8 +18,8 @@ CLI::App* add_simulate(CLI::App& app, SimulateOptions& o) {
       app.add_subcommand("simulate", "Simulate samples with the paper's generator; write CSV");
   c->footer(
       "The paper's generator (section 5): D = scale*(I + K)*X + bias + noise, with X the unit "
-      "field at u uniform in (-pi/2, pi/2), v uniform in (-pi, pi). Writes CSV with header "
-      "mx,my,mz to standard output or --out; --truth writes the distortion and the exact "
+      "field at u uniform in (-pi/2, pi/2), v uniform in (-pi, pi). Writes CSV with a '#' "
+      "preamble naming the units (--unit) and header mx,my,mz to standard output or --out; --truth writes the distortion and the exact "
       "correction as JSON. Both files are written atomically.\n"
       "Exit codes: 0 success, 1 output error, 2 usage.");
   c->add_option("--preset", o.preset, "distortion preset: paper (K = 0.2*I, bias 0.5, noise 0.024)")
@@ -89,7 +89,11 @@ void run_simulate(const SimulateOptions& o) {
   truth.noise_sigma = s.noise_sigma;
   truth.unit = o.unit;
 
-  std::string csv = o.envelope ? "mx,my,mz,ax,ay,az\n" : "mx,my,mz\n";
+  // The preamble magcal fit reads (hostcal csv.hpp): the units, one word each.
+  std::string csv = "# ahrsbench simulate: the paper's generator\n";
+  if (!o.unit.empty() && o.unit.find_first_of(" \t(),#") == std::string::npos)
+    csv += "# mag: " + o.unit + "\n";
+  csv += o.envelope ? "# acc: g\nmx,my,mz,ax,ay,az\n" : "mx,my,mz\n";
   csv.reserve(csv.size() + 40u * s.samples);
   if (o.envelope) {
     sim::VehicleSettings v = sim::vehicle_preset(*o.envelope, s.seed);

@@ -123,6 +123,13 @@ TEST(AhrsdE2E, Streams2000SamplesWithoutAGap) {
   ASSERT_EQ(raw.code, 0) << raw.err;
   std::istringstream lines(raw.out);
   std::string line;
+  // The preamble: what a count is in each group (magcal fit reads it), then the header.
+  std::getline(lines, line);
+  EXPECT_EQ(line, "# ahrsbench stream: sensor counts; t_s device seconds");
+  for (const char* group : {"# mag: counts of ", "# acc: counts of ", "# gyro: counts of "}) {
+    std::getline(lines, line);
+    EXPECT_EQ(line.rfind(group, 0), 0u) << line;
+  }
   std::getline(lines, line);
   EXPECT_EQ(line, "t_s,seq,mx,my,mz,ax,ay,az,gx,gy,gz");
   int rows = 0;

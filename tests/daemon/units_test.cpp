@@ -204,7 +204,15 @@ TEST(Records, DatasetCsvIsCountsMagcalReads) {
   d->count = 2;
   d->samples[0] = {{-6720, 1985, -1012}, {102, -1180, 3905}};
   d->samples[1] = {{1, 2, 3}, {0, 0, 8192}};
-  EXPECT_EQ(dataset_csv(*d), "mx,my,mz,ax,ay,az\n-6720,1985,-1012,102,-1180,3905\n1,2,3,0,0,8192\n");
+  d->mag_scale = 0.015f;
+  d->acc_scale = 0.000244140625f;
+  // The preamble says what a count is (magcal fit reads the units from it).
+  EXPECT_EQ(dataset_csv(*d),
+            "# ahrsbench dataset: the board's samples in counts\n"
+            "# mag: counts of 0.0149999997 uT\n# acc: counts of 0.000244140625 g\n"
+            "mx,my,mz,ax,ay,az\n-6720,1985,-1012,102,-1180,3905\n1,2,3,0,0,8192\n");
+  d->acc_scale = 0.0f;  // a board without an accelerometer
+  EXPECT_NE(dataset_csv(*d).find("# acc: none\nmx,my,mz,ax,ay,az\n"), std::string::npos);
 }
 
 TEST(JsonMsg, EveryFieldUnderItsWireNameEnumsByName) {

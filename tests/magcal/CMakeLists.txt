@@ -2,7 +2,21 @@
 # method dispatcher directly.
 ahrs_test(magcal_test
   SOURCES cli_errors_test.cpp cli_fit_test.cpp real_data_test.cpp dispatch_test.cpp
-          accel_model_test.cpp lm_noise_test.cpp
+          accel_model_test.cpp lm_noise_test.cpp noise_gate_test.cpp
   LIBS ahrs_magcal ahrs_hostcal ahrs_core)
 target_compile_definitions(magcal_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
 add_dependencies(magcal_test magcal)
+
+# What the product writes (ahrsd's dataset.csv, ahrsctl stream --out, magcal simulate), read back
+# by magcal fit, through the real binaries on an ahrs-emu board (tests/daemon's harness).
+if(TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu)
+  find_package(nlohmann_json REQUIRED)
+  ahrs_test(magcal_roundtrip_test
+    SOURCES writers_roundtrip_test.cpp ${CMAKE_SOURCE_DIR}/tests/daemon/harness.cpp
+    LIBS nlohmann_json::nlohmann_json)
+  target_include_directories(magcal_roundtrip_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/daemon)
+  target_compile_definitions(magcal_roundtrip_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>"
+    AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
+    AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
+  add_dependencies(magcal_roundtrip_test magcal ahrs-emu ahrsd ahrsctl)
+endif()

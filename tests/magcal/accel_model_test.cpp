@@ -129,9 +129,14 @@ TEST(MagcalGates, TooLittleCoverageIsRefusedWithExitFourAndNoFile) {
 
 TEST(MagcalGates, ResidualAndRadiusGatesHaveTheirOwnSentences) {
   const std::string csv = vehicle("env90r", "90");
+  // The simulator's samples are in random order, so the noise cannot be measured from
+  // consecutive samples: the fixed limit alone applies, and the message says why.
   MRun r = run_magcal({"fit", "--method", "lm", "--residual-max", "0.001", csv});
   EXPECT_EQ(r.code, 4);
-  EXPECT_NE(r.err.find("quality gate residual: the fit residual is above the limit"),
+  EXPECT_NE(r.err.find("could not be measured from consecutive samples"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("quality gate residual: the fit residual is above what the sensor's own "
+                       "noise explains"),
             std::string::npos) << r.err;
   r = run_magcal({"fit", "--method", "lm", "--radius-range", "70,100", csv});
   EXPECT_EQ(r.code, 4);

@@ -25,9 +25,9 @@ const std::string kQmc =
 const std::string kAccMag =
     (magcal_test::shared_data() / "accmag-fullsphere" / "acc_mag_log.csv").string();
 
-// The board's gate limits refuse both recordings (measured: the QMC5883L's residual 0.061 >
-// 0.05, the accmag logger's dip spread 2.4-2.95° > 2°, its accelerometer and magnetometer are
-// not perfectly aligned); these tests judge the calibration itself, so they relax those two.
+// Both recordings pass the board's gates by default (noise_gate_test.cpp); these tests judge the
+// calibration itself across seeds, whose residual and dip spread vary about those limits (the
+// QMC5883L's residual 0.061, the accmag logger's dip spread 2.4-2.95°), so they relax those two.
 // The accmag recording has ax, ay, az; these tests are of the paper's magnitude fitness, so
 // without the accelerometer term (with λ = 64 the GA's seeds spread 0.015 on it, not 0.01).
 json fit(const std::string& file, const char* seed) {

@@ -132,6 +132,97 @@ void check_spread(const Recording& r) {
                     "orientations while recording");
 }
 
+// The preamble (csv.hpp): one group's declaration, "# GROUP: UNIT", "# GROUP: counts of S UNIT",
+// "# GROUP: UNIT (counts of S UNIT)" or "# GROUP: none". Other '#' lines are comments.
+struct Declared {
+  std::string unit;      // the values' unit after reading; "none": the group is not read
+  double count = 0.0;    // one count in that unit; 0 when not declared
+  bool in_counts = false;  // the values are counts (multiply by count when read)
+};
+struct Preamble {
+  Declared group[3];  // mag, acc, gyro
+};
+
+std::vector<std::string_view> words(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && (s[i] == ' ' || s[i] == '\t' || s[i] == '(' || s[i] == ')')) ++i;
+    std::size_t j = i;
+    while (j < s.size() && !(s[j] == ' ' || s[j] == '\t' || s[j] == '(' || s[j] == ')')) ++j;
+    if (j > i) out.push_back(s.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+void parse_declaration(std::string_view line, const std::string& source, uint32_t number,
+                       Preamble& p) {
+  constexpr std::string_view kGroups[3] = {"mag", "acc", "gyro"};
+  line = trim(line.substr(1));
+  const auto colon = line.find(':');
+  if (colon == std::string_view::npos) return;
+  int gi = -1;
+  for (int i = 0; i < 3; ++i)
+    if (trim(line.substr(0, colon)) == kGroups[i]) gi = i;
+  if (gi < 0) return;  // a comment
+  const std::string at = where(source, number) + "preamble: " + std::string(kGroups[gi]) + ": ";
+  const auto w = words(line.substr(colon + 1));
+  Declared d;
+  auto scale = [&](std::size_t k) {  // "counts of S UNIT" from word k
+    if (w.size() != k + 4 || w[k] != "counts" || w[k + 1] != "of")
+      throw UserError(at + "expected 'UNIT', 'counts of SCALE UNIT', 'UNIT (counts of SCALE "
+                           "UNIT)' or 'none'");
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(w[k + 2].data(), w[k + 2].data() + w[k + 2].size(), v);
+    if (ec != std::errc() || end != w[k + 2].data() + w[k + 2].size() || !std::isfinite(v) ||
+        !(v > 0.0))
+      throw UserError(at + "count scale '" + std::string(w[k + 2]) + "' is not a positive number");
+    d.count = v;
+    return std::string(w[k + 3]);
+  };
+  if (w.size() == 1) {
+    d.unit = std::string(w[0]);
+  } else if (!w.empty() && w[0] == "counts") {
+    d.unit = scale(0);
+    d.in_counts = true;
+  } else if (w.size() == 5 && scale(1) == w[0]) {
+    d.unit = std::string(w[0]);
+  } else {
+    throw UserError(at + "the unit '" + std::string(w.empty() ? "" : w[0]) +
+                    "' and that of its counts differ, or the line is not 'UNIT', 'counts of "
+                    "SCALE UNIT', 'UNIT (counts of SCALE UNIT)' or 'none'");
+  }
+  if (gi == 1 && d.unit != "g" && d.unit != "none")
+    throw UserError(at + "unit '" + d.unit + "': the accelerometer must be in g");
+  p.group[gi] = d;
+}
+
+// Applies the preamble to the recording: counts to units, undeclared groups dropped.
+void apply_preamble(const Preamble& p, Recording& r) {
+  std::vector<Vec3d>* values[3] = {&r.mag, &r.acc, &r.gyro};
+  bool* present[3] = {nullptr, &r.has_acc, &r.has_gyro};
+  std::string* unit[3] = {&r.mag_unit, &r.acc_unit, &r.gyro_unit};
+  double* count[3] = {&r.mag_count, &r.acc_count, &r.gyro_count};
+  for (int gi = 0; gi < 3; ++gi) {
+    const Declared& d = p.group[gi];
+    if (d.unit.empty()) continue;
+    if (d.unit == "none") {
+      if (present[gi] == nullptr)
+        throw UserError(where(r.source, r.header_line) + "preamble: mag: 'none': the "
+                        "magnetometer is needed");
+      *present[gi] = false;
+      values[gi]->clear();
+      continue;
+    }
+    *unit[gi] = d.unit;
+    *count[gi] = d.count;
+    if (d.in_counts)
+      for (Vec3d& v : *values[gi])
+        for (double& x : v) x *= d.count;
+  }
+}
+
 }  // namespace
 
 std::string sample_lines(const Recording& r) {
@@ -146,6 +237,7 @@ Recording parse_csv(std::istream& in, const std::string& source) {
   std::string text;
   uint32_t number = 0;
   bool header = false, any_content = false;
+  Preamble preamble;
   while (std::getline(in, text)) {
     ++number;
     std::string_view line = text;
@@ -154,6 +246,10 @@ Recording parse_csv(std::istream& in, const std::string& source) {
     if (line.empty()) continue;
     any_content = true;
     if (!header) {
+      if (line.front() == '#') {
+        parse_declaration(line, source, number, preamble);
+        continue;
+      }
       header = parse_header(line, source, number, columns);
       if (header) {
         r.header_line = number;
@@ -180,6 +276,7 @@ Recording parse_csv(std::istream& in, const std::string& source) {
     if (r.has_time) r.t_s.push_back(v[kT]);
   }
   if (in.bad()) throw UserError(where(source, number + 1) + "read error");
+  apply_preamble(preamble, r);
   if (!any_content) throw UserError(where(source, 1) + "file is empty");
   if (!header)
     throw UserError(where(source, 1) + "no header line naming mx, my and mz in " +

@@ -29,6 +29,18 @@ double quantisation_unit(const std::vector<Vec3d>& values, const std::vector<uin
   return static_cast<double>(static_cast<float>(largest / kFullScaleCounts));
 }
 
+// The declared count (csv.hpp's preamble) as the unit, when every value is within int16 counts
+// of it; else 0. Values read as counts times it give the sensor's counts back exactly.
+double declared_unit(double count, const std::vector<Vec3d>& values,
+                     const std::vector<uint32_t>& picked) {
+  const double unit = static_cast<double>(static_cast<float>(count));
+  if (!(unit > 0.0)) return 0.0;
+  for (uint32_t i : picked)
+    for (double v : values[i])
+      if (!(std::fabs(v / unit) <= 32767.0)) return 0.0;
+  return unit;
+}
+
 int16_t to_count(double v, double unit) {
   return static_cast<int16_t>(std::lround(v / unit));
 }
@@ -52,9 +64,16 @@ DatasetInfo to_dataset(const Recording& r, core::Dataset& out) {
   info.count = static_cast<uint32_t>(info.picked.size());
   info.mag_integer = all_int16(r.mag, info.picked);
   info.mag_unit = info.mag_integer ? 1.0 : quantisation_unit(r.mag, info.picked);
+  if (const double u = declared_unit(r.mag_count, r.mag, info.picked); u > 0.0) {
+    info.mag_unit = u;
+    info.mag_integer = false;
+  }
   if (!(info.mag_unit > 0.0))  // every value zero; parse_csv rejects that already
     throw UserError(sample_lines(r) + ": every magnetometer value is zero");
-  if (r.has_acc) info.acc_unit = quantisation_unit(r.acc, info.picked);
+  if (r.has_acc) {
+    const double u = declared_unit(r.acc_count, r.acc, info.picked);
+    info.acc_unit = u > 0.0 ? u : quantisation_unit(r.acc, info.picked);
+  }
   out.count = info.count;
   out.mag_scale = static_cast<float>(info.mag_unit);
   out.acc_scale = static_cast<float>(info.acc_unit);

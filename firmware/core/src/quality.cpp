@@ -133,6 +133,28 @@ void bound_gates(const Genes& g, const GateLimits& lim, GateVerdict& v) {
     }
 }
 
+// The limit of a figure judged against the noise (GateLimits::noise_factor): the larger of the
+// fixed limit and the noise's allowance, the allowance at most the ceiling.
+float noise_limit(float fixed, float allowance, float ceiling) {
+  const float a = allowance < ceiling ? allowance : ceiling;
+  return a > fixed ? a : fixed;
+}
+
+// The corrected field's noise per axis from consecutive samples (sample_noise of each axis,
+// their root mean square): how far consecutive samples are from a straight-line motion.
+float axis_noise(const Coeffs& c, const Dataset& data, const Normalisation& n, float inv_scale) {
+  float sum = 0.0f;
+  for (int axis = 0; axis < 3; ++axis) {
+    const float s = sample_noise(data.count, [&](uint32_t i, float& v) {
+      const Vec3f x = corrected(c, normalised(n, inv_scale, data.samples[i]));
+      v = axis == 0 ? x.x : axis == 1 ? x.y : x.z;
+      return true;
+    });
+    sum += s * s;
+  }
+  return __builtin_sqrtf(sum / 3.0f);
+}
+
 bool full_model(uint16_t mask) {
   return (mask & ((1u << kDx2) | (1u << kK20) | (1u << kK21) | (1u << kK22))) != 0;
 }
@@ -323,20 +345,41 @@ GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
   const float mean_len = data.count > 0 ? sum_len / static_cast<float>(data.count) : 0.0f;
   f.field_radius = mean_len * n.scale * data.mag_scale;
   f.rms = fs.rms;
+  const bool smooth = axis_noise(c, data, n, inv_scale) <= limits.noise_smooth_max;
+  if (smooth)
+    f.rms_noise = sample_noise(data.count, [&](uint32_t s, float& r) {
+      r = residual(c, normalised(n, inv_scale, data.samples[s]));
+      return true;
+    });
+  f.residual_limit = noise_limit(limits.residual_max, limits.noise_factor * f.rms_noise,
+                                 limits.residual_ceiling);
   // A reduced model leaves the vertical unknown: the sphere fit of a board that only yaws puts
   // the centre in the plane of its samples, so the corrected field is the horizontal field alone
   // (its radius may be below the minimum) and its dip means nothing.
   const bool full = full_model(gene_mask);
   if (!(f.field_radius <= limits.radius_max && (f.field_radius >= limits.radius_min || !full)))
     fail(v, Gate::field_radius);
-  if (!(f.rms <= limits.residual_max)) fail(v, Gate::residual);
+  if (!(f.rms <= f.residual_limit)) fail(v, Gate::residual);
   f.dip_count = fs.dip_count;
   if (fs.dip_count > 0 && full) {
     constexpr float kDeg = 57.29577951f;
     const float cos2 = 1.0f - fs.dip_mean * fs.dip_mean;
     const float cosd = cos2 > 1e-12f ? __builtin_sqrtf(cos2) : 1e-6f;
     f.dip_spread_deg = fs.dip_spread / cosd * kDeg;
-    if (!(f.dip_spread_deg <= limits.dip_spread_max_deg)) fail(v, Gate::dip_spread);
+    const float noise_c = !smooth ? 0.0f : sample_noise(data.count, [&](uint32_t s, float& dc) {
+      const Vec3f gd = gravity_direction(data, s, accel_tolerance);
+      if (gd.x == 0.0f && gd.y == 0.0f && gd.z == 0.0f) return false;
+      const Vec3f x = corrected(c, normalised(n, inv_scale, data.samples[s]));
+      const float len = __builtin_sqrtf(norm2(x));
+      if (!(len > 0.0f)) return false;
+      dc = dip_cosine(x, len, gd);
+      return true;
+    });
+    f.dip_noise_deg = noise_c / cosd * kDeg;
+    f.dip_spread_limit_deg = noise_limit(limits.dip_spread_max_deg,
+                                         limits.noise_factor * f.dip_noise_deg,
+                                         limits.dip_spread_ceiling_deg);
+    if (!(f.dip_spread_deg <= f.dip_spread_limit_deg)) fail(v, Gate::dip_spread);
   }
   return v;
 }
@@ -362,11 +405,13 @@ const char* gate_text(Gate g) {
     case Gate::field_radius: return "the corrected field radius is out of range";
     case Gate::gain_range: return "a diagonal gain is out of range";
     case Gate::off_diagonal: return "an off-diagonal (misalignment) term is too large";
-    case Gate::residual: return "the fit residual is above the limit";
+    case Gate::residual:
+      return "the fit residual is above what the sensor's own noise explains";
     case Gate::coverage:
       return "the samples cover too little of the sphere of field directions for the parameters "
              "fitted";
-    case Gate::dip_spread: return "the dip angle varies too much between samples";
+    case Gate::dip_spread:
+      return "the dip angle varies between samples more than the sensors' own noise explains";
     case Gate::mirror: return "the solution mirrors the field";
     case Gate::degenerate: return "the solution is degenerate";
   }

@@ -8,6 +8,17 @@
 // lines are skipped; every other line after the header is a sample and must hold a finite
 // number in every recognised column.
 //
+// Units and scales (the preamble): lines before the header that start with '#' are comments,
+// except those that declare a sensor group's unit, which every CSV ahrsbench writes carries:
+//   # mag: counts of 0.0833333358 uT      values are counts; one count is that much of the unit
+//   # acc: g (counts of 0.000244140625 g)  values are in the unit; the sensor's count for exact
+//                                         requantisation
+//   # mag: uT                             values are in the unit
+//   # acc: none                           the group's columns hold no reading: not read
+// (groups mag, acc, gyro). Values in counts are converted to the unit as they are read, so the
+// Recording is in physical units; the accelerometer's unit must be g. A declared count scale
+// makes to_dataset take exactly the sensor's counts (dataset.hpp).
+//
 // Every problem throws UserError naming the source, the line and the problem, e.g.
 //   "run.csv:7: field my: 'abc' is not a number"
 //   "run.csv:2-9: only 8 usable samples; at least 9 are needed"
@@ -34,6 +45,9 @@ struct Recording {
   bool has_acc = false;
   bool has_gyro = false;
   bool has_time = false;
+  // Declared by the preamble (empty / 0 when not): each group's unit, and its count in that unit.
+  std::string mag_unit, acc_unit, gyro_unit;
+  double mag_count = 0.0, acc_count = 0.0, gyro_count = 0.0;
   std::vector<Vec3d> acc;     // filled when has_acc
   std::vector<Vec3d> gyro;    // filled when has_gyro
   std::vector<double> t_s;    // filled when has_time

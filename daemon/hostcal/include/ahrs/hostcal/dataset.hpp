@@ -5,7 +5,8 @@
 // counts), the counts are the values and the unit is 1. Otherwise the values are quantised with
 // unit u = max|value| / 30000 (rounded to float, the type the board stores): the largest value
 // becomes ±30000 counts, and the quantisation error is at most u/2 = max|value| / 60000, under
-// 2·10⁻⁵ of the largest value, far below any magnetometer's noise. The accelerometer, when
+// 2·10⁻⁵ of the largest value, far below any magnetometer's noise. A recording whose preamble
+// declares its count (csv.hpp) is quantised on that count instead: the sensor's own counts. The accelerometer, when
 // present, is quantised the same way on its own unit.
 //
 // Subsampling: a recording longer than the dataset's capacity (4096) keeps the samples

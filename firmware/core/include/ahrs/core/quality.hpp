@@ -81,6 +81,19 @@ struct GateLimits {
   float coverage_min_full = 0.25f;
   float coverage_min_reduced = 0.125f;
   float dip_spread_max_deg = 2.0f;  // standard deviation of the dip (accelerometer data only)
+  // The residual and the dip spread are judged against the sensor's own noise, measured from
+  // consecutive samples (sample_noise): a good calibration leaves about the noise, an error of
+  // the calibration follows the orientation and adds to it. Each passes when at most the larger
+  // of its limit above and noise_factor times its noise, the latter capped at the ceiling (a
+  // sensor that noisy is refused whatever the fit).
+  float noise_factor = 1.5f;
+  float residual_ceiling = 0.15f;
+  float dip_spread_ceiling_deg = 6.0f;
+  // The noise is measurable only when consecutive samples are close in direction (a recording of
+  // a turning board, not samples in random order): the corrected field's own noise per axis from
+  // consecutive samples at most this (normalised units; random directions give about 0.58).
+  // Otherwise the fixed limits alone apply.
+  float noise_smooth_max = 0.2f;
 };
 
 // The gates in the order of their protocol codes: code = 0x40 + index, quality bit = 1 << index.
@@ -100,9 +113,15 @@ inline constexpr uint32_t gate_bit(Gate g) { return 1u << static_cast<uint8_t>(g
 struct QualityFigures {
   float field_radius = 0.0f;    // input units (0 for an upload checked without a dataset)
   float rms = 0.0f;             // normalised units
+  // Noise of 1 - |X| from consecutive samples, normalised units; 0 when not measurable
+  // (GateLimits::noise_smooth_max).
+  float rms_noise = 0.0f;
+  float residual_limit = 0.0f;  // the residual gate's limit applied (GateLimits)
   // Standard deviation of the dip angle, from that of its sine c (fitness.hpp) over cos(dip);
   // 0 without accelerometer samples.
   float dip_spread_deg = 0.0f;
+  float dip_noise_deg = 0.0f;        // noise of the dip from consecutive samples
+  float dip_spread_limit_deg = 0.0f;  // the dip-spread gate's limit applied (GateLimits)
   uint32_t dip_count = 0;
   Coverage coverage{};
 };
@@ -141,7 +160,58 @@ GateVerdict check_parameters(const Genes& g, uint16_t gene_mask, const GateLimit
 uint16_t choose_gene_mask(const Dataset& data, const Normalisation& n, const GateLimits& limits,
                           float dip_weight = 0.0f, float accel_tolerance = 0.1f);
 
+// Noise of a per-sample quantity v_i (i in dataset order) from its second differences
+// e_i = v_{i+1} - 2 v_i + v_{i-1}: whatever varies smoothly with the orientation (a calibration
+// error, a slow turn) cancels in them, white noise of sd s gives E[e²] = 6 s². value(i, v)
+// returns false for a sample without the quantity; only runs of three valid consecutive samples
+// count. Two passes: the second leaves out e² above 9 times the first pass's mean (a jerk of the
+// board, a skipped stretch of samples), so a few of them cannot pass a bad fit. Float sums in
+// blocks of 64, added into double (as determination): the same result on board and host.
+// 0 with fewer than 3 runs.
+template <class F>
+float sample_noise(uint32_t count, F&& value);
+
 // A short English sentence per gate (static storage, never null).
 const char* gate_text(Gate g);
+
+template <class F>
+float sample_noise(uint32_t count, F&& value) {
+  float cut = 0.0f;  // pass 0: none
+  float result = 0.0f;
+  for (int pass = 0; pass < 2; ++pass) {
+    double total = 0.0;
+    float block = 0.0f;
+    uint32_t in_block = 0, used = 0, run = 0;
+    float v0 = 0.0f, v1 = 0.0f;
+    for (uint32_t i = 0; i < count; ++i) {
+      float v = 0.0f;
+      if (!value(i, v)) {
+        run = 0;
+        continue;
+      }
+      if (++run >= 3) {
+        const float e = v - 2.0f * v1 + v0;
+        const float e2 = e * e;
+        if (pass == 0 || e2 <= cut) {
+          block += e2;
+          ++used;
+          if (++in_block == 64) {
+            total += static_cast<double>(block);
+            block = 0.0f;
+            in_block = 0;
+          }
+        }
+      }
+      v0 = v1;
+      v1 = v;
+    }
+    total += static_cast<double>(block);
+    if (used < 3) return result;
+    const float mean = static_cast<float>(total / static_cast<double>(used));
+    cut = 9.0f * mean;
+    result = __builtin_sqrtf(mean / 6.0f);
+  }
+  return result;
+}
 
 }  // namespace ahrs::core
