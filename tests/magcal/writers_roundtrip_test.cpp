@@ -64,12 +64,16 @@ TEST(MagcalReadsWhatTheProductWrites, DaemonDatasetAndBothStreamFormats) {
   // The raw and the unit stream of the same board give the same calibration, within what two
   // recordings of its noise differ by.
   const json a = fit_ok(raw), b = fit_ok(units);
-  if (!a.empty() && !b.empty())
-    for (int i = 0; i < 3; ++i)
+  if (!a.empty() && !b.empty()) {
+    for (int i = 0; i < 3; ++i) {
       EXPECT_NEAR(a["bias"][i].get<double>(), b["bias"][i].get<double>(), 1.0) << "bias " << i;
+    }
+  }
   // dataset.csv holds the board's 1000 samples exactly as counts of its scale.
   const json ds = fit_ok(dataset);
-  if (!ds.empty()) EXPECT_EQ(ds["samples"], 1000);
+  if (!ds.empty()) {
+    EXPECT_EQ(ds["samples"], 1000);
+  }
 }
 
 TEST(MagcalReadsWhatTheProductWrites, SimulateWithAndWithoutAccelerometer) {
@@ -78,9 +82,13 @@ TEST(MagcalReadsWhatTheProductWrites, SimulateWithAndWithoutAccelerometer) {
   ASSERT_EQ(run_magcal({"simulate", "--field-scale", "50", "--unit", "uT", "--out", plain}).code, 0);
   ASSERT_EQ(run_magcal({"simulate", "--envelope", "90", "--out", rov}).code, 0);
   const json p = fit_ok(plain);
-  if (!p.empty()) EXPECT_EQ(p["input_unit"], "uT");
+  if (!p.empty()) {
+    EXPECT_EQ(p["input_unit"], "uT");
+  }
   const json r = fit_ok(rov);
-  if (!r.empty()) EXPECT_TRUE(r["accel_term"].is_object());
+  if (!r.empty()) {
+    EXPECT_TRUE(r["accel_term"].is_object());
+  }
 }
 
 }  // namespace
