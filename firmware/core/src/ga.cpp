@@ -458,6 +458,7 @@ Status GaRun::finish(GaResult& out) {
                      : dataset_fitness(out.genes, *data_, norm_, 0.0f, settings_.accel_tolerance);
   out.generations = generation_;
   out.seed = settings_.seed;
+  out.dip_ref = dip_ref_;
   return check_solution(out.genes, *data_, norm_);
 }
 

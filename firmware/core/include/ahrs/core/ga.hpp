@@ -113,6 +113,7 @@ struct GaResult {
   FitnessSummary fitness;  // over the whole dataset
   uint32_t generations;
   uint64_t seed;
+  float dip_ref = 0.0f;  // GaRun::dip_ref() of the run (0 without the accelerometer term)
 };
 
 // Checks a solution (normalised units) against the mirror and degenerate guards on its dataset:
@@ -149,6 +150,10 @@ class GaRun {
   [[nodiscard]] Status finish(GaResult& out);
 
   void cancel() { running_ = false; }
+
+  // The reference of the centred dip sums (fitness.hpp), fixed by start(): the refinement
+  // (refine.hpp) centres its own dip sums on it.
+  float dip_ref() const { return dip_ref_; }
 
   // Replaces the scalar evaluator by a faster one that gives bit-identical results.
   void set_evaluator(PopulationEvaluator e) { evaluator_ = e; }
