@@ -4,6 +4,9 @@
 // firmware/sim vehicle_sim.hpp) through magcal's path (scenario.hpp), then
 //   ga          the paper's GA and fitness (daemon/fastga: bit-identical to the board's, faster)
 //   ga+accel    the same GA with the accelerometer term, weight λ (GaSettings::dip_weight)
+//   ga+lm, ga+accel+lm  the default on-device method: the GA with core::kOnboardGenerations,
+//               then the board's refinement (core/refine.hpp; with the accelerometer term it
+//               minimises the noise-weighted form), as the board runs it
 //   rls         the paper's RLS (6 coefficients)
 //   lm          Levenberg-Marquardt, magnitude term only
 //   lm+accel    Levenberg-Marquardt with the same accelerometer term as the GA
@@ -27,6 +30,7 @@
 #include <vector>
 
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/refine.hpp"
 #include "ahrs/fastga/fastga.hpp"
 #include "ahrs/hostcal/error.hpp"
 #include "scenario.hpp"
@@ -73,7 +77,7 @@ struct Outcome {
 
 template <class S = core::GaSettings>
 Outcome run_ga(const bench::Scenario& sc, uint64_t seed, float lambda, uint16_t mask,
-               uint32_t generations) {
+               uint32_t generations, uint32_t refine = 0) {
   S s = core::preset_paper();
   s.seed = seed;
   s.generations = generations;
@@ -81,7 +85,9 @@ Outcome run_ga(const bench::Scenario& sc, uint64_t seed, float lambda, uint16_t 
   if constexpr (kHasGeneMask<S>) s.gene_mask = mask;
   core::GaResult r{};
   Outcome o;
-  const core::Status st = fastga::run_ga(*sc.data, sc.norm, s, r);
+  core::Status st = fastga::run_ga(*sc.data, sc.norm, s, r);
+  core::RefineResult refined{};
+  if (refine > 0) st = core::refine_ga_result(*sc.data, s, refine, st, r, refined);
   if (st != core::Status::ok) {
     o.error = core::status_text(st);
     return o;
@@ -277,8 +283,8 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    std::vector<std::string> names{"ga",       "ga+accel",    "rls",
-                                   "lm",       "lm+accel",    "lm+accel+nc",
+    std::vector<std::string> names{"ga",       "ga+accel",    "ga+lm",       "ga+accel+lm",
+                                   "rls",      "lm",          "lm+accel",    "lm+accel+nc",
                                    "lm+accel+nw"};
     // The noise-aware lm with one term corrected, or with the true σ: diagnostics, run only
     // when --methods names them.
@@ -318,6 +324,12 @@ int main(int argc, char** argv) {
         Outcome o;
         if (m == "ga") o = run_ga(sc, seed, 0.0f, est::kAllGenes, opt.generations);
         if (m == "ga+accel") o = run_ga(sc, seed, lambda, est::kAllGenes, opt.generations);
+        if (m == "ga+lm")
+          o = run_ga(sc, seed, 0.0f, est::kAllGenes, core::kOnboardGenerations,
+                     core::kOnboardRefineIterations);
+        if (m == "ga+accel+lm")
+          o = run_ga(sc, seed, lambda, est::kAllGenes, core::kOnboardGenerations,
+                     core::kOnboardRefineIterations);
         if (m == "ga-reduced") o = run_ga(sc, seed, 0.0f, est::kYawGenes, opt.generations);
         if (m == "ga-reduced+accel")
           o = run_ga(sc, seed, lambda, est::kYawGenes, opt.generations);

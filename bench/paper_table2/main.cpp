@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/refine.hpp"
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/estimators/estimators.hpp"
 #include "ahrs/hostcal/correction.hpp"
@@ -120,10 +121,14 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// refine > 0: the default on-device method, the GA with kOnboardGenerations and then the
+// board's refinement in at most `refine` trials.
 Run run_ga(ahrs::core::GaRun& run, const ahrs::core::Dataset& data,
-           const ahrs::core::Normalisation& norm, uint64_t seed, double unit) {
+           const ahrs::core::Normalisation& norm, uint64_t seed, double unit,
+           uint32_t refine = 0) {
   ahrs::core::GaSettings settings = ahrs::core::preset_paper();
   settings.seed = seed;
+  if (refine > 0) settings.generations = ahrs::core::kOnboardGenerations;
   const auto t0 = Clock::now();
   ahrs::core::GaResult result{};
   ahrs::core::Status st = run.start(data, norm, settings);
@@ -131,6 +136,8 @@ Run run_ga(ahrs::core::GaRun& run, const ahrs::core::Dataset& data,
     run.step(settings.generations);
     st = run.finish(result);
   }
+  ahrs::core::RefineResult refined{};
+  if (refine > 0) st = ahrs::core::refine_ga_result(data, settings, refine, st, result, refined);
   const double ms = ms_since(t0);
   if (st != ahrs::core::Status::ok) return failed(ahrs::core::status_text(st));
   Genes9 g;
@@ -175,7 +182,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const double unit = ahrs::bench::kPaperUnit;
-  Stats ga{"ga"}, rls{"rls"}, lm{"lm"};
+  Stats ga{"ga"}, galm{"ga+lm"}, rls{"rls"}, lm{"lm"};
   auto data = std::make_unique<ahrs::core::Dataset>();
   auto run = std::make_unique<ahrs::core::GaRun>();  // ~20 KB: off the stack
   for (int k = 0; k < seeds; ++k) {
@@ -193,17 +200,19 @@ int main(int argc, char** argv) {
       return 2;
     }
     const Run g = run_ga(*run, *data, norm, seed, unit);
+    const Run gl = run_ga(*run, *data, norm, seed, unit, ahrs::core::kOnboardRefineIterations);
     const Run r = run_estimator(
         [](auto s) { return ahrs::est::fit_rls(s, ahrs::est::RlsOptions{}); }, *data, norm, unit);
     const Run l = run_estimator(
         [](auto s) { return ahrs::est::fit_lm(s, ahrs::est::LmOptions{}); }, *data, norm, unit);
     const std::string tag = "seed " + seed_text + ": ";
     ga.add(g, tag);
+    galm.add(gl, tag);
     rls.add(r, tag);
     lm.add(l, tag);
     if (per_seed)
-      std::printf("seed %3s largest |error|: ga %.4f  rls (bias) %.4f  lm %.4f\n",
-                  seed_text.c_str(), largest(g, 9), largest(r, 3), largest(l, 9));
+      std::printf("seed %3s largest |error|: ga %.4f  ga+lm %.4f  rls (bias) %.4f  lm %.4f\n",
+                  seed_text.c_str(), largest(g, 9), largest(gl, 9), largest(r, 3), largest(l, 9));
   }
   if (per_seed) std::printf("\n");
 
@@ -214,8 +223,8 @@ int main(int argc, char** argv) {
               data->count, unit, static_cast<unsigned long long>(first_seed),
               static_cast<unsigned long long>(first_seed + seeds - 1), truth.K[0][0],
               truth.bias[0]);
-  std::printf("%-20s  %8s  %8s  %8s  %8s  %8s\n", "component", "paperRLS", "paperGA", "rls", "ga",
-              "lm");
+  std::printf("%-20s  %8s  %8s  %8s  %8s  %8s  %8s\n", "component", "paperRLS", "paperGA", "rls",
+              "ga", "ga+lm", "lm");
   for (int row = 0; row < 9; ++row) {
     const int g = kRowGene[row];
     std::printf("%-20s", kRowName[row]);
@@ -223,22 +232,23 @@ int main(int argc, char** argv) {
     print_cell(kPaperGa[row]);
     print_cell(row >= 6 ? -1.0 : rls.mean(g));  // rls does not estimate misalignment
     print_cell(ga.mean(g));
+    print_cell(galm.mean(g));
     print_cell(lm.mean(g));
     std::printf("\n");
   }
   std::printf("%-20s", "fitness mean|1-|X||");
   print_cell(kPaperRls[9]);
   print_cell(kPaperGa[9]);
-  for (const Stats* m : {&rls, &ga, &lm}) print_cell(m->runs ? m->residual_sum / m->runs : NAN);
+  for (const Stats* m : {&rls, &ga, &galm, &lm}) print_cell(m->runs ? m->residual_sum / m->runs : NAN);
   std::printf("\n%-20s  %8s  %8s", "time per run (ms)", "", "");
-  for (const Stats* m : {&rls, &ga, &lm}) print_cell(m->runs ? m->ms_sum / m->runs : NAN);
+  for (const Stats* m : {&rls, &ga, &galm, &lm}) print_cell(m->runs ? m->ms_sum / m->runs : NAN);
   std::printf("\n\n");
 
   bool all = true;
   auto verdict = [&](const Stats& m, const char* target, double worst, double limit) {
     const bool pass = m.failures.empty() && worst <= limit;
     all = all && pass;
-    std::printf("%-4s %-40s largest mean %.5f  %s", m.name.c_str(), target, worst,
+    std::printf("%-5s %-40s largest mean %.5f  %s", m.name.c_str(), target, worst,
                 pass ? "PASS" : "FAIL");
     if (!m.failures.empty()) std::printf(" (%zu of %d runs failed)", m.failures.size(), seeds);
     std::printf("\n");
@@ -246,6 +256,11 @@ int main(int argc, char** argv) {
   };
   verdict(ga, "<= 0.006 on every component", ga.worst(0, 9), 0.006);
   verdict(lm, "<= 0.002 on every component", lm.worst(0, 9), 0.002);
+  // The default on-device method against the host's best, component by component.
+  double ratio = 0.0;
+  for (int row = 0; row < 9; ++row)
+    ratio = std::max(ratio, galm.mean(kRowGene[row]) / lm.mean(kRowGene[row]));
+  verdict(galm, "every component <= 1.25 x lm's (ratio)", ratio, 1.25);
   // "Near the paper's 0.001": within a factor of two of the printed value.
   verdict(rls, "bias near the paper's 0.001 (<= 0.002)", rls.worst(0, 3), 0.002);
   std::printf("note: rls fits the paper's linearised model by algebraic least squares, whose noise "

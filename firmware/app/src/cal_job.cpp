@@ -26,12 +26,14 @@ Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t d
   if (ahrs::core::validate(s.ga) != Status::ok || s.sample_divider == 0 ||
       !(s.coverage_target >= 0.0f && s.coverage_target <= 1.0f) || !(s.field_counts >= 0.0f) ||
       !(s.min_angle_deg >= 0.0f && s.min_angle_deg <= 60.0f) ||
-      (s.gene_mask & ~ahrs::core::kAllGenes) != 0)
+      (s.gene_mask & ~ahrs::core::kAllGenes) != 0 ||
+      s.refine_iterations > ahrs::core::kMaxRefineIterations)
     return Status::invalid_settings;
   if (s.sample_count > ahrs::core::kDatasetCapacity) return Status::capacity_exceeded;
   if (s.sample_count < static_cast<uint32_t>(ahrs::core::kGeneCount) || s.sample_count < s.ga.subset)
     return Status::too_few_samples;
   ga_.cancel();
+  refine_.cancel();
   settings_ = s;
   data_.count = 0;
   data_.mag_scale = info.mag_scale;
@@ -122,23 +124,59 @@ bool CalJob::work(uint64_t now_us) {
       if (ga_.step(slice_generations())) set_phase(CalPhase::finishing);
       return true;
     case CalPhase::finishing:
-      // The whole dataset through every individual once: the largest single piece.
-      outcome_.status = ga_.finish(outcome_.result);
-      outcome_.elapsed_us = now_us - ga_start_us_;
-      // finish() reports check_solution's verdict with the result: the quality gate's business.
-      set_phase(outcome_.status == Status::ok || outcome_.status == Status::mirror_solution ||
-                        outcome_.status == Status::degenerate_solution
-                    ? CalPhase::done
-                    : CalPhase::failed);
-      return false;
+      return finish_ga(now_us);
+    case CalPhase::refining:
+      if (refine_.step(kRefineSliceSamples)) finish_refinement(now_us);
+      return phase_ == CalPhase::refining;
     default:
       return false;
   }
 }
 
+// The whole dataset through every individual once: the largest single piece. Then the
+// refinement, on a result that passed check_solution only (as core::refine_ga_result, which the
+// host replays).
+bool CalJob::finish_ga(uint64_t now_us) {
+  outcome_.status = ga_.finish(outcome_.result);
+  outcome_.elapsed_us = now_us - ga_start_us_;
+  outcome_.ga_genes = outcome_.result.genes;
+  outcome_.refine = ahrs::core::RefineResult{};
+  outcome_.refine.genes = outcome_.result.genes;
+  if (settings_.refine_iterations > 0 && outcome_.status == Status::ok) {
+    ahrs::core::GaSettings ga = settings_.ga;
+    ga.gene_mask = outcome_.gene_mask;
+    outcome_.status = refine_.start(
+        data_, norm_, outcome_.result.genes,
+        ahrs::core::refine_settings_of(ga, outcome_.result.dip_ref, settings_.refine_iterations));
+    if (outcome_.status == Status::ok) {
+      set_phase(CalPhase::refining);
+      return true;
+    }
+  }
+  // finish() reports check_solution's verdict with the result: the quality gate's business.
+  set_phase(outcome_.status == Status::ok || outcome_.status == Status::mirror_solution ||
+                    outcome_.status == Status::degenerate_solution
+                ? CalPhase::done
+                : CalPhase::failed);
+  return false;
+}
+
+void CalJob::finish_refinement(uint64_t now_us) {
+  (void)refine_.finish(outcome_.refine);
+  ahrs::core::GaSettings ga = settings_.ga;
+  ga.gene_mask = outcome_.gene_mask;
+  outcome_.status = ahrs::core::refined_result(data_, ga, outcome_.refine, outcome_.result);
+  outcome_.elapsed_us = now_us - ga_start_us_;
+  set_phase(outcome_.status == Status::ok || outcome_.status == Status::mirror_solution ||
+                    outcome_.status == Status::degenerate_solution
+                ? CalPhase::done
+                : CalPhase::failed);
+}
+
 void CalJob::cancel() {
   if (!active()) return;
   ga_.cancel();
+  refine_.cancel();
   set_phase(CalPhase::cancelled);
 }
 
@@ -161,7 +199,10 @@ CalProgress CalJob::progress(uint64_t now_us) const {
     p.best_fitness = g.best_fitness;
     p.step = g.step;
   }
-  if (phase_ == CalPhase::finishing || phase_ == CalPhase::done) p.generation = p.generations;
+  if (phase_ == CalPhase::finishing || phase_ == CalPhase::refining || phase_ == CalPhase::done)
+    p.generation = p.generations;
+  // While refining, the objective it minimises at its current genes.
+  if (phase_ == CalPhase::refining) p.best_fitness = refine_.progress().objective;
   if (phase_ == CalPhase::done) p.best_fitness = outcome_.result.fitness.sse;  // whole dataset
   p.elapsed_us = phase_ == CalPhase::idle ? 0 : now_us - start_us_;
   return p;

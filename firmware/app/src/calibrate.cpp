@@ -18,7 +18,8 @@ proto::CalPhase wire_phase(CalPhase p) {
     case CalPhase::collecting: return proto::CalPhase::collecting;
     case CalPhase::normalising:
     case CalPhase::running:
-    case CalPhase::finishing: return proto::CalPhase::fitting;
+    case CalPhase::finishing:
+    case CalPhase::refining: return proto::CalPhase::fitting;
     case CalPhase::done: return proto::CalPhase::done;
     case CalPhase::failed: return proto::CalPhase::failed;
     case CalPhase::cancelled: return proto::CalPhase::cancelled;
@@ -46,6 +47,9 @@ void sanitise(proto::CalResult& r) {
   fix(r.coverage);
   fix(r.dip_deg);
   fix(r.dip_spread_deg);
+  for (float& g : r.ga_genes) fix(g);
+  fix(r.objective);
+  fix(r.ga_objective);
   if (!all_finite && r.status == ErrorCode::ok) r.status = ErrorCode::fit_failed;
 }
 
@@ -90,6 +94,8 @@ void App::end_of_run() {
   r.dataset_count = static_cast<uint16_t>(d.count);
   r.dataset_crc = job_.dataset_crc();
   r.coverage = job_.coverage();
+  r.method = job_.settings().refine_iterations > 0 ? proto::CalMethod::on_device_ga_lm
+                                                   : proto::CalMethod::on_device_ga;
   switch (job_.phase()) {
     case CalPhase::cancelled:
       r.status = ErrorCode::cancelled;
@@ -108,6 +114,12 @@ void App::end_of_run() {
       r.mean_abs = res.fitness.mean_abs;
       r.generations = res.generations;
       r.elapsed_us = o.elapsed_us;
+      for (int i = 0; i < ahrs::core::kGeneCount; ++i) r.ga_genes[i] = o.ga_genes.s[i];
+      r.refine_trials = static_cast<uint16_t>(o.refine.iterations);
+      if (r.method == proto::CalMethod::on_device_ga_lm) {
+        r.objective = o.refine.objective;
+        r.ga_objective = o.refine.start_objective;
+      }
       // The quality gate: nothing becomes active (or can be stored) without passing it.
       const DipStats dip = dip_stats(res.genes, res.norm, d);
       const GateVerdict v = gate_on_device(res, d, job_.settings().ga, o.gene_mask);

@@ -49,7 +49,7 @@ const void* bad_cal_start_field(const proto::CalStart& m) {
   // Beyond 60° hardly a dozen directions fit on the sphere.
   if (!in(m.min_angle_deg, 0.0f, 60.0f)) return &m.min_angle_deg;
   if (!in(m.coverage_target, 0.0f, 1.0f)) return &m.coverage_target;
-  return nullptr;
+  return bad_method_field(m);
 }
 
 }  // namespace
@@ -122,6 +122,7 @@ void App::on(const proto::CalStart& m, const FrameHeader& h) {
   s.collect_timeout_us = static_cast<uint64_t>(m.collect_timeout_s) * 1000000u;
   s.field_counts = m.field_ut > 0.0f ? m.field_ut / sensor_info_.mag_scale : 0.0f;
   s.coverage_target = m.coverage_target;
+  s.refine_iterations = refine_iterations_of(m);
   uint32_t id = ++next_dataset_id_;
   if (id == 0) id = ++next_dataset_id_;  // 0 means "no dataset"
   if (job_.start(s, sensor_info_, id, clock_.now_us()) != ahrs::core::Status::ok)

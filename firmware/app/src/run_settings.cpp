@@ -1,5 +1,7 @@
 #include "ahrs/app/run_settings.hpp"
 
+#include "ahrs/core/refine.hpp"
+
 namespace ahrs::app {
 
 namespace proto = ahrs::protocol;
@@ -35,6 +37,19 @@ ahrs::core::GaSettings ga_settings_of(const proto::CalStart& m) {
   s.dip_weight = m.use_accelerometer ? m.accel_weight : 0.0f;
   s.gene_mask = m.gene_mask == 0 ? ahrs::core::kAllGenes : m.gene_mask;
   return s;
+}
+
+uint32_t refine_iterations_of(const proto::CalStart& m) {
+  return m.method == proto::CalMethod::on_device_ga_lm ? m.refine_iterations : 0u;
+}
+
+const void* bad_method_field(const proto::CalStart& m) {
+  if (!proto::is_valid(m.method)) return &m.method;
+  const bool refine = m.method == proto::CalMethod::on_device_ga_lm;
+  if (refine ? (m.refine_iterations < 1 || m.refine_iterations > ahrs::core::kMaxRefineIterations)
+             : m.refine_iterations != 0)
+    return &m.refine_iterations;
+  return nullptr;
 }
 
 uint16_t resolve_gene_mask(ahrs::core::GaSettings& s, uint16_t requested,

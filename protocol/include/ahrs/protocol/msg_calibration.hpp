@@ -59,6 +59,8 @@ struct CalStart {
   float accel_weight = 0;         // weight of that term (0 with use_accelerometer = false)
   float min_angle_deg = 0;        // sample acceptance: min angle to kept samples; 0 = keep all
   float coverage_target = 0;      // [0, 1]: stop collecting once covered; 0 = by size only
+  // on_device_ga_lm: refinement trials at most, 1..100; on_device_ga: 0.
+  uint16_t refine_iterations = 0;
   template <class V, class M>
   static constexpr void fields(V& v, M& m) {
     v(m.method, "method");
@@ -86,6 +88,7 @@ struct CalStart {
     v(m.accel_weight, "accel_weight");
     v(m.min_angle_deg, "min_angle_deg");
     v(m.coverage_target, "coverage_target");
+    v(m.refine_iterations, "refine_iterations");
   }
 };
 
@@ -154,7 +157,7 @@ struct CalResult {
   float rms = 0;         // sqrt(sse / n)
   float mean_abs = 0;    // Σ |1 - |X|| / n
   uint32_t generations = 0;
-  uint64_t elapsed_us = 0;  // device time of the GA phase
+  uint64_t elapsed_us = 0;  // device time of the fit (the GA and the refinement)
   uint64_t seed = 0;
   uint16_t dataset_count = 0;
   uint32_t dataset_crc = 0;  // CRC-32C of the dataset's 12-byte little-endian samples
@@ -162,6 +165,12 @@ struct CalResult {
   uint32_t quality_reasons = 0;  // quality_bit() of every gate that failed
   float dip_deg = 0;         // mean angle field-below-horizontal, corrected; 0 without acc
   float dip_spread_deg = 0;  // its standard deviation; 0 without accelerometer
+  // The method run; with on_device_ga_lm `genes` and the fitness above are the refined ones, and:
+  CalMethod method = CalMethod::on_device_ga;
+  uint16_t refine_trials = 0;       // refinement trials made (0: GA alone)
+  float ga_genes[kGeneCount] = {};  // the GA's genes before refinement (= genes: GA alone)
+  float objective = 0;     // the refinement's objective at genes (F, or F_w with the accel term)
+  float ga_objective = 0;  // the same at ga_genes (0: GA alone)
   template <class V, class M>
   static constexpr void fields(V& v, M& m) {
     v(m.dataset_id, "dataset_id");
@@ -182,6 +191,11 @@ struct CalResult {
     v(m.quality_reasons, "quality_reasons");
     v(m.dip_deg, "dip_deg");
     v(m.dip_spread_deg, "dip_spread_deg");
+    v(m.method, "method");
+    v(m.refine_trials, "refine_trials");
+    v(m.ga_genes, "ga_genes");
+    v(m.objective, "objective");
+    v(m.ga_objective, "ga_objective");
   }
 };
 

@@ -96,8 +96,10 @@ enum class CalPhase : uint8_t {
 };
 constexpr bool is_valid(CalPhase v) { return static_cast<uint8_t>(v) <= 5; }
 
-enum class CalMethod : uint8_t { on_device_ga = 0 };
-constexpr bool is_valid(CalMethod v) { return static_cast<uint8_t>(v) == 0; }
+// on_device_ga: the GA alone (the paper's method); on_device_ga_lm: the GA, then a
+// Levenberg-Marquardt refinement of its result on the board (cal_start.refine_iterations).
+enum class CalMethod : uint8_t { on_device_ga = 0, on_device_ga_lm = 1 };
+constexpr bool is_valid(CalMethod v) { return static_cast<uint8_t>(v) <= 1; }
 
 // GA settings preset the host started from (recorded; the settings fields are authoritative).
 enum class Preset : uint8_t { custom = 0, paper = 1 };

@@ -4,8 +4,8 @@
 //
 // Nothing here blocks or waits: the App calls add_sample() from its sampling loop while
 // collecting and work() once per poll(); each work() call does one bounded piece (the
-// normalisation, one GA slice, or the final whole-dataset evaluation), so the board answers ping
-// and cancel between pieces. A GA slice is at most kSliceResiduals residual evaluations (paper
+// normalisation, one GA slice, the final whole-dataset evaluation, or one slice of the
+// refinement), so the board answers ping and cancel between pieces. A GA slice is at most kSliceResiduals residual evaluations (paper
 // preset: 8 generations of 32 × 64, a few ms on a 100 MHz Cortex-M4F), and never crosses the
 // next 1 % of the generations, so progress can be reported exactly at every 1 %.
 #pragma once
@@ -15,11 +15,15 @@
 #include "ahrs/app/hal.hpp"
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/refine.hpp"
 #include "ahrs/core/status.hpp"
 
 namespace ahrs::app {
 
 inline constexpr uint32_t kSliceResiduals = 16384;
+// A refinement slice: this many sample visits (a quarter of a 4096-sample pass; a visit costs
+// about ten residuals with the accelerometer term, so a slice is of the order of a GA slice).
+inline constexpr uint32_t kRefineSliceSamples = 1024;
 inline constexpr uint64_t kProgressIntervalUs = 250000;  // report at least every 250 ms
 
 enum class CalPhase : uint8_t {
@@ -28,9 +32,10 @@ enum class CalPhase : uint8_t {
   normalising = 2,
   running = 3,    // GA generations
   finishing = 4,  // whole-dataset evaluation and checks
-  done = 5,       // the GA finished (its result still has to pass the quality gate)
-  failed = 6,     // see CalOutcome: collection timed out or the fit could not run
-  cancelled = 7,
+  refining = 5,   // the refinement of the GA's result (CalJobSettings::refine_iterations)
+  done = 6,       // the fit finished (its result still has to pass the quality gate)
+  failed = 7,     // see CalOutcome: collection timed out or the fit could not run
+  cancelled = 8,
 };
 
 struct CalJobSettings {
@@ -44,6 +49,9 @@ struct CalJobSettings {
   // Genes to fit; 0: the model the dataset's coverage determines, chosen after normalisation
   // (run_settings.hpp). ga.gene_mask is set from it.
   uint16_t gene_mask = ahrs::core::kAllGenes;
+  // > 0: after the GA, refine its result (core/refine.hpp) in at most this many trials; 0: the
+  // GA alone (the paper's method).
+  uint32_t refine_iterations = 0;
 };
 
 struct CalProgress {
@@ -63,9 +71,11 @@ struct CalOutcome {
   // (degenerate_data from the normalisation, invalid_settings, ...).
   ahrs::core::Status status = ahrs::core::Status::ok;
   bool timed_out = false;          // failed: collection did not complete in time
-  ahrs::core::GaResult result{};   // phase done
+  ahrs::core::GaResult result{};   // phase done: the refined result when refined
+  ahrs::core::Genes ga_genes{};    // the GA's genes (= result.genes without refinement)
+  ahrs::core::RefineResult refine{};  // the refinement (iterations 0 when none ran)
   uint16_t gene_mask = ahrs::core::kAllGenes;  // genes fitted (phase running and after)
-  uint64_t elapsed_us = 0;         // device time of the GA phase only (GaRun start to finish)
+  uint64_t elapsed_us = 0;  // device time of the fit only (GaRun start to the refinement's end)
 };
 
 class CalJob {
@@ -85,9 +95,9 @@ class CalJob {
   bool work(uint64_t now_us);
 
   void cancel();
-  bool active() const { return phase_ >= CalPhase::collecting && phase_ <= CalPhase::finishing; }
+  bool active() const { return phase_ >= CalPhase::collecting && phase_ <= CalPhase::refining; }
   bool collecting() const { return phase_ == CalPhase::collecting; }
-  bool fitting() const { return phase_ >= CalPhase::normalising && phase_ <= CalPhase::finishing; }
+  bool fitting() const { return phase_ >= CalPhase::normalising && phase_ <= CalPhase::refining; }
   CalPhase phase() const { return phase_; }
   CalProgress progress(uint64_t now_us) const;
 
@@ -116,6 +126,8 @@ class CalJob {
  private:
   void set_phase(CalPhase p);
   uint32_t slice_generations() const;
+  bool finish_ga(uint64_t now_us);
+  void finish_refinement(uint64_t now_us);
 
   CalPhase phase_ = CalPhase::idle;
   bool phase_changed_ = false;
@@ -124,6 +136,7 @@ class CalJob {
   ahrs::core::Dataset data_{};  // the one dataset buffer: 4096 × 12 B = 48 KB
   ahrs::core::Normalisation norm_{};
   ahrs::core::GaRun ga_{};      // population, subset features, forms: about 17 KB
+  ahrs::core::RefineRun refine_{};  // about 1.3 KB
   CalOutcome outcome_{};
   uint32_t dataset_id_ = 0;
   uint32_t crc_ = 0;

@@ -29,6 +29,14 @@ ahrs::core::GaSettings ga_settings_of(const ahrs::protocol::CalStart& m,
                                       const ahrs::core::Dataset& data,
                                       const ahrs::core::Normalisation& norm);
 
+// The refinement trials of a run: cal_start.refine_iterations for on_device_ga_lm, 0 (the GA
+// alone) for on_device_ga.
+uint32_t refine_iterations_of(const ahrs::protocol::CalStart& m);
+
+// The first field of a cal_start whose method settings the board cannot run, or nullptr:
+// on_device_ga_lm needs 1..kMaxRefineIterations refinement trials, on_device_ga none.
+const void* bad_method_field(const ahrs::protocol::CalStart& m);
+
 // The gene mask a run fits: `requested` (cal_start's), or for 0 the one the coverage of the
 // dataset determines (with the settings' accelerometer term). Sets it in s and returns it.
 uint16_t resolve_gene_mask(ahrs::core::GaSettings& s, uint16_t requested,

@@ -37,6 +37,11 @@ inline constexpr uint32_t kMaxRefineIterations = 100;
 // 45 entries of the lower triangle of the symmetric 9×9 Gauss-Newton matrix, row by row.
 inline constexpr int kTriangle = kGeneCount * (kGeneCount + 1) / 2;
 
+// The default on-device method: the GA with this many generations (the paper's Table 1 otherwise),
+// then at most this many refinement trials. bench/README.md measures it.
+inline constexpr uint32_t kOnboardGenerations = 400;
+inline constexpr uint32_t kOnboardRefineIterations = 20;
+
 struct RefineSettings {
   uint32_t iterations = 12;       // LM trials at most (each one pass over the dataset); >= 1
   float dip_weight = 0.0f;        // λ; 0: F (magnitude only)
