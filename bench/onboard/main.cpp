@@ -196,13 +196,15 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
 
 int main(int argc, char** argv) {
   CLI::App cli{"On-board cost of the GA: the Cortex-M4F image under QEMU (-icount shift=3)"};
-  std::vector<std::string> presets{"paper", "fast", "small"};
+  std::vector<std::string> presets{"paper", "fast", "small", "refined", "refined+accel"};
   uint32_t generations = 0;
   uint32_t rate_hz = 100;
   bool no_verify = false;
   double timeout_s = 1800;
   QemuPaths paths{AHRS_RUN_QEMU, AHRS_FIRMWARE_ELF};
-  cli.add_option("--presets", presets, "presets to run: paper (7500 x 32 x 64), fast, small")
+  cli.add_option("--presets", presets,
+                 "presets to run: paper (7500 x 32 x 64), fast, small, refined (the default "
+                 "on-device method), refined+accel")
       ->delimiter(',');
   cli.add_option("--generations", generations, "override every preset's generation count");
   cli.add_option("--rate", rate_hz, "sensor sample rate of the board during the run, Hz")
@@ -213,7 +215,7 @@ int main(int argc, char** argv) {
   cli.add_option("--run-qemu", paths.run_qemu, "scripts/run-qemu")->check(CLI::ExistingFile);
   CLI11_PARSE(cli, argc, argv);
   for (const auto& p : presets)
-    if (p != "paper" && p != "fast" && p != "small") {
+    if (p != "paper" && p != "fast" && p != "small" && p != "refined" && p != "refined+accel") {
       std::fprintf(stderr, "ahrs-onboard-bench: --presets: unknown preset '%s'\n", p.c_str());
       return 2;
     }
@@ -232,9 +234,9 @@ int main(int argc, char** argv) {
     for (const auto& m : loop.mnemonics) ++count[m];
     for (const auto& [m, n] : count) std::printf(" %s×%d", m.c_str(), n);
     std::printf("\nsample rate during the GA: %u Hz\n\n", rate_hz);
-    std::printf("%-6s %-13s %10s %12s %14s %9s %8s %10s %12s %9s %7s  %s\n", "preset",
-                "gen×pop×sub", "residuals", "GA µs", "instructions", "instr/res", "loop %",
-                "other/gen", "est. cycles", "s@100MHz", "stack", "host replay");
+    std::printf("%-13s %-13s %10s %12s %14s %9s %8s %10s %12s %9s %7s %6s  %s\n", "preset",
+                "gen×pop×sub", "residuals", "fit µs", "instructions", "instr/res", "loop %",
+                "other/gen", "est. cycles", "s@100MHz", "stack", "trials", "host replay");
     for (const Row& r : rows) {
       const double instr = static_cast<double>(r.result.elapsed_us) * kInstructionsPerUs;
       const double res = static_cast<double>(r.residuals);
@@ -244,15 +246,16 @@ int main(int argc, char** argv) {
       char shape[32];
       std::snprintf(shape, sizeof shape, "%u×%u×%u", r.start.generations, r.start.population,
                     r.start.subset);
-      std::printf("%-6s %-13s %10.4g %12llu %14.4g %9.1f %7.1f%% %10.0f %12.4g %9.2f %7u  %s\n",
+      std::printf("%-13s %-13s %10.4g %12llu %14.4g %9.1f %7.1f%% %10.0f %12.4g %9.2f %7u %6u  %s\n",
                   r.preset.c_str(), shape, res, static_cast<unsigned long long>(r.result.elapsed_us),
                   instr, instr / res, 100.0 * in_loop / instr, other / r.start.generations,
-                  cycles, cycles / kClockHz, r.stack, r.verify.c_str());
+                  cycles, cycles / kClockHz, r.stack, static_cast<unsigned>(r.result.refine_trials),
+                  r.verify.c_str());
     }
     std::printf("\ninstructions = GA µs × 125 (exact with -icount shift=3, ±125); loop %% = "
                 "residuals × %zu / instructions; other/gen = the rest (GA bookkeeping, App) per "
                 "generation;\ncycles = residuals × %.0f + other instructions × %.1f; stack = "
-                "high-water mark in bytes; target: paper preset <= 5e8 instructions\n",
+                "high-water mark in bytes; trials = refinement trials (its passes are in \"other\");\ntargets: paper preset <= 5e8 instructions, refined <= 5e7\n",
                 loop.mnemonics.size(), loop.cycles, kOtherCpi);
     for (const Row& r : rows)
       if (r.verify.rfind("DIFFERS", 0) == 0) return 1;

@@ -25,8 +25,17 @@ proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) 
     m.preset = proto::Preset::custom;
     m.population = 16;
     m.subset = 32;
+  } else if (name == "refined" || name == "refined+accel") {
+    m.preset = proto::Preset::custom;
+    m.generations = core::kOnboardGenerations;
+    m.method = proto::CalMethod::on_device_ga_lm;
+    m.refine_iterations = core::kOnboardRefineIterations;
+    if (name == "refined+accel") {
+      m.use_accelerometer = true;
+      m.accel_weight = 64.0f;
+    }
   } else {
-    throw LinkError("unknown preset '" + name + "' (paper, fast, small)");
+    throw LinkError("unknown preset '" + name + "' (paper, fast, small, refined, refined+accel)");
   }
   if (generations > 0) {
     m.generations = generations;
@@ -99,8 +108,11 @@ Replay replay(const Download& d) {
                  ? core::normalise_with_field(*d.data, m.field_ut / d.info.mag_scale, r.norm)
                  : core::normalise_sphere_fit(*d.data, r.norm);
   if (r.status != core::Status::ok) return r;
-  r.status = ahrs::fastga::run_ga(*d.data, r.norm, ahrs::app::ga_settings_of(m, *d.data, r.norm),
-                                  r.result);
+  const core::GaSettings s = ahrs::app::ga_settings_of(m, *d.data, r.norm);
+  r.status = ahrs::fastga::run_ga(*d.data, r.norm, s, r.result);
+  r.refine.genes = r.refine.start_genes = r.result.genes;
+  if (const uint32_t n = ahrs::app::refine_iterations_of(m); n > 0)
+    r.status = core::refine_ga_result(*d.data, s, n, r.status, r.result, r.refine);
   return r;
 }
 
@@ -128,6 +140,13 @@ std::string compare(const proto::CalResult& board, const Replay& host) {
   check("sse", board.sse, host.result.fitness.sse);
   check("rms", board.rms, host.result.fitness.rms);
   check("mean_abs", board.mean_abs, host.result.fitness.mean_abs);
+  for (int i = 0; i < 9; ++i) check(("GA gene " + std::to_string(i)).c_str(), board.ga_genes[i],
+                                    host.refine.start_genes.s[i]);
+  const bool refined = board.method == proto::CalMethod::on_device_ga_lm;
+  check("objective", board.objective, refined ? host.refine.objective : 0.0f);
+  check("ga_objective", board.ga_objective, refined ? host.refine.start_objective : 0.0f);
+  if (out.tellp() == 0 && board.refine_trials != host.refine.iterations)
+    out << "refinement trials: board " << board.refine_trials << ", host " << host.refine.iterations;
   if (out.tellp() == 0 && board.generations != host.result.generations)
     out << "generations: board " << board.generations << ", host " << host.result.generations;
   if (out.tellp() == 0 && board.seed != host.result.seed)

@@ -8,13 +8,16 @@
 
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/refine.hpp"
 #include "board_link.hpp"
 
 namespace onboard {
 
 // cal_start for a preset: "paper" (Table 1 of the paper: 4096 samples, population 32, subset
-// 64, 7500 generations) and "fast" / "small" (fewer generations / a smaller population and
-// subset, same dataset). generations > 0 overrides the preset's count.
+// 64, 7500 generations), "fast" / "small" (fewer generations / a smaller population and
+// subset, same dataset), "refined" (the default on-device method: the GA with fewer generations,
+// then the board's refinement) and "refined+accel" (the same with the accelerometer term,
+// λ = 64). generations > 0 overrides the preset's count.
 proto::CalStart cal_start_preset(const std::string& name, uint32_t generations = 0);
 
 // The GA settings the board runs for a cal_start (the mapping of firmware/app's commands.cpp;
@@ -37,13 +40,16 @@ struct Replay {
   ahrs::core::Status status = ahrs::core::Status::ok;
   ahrs::core::Normalisation norm{};
   ahrs::core::GaResult result{};
+  ahrs::core::RefineResult refine{};  // the refinement (no trial for the GA alone)
 };
 
-// The host replay: the normalisation the board computes (sphere fit, or field_ut) and the GA.
+// The host replay: the normalisation the board computes (sphere fit, or field_ut), the GA and
+// the refinement when the run's method has one.
 Replay replay(const Download& d);
 
 // Empty when the board's result equals the replay bit for bit (genes, centre, scale, sse, rms,
-// mean_abs, generations, seed), else a description of the first difference.
+// mean_abs, generations, seed; the GA's genes, the refinement's objective at both ends and its
+// trials), else a description of the first difference.
 std::string compare(const proto::CalResult& board, const Replay& host);
 
 }  // namespace onboard

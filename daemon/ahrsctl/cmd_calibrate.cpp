@@ -14,7 +14,8 @@ namespace {
 struct CalibrateOptions {
   bool on_device = false, on_host = false;
   std::string method = "ga";
-  std::string preset = "paper";
+  std::optional<std::string> preset;
+  std::optional<uint32_t> refine;
   std::optional<uint64_t> seed;
   std::optional<uint32_t> generations, samples, divider, population, subset, elite, timeout_s;
   std::optional<double> field_ut;
@@ -85,7 +86,11 @@ int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
   ojson p = board_params(g);
   p["mode"] = o.on_host ? "host" : "device";
   if (o.on_host) p["method"] = o.method;
-  p["preset"] = o.preset;
+  if (o.preset) p["preset"] = *o.preset;
+  if (o.refine) {
+    if (o.on_host) throw CtlError(kExitUsage, "calibrate: --refine is for --on-device");
+    p["refine_iterations"] = *o.refine;
+  }
   if (o.seed) p["seed"] = *o.seed;
   if (o.generations) p["generations"] = *o.generations;
   if (o.samples) p["samples"] = *o.samples;
@@ -189,7 +194,13 @@ void add_calibrate_commands(CLI::App& app, Registry& r) {
   c->add_flag("--host", o->on_host, "the host collects, fits and uploads (cal_set)");
   c->add_option("--method", o->method, "host fit: ga, lm or rls")
       ->check(CLI::IsMember({"ga", "lm", "rls"}))->capture_default_str();
-  c->add_option("--preset", o->preset, "GA preset")->check(CLI::IsMember({"paper"}))->capture_default_str();
+  c->add_option("--preset", o->preset,
+                "on the device: refined (default: the GA with 400 generations, then the board's "
+                "Levenberg-Marquardt refinement) or paper (the paper's GA alone, Table 1); "
+                "on the host: paper")
+      ->check(CLI::IsMember({"refined", "paper"}));
+  c->add_option("--refine", o->refine, "on the device, preset refined: refinement trials at most "
+                                       "(default 20)")->check(CLI::Range(1, 100));
   c->add_option("--seed", o->seed, "GA seed (default: random, recorded)");
   c->add_option("--generations", o->generations, "GA generations (paper: 7500)")->check(CLI::Range(1, 10000000));
   c->add_option("--samples", o->samples, "dataset size (default 4096)")->check(CLI::Range(9, 4096));

@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/refine.hpp"
 #include "board.hpp"
 #include "commands.hpp"
 #include "daemon.hpp"
@@ -31,8 +32,10 @@ uint64_t random_seed() {
 }
 
 // The GA settings of the request: the preset, then the options given.
-core::GaSettings ga_request(CommandContext& ctx, uint32_t samples) {
+core::GaSettings ga_request(CommandContext& ctx, uint32_t samples,
+                            uint32_t generations = core::preset_paper().generations) {
   core::GaSettings g = core::preset_paper();
+  g.generations = generations;
   g.seed = ctx.has("seed") ? ctx.get_uint("seed", 1, 0, UINT64_MAX) : random_seed();
   g.generations = static_cast<uint32_t>(ctx.get_uint("generations", g.generations, 1, 10000000));
   g.population = static_cast<uint32_t>(ctx.get_uint("population", g.population, 4, core::kMaxPopulation));
@@ -121,13 +124,17 @@ asio::awaitable<uint32_t> start_run(Board& b, const proto::CalStart& start) {
 asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   ctx.allow({"mode", "preset", "seed", "generations", "samples", "divider", "population",
              "subset", "elite", "timeout_s", "field_ut", "accel_weight", "gene_mask",
-             "min_angle_deg", "coverage_target"});
-  (void)ctx.get_string("preset", "paper", {"paper"});
+             "min_angle_deg", "coverage_target", "refine_iterations"});
+  // refined (default): the GA with fewer generations, then the board's refinement; paper: the
+  // paper's GA alone (Table 1).
+  const std::string preset = ctx.get_string("preset", "refined", {"refined", "paper"});
+  const bool refined = preset == "refined";
   const auto samples =
       static_cast<uint16_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));
-  const core::GaSettings ga = ga_request(ctx, samples);
+  const core::GaSettings ga = ga_request(
+      ctx, samples, refined ? core::kOnboardGenerations : core::preset_paper().generations);
   proto::CalStart start;
-  start.preset = proto::Preset::paper;
+  start.preset = refined ? proto::Preset::custom : proto::Preset::paper;
   start.dataset_size = samples;
   start.sample_divider = static_cast<uint16_t>(ctx.get_uint("divider", 1, 1, 65535));
   start.collect_timeout_s = static_cast<uint16_t>(ctx.get_uint("timeout_s", 0, 0, 65535));
@@ -137,6 +144,14 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   start.gene_mask = static_cast<uint16_t>(ctx.get_uint("gene_mask", proto::kAllGenes, 0, proto::kAllGenes));
   start.min_angle_deg = static_cast<float>(ctx.get_number("min_angle_deg", 0.0, 0.0, 60.0));
   start.coverage_target = static_cast<float>(ctx.get_number("coverage_target", 0.0, 0.0, 1.0));
+  start.method = refined ? proto::CalMethod::on_device_ga_lm : proto::CalMethod::on_device_ga;
+  if (!refined && ctx.has("refine_iterations"))
+    throw CommandError("bad_parameter", "calibrate: refine_iterations is for the refined preset");
+  start.refine_iterations = refined ? static_cast<uint16_t>(ctx.get_uint(
+                                          "refine_iterations", core::kOnboardRefineIterations, 1,
+                                          core::kMaxRefineIterations))
+                                    : 0;
+  const char* const method_name = refined ? "ga+lm" : "ga";
 
   auto b = ctx.online_board(true);
   if (start.use_accelerometer && (b->info().capabilities & proto::capability::accel_term) == 0)
@@ -152,7 +167,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   records.write_json(rec, "run.json", run_json(rec, *b, started, "running", {}));
   records.write_json(rec, "board.json", board_json(*b));
   ojson settings = to_json(start);
-  settings["preset_name"] = "paper";
+  settings["preset_name"] = preset;
   records.write_json(rec, "settings.json", settings);
 
   auto watcher = b->watch_calibration();
@@ -162,7 +177,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   u.dataset_id = id;
   u.boot_id = boot;
   u.seed = static_cast<int64_t>(start.seed);
-  u.method = "ga";
+  u.method = method_name;
   records.update(rec, u);
   ctx.event("started", {{"board", b->id()}, {"run_id", rec.run_id}, {"dataset_id", id},
                         {"seed", start.seed}, {"samples", samples}, {"generations", start.generations}});
@@ -233,7 +248,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
     f.rms = res.rms;
     f.mean_abs = res.mean_abs;
     f.count = res.dataset_count;
-    result_file = result_json("ga", g, n, unit, f, res.dataset_count, res.generations, res.seed,
+    result_file = result_json(method_name, g, n, unit, f, res.dataset_count, res.generations, res.seed,
                               res.elapsed_us * 1e-3,
                               {{"board_result", board_result},
                                {"gene_mask", res.gene_mask},
@@ -241,7 +256,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
                                {"accelerometer_term", start.use_accelerometer}});
     if (!ok) result_file["status"] = enum_name(res.status);
   } else {
-    result_file = {{"method", "ga"}, {"status", enum_name(res.status)}, {"board_result", board_result}};
+    result_file = {{"method", method_name}, {"status", enum_name(res.status)}, {"board_result", board_result}};
   }
   records.write_json(rec, "result.json", result_file);
   RunUpdate fin;

@@ -82,12 +82,13 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
     records.write_json(*rec, "board.json", board_json(*b));
     records.write_json(*rec, "settings.json", to_json(info.settings));
     records.write_text(*rec, "dataset.csv", dataset_csv(data));
-    records.write_json(*rec, "result.json", {{"method", "ga"}, {"board_result", to_json(res)}});
+    const char* method = res.method == proto::CalMethod::on_device_ga_lm ? "ga+lm" : "ga";
+    records.write_json(*rec, "result.json", {{"method", method}, {"board_result", to_json(res)}});
     RunUpdate u;
     u.dataset_id = res.dataset_id;
     u.boot_id = b->info().boot_id;
     u.seed = static_cast<int64_t>(res.seed);
-    u.method = "ga";
+    u.method = method;
     u.status = enum_name(res.status);
     u.finished = true;
     records.update(*rec, u);

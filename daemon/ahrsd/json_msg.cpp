@@ -52,7 +52,11 @@ const char* enum_name(proto::CalPhase v) {
 }
 
 const char* enum_name(proto::CalMethod v) {
-  return v == proto::CalMethod::on_device_ga ? "on_device_ga" : "unknown";
+  switch (v) {
+    case proto::CalMethod::on_device_ga: return "on_device_ga";
+    case proto::CalMethod::on_device_ga_lm: return "on_device_ga_lm";
+  }
+  return "unknown";
 }
 
 const char* enum_name(proto::Preset v) {

@@ -7,6 +7,7 @@
 
 #include "ahrs/core/fitness.hpp"
 #include "ahrs/core/normalise.hpp"
+#include "ahrs/core/refine.hpp"
 #include "ahrs/estimators/estimators.hpp"
 #include "ahrs/fastga/fastga.hpp"
 #include "ahrs/hostcal/dataset.hpp"
@@ -80,6 +81,8 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
   const auto t0 = std::chrono::steady_clock::now();
   const core::Status ns = board_normalisation(data, info.settings, norm);
   core::GaResult host{};
+  core::RefineResult refined{};
+  const uint32_t refine_iterations = app::refine_iterations_of(info.settings);
   core::Status gs = ns;
   // The genes fitted: cal_start's mask, or (0) the one the coverage determines, chosen by the
   // board's own code on the same dataset and normalisation.
@@ -87,6 +90,10 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
   if (ns == core::Status::ok) {
     host_mask = app::resolve_gene_mask(settings, info.settings.gene_mask, data, norm);
     gs = fastga::run_ga(data, norm, settings, host);
+    refined.genes = host.genes;
+    // The on-device method "GA, then refinement": the board's refinement, the same code.
+    if (refine_iterations > 0)
+      gs = core::refine_ga_result(data, settings, refine_iterations, gs, host, refined);
   }
   out["replay"] = {{"status", core::status_text(gs)},
                    {"evaluator", fastga::path_name(settings)},
@@ -125,12 +132,39 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
     identical = false;
     differences.push_back("gene_mask");
   }
+  // The refinement: the GA's genes before it, its objective at both ends, the trials made.
+  ojson refinement = ojson::object();
+  {
+    ojson ga_genes = ojson::array();
+    for (int i = 0; i < core::kGeneCount; ++i) {
+      const std::string name = std::string("ga_") + kGeneNames[i];
+      ga_genes.push_back(compare(name.c_str(), board.ga_genes[i],
+                                 refine_iterations > 0 ? refined.start_genes.s[i] : host.genes.s[i],
+                                 identical, differences));
+    }
+    const bool on = refine_iterations > 0;
+    refinement["method"] = on ? "on_device_ga_lm" : "on_device_ga";
+    refinement["ga_genes"] = ga_genes;
+    refinement["objective"] = compare("objective", board.objective, on ? refined.objective : 0.0f,
+                                      identical, differences);
+    refinement["ga_objective"] =
+        compare("ga_objective", board.ga_objective, on ? refined.start_objective : 0.0f, identical,
+                differences);
+    refinement["trials"] = {{"board", board.refine_trials}, {"host", refined.iterations}};
+    refinement["accepted"] = refined.accepted;
+    if (board.refine_trials != refined.iterations ||
+        board.method != info.settings.method) {
+      identical = false;
+      differences.push_back("refinement");
+    }
+  }
   v.identical = identical;
   out["identical"] = identical;
   out["differences"] = differences;
   out["genes"] = genes;
   out["normalisation"] = normalisation;
   out["fitness"] = fitness;
+  out["refinement"] = refinement;
   out["generations"] = {{"board", board.generations}, {"host", host.generations}};
   out["seed"] = {{"board", board.seed}, {"host", host.seed}};
   out["gene_mask"] = {{"board", board.gene_mask}, {"host", host_mask}};
