@@ -57,7 +57,7 @@ proto::CalResult board_run(const core::Dataset& d, const proto::CalStart& start)
   core::GaResult res{};
   EXPECT_EQ(ga->finish(res), core::Status::ok);
   proto::CalResult r;
-  for (int i = 0; i < 9; ++i) r.genes[i] = res.genes.s[i];
+  for (int i = 0; i < 9; ++i) r.genes[i] = r.ga_genes[i] = res.genes.s[i];  // the GA alone
   for (int i = 0; i < 3; ++i) r.centre[i] = res.norm.centre[i];
   r.scale = res.norm.scale;
   r.sse = res.fitness.sse;
