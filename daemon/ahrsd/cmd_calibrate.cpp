@@ -7,6 +7,7 @@
 #include <variant>
 
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/refine.hpp"
 #include "board.hpp"
 #include "commands.hpp"
 #include "daemon.hpp"
@@ -33,8 +34,10 @@ uint64_t random_seed() {
 }
 
 // The GA settings of the request: the preset, then the options given.
-core::GaSettings ga_request(CommandContext& ctx, uint32_t samples) {
+core::GaSettings ga_request(CommandContext& ctx, uint32_t samples,
+                            uint32_t generations = core::preset_paper().generations) {
   core::GaSettings g = core::preset_paper();
+  g.generations = generations;
   g.seed = ctx.has("seed") ? ctx.get_uint("seed", 1, 0, UINT64_MAX) : random_seed();
   g.generations = static_cast<uint32_t>(ctx.get_uint("generations", g.generations, 1, 10000000));
   g.population = static_cast<uint32_t>(ctx.get_uint("population", g.population, 4, core::kMaxPopulation));
@@ -187,13 +190,20 @@ std::string device_failure(const Board& b, const proto::CalResult& res) {
   return why;
 }
 
+// The name runs and results give an on-device method: ga+lm (the GA, then the board's
+// refinement) or ga (the paper's GA alone).
+const char* device_method_name(const proto::CalStart& start) {
+  return start.method == proto::CalMethod::on_device_ga_lm ? "ga+lm" : "ga";
+}
+
 // The result file of an on-device run: the board's result, in the units of the sensor too.
 ojson device_result_file(const Board& b, const proto::CalResult& res, const proto::CalStart& start) {
   ojson board_result = to_json(res);
   board_result["quality_reasons_names"] = quality_reason_names(res.quality_reasons);
   if (res.quality_reasons != 0) board_result["quality_reasons_text"] = reasons_sentence(res.quality_reasons);
   if (!(res.scale > 0.0f))
-    return ojson{{"method", "ga"}, {"status", enum_name(res.status)}, {"board_result", board_result}};
+    return ojson{{"method", device_method_name(start)}, {"status", enum_name(res.status)},
+                 {"board_result", board_result}};
   core::Genes g{};
   for (int i = 0; i < 9; ++i) g.s[i] = res.genes[i];
   const core::Normalisation n{{res.centre[0], res.centre[1], res.centre[2]}, res.scale};
@@ -202,7 +212,7 @@ ojson device_result_file(const Board& b, const proto::CalResult& res, const prot
   f.rms = res.rms;
   f.mean_abs = res.mean_abs;
   f.count = res.dataset_count;
-  ojson out = result_json("ga", g, n, b.info().mag_scale, f, res.dataset_count, res.generations,
+  ojson out = result_json(device_method_name(start), g, n, b.info().mag_scale, f, res.dataset_count, res.generations,
                           res.seed, res.elapsed_us * 1e-3,
                           {{"board_result", board_result},
                            {"gene_mask", res.gene_mask},
@@ -223,7 +233,7 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
   u.dataset_id = id;
   u.boot_id = boot;
   u.seed = static_cast<int64_t>(start.seed);
-  u.method = "ga";
+  u.method = device_method_name(start);
   records.update(rec, u);
   ctx.event("started", {{"board", b.id()}, {"run_id", rec.run_id}, {"dataset_id", id},
                         {"seed", start.seed}, {"samples", start.dataset_size},
@@ -266,13 +276,17 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
 asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   ctx.allow({"mode", "preset", "seed", "generations", "samples", "divider", "population",
              "subset", "elite", "timeout_s", "field_ut", "accel_weight", "gene_mask",
-             "min_angle_deg", "coverage_target", "detach"});
-  (void)ctx.get_string("preset", "paper", {"paper"});
+             "min_angle_deg", "coverage_target", "detach", "refine_iterations"});
+  // refined (default): the GA with fewer generations, then the board's refinement; paper: the
+  // paper's GA alone (Table 1).
+  const std::string preset = ctx.get_string("preset", "refined", {"refined", "paper"});
+  const bool refined = preset == "refined";
   const auto samples =
       static_cast<uint16_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));
-  const core::GaSettings ga = ga_request(ctx, samples);
+  const core::GaSettings ga = ga_request(
+      ctx, samples, refined ? core::kOnboardGenerations : core::preset_paper().generations);
   proto::CalStart start;
-  start.preset = proto::Preset::paper;
+  start.preset = refined ? proto::Preset::custom : proto::Preset::paper;
   start.dataset_size = samples;
   start.sample_divider = static_cast<uint16_t>(ctx.get_uint("divider", 1, 1, 65535));
   start.collect_timeout_s = static_cast<uint16_t>(ctx.get_uint("timeout_s", 0, 0, 65535));
@@ -282,6 +296,13 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   start.gene_mask = static_cast<uint16_t>(ctx.get_uint("gene_mask", proto::kAllGenes, 0, proto::kAllGenes));
   start.min_angle_deg = static_cast<float>(ctx.get_number("min_angle_deg", 0.0, 0.0, 60.0));
   start.coverage_target = static_cast<float>(ctx.get_number("coverage_target", 0.0, 0.0, 1.0));
+  start.method = refined ? proto::CalMethod::on_device_ga_lm : proto::CalMethod::on_device_ga;
+  if (!refined && ctx.has("refine_iterations"))
+    throw CommandError("bad_parameter", "calibrate: refine_iterations is for the refined preset");
+  start.refine_iterations = refined ? static_cast<uint16_t>(ctx.get_uint(
+                                          "refine_iterations", core::kOnboardRefineIterations, 1,
+                                          core::kMaxRefineIterations))
+                                    : 0;
 
   auto b = ctx.online_board(true);
   if (start.use_accelerometer && (b->info().capabilities & proto::capability::accel_term) == 0)
@@ -297,7 +318,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   log.write("running");
   records.write_json(rec, "board.json", board_json(*b));
   ojson settings = to_json(start);
-  settings["preset_name"] = "paper";
+  settings["preset_name"] = preset;
   records.write_json(rec, "settings.json", settings);
   spdlog::info("board {}: calibrate on the device, run {} (seed {}, {} samples, {} generations{})",
                b->id(), rec.run_id, start.seed, samples, start.generations, detach ? ", detached" : "");
