@@ -451,4 +451,68 @@ TEST(EmuOptions, BuildThePhysicsAndRefuseBadValues) {
   EXPECT_NE(err.find("hangup needs --link"), std::string::npos) << err;
 }
 
+
+// A truth file fed back with --distortion simulates the same board: same K, bias and field
+// strength, whatever preset supplies the rest; a bad file is refused with one line naming it and
+// the field.
+TEST(EmuOptions, DistortionFileRoundTripsTheTruthFile) {
+  const fs::path dir = temp_dir("distortion");
+  const emu::BoardIdentity id{"EMU0001", 100, 1.0};
+  emu::EmuOptions rouv;
+  ASSERT_EQ(parse({"--preset", "rouv", "--field", "47.5"}, rouv), -1);
+  const auto truth = emu::truth_json(rouv.physics, 1, id);
+  const std::string path = (dir / "truth.json").string();
+  emu::write_atomic(path, truth.dump(2));
+
+  emu::EmuOptions fed;
+  ASSERT_EQ(parse({"--preset", "paper", "--distortion", path}, fed), -1);
+  const auto again = emu::truth_json(fed.physics, 1, id);
+  EXPECT_EQ(again["distortion"], truth["distortion"]);
+  EXPECT_EQ(again["field"]["strength"], 47.5);
+  EXPECT_STREQ(fed.physics.preset, "paper");  // the rest (noise, sensor) is the preset's
+
+  // The distortion object alone; --field overrides scale but keeps K and bias (µT).
+  const std::string bare = (dir / "bare.json").string();
+  emu::write_atomic(bare, truth["distortion"].dump());
+  emu::EmuOptions other;
+  ASSERT_EQ(parse({"--distortion", bare, "--field", "30"}, other), -1);
+  const auto o2 = emu::truth_json(other.physics, 1, id);
+  EXPECT_EQ(o2["distortion"]["K"], truth["distortion"]["K"]);
+  EXPECT_EQ(o2["distortion"]["bias"], truth["distortion"]["bias"]);
+  EXPECT_EQ(o2["distortion"]["scale"], 30.0);
+
+  struct Bad {
+    std::string text, field;
+  };
+  const std::vector<Bad> bad = {
+      {"{not json", "not JSON"},
+      {"[1,2]", "not a JSON object"},
+      {R"({"K":[[0,0,0],[0,0,0],[0,0,0]],"bias":[1,2,3]})", "distortion.scale: missing"},
+      {R"({"K":[[0,0.1,0],[0,0,0],[0,0,0]],"bias":[1,2,3],"scale":50})", "distortion.K[0][1]"},
+      {R"({"K":[[0,0,0],[0,-1.5,0],[0,0,0]],"bias":[1,2,3],"scale":50})", "distortion.K[1][1]"},
+      {R"({"K":[[0,0,0],[0,0,0]],"bias":[1,2,3],"scale":50})", "distortion.K: not a 3x3"},
+      {R"({"K":[[0,0,0],[0,0,0],[0,0,0]],"bias":[1,2],"scale":50})", "distortion.bias"},
+      {R"({"K":[[0,0,0],[0,0,0],[0,0,0]],"bias":[1,"x",3],"scale":50})", "distortion.bias[1]"},
+      {R"({"distortion":{"K":[[0,0,0],[0,0,0],[0,0,0]],"bias":[1,2,3],"scale":-5}})",
+       "distortion.scale"},
+  };
+  for (std::size_t n = 0; n < bad.size(); ++n) {
+    const std::string f = (dir / ("bad" + std::to_string(n) + ".json")).string();
+    emu::write_atomic(f, bad[n].text);
+    testing::internal::CaptureStderr();
+    emu::EmuOptions o;
+    EXPECT_EQ(parse({"--distortion", f}, o), 2) << bad[n].text;
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find("--distortion " + f + ": "), std::string::npos) << err;
+    EXPECT_NE(err.find(bad[n].field), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+  testing::internal::CaptureStderr();
+  emu::EmuOptions o;
+  EXPECT_EQ(parse({"--distortion", (dir / "missing.json").string()}, o), 2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("missing.json: cannot open"), std::string::npos) << err;
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -6,7 +6,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 
 # The hardware layer, as a library so tests/emu can test its parts without a pty client.
 add_library(ahrs_emu_hal STATIC faults.cpp pty.cpp link_uart.cpp nv_file.cpp speed_clock.cpp
-                                truth_file.cpp options.cpp nmea_out.cpp)
+                                truth_file.cpp options.cpp nmea_out.cpp
+                                distortion_file.cpp)
 target_include_directories(ahrs_emu_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ahrs_emu_hal PUBLIC ahrs_physics ahrs_core nlohmann_json::nlohmann_json
                                           CLI11::CLI11 PRIVATE Eigen3::Eigen)

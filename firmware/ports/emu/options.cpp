@@ -1,5 +1,7 @@
 #include "options.hpp"
 
+#include "distortion_file.hpp"
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <stdexcept>
@@ -41,13 +43,17 @@ int parse_options(int argc, char** argv, EmuOptions& o) {
   cli.add_option("--nv", o.nv, "non-volatile memory file (created erased if missing)");
   cli.add_option("--truth", o.truth, "write the truth JSON (distortion, correction, field, "
                                      "attitude model) to FILE");
+  cli.add_option("--distortion", o.distortion,
+                 "take the soft and hard iron from FILE: the distortion object (K, bias in uT, "
+                 "scale) of a --truth file, or the whole truth file; scale sets the field "
+                 "strength unless --field does");
   cli.add_option("--fault", o.fault,
                  "inject faults, e.g. flip=0.001,drop=0.001,garbage=0.001,delay=0.001:50ms,"
                  "hangup=30s,power-loss-store=1,wrong-result");
   cli.add_option("--rate", o.rate_hz, "sensor sample rate at boot in Hz")
       ->check(CLI::Range(1u, 1000u))
       ->capture_default_str();
-  cli.add_option("--field", o.field_ut, "earth field strength in uT")
+  CLI::Option* field_opt = cli.add_option("--field", o.field_ut, "earth field strength in uT")
       ->check(CLI::Range(1.0f, 1000.0f))
       ->capture_default_str();
   cli.add_option("--inclination", o.inclination_deg, "field inclination (dip) in degrees")
@@ -73,9 +79,19 @@ int parse_options(int argc, char** argv, EmuOptions& o) {
     return usage_error(e.what());
   }
   if (o.serial.empty() || o.serial.size() > 24) return usage_error("--serial: 1 to 24 characters");
+  DistortionFile dist;
+  if (!o.distortion.empty()) {
+    try {
+      dist = read_distortion_file(o.distortion);
+    } catch (const std::invalid_argument& ex) {
+      return usage_error(ex.what());
+    }
+    if (field_opt->count() == 0) o.field_ut = dist.scale_ut;
+  }
   const ahrs::physics::EarthField field{o.field_ut, o.inclination_deg, o.declination_deg};
   ahrs::physics::ConfigError e = physics_preset(o.preset.c_str(), field, o.physics);
   if (e == ahrs::physics::ConfigError::ok) {
+    if (!o.distortion.empty()) o.physics.distortion = dist.distortion;
     o.physics.manoeuvre.envelope_deg = o.envelope_deg;
     o.physics.mount_yaw_deg = o.mount_yaw_deg;
     e = validate(o.physics);

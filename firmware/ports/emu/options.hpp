@@ -18,6 +18,7 @@ struct EmuOptions {
   double speed = 1.0;
   std::string nv;             // NV file; empty: in memory
   std::string truth;          // truth JSON; empty: none
+  std::string distortion;     // distortion JSON (distortion_file.hpp); empty: the preset's
   std::string fault;          // fault spec; empty: none
   uint32_t rate_hz = 100;
   float field_ut = 50.0f;
