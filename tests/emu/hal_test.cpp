@@ -515,4 +515,27 @@ TEST(EmuOptions, DistortionFileRoundTripsTheTruthFile) {
   fs::remove_all(dir);
 }
 
+// --location simulates WMM2025's field there: NOAA's test point at 80° N 0° E, 2025.0.
+TEST(EmuOptions, LocationSimulatesTheWorldMagneticModelsField) {
+  emu::EmuOptions o;
+  ASSERT_EQ(parse({"--location", "80,0", "--date", "2025.0"}, o), -1);
+  EXPECT_NEAR(o.physics.field.strength_ut, 55.1785f, 1e-4f);
+  EXPECT_NEAR(o.physics.field.inclination_deg, 83.21f, 0.005f);
+  EXPECT_NEAR(o.physics.field.declination_deg, 1.28f, 0.005f);
+  EXPECT_NEAR(o.declination_deg, 1.28f, 0.005f);  // the NMEA compass's true heading too
+  emu::EmuOptions h;
+  ASSERT_EQ(parse({"--location", "-80,240,100000", "--date", "2025.0"}, h), -1);
+  EXPECT_NEAR(h.physics.field.strength_ut, 52.035f, 1e-4f);
+
+  testing::internal::CaptureStderr();
+  emu::EmuOptions bad;
+  EXPECT_EQ(parse({"--location", "80,0", "--field", "50"}, bad), 2);
+  EXPECT_EQ(parse({"--location", "80"}, bad), 2);
+  EXPECT_EQ(parse({"--location", "80,0", "--date", "2031-01-01"}, bad), 2);
+  EXPECT_EQ(parse({"--date", "2026.0"}, bad), 2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("expected LAT,LON[,HEIGHT]"), std::string::npos) << err;
+  EXPECT_NE(err.find("outside WMM-2025's validity"), std::string::npos) << err;
+}
+
 }  // namespace

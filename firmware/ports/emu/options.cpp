@@ -1,5 +1,6 @@
 #include "options.hpp"
 
+#include "ahrs/wmm/wmm.hpp"
 #include "distortion_file.hpp"
 
 #include <CLI/CLI.hpp>
@@ -56,12 +57,20 @@ int parse_options(int argc, char** argv, EmuOptions& o) {
   CLI::Option* field_opt = cli.add_option("--field", o.field_ut, "earth field strength in uT")
       ->check(CLI::Range(1.0f, 1000.0f))
       ->capture_default_str();
-  cli.add_option("--inclination", o.inclination_deg, "field inclination (dip) in degrees")
+  CLI::Option* incl_opt = cli.add_option("--inclination", o.inclination_deg, "field inclination (dip) in degrees")
       ->check(CLI::Range(-90.0f, 90.0f))
       ->capture_default_str();
-  cli.add_option("--declination", o.declination_deg, "magnetic declination in degrees, east +")
+  CLI::Option* decl_opt = cli.add_option("--declination", o.declination_deg, "magnetic declination in degrees, east +")
       ->check(CLI::Range(-180.0f, 180.0f))
       ->capture_default_str();
+  CLI::Option* loc_opt = cli.add_option(
+      "--location", o.location,
+      "LAT,LON[,HEIGHT]: simulate the World Magnetic Model's field there (strength, inclination, "
+      "declination; degrees, metres above the WGS-84 ellipsoid)");
+  loc_opt->excludes(field_opt)->excludes(incl_opt)->excludes(decl_opt);
+  cli.add_option("--date", o.date, "date of the --location field: YYYY-MM-DD or a decimal year "
+                                   "(default: today)")
+      ->needs(loc_opt);
   cli.add_option("--nmea-link", o.nmea_link,
                  "also simulate a reference compass on the mount: NMEA 0183 on a second pty, "
                  "PATH a symlink to it");
@@ -87,6 +96,17 @@ int parse_options(int argc, char** argv, EmuOptions& o) {
       return usage_error(ex.what());
     }
     if (field_opt->count() == 0) o.field_ut = dist.scale_ut;
+  }
+  if (!o.location.empty()) {
+    try {
+      const ahrs::wmm::Field f = ahrs::wmm::Model::wmm2025().at(
+          ahrs::wmm::parse_location(o.location), ahrs::wmm::parse_date(o.date));
+      o.field_ut = static_cast<float>(f.f_nt / 1000.0);
+      o.inclination_deg = static_cast<float>(f.inclination_deg);
+      o.declination_deg = static_cast<float>(f.declination_deg);
+    } catch (const ahrs::wmm::Error& ex) {
+      return usage_error(std::string("--location: ") + ex.what());
+    }
   }
   const ahrs::physics::EarthField field{o.field_ut, o.inclination_deg, o.declination_deg};
   ahrs::physics::ConfigError e = physics_preset(o.preset.c_str(), field, o.physics);

@@ -24,6 +24,9 @@ struct EmuOptions {
   float field_ut = 50.0f;
   float inclination_deg = 70.0f;
   float declination_deg = 0.0f;
+  // --location LAT,LON[,HEIGHT] and --date: the field is WMM2025's there (daemon/wmm).
+  std::string location;
+  std::string date;
   std::string nmea_link;        // reference compass pty; empty: none
   std::string nmea_sentence = "HDM";
   double nmea_rate_hz = 10.0;
