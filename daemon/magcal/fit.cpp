@@ -12,6 +12,7 @@
 #include "ahrs/hostcal/error.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "commands.hpp"
+#include "location.hpp"
 #include "quality_report.hpp"
 
 namespace ahrs::magcal {
@@ -100,6 +101,7 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
       ->check(CLI::Range(0.01f, 90.0f))
       ->capture_default_str();
   c->add_option("--out", o.out, "write the JSON result here (atomically) instead of stdout");
+  add_location_options(c, o);
   c->add_option("FILE", o.file, "CSV recording, or - for standard input")->required();
   return c;
 }
@@ -108,6 +110,7 @@ void run_fit(const FitOptions& o) {
   const Method* method = find_method(o.method);
   if (method == nullptr)
     throw UsageError("fit: unknown method '" + o.method + "' (known: " + method_names() + ")");
+  const std::optional<LocationField> place = location_field(o);
   const hostcal::Recording rec = hostcal::read_csv(o.file);
   // 48 KB: on the heap, not the stack.
   auto data = std::make_unique<core::Dataset>();
@@ -177,6 +180,7 @@ void run_fit(const FitOptions& o) {
     rep.extra["accel_term"] = "not used: the reduced model fixes the vertical genes the dip needs";
   nlohmann::ordered_json result = hostcal::fit_result_json(rep);
   null_uncalibrated(result, mask);
+  if (place) result["location"] = check_location(*place, o, report, *data, mask);
   const std::string text = result.dump(2) + "\n";
   if (!o.out.empty()) {
     hostcal::write_file_atomic(o.out, text);

@@ -59,6 +59,14 @@ struct FitOptions {
   float residual_max = 0.05f;
   float dip_spread_max_deg = 2.0f;  // the dip-spread gate (the board's 2°)
   std::string out;  // result file, written atomically; empty: standard output
+  // --location (location.hpp): WMM's declination in the result and its field as a gate.
+  std::string location;                 // LAT,LON[,HEIGHT]; empty: none
+  std::string date;                     // empty: today
+  std::string input_unit = "uT";        // the CSV's magnetometer unit, for the strength check
+  // The measured strength includes the soft iron's gain (the rouv preset's is +22%); WMM's own
+  // error (about 150 nT, 0.2° in inclination) and local anomalies fit well inside both.
+  float wmm_field_tolerance_pct = 30.0f;
+  float wmm_dip_tolerance_deg = 3.0f;
 };
 
 struct MethodInput {

@@ -6,3 +6,9 @@ ahrs_test(magcal_test
   LIBS ahrs_magcal ahrs_hostcal ahrs_core)
 target_compile_definitions(magcal_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
 add_dependencies(magcal_test magcal)
+
+# magcal fit --location: the World Magnetic Model's declination and plausibility gate.
+find_package(nlohmann_json REQUIRED)
+ahrs_test(magcal_location_test SOURCES location_test.cpp LIBS ahrs_wmm nlohmann_json::nlohmann_json)
+target_compile_definitions(magcal_location_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
+add_dependencies(magcal_location_test magcal)

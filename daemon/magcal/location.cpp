@@ -1,0 +1,148 @@
+#include "location.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "ahrs/core/fitness.hpp"
+#include "commands.hpp"
+
+namespace ahrs::magcal {
+namespace {
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+
+// nT per input unit; 0 for "none" (the strength is then not checked).
+double nt_per_unit(const std::string& unit) {
+  if (unit == "uT") return 1000.0;
+  if (unit == "nT") return 1.0;
+  if (unit == "G") return 1e5;
+  if (unit == "mG") return 100.0;
+  return 0.0;
+}
+
+nlohmann::json not_checked(const std::string& why) { return {{"checked", false}, {"why", why}}; }
+
+// The mean dip the accelerometer sees with the fitted correction: asin of the mean of ĝ·X̂
+// (the core's dip cosine), over the samples whose |a| is within the tolerance of 1 g.
+std::optional<double> accelerometer_dip(const hostcal::FitReport& rep, const core::Dataset& data,
+                                        float tolerance) {
+  if (data.acc_scale <= 0.0f) return std::nullopt;
+  core::Genes g{};
+  for (int i = 0; i < core::kGeneCount; ++i) g.s[i] = static_cast<float>(rep.genes[i]);
+  const core::FitnessSummary f = core::dataset_fitness(g, data, rep.norm, 0.0f, tolerance);
+  if (f.dip_count == 0) return std::nullopt;
+  return std::asin(std::fmax(-1.0, std::fmin(1.0, double(f.dip_mean)))) * kDeg;
+}
+
+}  // namespace
+
+void add_location_options(CLI::App* c, FitOptions& o) {
+  CLI::Option* loc = c->add_option(
+      "--location", o.location,
+      "LAT,LON[,HEIGHT] where the recording was made (degrees, metres above WGS-84): the "
+      "World Magnetic Model's declination goes into the result (true heading = magnetic + "
+      "declination_deg) and its field strength and inclination gate the result");
+  c->add_option("--date", o.date, "date of the recording for --location: YYYY-MM-DD or a "
+                                  "decimal year (default: today; WMM2025: 2025.0 to 2030.0)")
+      ->needs(loc);
+  c->add_option("--input-unit", o.input_unit,
+                "unit of the CSV's mx, my, mz for the --location field-strength check; none: "
+                "not checked (raw counts)")
+      ->check(CLI::IsMember({"uT", "nT", "G", "mG", "none"}))
+      ->capture_default_str();
+  c->add_option("--wmm-field-tolerance", o.wmm_field_tolerance_pct,
+                "--location: the fitted field strength within this many percent of WMM's")
+      ->check(CLI::Range(0.1f, 100.0f))
+      ->capture_default_str();
+  c->add_option("--wmm-dip-tolerance", o.wmm_dip_tolerance_deg,
+                "--location: the accelerometer's dip within this many degrees of WMM's "
+                "inclination")
+      ->check(CLI::Range(0.01f, 90.0f))
+      ->capture_default_str();
+}
+
+std::optional<LocationField> location_field(const FitOptions& o) {
+  if (o.location.empty()) return std::nullopt;
+  try {
+    LocationField lf;
+    lf.where = wmm::parse_location(o.location);
+    lf.year = wmm::parse_date(o.date);
+    lf.field = wmm::Model::wmm2025().at(lf.where, lf.year);
+    return lf;
+  } catch (const wmm::Error& e) {
+    throw UsageError(std::string("fit: --location: ") + e.what());
+  }
+}
+
+nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
+                              const hostcal::FitReport& rep, const core::Dataset& data,
+                              uint16_t mask) {
+  const wmm::Field& f = lf.field;
+  const bool full = mask == core::kAllGenes;
+  std::string refused;
+  nlohmann::json field_check, dip_check;
+  const double per_unit = nt_per_unit(o.input_unit);
+  if (!full) {
+    field_check = not_checked("the reduced model's scale is not the field strength");
+  } else if (per_unit == 0.0) {
+    field_check = not_checked("--input-unit none");
+  } else {
+    // The field the sensor measures: the mean radius of the fitted ellipsoid, the normalisation
+    // scale over det(I - K)^(1/3) (K lower-triangular, in normalised units). A calibration
+    // cannot tell a gain error from the earth field's strength (the soft iron absorbs either),
+    // so this is the earth field seen through the sensor's gain and the vehicle's soft iron:
+    // wrong units, a wrong gain or a magnetised place show here.
+    const double det = (1.0 - rep.genes[3]) * (1.0 - rep.genes[5]) * (1.0 - rep.genes[8]);
+    const double fitted =
+        static_cast<double>(rep.norm.scale) * rep.unit * per_unit / std::cbrt(det);
+    const double off = 100.0 * (fitted / f.f_nt - 1.0);
+    const bool ok = std::fabs(off) <= o.wmm_field_tolerance_pct;
+    field_check = {{"checked", true}, {"measured_nt", fitted}, {"expected_nt", f.f_nt},
+                   {"difference_pct", off}, {"tolerance_pct", o.wmm_field_tolerance_pct},
+                   {"ok", ok}};
+    if (!ok)
+      refused = fmt::format("the measured field {:.0f} nT is {:+.1f}% from WMM's {:.0f} nT "
+                            "(tolerance {:g}%)",
+                            fitted, off, f.f_nt, o.wmm_field_tolerance_pct);
+  }
+  const std::optional<double> dip = accelerometer_dip(rep, data, o.accel_tolerance);
+  if (!full) {
+    dip_check = not_checked("the reduced model leaves the vertical axis uncalibrated");
+  } else if (!dip) {
+    dip_check = not_checked("no accelerometer reading within 1 g");
+  } else {
+    const double off = *dip - f.inclination_deg;
+    const bool ok = std::fabs(off) <= o.wmm_dip_tolerance_deg;
+    dip_check = {{"checked", true}, {"accelerometer_deg", *dip},
+                 {"expected_deg", f.inclination_deg}, {"difference_deg", off},
+                 {"tolerance_deg", o.wmm_dip_tolerance_deg}, {"ok", ok}};
+    if (!ok)
+      refused += (refused.empty() ? "" : "; ") +
+                 fmt::format("the accelerometer's dip {:.2f}° is {:+.2f}° from WMM's inclination "
+                             "{:.2f}° (tolerance {:g}°)",
+                             *dip, off, f.inclination_deg, o.wmm_dip_tolerance_deg);
+  }
+  if (!refused.empty())
+    throw GateFailed(fmt::format("{}: plausibility against {} at {}: {}", rep.method,
+                                 wmm::Model::wmm2025().name(), o.location, refused),
+                     // The nearest of the core's gates, for the exit code and messages only.
+                     field_check.value("ok", true) ? core::Gate::dip_spread
+                                                   : core::Gate::field_radius);
+  return {{"model", wmm::Model::wmm2025().name()},
+          {"latitude_deg", lf.where.lat_deg},
+          {"longitude_deg", lf.where.lon_deg},
+          {"height_m", lf.where.height_km * 1000.0},
+          {"date", lf.year},
+          {"declination_deg", f.declination_deg},
+          {"true_heading", "magnetic heading + declination_deg"},
+          {"inclination_deg", f.inclination_deg},
+          {"field_nt", f.f_nt},
+          {"north_nt", f.x_nt},
+          {"east_nt", f.y_nt},
+          {"down_nt", f.z_nt},
+          {"field_check", field_check},
+          {"dip_check", dip_check}};
+}
+
+}  // namespace ahrs::magcal

@@ -1,0 +1,40 @@
+// magcal fit --location: the World Magnetic Model (daemon/wmm) at the recording's place and date
+// gives the declination (true heading = magnetic heading + declination) and a plausibility gate:
+// the fitted field strength against WMM's F and the dip seen by the accelerometer against WMM's
+// inclination, each within a tolerance.
+#pragma once
+#include <cstdint>
+#include <optional>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "ahrs/core/dataset.hpp"
+#include "ahrs/core/normalise.hpp"
+#include "ahrs/hostcal/result.hpp"
+#include "ahrs/wmm/wmm.hpp"
+#include "methods.hpp"
+
+namespace ahrs::magcal {
+
+// --location, --date, --input-unit, --wmm-field-tolerance, --wmm-dip-tolerance.
+void add_location_options(CLI::App* c, FitOptions& o);
+
+struct LocationField {
+  wmm::Location where;
+  double year = 0.0;
+  wmm::Field field;
+};
+
+// WMM's field at --location and --date; nullopt without --location. Throws UsageError naming
+// the option (bad form, date outside the model's validity).
+std::optional<LocationField> location_field(const FitOptions& o);
+
+// The "location" object of the result: the model's field and declination, and the two checks
+// (each with its figures, or "not checked" and why). Throws GateFailed (exit 4, nothing written)
+// when a check is outside its tolerance.
+nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
+                              const hostcal::FitReport& rep, const core::Dataset& data,
+                              uint16_t mask);
+
+}  // namespace ahrs::magcal

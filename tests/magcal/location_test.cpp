@@ -1,0 +1,100 @@
+// magcal fit --location through the real binary: a vehicle recording simulated with WMM2025's
+// field at a place gets that place's declination in its result and passes the plausibility gate
+// there; the same recording claimed at another place, or in the wrong unit, is refused (exit 4,
+// nothing on stdout); a date outside the model's validity is a usage error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ahrs/wmm/wmm.hpp"
+#include "run_magcal.hpp"
+
+namespace {
+
+using magcal_test::run_magcal;
+using magcal_test::scratch;
+
+const ahrs::wmm::Field& here() {
+  static const ahrs::wmm::Field f = ahrs::wmm::Model::wmm2025().at({52.0, 0.0, 0.0}, 2026.0);
+  return f;
+}
+
+// The paper's distortion (K = 0.2·I: the sensor measures 1.2× the field) on a vehicle within
+// ±30°, in the given unit per nT.
+std::string recording(const std::string& name, double per_nt) {
+  const std::string path = (scratch() / name).string();
+  const auto r = run_magcal({"simulate", "--preset", "paper", "--envelope", "30", "--seed", "3",
+                             "--field-scale", std::to_string(here().f_nt * per_nt), "--unit", "uT",
+                             "--inclination", std::to_string(here().inclination_deg), "--out",
+                             path});
+  EXPECT_EQ(r.code, 0) << r.err;
+  return path;
+}
+
+TEST(MagcalLocation, DeclinationInTheResultAndThePlausibilityGatePasses) {
+  const std::string csv = recording("here.csv", 1e-3);
+  const auto r = run_magcal({"fit", "--method", "lm", "--location", "52,0", "--date", "2026.0", csv});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& l = j.at("location");
+  EXPECT_EQ(l.at("model"), "WMM-2025");
+  EXPECT_DOUBLE_EQ(l.at("declination_deg").get<double>(), here().declination_deg);
+  EXPECT_DOUBLE_EQ(l.at("inclination_deg").get<double>(), here().inclination_deg);
+  const auto& dip = l.at("dip_check");
+  EXPECT_TRUE(dip.at("ok").get<bool>());
+  EXPECT_LT(std::fabs(dip.at("difference_deg").get<double>()), 1.0) << dip;
+  const auto& field = l.at("field_check");
+  EXPECT_TRUE(field.at("ok").get<bool>());
+  EXPECT_NEAR(field.at("measured_nt").get<double>() / here().f_nt, 1.2, 0.02) << field;
+
+  // The strength check off for raw counts; the dip still checked.
+  const auto n = run_magcal({"fit", "--method", "lm", "--location", "52,0", "--date", "2026.0",
+                             "--input-unit", "none", csv});
+  ASSERT_EQ(n.code, 0) << n.err;
+  const auto ln = nlohmann::json::parse(n.out).at("location");
+  EXPECT_FALSE(ln.at("field_check").at("checked").get<bool>());
+  EXPECT_TRUE(ln.at("dip_check").at("checked").get<bool>());
+}
+
+TEST(MagcalLocation, AnotherPlaceOrUnitIsRefused) {
+  const std::string csv = recording("here2.csv", 1e-3);
+  // On the equator at 120° E the inclination is about -15° and the field 41 uT.
+  const auto r = run_magcal({"fit", "--method", "lm", "--location", "0,120", "--date", "2026.0", csv});
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("plausibility against WMM-2025 at 0,120"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("inclination"), std::string::npos) << r.err;
+  // The tolerance is the user's: wide enough, it passes.
+  EXPECT_EQ(run_magcal({"fit", "--method", "lm", "--location", "0,120", "--date", "2026.0",
+                        "--wmm-dip-tolerance", "90", "--wmm-field-tolerance", "100", csv})
+                .code,
+            0);
+
+  // A recording in nT read as uT: a thousand times the field.
+  const std::string nt = recording("nt.csv", 1.0);
+  const auto u = run_magcal({"fit", "--method", "lm", "--location", "52,0", "--date", "2026.0", nt});
+  EXPECT_EQ(u.code, 4) << u.err;
+  EXPECT_NE(u.err.find("the measured field"), std::string::npos) << u.err;
+  EXPECT_EQ(u.err.find("inclination"), std::string::npos) << u.err;
+  EXPECT_EQ(run_magcal({"fit", "--method", "lm", "--location", "52,0", "--date", "2026.0",
+                        "--input-unit", "nT", nt})
+                .code,
+            0);
+}
+
+TEST(MagcalLocation, BadLocationOrDateIsAUsageError) {
+  const std::string csv = recording("here3.csv", 1e-3);
+  const auto d = run_magcal({"fit", "--location", "52,0", "--date", "2031-06-01", csv});
+  EXPECT_EQ(d.code, 2);
+  EXPECT_NE(d.err.find("--location: date 2031.41"), std::string::npos) << d.err;
+  EXPECT_NE(d.err.find("outside WMM-2025's validity 2025 to 2030"), std::string::npos) << d.err;
+  const auto l = run_magcal({"fit", "--location", "52", csv});
+  EXPECT_EQ(l.code, 2);
+  EXPECT_NE(l.err.find("expected LAT,LON[,HEIGHT]"), std::string::npos) << l.err;
+  EXPECT_EQ(run_magcal({"fit", "--date", "2026.0", csv}).code, 2);  // --date needs --location
+}
+
+}  // namespace
