@@ -6,5 +6,5 @@ endif()
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_executable(ahrsctl main.cpp client.cpp progress.cpp cmd_board.cpp cmd_stream.cpp
-                       cmd_calibrate.cpp cmd_swing.cpp)
-target_link_libraries(ahrsctl PRIVATE ahrs_link ahrs_swing CLI11::CLI11 nlohmann_json::nlohmann_json)
+                       cmd_calibrate.cpp cmd_swing.cpp location.cpp)
+target_link_libraries(ahrsctl PRIVATE ahrs_link ahrs_swing ahrs_wmm CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "location.hpp"
 #include "progress.hpp"
 
 namespace ahrs::ahrsctl {
@@ -21,6 +22,7 @@ struct CalibrateOptions {
   // Issue 9: the accelerometer term, the fitted genes, sample acceptance, coverage target.
   std::optional<double> accel_weight, min_angle_deg, coverage_target;
   std::optional<std::string> gene_mask;
+  LocationOptions place;
 };
 
 // --genes: all, auto (chosen by coverage), yaw (the reduced yaw-only model) or a mask (0x1ff).
@@ -82,6 +84,7 @@ void print_result(const ojson& r) {
 int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
   if (o.on_device == o.on_host)
     throw CtlError(kExitUsage, "calibrate: give exactly one of --on-device and --host");
+  location_declination(o.place);  // a bad --location fails before the board is busy
   ojson p = board_params(g);
   p["mode"] = o.on_host ? "host" : "device";
   if (o.on_host) p["method"] = o.method;
@@ -120,6 +123,7 @@ int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
   view.finish();
   if (g.json) print_json(r);
   else print_result(r);
+  check_calibration(r, o.place);
   return 0;
 }
 
@@ -214,6 +218,7 @@ void add_calibrate_commands(CLI::App& app, Registry& r) {
   c->add_option("--coverage", o->coverage_target,
                 "on the device: stop collecting once this share of the sphere of field directions "
                 "is covered (0..1)")->check(CLI::Range(0.0, 1.0));
+  add_location_options(c, o->place, true);
   r.push_back({c, [o](const Globals& g) { return cmd_calibrate(g, *o); }});
   r.push_back({app.add_subcommand("verify", "replay the board's last on-device run on the host and "
                                             "compare genes, normalisation and fitness bit for bit "

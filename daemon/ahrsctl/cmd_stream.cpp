@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "location.hpp"
 
 namespace ahrs::ahrsctl {
 namespace {
@@ -122,6 +123,7 @@ struct HeadingOptions {
   uint32_t divider = 10;
   bool true_north = false;
   double declination = 0;
+  LocationOptions place;  // --location: the declination from the World Magnetic Model
 };
 
 int cmd_heading(const Globals& g, const HeadingOptions& o) {
@@ -129,9 +131,10 @@ int cmd_heading(const Globals& g, const HeadingOptions& o) {
   ojson p = board_params(g);
   p["count"] = o.count;
   p["divider"] = o.divider;
-  if (o.true_north) {
+  const std::optional<double> wmm_declination = location_declination(o.place);
+  if (o.true_north || wmm_declination) {
     p["reference"] = "true";
-    p["declination"] = o.declination;
+    p["declination"] = wmm_declination ? *wmm_declination : o.declination;
   }
   ojson samples = ojson::array();
   if (!g.json) std::printf("%10s %8s %7s %8s %7s %s\n", "t_s", "heading", "pitch", "roll", "rate", "cal");
@@ -184,7 +187,9 @@ void add_stream_commands(CLI::App& app, Registry& r) {
   h->add_option("--divider", ho->divider, "one heading per this many sensor samples")
       ->check(CLI::Range(1, 65535))->capture_default_str();
   h->add_flag("--true", ho->true_north, "true heading (magnetic + --declination)");
-  h->add_option("--declination", ho->declination, "degrees, east positive")->check(CLI::Range(-180.0, 180.0));
+  CLI::Option* decl = h->add_option("--declination", ho->declination, "degrees, east positive")->check(CLI::Range(-180.0, 180.0));
+  add_location_options(h, ho->place, false);
+  h->get_option("--location")->excludes(decl);
   r.push_back({h, [ho](const Globals& g) { return cmd_heading(g, *ho); }});
 }
 

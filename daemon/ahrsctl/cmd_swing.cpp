@@ -9,6 +9,7 @@
 
 #include "ahrs/swing/swing.hpp"
 #include "commands.hpp"
+#include "location.hpp"
 
 namespace ahrs::ahrsctl {
 namespace {
@@ -19,6 +20,7 @@ struct SwingOptions {
   uint64_t average = 100;
   std::string limits = "rms=1,max=3";
   std::optional<double> declination;
+  LocationOptions place;  // --location: the declination from the World Magnetic Model
   std::string nmea;
   std::string out;
   bool manual = false;
@@ -75,6 +77,7 @@ int cmd_swing(const Globals& g, const SwingOptions& o) {
   p["average"] = o.average;
   p["limits"] = {{"rms", limits.rms}, {"max", limits.max}};
   if (o.declination) p["declination"] = *o.declination;
+  if (const auto d = location_declination(o.place)) p["declination"] = *d;
   // The daemon runs elsewhere: paths relative to here mean nothing to it.
   if (!o.nmea.empty()) p["nmea"] = std::filesystem::absolute(o.nmea).string();
   if (!o.out.empty()) p["out"] = std::filesystem::absolute(o.out).lexically_normal().string();
@@ -135,9 +138,11 @@ void add_swing_commands(CLI::App& app, Registry& r) {
   c->add_option("--average", o->average, "headings averaged (circular mean) per entry")
       ->check(CLI::Range(1, 100000))->capture_default_str();
   c->add_option("--limits", o->limits, "pass limits in degrees")->capture_default_str();
-  c->add_option("--declination", o->declination,
+  CLI::Option* decl = c->add_option("--declination", o->declination,
                 "degrees, east positive: turns a true-heading (HDT) reference into magnetic")
       ->check(CLI::Range(-180.0, 180.0));
+  add_location_options(c, o->place, false);
+  c->get_option("--location")->excludes(decl);
   c->add_option("--nmea", o->nmea, "serial port of a reference compass speaking NMEA 0183 (HDG, HDM, HDT)");
   c->add_option("--out", o->out, "write swing.csv and swing.json into this directory");
   c->add_flag("--manual", o->manual,

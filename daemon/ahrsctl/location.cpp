@@ -1,0 +1,69 @@
+#include "location.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "ahrs/wmm/wmm.hpp"
+
+namespace ahrs::ahrsctl {
+namespace {
+
+wmm::Field field_at(const LocationOptions& o) {
+  try {
+    return wmm::Model::wmm2025().at(wmm::parse_location(o.location), wmm::parse_date(o.date));
+  } catch (const wmm::Error& e) {
+    throw CtlError(kExitUsage, std::string("--location: ") + e.what());
+  }
+}
+
+}  // namespace
+
+void add_location_options(CLI::App* c, LocationOptions& o, bool gate) {
+  CLI::Option* loc = c->add_option(
+      "--location", o.location,
+      "LAT,LON[,HEIGHT]: the World Magnetic Model's declination there (degrees, metres above "
+      "WGS-84)" + std::string(gate ? "; checks the result's field strength against the model's"
+                                   : " for true heading"));
+  c->add_option("--date", o.date, "date for --location: YYYY-MM-DD or a decimal year (default "
+                                  "today)")
+      ->needs(loc);
+  if (gate)
+    c->add_option("--wmm-field-tolerance", o.field_tolerance_pct,
+                  "--location: the measured field within this many percent of the model's")
+        ->check(CLI::Range(0.1, 100.0))
+        ->capture_default_str();
+}
+
+std::optional<double> location_declination(const LocationOptions& o) {
+  if (o.location.empty()) return std::nullopt;
+  return field_at(o).declination_deg;
+}
+
+void check_calibration(const ojson& result, const LocationOptions& o) {
+  if (o.location.empty()) return;
+  const wmm::Field f = field_at(o);
+  const ojson& res = result.at("result");
+  const ojson& g = res.at("solution");  // normalised genes: k00, k11, k22 at 3, 5, 8
+  if (res.value("gene_mask", 0x1ffu) != 0x1ffu) {
+    std::fprintf(stderr, "location: field strength not checked: the reduced model's scale is "
+                         "not the field's\n");
+    return;
+  }
+  const double det = (1.0 - g[3].get<double>()) * (1.0 - g[5].get<double>()) *
+                     (1.0 - g[8].get<double>());
+  const double measured_nt = res.at("normalisation").at("scale").get<double>() * 1000.0 /
+                             std::cbrt(det);
+  const double off = 100.0 * (measured_nt / f.f_nt - 1.0);
+  const bool ok = std::fabs(off) <= o.field_tolerance_pct;
+  std::fprintf(stderr, "location: measured field %.0f nT, %s's %.0f nT there (%+.1f %%, "
+                       "tolerance %g %%): %s; declination %+.2f deg, inclination %.2f deg\n",
+               measured_nt, wmm::Model::wmm2025().name().c_str(), f.f_nt, off,
+               o.field_tolerance_pct, ok ? "plausible" : "NOT plausible", f.declination_deg,
+               f.inclination_deg);
+  if (!ok)
+    throw CtlError(kExitFailed,
+                   "calibrate: the measured field is not plausible at " + o.location +
+                       ": check the place, the date and for iron nearby; do not store");
+}
+
+}  // namespace ahrs::ahrsctl
