@@ -29,6 +29,7 @@
 #include "ahrs/core/ga.hpp"
 #include "ahrs/fastga/fastga.hpp"
 #include "ahrs/hostcal/error.hpp"
+#include "ahrs/estimators/yaw_vertical.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -59,6 +60,9 @@ struct Options {
 // The yaw-only manoeuvre: level with a wobble of at most this much in pitch and roll (a real
 // hull is never exactly level, and an exactly planar dataset has no sphere fit at all).
 constexpr double kYawWobbleDeg = 2.0;
+// A yaw-only calibration is also scored at pitch and roll up to this (a hull in a seaway): the
+// vertical axis, which level data leave uncalibrated, enters the heading there.
+constexpr double kYawScoreTiltDeg = 3.0;
 
 // GaSettings::gene_mask arrives with the lead's core change; until then ga-reduced is skipped.
 template <class S>
@@ -132,6 +136,7 @@ Outcome run_lm(const bench::Scenario& sc, double lambda, uint16_t mask, NoiseAwa
 struct Row {
   int ok = 0, runs = 0;
   double rms_sum = 0, rms_worst = 0, max_worst = 0, field_rms_sum = 0, level_sum = 0;
+  double tilt_sum = 0, tilt_worst = 0;  // yaw-only: at ±kYawScoreTiltDeg
   std::string first_error;
   // --gene-stats: per successful fit, its scenario (index into the kept ones), genes - truth,
   // and the method's own standard errors when it reports them.
@@ -292,6 +297,8 @@ int main(int argc, char** argv) {
       }
       names.push_back("lm-reduced");
       names.push_back("lm-reduced+accel");
+      // The vertical axis from the dip, the inclination known (the World Magnetic Model's).
+      names.push_back("lm-reduced+vert");
     }
     if (!opt.methods.empty())
       std::erase_if(names, [&](const std::string& m) {
@@ -335,6 +342,16 @@ int main(int argc, char** argv) {
           o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, true, true, opt.nc_sigma_scale});
         if (m == "lm-reduced") o = run_lm(sc, 0.0, est::kYawGenes);
         if (m == "lm-reduced+accel") o = run_lm(sc, opt.lambda, est::kYawGenes);
+        if (m == "lm-reduced+vert") {
+          o = run_lm(sc, 0.0, est::kYawGenes);
+          if (o.ok) {
+            const est::YawVerticalFit v = est::fit_yaw_vertical(
+                sc.normalised, sc.gravity, o.genes, sc.settings.inclination_deg);
+            o.ok = v.error.empty();
+            o.error = v.error;
+            o.genes = v.genes;
+          }
+        }
         Row& r = rows[m];
         ++r.runs;
         if (!o.ok) {
@@ -348,6 +365,11 @@ int main(int argc, char** argv) {
         r.level_sum += h.level_rms_deg;
         r.max_worst = std::max(r.max_worst, h.max_deg);
         r.field_rms_sum += field_rms(sc, o.genes);
+        if (yaw) {
+          const double t = bench::heading_error_at_tilt(sc, o.genes, kYawScoreTiltDeg).rms_deg;
+          r.tilt_sum += t;
+          r.tilt_worst = std::max(r.tilt_worst, t);
+        }
         if (opt.gene_stats) {
           const Genes9 truth = bench::true_genes(sc);
           Genes9 err{};
@@ -374,6 +396,17 @@ int main(int argc, char** argv) {
                   m.c_str(), okn.c_str(), r.rms_sum / r.ok, r.rms_worst, r.max_worst,
                   r.level_sum / r.ok, r.field_rms_sum / r.ok);
       if (r.ok < r.runs) std::printf("%-9s %-16s first failure: %s\n", "", "", r.first_error.c_str());
+    }
+    if (yaw) {
+      std::printf("yaw-only scored at pitch and roll in {-%g, -%g, 0, %g, %g}°, every 5° of "
+                  "heading:\n",
+                  kYawScoreTiltDeg, kYawScoreTiltDeg / 2, kYawScoreTiltDeg / 2, kYawScoreTiltDeg);
+      for (const std::string& m : names) {
+        const Row& r = rows[m];
+        if (r.ok > 0)
+          std::printf("%s %-16s %7d %9.3f° %9.3f°  (RMS mean, RMS worst)\n", label.c_str(),
+                      m.c_str(), r.ok, r.tilt_sum / r.ok, r.tilt_worst);
+      }
     }
     if (opt.gene_stats)
       for (const std::string& m : names) print_gene_stats(label, m, rows[m], kept, yaw);

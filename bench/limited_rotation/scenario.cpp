@@ -66,9 +66,12 @@ est::Genes9 true_genes(const Scenario& sc) {
   return g;
 }
 
-HeadingError heading_error(const Scenario& sc, const est::Genes9& genes, bool level_only) {
+namespace {
+
+HeadingError heading_grid(const Scenario& sc, const est::Genes9& genes, double e_deg,
+                          bool level_only) {
   constexpr double kRad = std::numbers::pi / 180.0;
-  const double e = std::min(sc.settings.envelope_deg, 60.0) * kRad;
+  const double e = e_deg * kRad;
   const double tilts[5] = {-e, -e / 2, 0.0, e / 2, e};
   HeadingError out;
   double sq = 0, level_sq = 0;
@@ -98,6 +101,16 @@ HeadingError heading_error(const Scenario& sc, const est::Genes9& genes, bool le
   out.rms_deg = std::sqrt(sq / count);
   out.level_rms_deg = std::sqrt(level_sq / level_count);
   return out;
+}
+
+}  // namespace
+
+HeadingError heading_error(const Scenario& sc, const est::Genes9& genes, bool level_only) {
+  return heading_grid(sc, genes, std::min(sc.settings.envelope_deg, 60.0), level_only);
+}
+
+HeadingError heading_error_at_tilt(const Scenario& sc, const est::Genes9& genes, double tilt_deg) {
+  return heading_grid(sc, genes, tilt_deg, false);
 }
 
 }  // namespace ahrs::bench

@@ -52,4 +52,8 @@ struct HeadingError {
 // (beyond 60° the heading itself is ill-conditioned); level only when `level_only`.
 HeadingError heading_error(const Scenario& sc, const est::Genes9& genes, bool level_only);
 
+// The same grid with e = tilt_deg whatever the scenario's envelope: a yaw-only calibration
+// scored at the small tilts a hull really has (an independent set of attitudes).
+HeadingError heading_error_at_tilt(const Scenario& sc, const est::Genes9& genes, double tilt_deg);
+
 }  // namespace ahrs::bench

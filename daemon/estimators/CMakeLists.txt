@@ -3,6 +3,6 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(ahrs_estimators STATIC
-  src/common.cpp src/rls.cpp src/ellipsoid.cpp src/lm.cpp src/lm_noise.cpp)
+  src/common.cpp src/rls.cpp src/ellipsoid.cpp src/lm.cpp src/lm_noise.cpp src/yaw_vertical.cpp)
 target_include_directories(ahrs_estimators PUBLIC include PRIVATE src)
 target_link_libraries(ahrs_estimators PUBLIC nlohmann_json::nlohmann_json ahrs_core PRIVATE Eigen3::Eigen)

@@ -10,3 +10,5 @@ if(TARGET magcal)
   target_compile_definitions(estimators_magcal_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
   add_dependencies(estimators_magcal_test magcal)
 endif()
+# The vertical axis of a yaw-only vehicle from the dip and a known inclination.
+ahrs_test(estimators_yaw_vertical_test SOURCES yaw_vertical_test.cpp LIBS ahrs_estimators)

@@ -1,0 +1,80 @@
+#include "ahrs/estimators/yaw_vertical.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace ahrs::est {
+namespace {
+
+constexpr int kFitted[3] = {2, 6, 7};  // Δx2, k20, k21
+constexpr int kMaxIterations = 50;
+
+// Residual of one sample and its derivatives by the three fitted genes. X_z = -k20 n_x - k21 n_y
+// + (1 - k22) n_z - Δx2, so ∂X/∂Δx2 = -e_z, ∂X/∂k20 = -n_x e_z, ∂X/∂k21 = -n_y e_z.
+double residual(const Genes9& g, const Vec3d& n, const Vec3d& grav, double sin_i,
+                Eigen::Vector3d& d) {
+  const Vec3d x = correct(g, n);
+  const double len = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+  const double dot = x[0] * grav[0] + x[1] * grav[1] + x[2] * grav[2];
+  const double c = dot / len;
+  // ∂c/∂X_z = g_z/|X| - dot·X_z/|X|³
+  const double dc_dz = grav[2] / len - dot * x[2] / (len * len * len);
+  d = Eigen::Vector3d(-1.0, -n[0], -n[1]) * dc_dz;
+  return c - sin_i;
+}
+
+}  // namespace
+
+YawVerticalFit fit_yaw_vertical(std::span<const Vec3d> normalised, std::span<const Vec3d> gravity,
+                                const Genes9& horizontal, double inclination_deg) {
+  YawVerticalFit out;
+  out.genes = horizontal;
+  if (gravity.size() != normalised.size()) {
+    out.error = "one gravity direction per sample needed";
+    return out;
+  }
+  if (!(std::fabs(inclination_deg) < 89.0)) {
+    out.error = "the inclination must be within +-89 degrees";
+    return out;
+  }
+  const double sin_i = std::sin(inclination_deg * 3.14159265358979323846 / 180.0);
+  for (int j : kFitted) out.genes[j] = 0.0;
+  out.genes[8] = 0.0;
+  for (const Vec3d& g : gravity)
+    if (g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0) ++out.samples;
+  if (out.samples < 9) {
+    out.error = "fewer than 9 samples with an accelerometer reading near 1 g";
+    return out;
+  }
+  double sse = 0.0;
+  for (int it = 0; it < kMaxIterations; ++it) {
+    Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
+    sse = 0.0;
+    for (std::size_t i = 0; i < normalised.size(); ++i) {
+      const Vec3d& g = gravity[i];
+      if (g[0] == 0.0 && g[1] == 0.0 && g[2] == 0.0) continue;
+      Eigen::Vector3d d;
+      const double r = residual(out.genes, normalised[i], g, sin_i, d);
+      jtj += d * d.transpose();
+      jtr += d * r;
+      sse += r * r;
+    }
+    // A small damping keeps k20, k21 defined when the headings do not cover the circle.
+    jtj.diagonal().array() += 1e-9 * (1.0 + jtj.diagonal().array());
+    const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
+    for (int k = 0; k < 3; ++k) out.genes[kFitted[k]] += step(k);
+    out.iterations = it + 1;
+    if (!step.allFinite()) {
+      out.error = "the vertical fit diverged";
+      return out;
+    }
+    if (step.norm() < 1e-12) break;
+  }
+  // The dip's rms misfit, in degrees (c = sin dip, so δdip ≈ δc / cos I).
+  out.dip_rms_deg = std::sqrt(sse / out.samples) / std::cos(std::asin(sin_i)) * 180.0 /
+                    3.14159265358979323846;
+  return out;
+}
+
+}  // namespace ahrs::est
