@@ -178,9 +178,12 @@ void run_fit(const FitOptions& o) {
   hostcal::FitReport rep = report;
   if (accel && reduced)
     rep.extra["accel_term"] = "not used: the reduced model fixes the vertical genes the dip needs";
+  // A yaw-only vehicle at a known place: the vertical axis from the dip (location.hpp).
+  const uint16_t calibrated = place && reduced ? fit_vertical(*place, normalised, gravity, rep, mask)
+                                               : mask;
   nlohmann::ordered_json result = hostcal::fit_result_json(rep);
-  null_uncalibrated(result, mask);
-  if (place) result["location"] = check_location(*place, o, report, *data, mask);
+  null_uncalibrated(result, calibrated);
+  if (place) result["location"] = check_location(*place, o, rep, *data, mask);
   const std::string text = result.dump(2) + "\n";
   if (!o.out.empty()) {
     hostcal::write_file_atomic(o.out, text);

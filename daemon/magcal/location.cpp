@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "ahrs/core/fitness.hpp"
+#include "ahrs/estimators/yaw_vertical.hpp"
 #include "commands.hpp"
 
 namespace ahrs::magcal {
@@ -107,7 +108,9 @@ nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
                             fitted, off, f.f_nt, o.wmm_field_tolerance_pct);
   }
   const std::optional<double> dip = accelerometer_dip(rep, data, o.accel_tolerance);
-  if (!full) {
+  if (rep.extra.contains("vertical")) {
+    dip_check = not_checked("the vertical axis was fitted to this inclination");
+  } else if (!full) {
     dip_check = not_checked("the reduced model leaves the vertical axis uncalibrated");
   } else if (!dip) {
     dip_check = not_checked("no accelerometer reading within 1 g");
@@ -143,6 +146,27 @@ nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
           {"down_nt", f.z_nt},
           {"field_check", field_check},
           {"dip_check", dip_check}};
+}
+
+uint16_t fit_vertical(const LocationField& lf, std::span<const hostcal::Vec3d> normalised,
+                      std::span<const hostcal::Vec3d> gravity, hostcal::FitReport& rep,
+                      uint16_t mask) {
+  if (gravity.empty()) return mask;
+  const est::YawVerticalFit v =
+      est::fit_yaw_vertical(normalised, gravity, rep.genes, lf.field.inclination_deg);
+  if (!v.error.empty())
+    throw CalibrationFailed(rep.method + ": vertical axis from WMM's inclination: " + v.error);
+  rep.genes = v.genes;
+  rep.extra["model"] = "yaw+vertical";
+  rep.extra["fixed"] = nlohmann::json::array();
+  rep.extra["vertical"] = {
+      {"from", "the dip at " + wmm::Model::wmm2025().name() + "'s inclination"},
+      {"inclination_deg", lf.field.inclination_deg},
+      {"dip_rms_deg", v.dip_rms_deg},
+      {"samples", v.samples},
+      {"iterations", v.iterations},
+      {"k22", "0: on level data the vertical scale and dx2 are one unknown"}};
+  return core::kAllGenes;
 }
 
 }  // namespace ahrs::magcal

@@ -5,6 +5,7 @@
 #pragma once
 #include <cstdint>
 #include <optional>
+#include <span>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -36,5 +37,14 @@ std::optional<LocationField> location_field(const FitOptions& o);
 nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
                               const hostcal::FitReport& rep, const core::Dataset& data,
                               uint16_t mask);
+
+// A yaw-only fit with --location and the accelerometer: the vertical hard iron and the vertical
+// axis's pick-up (dx2, k20, k21; k22 stays 0) from the dip at WMM's inclination
+// (est::fit_yaw_vertical), written into rep (genes, "model": "yaw+vertical", "vertical"). Returns
+// the genes now calibrated (mask plus those, and k22 as a deliberate 0), or mask unchanged when
+// there is no gravity. Throws CalibrationFailed when the vertical fit fails.
+uint16_t fit_vertical(const LocationField& lf, std::span<const hostcal::Vec3d> normalised,
+                      std::span<const hostcal::Vec3d> gravity, hostcal::FitReport& rep,
+                      uint16_t mask);
 
 }  // namespace ahrs::magcal

@@ -97,4 +97,33 @@ TEST(MagcalLocation, BadLocationOrDateIsAUsageError) {
   EXPECT_EQ(run_magcal({"fit", "--date", "2026.0", csv}).code, 2);  // --date needs --location
 }
 
+// A vehicle that can only yaw: with --location the vertical axis comes from the dip at WMM's
+// inclination, so its hard iron is calibrated (the paper's is the same on every axis) instead of
+// reported as null.
+TEST(MagcalLocation, YawOnlyGetsItsVerticalAxisFromTheInclination) {
+  const std::string path = (scratch() / "yaw.csv").string();
+  ASSERT_EQ(run_magcal({"simulate", "--preset", "paper", "--envelope", "2", "--seed", "4",
+                        "--field-scale", std::to_string(here().f_nt * 1e-3), "--unit", "uT",
+                        "--inclination", std::to_string(here().inclination_deg), "--out", path})
+                .code,
+            0);
+  const std::vector<std::string> fit{"fit", "--method", "lm", "--model", "yaw",
+                                     "--residual-max", "0.1"};
+  auto with = fit;
+  with.insert(with.end(), {"--location", "52,0", "--date", "2026.0", path});
+  auto without = fit;
+  without.push_back(path);
+  const auto r = run_magcal(with);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("model"), "yaw+vertical");
+  EXPECT_LT(j.at("vertical").at("dip_rms_deg").get<double>(), 2.0);
+  const auto& b = j.at("bias");
+  ASSERT_TRUE(b[2].is_number());
+  EXPECT_NEAR(b[2].get<double>(), b[0].get<double>(), 0.02) << b;
+  const auto plain = run_magcal(without);
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_TRUE(nlohmann::json::parse(plain.out).at("bias")[2].is_null());
+}
+
 }  // namespace
