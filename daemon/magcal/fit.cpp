@@ -12,6 +12,7 @@
 #include "ahrs/hostcal/error.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "commands.hpp"
+#include "location.hpp"
 #include "quality_report.hpp"
 
 namespace ahrs::magcal {
@@ -107,6 +108,7 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
       ->check(CLI::Range(0.0f, 10.0f))
       ->capture_default_str();
   c->add_option("--out", o.out, "write the JSON result here (atomically) instead of stdout");
+  add_location_options(c, o);
   c->add_option("FILE", o.file, "CSV recording, or - for standard input")->required();
   return c;
 }
@@ -115,6 +117,7 @@ void run_fit(const FitOptions& o) {
   const Method* method = find_method(o.method);
   if (method == nullptr)
     throw UsageError("fit: unknown method '" + o.method + "' (known: " + method_names() + ")");
+  const std::optional<LocationField> place = location_field(o);
   const hostcal::Recording rec = hostcal::read_csv(o.file);
   // 48 KB: on the heap, not the stack.
   auto data = std::make_unique<core::Dataset>();
@@ -199,8 +202,12 @@ void run_fit(const FitOptions& o) {
   if (accel && reduced)
     rep.extra["accel_term"] = "not used: the reduced model fixes the vertical genes the dip needs";
   if (!rec.mag_unit.empty()) rep.extra["input_unit"] = rec.mag_unit;  // from the preamble
+  // A yaw-only vehicle at a known place: the vertical axis from the dip (location.hpp).
+  const uint16_t calibrated = place && reduced ? fit_vertical(*place, normalised, gravity, rep, mask)
+                                               : mask;
   nlohmann::ordered_json result = hostcal::fit_result_json(rep);
-  null_uncalibrated(result, mask);
+  null_uncalibrated(result, calibrated);
+  if (place) result["location"] = check_location(*place, o, rep, *data, mask);
   const std::string text = result.dump(2) + "\n";
   if (!o.out.empty()) {
     hostcal::write_file_atomic(o.out, text);

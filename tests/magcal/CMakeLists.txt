@@ -20,3 +20,9 @@ if(TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu)
     AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
   add_dependencies(magcal_roundtrip_test magcal ahrs-emu ahrsd ahrsctl)
 endif()
+
+# magcal fit --location: the World Magnetic Model's declination and plausibility gate.
+find_package(nlohmann_json REQUIRED)
+ahrs_test(magcal_location_test SOURCES location_test.cpp LIBS ahrs_wmm nlohmann_json::nlohmann_json)
+target_compile_definitions(magcal_location_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
+add_dependencies(magcal_location_test magcal)

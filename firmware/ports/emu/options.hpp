@@ -18,11 +18,15 @@ struct EmuOptions {
   double speed = 1.0;
   std::string nv;             // NV file; empty: in memory
   std::string truth;          // truth JSON; empty: none
+  std::string distortion;     // distortion JSON (distortion_file.hpp); empty: the preset's
   std::string fault;          // fault spec; empty: none
   uint32_t rate_hz = 100;
   float field_ut = 50.0f;
   float inclination_deg = 70.0f;
   float declination_deg = 0.0f;
+  // --location LAT,LON[,HEIGHT] and --date: the field is WMM2025's there (daemon/wmm).
+  std::string location;
+  std::string date;
   std::string nmea_link;        // reference compass pty; empty: none
   std::string nmea_sentence = "HDM";
   double nmea_rate_hz = 10.0;
