@@ -4,7 +4,8 @@
 #   fastga      the host's fast, bit-identical GA (vector evaluators)
 #   swing       compass swing: circular statistics, deviation coefficients, NMEA 0183
 #   link        the board link (sessions, retries) shared by ahrsd and its tests
-foreach(dir hostcal estimators fastga swing link magcal ahrsd ahrsctl)
+#   export      the calibration as ArduPilot and PX4 parameter files and a C header
+foreach(dir hostcal estimators fastga swing link export magcal ahrsd ahrsctl)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

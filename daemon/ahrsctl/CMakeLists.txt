@@ -6,5 +6,6 @@ endif()
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_executable(ahrsctl main.cpp client.cpp progress.cpp cmd_board.cpp cmd_stream.cpp
-                       cmd_calibrate.cpp cmd_swing.cpp)
+                       cmd_calibrate.cpp cmd_swing.cpp cmd_export.cpp)
 target_link_libraries(ahrsctl PRIVATE ahrs_link ahrs_swing CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(ahrsctl PRIVATE ahrs_export)  # calibration --format

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "ahrs/link/ports.hpp"
+#include "cmd_export.hpp"
 #include "commands.hpp"
 
 namespace ahrs::ahrsctl {
@@ -154,9 +155,10 @@ int cmd_ping(const Globals& g) {
   return 0;
 }
 
-int cmd_calibration(const Globals& g) {
+int cmd_calibration(const Globals& g, const ExportOptions& e) {
   Client c(g.socket);
   const ojson r = c.call("calibration", board_params(g));
+  if (write_export(e, r)) return 0;
   if (g.json) {
     print_json(r);
     return 0;
@@ -263,8 +265,9 @@ void add_board_commands(CLI::App& app, Registry& r) {
   r.push_back({app.add_subcommand("info", "what the board is: firmware, sensors, calibration"),
                cmd_info});
   r.push_back({app.add_subcommand("ping", "round trip to the board"), cmd_ping});
-  r.push_back({app.add_subcommand("calibration", "the active calibration and both NV slots"),
-               cmd_calibration});
+  CLI::App* cal = app.add_subcommand("calibration", "the active calibration and both NV slots");
+  auto exporting = add_export_options(cal);
+  r.push_back({cal, [exporting](const Globals& g) { return cmd_calibration(g, *exporting); }});
   auto store = std::make_shared<SlotOptions>();
   CLI::App* s = app.add_subcommand("store", "write the active calibration to non-volatile memory");
   s->add_option("--slot", store->slot, "0, 1 or auto (the slot not holding the newest copy)")

@@ -100,6 +100,7 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
       ->check(CLI::Range(0.01f, 90.0f))
       ->capture_default_str();
   c->add_option("--out", o.out, "write the JSON result here (atomically) instead of stdout");
+  add_export_options(c, o.exporting);
   c->add_option("FILE", o.file, "CSV recording, or - for standard input")->required();
   return c;
 }
@@ -177,7 +178,7 @@ void run_fit(const FitOptions& o) {
     rep.extra["accel_term"] = "not used: the reduced model fixes the vertical genes the dip needs";
   nlohmann::ordered_json result = hostcal::fit_result_json(rep);
   null_uncalibrated(result, mask);
-  const std::string text = result.dump(2) + "\n";
+  const std::string text = fit_output(o.exporting, result, o.file);
   if (!o.out.empty()) {
     hostcal::write_file_atomic(o.out, text);
   } else {

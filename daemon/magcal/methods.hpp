@@ -20,6 +20,7 @@
 #include "ahrs/hostcal/dataset.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "ahrs/hostcal/types.hpp"
+#include "export_option.hpp"
 
 namespace ahrs::magcal {
 
@@ -59,6 +60,7 @@ struct FitOptions {
   float residual_max = 0.05f;
   float dip_spread_max_deg = 2.0f;  // the dip-spread gate (the board's 2°)
   std::string out;  // result file, written atomically; empty: standard output
+  ExportOptions exporting;  // --format, --units
 };
 
 struct MethodInput {
