@@ -18,6 +18,7 @@ option(AHRS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(AHRS_CROSS_FIRMWARE "From a host build, also build the board firmware with arm-none-eabi" ON)
 
 include(cmake/AhrsFlags.cmake)
+include(GNUInstallDirs)
 
 add_subdirectory(protocol)
 add_subdirectory(firmware)
@@ -26,4 +27,6 @@ if(NOT CMAKE_CROSSCOMPILING)
   enable_testing()
   add_subdirectory(tests)
   add_subdirectory(bench)
+  include(cmake/AhrsInstall.cmake)  # cmake --install: programs, firmware, docs, man, systemd, udev
+  include(cmake/AhrsPackage.cmake)  # cpack -G DEB
 endif()

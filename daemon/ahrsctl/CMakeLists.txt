@@ -9,3 +9,5 @@ add_executable(ahrsctl main.cpp client.cpp progress.cpp cmd_board.cpp cmd_stream
                        cmd_calibrate.cpp cmd_swing.cpp cmd_export.cpp)
 target_link_libraries(ahrsctl PRIVATE ahrs_link ahrs_swing CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(ahrsctl PRIVATE ahrs_export)  # calibration --format
+set_source_files_properties(main.cpp PROPERTIES COMPILE_DEFINITIONS AHRS_VERSION="${PROJECT_VERSION}")  # --version
+install(TARGETS ahrsctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

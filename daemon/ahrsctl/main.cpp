@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   using namespace ahrs::ahrsctl;
   CLI::App app{"ahrsctl: control the AHRS boards through ahrsd (daemon/CONTROL.md)."};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("ahrsctl ") + AHRS_VERSION);
   app.fallthrough();
   app.footer("Exit codes: 0 ok, 1 the command failed, 2 usage, 3 no daemon.\n"
              "Run ahrsctl COMMAND --help for a command's options.");
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     return fail(kExitUsage, std::string(e.what()) + " (see ahrsctl --help)");

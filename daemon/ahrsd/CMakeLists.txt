@@ -17,8 +17,9 @@ find_package(CLI11 REQUIRED)
 add_library(ahrsd_core STATIC
   board.cpp control.cpp commands.cpp cmd_board.cpp cmd_stream.cpp cmd_calibrate.cpp
   cmd_verify.cpp cmd_swing.cpp daemon.cpp gates.cpp json_msg.cpp logging.cpp options.cpp records.cpp
-  replay.cpp run_files.cpp)
+  replay.cpp run_files.cpp stable_port.cpp)
 target_include_directories(ahrsd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+set_source_files_properties(options.cpp PROPERTIES COMPILE_DEFINITIONS AHRS_VERSION="${PROJECT_VERSION}")  # --version
 target_link_libraries(ahrsd_core PUBLIC ahrs_link ahrs_hostcal ahrs_fastga ahrs_estimators
                       ahrs_swing ahrs_app ahrs_core ahrs_protocol spdlog::spdlog nlohmann_json::nlohmann_json
                       SQLite::SQLite3 CLI11::CLI11)
@@ -31,3 +32,4 @@ target_precompile_headers(ahrsd_core PRIVATE <utility> <boost/asio.hpp> <nlohman
 
 add_executable(ahrsd main.cpp)
 target_link_libraries(ahrsd PRIVATE ahrsd_core)
+install(TARGETS ahrsd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

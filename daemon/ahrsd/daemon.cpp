@@ -8,6 +8,7 @@
 #include "ahrs/link/ports.hpp"
 #include "control.hpp"
 #include "errors.hpp"
+#include "stable_port.hpp"
 
 namespace ahrs::ahrsd {
 
@@ -39,7 +40,7 @@ void Daemon::start() {
 
 std::shared_ptr<Board> Daemon::add_board(const std::string& path, bool watched) {
   for (const auto& b : boards_)
-    if (b->port() == path) return b;
+    if (same_port(b->port(), path)) return b;
   auto b = std::make_shared<Board>(io_, link_options(path), *this, watched);
   boards_.push_back(b);
   spdlog::info("board on {}{}: opening", path, watched ? " (plugged in)" : "");
@@ -56,11 +57,17 @@ void Daemon::poll_ports() {
     std::set<std::string> present;
     for (const link::PortInfo& p : link::list_ports()) {
       if (!p.usb) continue;
-      present.insert(p.name);
-      add_board(p.name, true);
+      const std::string name = stable_port_name(p.name);  // /dev/ahrs/SERIAL when linked
+      present.insert(name);
+      add_board(name, true);
     }
     for (auto it = boards_.begin(); it != boards_.end();) {
-      if ((*it)->watched() && present.count((*it)->port()) == 0) {
+      // By device, not name: a board first seen as /dev/ttyUSB0, before udev made its link,
+      // is the same board once listed as /dev/ahrs/SERIAL.
+      const bool listed = std::any_of(present.begin(), present.end(), [&](const std::string& n) {
+        return same_port(n, (*it)->port());
+      });
+      if ((*it)->watched() && !listed) {
         spdlog::info("board {} on {}: port removed", (*it)->id(), (*it)->port());
         (*it)->stop();
         if (control_)

@@ -25,6 +25,12 @@ int parse_options(int argc, char** argv, DaemonOptions& o) {
       "ahrsd: owns the AHRS boards on serial ports (sessions, retries, reconnection), records "
       "every calibration run, and serves ahrsctl on a Unix-domain socket (daemon/CONTROL.md).\n"
       "Runs in the foreground until SIGINT or SIGTERM; SIGHUP reopens the log file."};
+  cli.set_version_flag("--version", std::string("ahrsd ") + AHRS_VERSION);
+  cli.set_config("--config", kDefaultConfig,
+                 "configuration file: option = value lines with the long option names (see "
+                 "ahrsd.conf); read when present; the command line wins")
+      ->capture_default_str();
+  cli.allow_config_extras(CLI::config_extras_mode::error);  // a misspelt key is an error
   cli.add_option("--port", o.ports, "serial port of a board (repeatable): /dev/ttyUSB0, a pty, "
                                     "or ahrs-emu's --link path");
   cli.add_flag("--watch", o.watch, "also open USB serial ports as they are plugged in, and drop "
@@ -53,6 +59,8 @@ int parse_options(int argc, char** argv, DaemonOptions& o) {
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return cli.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "ahrsd: %s (see ahrsd --help)\n", e.what());

@@ -21,6 +21,10 @@ struct DaemonOptions {
   size_t max_request_bytes = 65536;  // longest control request line
 };
 
+// The configuration file ahrsd reads when --config does not name another (a missing one is no
+// error): where the package and ahrsd.service put it.
+inline constexpr const char* kDefaultConfig = "/etc/ahrsd.conf";
+
 // Returns -1 to run, else the exit code (0 after --help, 2 after a usage error, with the
 // one-line reason printed on stderr). Fills the defaults that depend on the environment.
 int parse_options(int argc, char** argv, DaemonOptions& out);

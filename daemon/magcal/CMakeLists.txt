@@ -11,3 +11,5 @@ target_link_libraries(ahrs_magcal PRIVATE ahrs_estimators)  # --method rls|lm
 target_link_libraries(ahrs_magcal PRIVATE ahrs_export)      # --format
 add_executable(magcal main.cpp)
 target_link_libraries(magcal PRIVATE ahrs_magcal)
+set_source_files_properties(main.cpp PROPERTIES COMPILE_DEFINITIONS AHRS_VERSION="${PROJECT_VERSION}")  # --version
+install(TARGETS magcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

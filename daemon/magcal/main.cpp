@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   CLI::App app{"magcal: offline magnetometer calibration with the genetic algorithm of "
                "Chekhov et al. (TEM Journal 9(3), 2020), and the paper's simulator."};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("magcal ") + AHRS_VERSION);
   app.footer("Exit codes: 0 success, 1 bad input or output, 2 usage, 3 calibration failed, "
              "4 refused by a quality gate.\n"
              "Run magcal SUBCOMMAND --help for a subcommand's options.");
@@ -38,6 +39,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     return fail(2, std::string(e.what()) + " (see magcal --help)");

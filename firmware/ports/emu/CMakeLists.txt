@@ -8,6 +8,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 add_library(ahrs_emu_hal STATIC faults.cpp pty.cpp link_uart.cpp nv_file.cpp speed_clock.cpp
                                 truth_file.cpp options.cpp nmea_out.cpp)
 target_include_directories(ahrs_emu_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+set_source_files_properties(options.cpp PROPERTIES COMPILE_DEFINITIONS AHRS_VERSION="${PROJECT_VERSION}")  # --version
 target_link_libraries(ahrs_emu_hal PUBLIC ahrs_physics ahrs_core nlohmann_json::nlohmann_json
                                           CLI11::CLI11 PRIVATE Eigen3::Eigen)
 # UBSan's vptr check needs typeinfo, which the portable (no-RTTI) classes do not have.
@@ -19,4 +20,5 @@ endif()
 if(TARGET ahrs_app AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/app/src/app.cpp)
   add_executable(ahrs-emu main.cpp)
   target_link_libraries(ahrs-emu PRIVATE ahrs_emu_hal ahrs_app)
+  install(TARGETS ahrs-emu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -65,9 +65,12 @@ int parse_options(int argc, char** argv, EmuOptions& o) {
   cli.add_option("--nmea-rate", o.nmea_rate_hz, "sentences per second of device time")
       ->check(CLI::Range(0.1, 100.0))
       ->capture_default_str();
+  cli.set_version_flag("--version", std::string("ahrs-emu ") + AHRS_VERSION);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return cli.exit(e);
   } catch (const CLI::ParseError& e) {
     return usage_error(e.what());
