@@ -19,6 +19,7 @@ option(AHRS_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; see script
 option(AHRS_CROSS_FIRMWARE "From a host build, also build the board firmware with arm-none-eabi" ON)
 
 include(cmake/AhrsFlags.cmake)
+include(GNUInstallDirs)
 
 # The one project version: every program's --version and the board's info (firmware_major,
 # _minor, _patch) come from project(VERSION) above, through this generated header.
@@ -45,4 +46,6 @@ if(NOT CMAKE_CROSSCOMPILING)
   enable_testing()
   add_subdirectory(tests)
   add_subdirectory(bench)
+  include(cmake/AhrsInstall.cmake)  # cmake --install: programs, firmware, docs, man, systemd, udev
+  include(cmake/AhrsPackage.cmake)  # cpack -G DEB
 endif()

@@ -5,7 +5,8 @@
 #   swing       compass swing: circular statistics, deviation coefficients, NMEA 0183
 #   link        the board link (sessions, retries) shared by ahrsd and its tests
 #   wmm         the World Magnetic Model (declination, expected field) for --location
-foreach(dir wmm hostcal estimators fastga swing link magcal ahrsd ahrsctl)
+#   export      the calibration as ArduPilot and PX4 parameter files and a C header
+foreach(dir wmm hostcal estimators fastga swing link export magcal ahrsd ahrsctl)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

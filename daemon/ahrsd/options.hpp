@@ -24,6 +24,10 @@ struct DaemonOptions {
   size_t total_queue_kib = 32768;    // the same, all clients together
 };
 
+// The configuration file ahrsd reads when --config does not name another (a missing one is no
+// error): where the package and ahrsd.service put it.
+inline constexpr const char* kDefaultConfig = "/etc/ahrsd.conf";
+
 // Returns -1 to run, else the exit code (0 after --help, 2 after a usage error, with the
 // one-line reason printed on stderr). Fills the defaults that depend on the environment.
 int parse_options(int argc, char** argv, DaemonOptions& out);

@@ -109,6 +109,7 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
       ->capture_default_str();
   c->add_option("--out", o.out, "write the JSON result here (atomically) instead of stdout");
   add_location_options(c, o);
+  add_export_options(c, o.exporting);
   c->add_option("FILE", o.file, "CSV recording, or - for standard input")->required();
   return c;
 }
@@ -208,7 +209,7 @@ void run_fit(const FitOptions& o) {
   nlohmann::ordered_json result = hostcal::fit_result_json(rep);
   null_uncalibrated(result, calibrated);
   if (place) result["location"] = check_location(*place, o, rep, *data, mask);
-  const std::string text = result.dump(2) + "\n";
+  const std::string text = fit_output(o.exporting, result, o.file);
   if (!o.out.empty()) {
     hostcal::write_file_atomic(o.out, text);
   } else {

@@ -20,6 +20,7 @@
 #include "ahrs/hostcal/dataset.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "ahrs/hostcal/types.hpp"
+#include "export_option.hpp"
 
 namespace ahrs::magcal {
 
@@ -70,6 +71,7 @@ struct FitOptions {
   // error (about 150 nT, 0.2° in inclination) and local anomalies fit well inside both.
   float wmm_field_tolerance_pct = 30.0f;
   float wmm_dip_tolerance_deg = 3.0f;
+  ExportOptions exporting;  // --format, --units
 };
 
 struct MethodInput {
