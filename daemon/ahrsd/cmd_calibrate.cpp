@@ -333,13 +333,6 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
 
 // --- On the host ----------------------------------------------------------------------------
 
-// The genes a host method fits: rls fits the bias and the diagonal gains only (its k10, k20,
-// k21 are 0 by construction, not calibrated); ga and lm all nine.
-uint16_t host_gene_mask(const std::string& method) {
-  if (method == "rls") return 0x12f;  // dx0 dx1 dx2 k00 k11 k22
-  return proto::kAllGenes;
-}
-
 struct HostRequest {
   std::string method;
   uint32_t samples = 0;
@@ -448,17 +441,7 @@ asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, cons
     fail(enum_name(gate.code), "gate_refused", "calibration failed: quality gate: " + gate.reason);
   stop_if_cancelled(ctx, b, q, "after the fit");
 
-  proto::CalSet set;
-  set.params.source = proto::CalSource::host_upload;
-  set.params.method = method == "ga" ? proto::FitMethod::ga
-                      : method == "lm" ? proto::FitMethod::lm
-                                       : proto::FitMethod::rls;
-  set.params.gene_mask = mask;
-  for (int i = 0; i < 9; ++i) set.params.genes[i] = fit.genes.s[i];
-  for (int i = 0; i < 3; ++i) set.params.centre[i] = fit.norm.centre[i];
-  set.params.scale = fit.norm.scale;
-  set.params.rms = fit.fitness.rms;
-  set.params.dataset_id = static_cast<uint32_t>(rec.number);
+  const proto::CalSet set = host_upload_of(fit, static_cast<uint32_t>(rec.number));
   const proto::CalStateReply back = co_await upload(b, set);
 
   ojson result_file = result_json(method, fit.genes, fit.norm, data->mag_scale, fit.fitness,

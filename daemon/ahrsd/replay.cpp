@@ -234,4 +234,24 @@ HostFit host_fit(const core::Dataset& data, const std::string& method, const cor
   return f;
 }
 
+uint16_t host_gene_mask(const std::string& method) {
+  if (method == "rls") return 0x12f;  // dx0 dx1 dx2 k00 k11 k22
+  return proto::kAllGenes;
+}
+
+proto::CalSet host_upload_of(const HostFit& fit, uint32_t dataset_id) {
+  proto::CalSet set;
+  set.params.source = proto::CalSource::host_upload;
+  set.params.method = fit.method == "ga"   ? proto::FitMethod::ga
+                      : fit.method == "lm" ? proto::FitMethod::lm
+                                           : proto::FitMethod::rls;
+  set.params.gene_mask = host_gene_mask(fit.method);
+  for (int i = 0; i < 9; ++i) set.params.genes[i] = fit.genes.s[i];
+  for (int i = 0; i < 3; ++i) set.params.centre[i] = fit.norm.centre[i];
+  set.params.scale = fit.norm.scale;
+  set.params.rms = fit.fitness.rms;
+  set.params.dataset_id = dataset_id;
+  return set;
+}
+
 }  // namespace ahrs::ahrsd

@@ -59,4 +59,12 @@ struct HostFit {
 // Fits the dataset on the host with `method`; ga uses `ga` (the paper preset and the options).
 HostFit host_fit(const core::Dataset& data, const std::string& method, const core::GaSettings& ga);
 
+// The genes a host method fits: rls fits the bias and the diagonal gains only (its k10, k20,
+// k21 are 0 by construction, not calibrated); ga and lm all nine.
+uint16_t host_gene_mask(const std::string& method);
+
+// The cal_set that uploads a host fit to the board (dataset_id: the run's number), exactly as
+// ahrsd sends it; the board applies these floats as they are.
+proto::CalSet host_upload_of(const HostFit& fit, uint32_t dataset_id);
+
 }  // namespace ahrs::ahrsd

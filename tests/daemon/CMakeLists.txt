@@ -32,3 +32,8 @@ endif()
 if(TARGET ahrsd_core AND TARGET ahrs_sim)
   ahrs_test(ahrsd_unit_test SOURCES units_test.cpp LIBS ahrsd_core ahrs_sim)
 endif()
+
+# A host fit through ahrsd's upload message into the firmware application (tests/firmware's
+# in-memory board): what the board applies is what the host computed.
+ahrs_test(ahrsd_host_upload_test SOURCES host_upload_test.cpp LIBS ahrsd_core ahrs_sim ahrs_app)
+target_include_directories(ahrsd_host_upload_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)

@@ -128,15 +128,14 @@ TEST(Replay, ABoardRunReplaysBitIdenticalAndOneChangedBitIsFound) {
   EXPECT_EQ(f.report["normalisation"][3]["identical"], false);  // the scale
 }
 
-TEST(Replay, HostFitsGiveTheSameFloatsTheBoardWillApply) {
+// (That the board applies these floats as they are is host_upload_test.cpp's.)
+TEST(Replay, HostFitsFindThePapersHardIron) {
   const auto d = counts_dataset(1000, 8);
   for (const char* method : {"ga", "lm", "rls"}) {
     core::GaSettings g = core::preset_paper();
     g.generations = 300;
     const HostFit f = host_fit(*d, method, g);
     ASSERT_TRUE(f.error.empty()) << method << ": " << f.error;
-    const core::FitnessSummary again = core::dataset_fitness(f.genes, *d, f.norm);
-    EXPECT_EQ(std::bit_cast<uint32_t>(again.rms), std::bit_cast<uint32_t>(f.fitness.rms)) << method;
     // The paper's distortion (isotropic K = 0.2·I, which the sphere fit's scale takes up, and
     // 0.5 of the field as hard iron: 1500 counts): the corrected samples are on the unit
     // sphere up to the noise (0.024 / 1.2 = 0.02), and the zero of the correction is the hard
