@@ -32,8 +32,18 @@ TEST(GatesE2E, TooLittleCoverageIsRefusedInPlainWordsAndNothingIsStored) {
   EXPECT_NE(cal.err.find("quality gate: the samples cover too little of the sphere"),
             std::string::npos)
       << cal.err;
+  // Nothing was applied, so there is nothing to store: the daemon's own refusal (exit 8), and
+  // the board shows no calibration and no slot written.
   const CtlResult store = d.ctl({"store"});
-  EXPECT_NE(store.code, 0) << store.out;
+  EXPECT_EQ(store.code, 8) << store.out << store.err;
+  EXPECT_NE(store.err.find("store refused: the board applies no calibration"), std::string::npos)
+      << store.err;
+  const CtlResult none = d.ctl({"--json", "calibration"});
+  ASSERT_EQ(none.code, 0) << none.err;
+  const json c = none.doc();
+  EXPECT_EQ(c["state"], "none") << c.dump();
+  for (const json& slot : c["slots"]) EXPECT_EQ(slot["state"], "empty") << c.dump();
+  EXPECT_EQ(c["slots"].size(), 2u) << c.dump();
 
   // gene_mask 0: the board fits the yaw-only model it can determine, and verify replays it.
   const CtlResult red = d.ctl({"--json", "calibrate", "--on-device", "--seed", "3", "--samples",
@@ -44,8 +54,11 @@ TEST(GatesE2E, TooLittleCoverageIsRefusedInPlainWordsAndNothingIsStored) {
   ASSERT_EQ(ver.code, 0) << ver.err << ver.out;
   EXPECT_TRUE(ver.doc()["identical"].get<bool>());
   EXPECT_EQ(ver.doc()["gene_mask"]["host"], 0x3b);
-  const CtlResult human = d.ctl({"calibration"});
-  EXPECT_EQ(human.code, 0);
+  // What is applied now is the reduced model of the verified run, not yet stored.
+  const CtlResult after = d.ctl({"--json", "calibration"});
+  ASSERT_EQ(after.code, 0) << after.err;
+  EXPECT_EQ(after.doc()["state"], "active") << after.doc().dump();
+  EXPECT_EQ(after.doc()["params"]["gene_mask"], 0x3b) << after.doc().dump();
 }
 
 TEST(GatesE2E, AccelerometerTermOnTheDeviceVerifiesBitIdentical) {
