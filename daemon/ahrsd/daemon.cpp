@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <set>
 
 #include "ahrs/link/ports.hpp"
@@ -73,6 +74,23 @@ void Daemon::share_with_socket_group() {
   if (::chmod(d.c_str(), mode) != 0) spdlog::warn("data directory {}: chmod failed", d);
 }
 
+namespace {
+
+// The entries of --watch-dir that lead to something (a link whose port is gone is stale): each
+// is a board's port. A folder that does not exist has none.
+std::vector<std::string> watch_dir_entries(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return out;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (fs::exists(it->path(), ec)) out.push_back(it->path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
 std::shared_ptr<Board> Daemon::add_board(const std::string& path, bool watched) {
   for (const auto& b : boards_)
     if (same_port(b->port(), path)) return b;
@@ -93,6 +111,10 @@ void Daemon::poll_ports() {
     for (const link::PortInfo& p : link::list_ports()) {
       if (!p.usb) continue;
       const std::string name = stable_port_name(p.name);  // /dev/ahrs/SERIAL when linked
+      present.insert(name);
+      add_board(name, true);
+    }
+    for (const std::string& name : watch_dir_entries(options_.watch_dir)) {
       present.insert(name);
       add_board(name, true);
     }

@@ -36,6 +36,10 @@ int parse_options(int argc, char** argv, DaemonOptions& o) {
                                     "or ahrs-emu's --link path");
   cli.add_flag("--watch", o.watch, "also open USB serial ports as they are plugged in, and drop "
                                    "them when removed");
+  cli.add_option("--watch-dir", o.watch_dir,
+                 "with --watch, also every entry of this folder is a board, as it appears and "
+                 "until it goes (the udev rule's links; any serial port or pty link will do)")
+      ->capture_default_str();
   cli.add_option("--socket", o.socket, "control socket (default $XDG_RUNTIME_DIR/ahrsd.sock, "
                                        "else DATA-DIR/ahrsd.sock)");
   cli.add_option("--data-dir", o.data_dir, "where runs are recorded (default "

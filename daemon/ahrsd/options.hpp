@@ -10,6 +10,7 @@ namespace ahrs::ahrsd {
 struct DaemonOptions {
   std::vector<std::string> ports;  // --port, opened and kept for the daemon's whole life
   bool watch = false;              // --watch: also open USB serial ports as they appear
+  std::string watch_dir = "/dev/ahrs";  // --watch also takes every entry of this folder
   std::string socket;              // control socket; default $XDG_RUNTIME_DIR/ahrsd.sock
   std::string data_dir;            // records, index, log; default $XDG_DATA_HOME/ahrsd
   std::string log_file;            // default <data-dir>/ahrsd.log

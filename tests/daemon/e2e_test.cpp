@@ -473,6 +473,37 @@ TEST(AhrsdE2E, WatchModeSignalsAndStartErrors) {
   EXPECT_EQ(d.stop(), 0);
 }
 
+// --watch on a board that appears and goes: an emulator's pty linked into --watch-dir (as the
+// udev rule links a USB adapter into /dev/ahrs) is taken up as a watched board; when the link
+// goes, the board is dropped. This runs on every machine, USB serial ports or not.
+TEST(AhrsdE2E, WatchTakesUpABoardThatAppearsAndDropsItWhenItGoes) {
+  TempDir dir("watch-dir");
+  Emulator emu(dir, "board", opts("EMU-WATCH"));
+  const fs::path links = dir / "ahrs";
+  fs::create_directories(links);
+  Daemon d(dir, {}, {"--watch", "--watch-dir", links.string(), "--watch-interval-ms", "200"});
+  const std::string port = (links / "EMU-WATCH").string();
+  fs::create_symlink(emu.link(), port);
+  ASSERT_TRUE(d.wait_online("EMU-WATCH", 30)) << read_file(dir / "ahrsd.log");
+  json boards = d.ctl({"--json", "boards"}).doc();
+  ASSERT_EQ(boards["boards"].size(), 1u) << boards.dump();
+  EXPECT_EQ(boards["boards"][0]["port"], port);
+  EXPECT_TRUE(boards["boards"][0]["watched"].get<bool>());
+  EXPECT_EQ(d.ctl({"ping"}).code, 0);
+
+  fs::remove(port);
+  bool dropped = false;
+  for (int i = 0; i < 150 && !dropped; ++i) {
+    boards = d.ctl({"--json", "boards"}).doc();
+    dropped = boards["boards"].empty();
+    if (!dropped) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_TRUE(dropped) << boards.dump();
+  EXPECT_NE(read_file(dir / "ahrsd.log").find("port removed"), std::string::npos);
+  EXPECT_EQ(d.ctl({"ping"}).code, 4);  // no board
+  EXPECT_EQ(d.stop(), 0);
+}
+
 TEST(AhrsdE2E, SigtermDuringACalibrationAnswersTheClientAndExitsCleanly) {
   TempDir dir("sigterm");
   Emulator emu(dir, "board", opts("EMU-TERM", 2));
