@@ -31,6 +31,10 @@ constexpr Skip kSkipped[] = {
      "runs scripts/setup (apt-get as root, and a build of the source tree's build/) from inside "
      "a build's own tests; the same chain (emulator, on-device calibration, verify, store) runs "
      "in tests/daemon"},
+    {"scripts/setup", "apt-get as root and a build of the source tree's build/, as scripts/demo"},
+    {"sudo ", "installs into the system (a package, a service, a group): tests/install installs "
+              "the same files into a temporary prefix and the .deb into a folder, and runs them"},
+    {"ahrsctl boards; ahrsctl info", "talks to the system service the lines above started"},
 };
 
 struct Block {
