@@ -5,3 +5,11 @@ foreach(t magcal ahrsd ahrsctl ahrs-emu)
     add_dependencies(readme_test ${t})
   endif()
 endforeach()
+
+# README's first command, scripts/demo, on this build (the readme test skips it because it runs
+# scripts/setup): emulator, on-device calibration, verify, store, before/after, exit 0. Not in
+# the sanitizer build, which has no other use for the minute it takes there.
+if(NOT AHRS_SANITIZE)
+  add_test(NAME scripts_demo COMMAND ${PROJECT_SOURCE_DIR}/scripts/demo --build ${PROJECT_BINARY_DIR})
+  set_tests_properties(scripts_demo PROPERTIES TIMEOUT 300)
+endif()
