@@ -254,7 +254,7 @@ TEST(SwingE2E, MountYawShowsAsTheIndexError) {
   TempDir dir("swing-yaw");
   Emulator emu(dir, "board", swing_emu("EMU-SW2", {"--mount-yaw", "2"}));
   Daemon d(dir, {emu.link()});
-  // The paper's GA settings (4096 samples, 7500 generations): a few seconds on the emulator.
+  // The default on-device method (the GA, then the board's refinement), 4096 samples.
   const CtlResult cal = d.ctl({"calibrate", "--on-device", "--seed", "7"});
   ASSERT_EQ(cal.code, 0) << cal.err;
   const CtlResult r = d.ctl(swing_args({"--average", "200"}));
@@ -263,10 +263,12 @@ TEST(SwingE2E, MountYawShowsAsTheIndexError) {
   expect_rows_consistent(s);
   // The board reads mount + 2°: error = reference - AHRS = -2° at every heading (emu README).
   // 200 averaged headings of ~2.7° noise each leave ~0.2° per row, so ~0.07° on A, ~0.1° on
-  // B..E; the calibration's own residual adds up to ~0.3° (bench/swing/run: on-device paper GA).
+  // B..E; the calibration's residual adds the rest. Measured (bench/README, compass swing): over
+  // 10 emulator seeds the largest |B..E| was 0.27° after the default method; after the paper's
+  // GA alone it was 0.59° in 1 of 12 runs (C, the soft iron's residual), which 0.5° would fail.
   const json& c = s["coefficients"];
   EXPECT_NEAR(c["A"].get<double>(), -2.0, 0.4) << s.dump();
-  for (const char* k : {"B", "C", "D", "E"}) EXPECT_LT(std::abs(c[k].get<double>()), 0.6) << k << s.dump();
+  for (const char* k : {"B", "C", "D", "E"}) EXPECT_LT(std::abs(c[k].get<double>()), 0.5) << k << s.dump();
   EXPECT_NEAR(s["mean"].get<double>(), -2.0, 0.4);
 }
 
