@@ -54,8 +54,9 @@ void frame_round_trip(const proto::Frame& f) {
   for (size_t i = 0; i < ef.size; ++i) last = d.feed(ef.bytes[i]);
   check(last == proto::FeedResult::frame);
   const proto::Frame& g = d.frame();
-  check(g.payload_size == f.payload_size &&
-        std::memcmp(g.payload, f.payload, f.payload_size) == 0 && g.crc == f.crc);
+  // An empty payload may be a null pointer, which memcmp must not be given even for 0 bytes.
+  check(g.payload_size == f.payload_size && g.crc == f.crc &&
+        (f.payload_size == 0 || std::memcmp(g.payload, f.payload, f.payload_size) == 0));
   uint8_t h1[proto::kHeaderSize], h2[proto::kHeaderSize];
   proto::write_header(f.header, h1);
   proto::write_header(g.header, h2);

@@ -244,7 +244,7 @@ void parse_declaration(std::string_view line, const std::string& source, uint32_
     const auto [end, ec] = std::from_chars(w[k + 2].data(), w[k + 2].data() + w[k + 2].size(), v);
     if (ec != std::errc() || end != w[k + 2].data() + w[k + 2].size() || !std::isfinite(v) ||
         !(v > 0.0))
-      throw UserError(at + "count scale '" + std::string(w[k + 2]) + "' is not a positive number");
+      throw UserError(at + "count scale " + quoted(w[k + 2]) + " is not a positive number");
     d.count = v;
     return std::string(w[k + 3]);
   };
@@ -256,12 +256,12 @@ void parse_declaration(std::string_view line, const std::string& source, uint32_
   } else if (w.size() == 5 && scale(1) == w[0]) {
     d.unit = std::string(w[0]);
   } else {
-    throw UserError(at + "the unit '" + std::string(w.empty() ? "" : w[0]) +
-                    "' and that of its counts differ, or the line is not 'UNIT', 'counts of "
+    throw UserError(at + "the unit " + quoted(w.empty() ? std::string_view() : w[0]) +
+                    " and that of its counts differ, or the line is not 'UNIT', 'counts of "
                     "SCALE UNIT', 'UNIT (counts of SCALE UNIT)' or 'none'");
   }
   if (gi == 1 && d.unit != "g" && d.unit != "none")
-    throw UserError(at + "unit '" + d.unit + "': the accelerometer must be in g");
+    throw UserError(at + "unit " + quoted(std::string_view(d.unit)) + ": the accelerometer must be in g");
   p.group[gi] = d;
 }
 
