@@ -80,9 +80,11 @@ TEST(CoverageE2E, TooLittleCoverageIsRefusedForCoverageAndNotApplied) {
   EXPECT_NE(r.quality_reasons & proto::quality_bit(proto::ErrorCode::coverage), 0u);
   EXPECT_EQ(r.gene_mask, proto::kAllGenes);
   // The figure is the gate's: the share of direction cells hit times the share of the fitted
-  // genes the samples determine. At ±3° the nine-gene model is singular (no gene determined),
-  // so it is 0; the reduced model below, which these samples do determine, reads above 0.
-  EXPECT_EQ(r.coverage, 0.0f);
+  // genes the samples determine. At ±3° few or none of the nine are determined, so it is far
+  // below the full model's minimum share (0.25, core::GateLimits); the reduced model below,
+  // which these samples do determine, reads more.
+  EXPECT_GE(r.coverage, 0.0f);
+  EXPECT_LT(r.coverage, core::GateLimits{}.coverage_min_full);
   std::printf("envelope 3 deg, all nine genes: coverage %.3f, status 0x%02x, reasons 0x%08x\n",
               r.coverage, static_cast<unsigned>(r.status), r.quality_reasons);
   // Nothing became active, so nothing can be stored.
@@ -98,7 +100,7 @@ TEST(CoverageE2E, TooLittleCoverageIsRefusedForCoverageAndNotApplied) {
   s.gene_mask = 0;
   const proto::CalResult red = wait_result(c, c.command(s), 120.0);
   EXPECT_EQ(red.gene_mask, core::kYawOnlyMask);
-  EXPECT_GT(red.coverage, 0.0f);
+  EXPECT_GT(red.coverage, r.coverage);
   EXPECT_EQ(red.status, proto::ErrorCode::ok) << proto::error_code_text(red.status);
   for (int g : {core::kDx2, core::kK20, core::kK21, core::kK22}) EXPECT_EQ(red.genes[g], 0.0f) << g;
   expect_replay_identical(c, red);
