@@ -11,3 +11,9 @@ target_include_directories(export_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/magca
                            ${PROJECT_SOURCE_DIR}/daemon/ahrsctl)
 target_compile_definitions(export_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
 add_dependencies(export_test magcal)
+# GCC 12 with -fsanitize=address at -O2 warns that std::regex's own std::function "may be used
+# uninitialized" inside <regex> (a false positive of the library header, not of this code);
+# only in the sanitizer build, and only as a warning there.
+if(AHRS_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(readers.cpp PROPERTIES COMPILE_OPTIONS -Wno-error=maybe-uninitialized)
+endif()
