@@ -1,5 +1,6 @@
 // limited_rotation: heading error of every calibration method on a vehicle that yaws freely but
-// pitches and rolls only within an envelope (issue 9). For each envelope and seed: the vehicle
+// pitches and rolls only within an envelope (bench/README.md, the vehicle that cannot tumble).
+// For each envelope and seed: the vehicle
 // simulator's 4096 samples (inclination 70°, the paper's distortion and noise, an accelerometer;
 // firmware/sim vehicle_sim.hpp) through magcal's path (scenario.hpp), then
 //   ga          the paper's GA and fitness (daemon/fastga: bit-identical to the board's, faster)
@@ -45,7 +46,8 @@ using namespace ahrs;
 struct Options {
   std::vector<std::string> envelopes{"90", "45", "30", "15", "yaw"};
   int seeds = 10;
-  // λ: measured over 10 seeds (report of issue 9), 64 is as good as or better than 4..32 for
+  // λ: measured over 10 seeds (bench/README.md, the accelerometer term), 64 is as good as or
+  // better than 4..32 for
   // every envelope and both GA and LM; beyond it ±15° gets worse again.
   double lambda = 64.0;
   uint32_t generations = 7500;
@@ -238,7 +240,7 @@ double field_rms(const bench::Scenario& sc, const Genes9& g) {
 int main(int argc, char** argv) {
   Options opt;
   CLI::App app{"limited_rotation: heading error of ga, ga+accel, rls, lm, lm+accel and the "
-               "reduced models on a vehicle that cannot tumble (issue 9)"};
+               "reduced models on a vehicle that cannot tumble"};
   app.add_option("--envelopes", opt.envelopes,
                  "pitch/roll envelopes in degrees (>= 90: every attitude), or 'yaw' (level, "
                  "±2° wobble)")
