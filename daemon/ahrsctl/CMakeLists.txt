@@ -9,4 +9,5 @@ add_executable(ahrsctl main.cpp client.cpp progress.cpp cmd_board.cpp cmd_stream
                        cmd_calibrate.cpp cmd_swing.cpp out_files.cpp location.cpp cmd_export.cpp)
 target_link_libraries(ahrsctl PRIVATE ahrs_link ahrs_swing ahrs_wmm CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(ahrsctl PRIVATE ahrs_export)  # calibration --format
+target_link_libraries(ahrsctl PRIVATE ahrs_core)  # the gene names and the GA's limits (headers)
 install(TARGETS ahrsctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "ahrs/core/ga.hpp"
+#include "ahrs/core/model.hpp"
 #include "commands.hpp"
 #include "location.hpp"
 #include "progress.hpp"
@@ -23,7 +25,8 @@ struct CalibrateOptions {
   std::optional<uint64_t> seed;
   std::optional<uint32_t> generations, samples, divider, population, subset, elite, timeout_s;
   std::optional<double> field_ut;
-  // Issue 9: the accelerometer term, the fitted genes, sample acceptance, coverage target.
+  // For a vehicle that cannot tumble: the accelerometer term, the fitted genes, sample
+  // acceptance, coverage target.
   std::optional<double> accel_weight, min_angle_deg, coverage_target;
   std::optional<std::string> gene_mask;
   LocationOptions place;
@@ -31,13 +34,13 @@ struct CalibrateOptions {
 
 // --genes: all, auto (chosen by coverage), yaw (the reduced yaw-only model) or a mask (0x1ff).
 uint32_t gene_mask_of(const std::string& v) {
-  if (v == "all") return 0x1ff;
+  if (v == "all") return core::kAllGenes;
   if (v == "auto") return 0;
-  if (v == "yaw") return 0x3b;  // dx0 dx1 k00 k10 k11
+  if (v == "yaw") return core::kYawGenes;
   try {
     size_t used = 0;
     const unsigned long m = std::stoul(v, &used, 0);
-    if (used == v.size() && m <= 0x1ff) return static_cast<uint32_t>(m);
+    if (used == v.size() && m <= core::kAllGenes) return static_cast<uint32_t>(m);
   } catch (const std::exception&) {
   }
   throw CtlError(kExitUsage, "calibrate: --genes '" + v + "' is not all, auto, yaw or a mask up to 0x1ff");
@@ -45,11 +48,10 @@ uint32_t gene_mask_of(const std::string& v) {
 
 // The genes a gene_mask fits, by name ("all nine" for 0x1ff).
 std::string genes_text(uint32_t mask) {
-  if (mask == 0x1ff) return "all nine";
-  static const char* names[9] = {"dx0", "dx1", "dx2", "k00", "k10", "k11", "k20", "k21", "k22"};
+  if (mask == core::kAllGenes) return "all nine";
   std::string s;
-  for (int i = 0; i < 9; ++i)
-    if (mask & (1u << i)) s += (s.empty() ? "" : " ") + std::string(names[i]);
+  for (int i = 0; i < core::kGeneCount; ++i)
+    if (mask & (1u << i)) s += (s.empty() ? "" : " ") + std::string(core::kGeneNames[i]);
   return s + " (the others 0: not calibrated)";
 }
 
@@ -88,7 +90,7 @@ void print_result(const ojson& r) {
                 ph.value("residual_rms_ut", 0.0), ph.value("residual_rms_percent", 0.0));
   }
   if (res.contains("gene_mask"))
-    std::printf("  %-13s %s\n", "genes fitted", genes_text(res.value("gene_mask", 0x1ffu)).c_str());
+    std::printf("  %-13s %s\n", "genes fitted", genes_text(res.value("gene_mask", static_cast<unsigned>(core::kAllGenes))).c_str());
   if (res.contains("coverage"))
     std::printf("  %-13s %.0f %% of the sphere of field directions\n", "coverage",
                 100.0 * res.value("coverage", 0.0));
@@ -370,12 +372,16 @@ void add_calibrate_commands(CLI::App& app, Registry& r) {
   c->add_option("--refine", o->refine, "on the device, preset refined: refinement trials at most "
                                        "(default 20)")->check(CLI::Range(1, 100));
   c->add_option("--seed", o->seed, "GA seed (default: random, recorded)");
-  c->add_option("--generations", o->generations, "GA generations (paper: 7500)")->check(CLI::Range(1, 10000000));
+  c->add_option("--generations", o->generations, "GA generations (paper: 7500)")
+      ->check(CLI::Range(1u, core::kMaxGenerations));
   c->add_option("--samples", o->samples, "dataset size (default 4096)")->check(CLI::Range(9, 4096));
   c->add_option("--divider", o->divider, "keep one sensor sample in this many")->check(CLI::Range(1, 65535));
-  c->add_option("--population", o->population, "GA population (paper: 32)")->check(CLI::Range(4, 64));
-  c->add_option("--subset", o->subset, "samples per generation (paper: 64)")->check(CLI::Range(9, 256));
-  c->add_option("--elite", o->elite, "individuals kept unchanged (paper: 2)")->check(CLI::Range(0, 62));
+  c->add_option("--population", o->population, "GA population (paper: 32)")
+      ->check(CLI::Range(core::kMinPopulation, core::kMaxPopulation));
+  c->add_option("--subset", o->subset, "samples per generation (paper: 64)")
+      ->check(CLI::Range(core::kMinSubset, core::kMaxSubset));
+  c->add_option("--elite", o->elite, "individuals kept unchanged (paper: 2)")
+      ->check(CLI::Range(0u, core::kMaxElite));
   c->add_option("--timeout", o->timeout_s,
                 "on the device: collection time limit in device seconds (0 none); on the host: "
                 "seconds without a sample before giving up")->check(CLI::Range(0, 65535));

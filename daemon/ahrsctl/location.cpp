@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ahrs/core/model.hpp"
 #include "ahrs/wmm/wmm.hpp"
 
 namespace ahrs::ahrsctl {
@@ -44,7 +45,7 @@ void check_calibration(const ojson& result, const LocationOptions& o) {
   const wmm::Field f = field_at(o);
   const ojson& res = result.at("result");
   const ojson& g = res.at("solution");  // normalised genes: k00, k11, k22 at 3, 5, 8
-  if (res.value("gene_mask", 0x1ffu) != 0x1ffu) {
+  if (res.value("gene_mask", static_cast<unsigned>(core::kAllGenes)) != core::kAllGenes) {
     std::fprintf(stderr, "location: field strength not checked: the reduced model's scale is "
                          "not the field's\n");
     return;

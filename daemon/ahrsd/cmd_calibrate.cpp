@@ -39,10 +39,13 @@ core::GaSettings ga_request(CommandContext& ctx, uint32_t samples,
   core::GaSettings g = core::preset_paper();
   g.generations = generations;
   g.seed = ctx.has("seed") ? ctx.get_uint("seed", 1, 0, UINT64_MAX) : random_seed();
-  g.generations = static_cast<uint32_t>(ctx.get_uint("generations", g.generations, 1, 10000000));
-  g.population = static_cast<uint32_t>(ctx.get_uint("population", g.population, 4, core::kMaxPopulation));
-  g.subset = static_cast<uint32_t>(ctx.get_uint("subset", g.subset, 9, core::kMaxSubset));
-  g.elite = static_cast<uint32_t>(ctx.get_uint("elite", g.elite, 0, 62));
+  g.generations =
+      static_cast<uint32_t>(ctx.get_uint("generations", g.generations, 1, core::kMaxGenerations));
+  g.population = static_cast<uint32_t>(
+      ctx.get_uint("population", g.population, core::kMinPopulation, core::kMaxPopulation));
+  g.subset = static_cast<uint32_t>(
+      ctx.get_uint("subset", g.subset, core::kMinSubset, core::kMaxSubset));
+  g.elite = static_cast<uint32_t>(ctx.get_uint("elite", g.elite, 0, core::kMaxElite));
   // The accelerometer term (the dip's constancy) with this weight; 0: the paper's fitness.
   g.dip_weight = static_cast<float>(ctx.get_number("accel_weight", 0.0, 0.0, 100.0));
   if (g.subset > samples)

@@ -12,8 +12,6 @@ using ahrs::protocol::ErrorCode;
 
 namespace {
 
-const char* kGeneNames[core::kGeneCount] = {"dx0", "dx1", "dx2", "k00", "k10",
-                                            "k11", "k20", "k21", "k22"};
 
 bool names_gene(ErrorCode c) {
   return c == ErrorCode::gain_range || c == ErrorCode::off_diagonal ||
@@ -92,8 +90,8 @@ std::string gate_sentence(ErrorCode code, uint32_t detail) {
   std::string s = gate_sentence(code);
   if (!names_gene(code)) return s;
   if (detail < static_cast<uint32_t>(core::kGeneCount))
-    s += code == ErrorCode::coverage ? std::string(" (") + kGeneNames[detail] + " is not determined)"
-                                     : std::string(" (") + kGeneNames[detail] + ")";
+    s += code == ErrorCode::coverage ? std::string(" (") + core::kGeneNames[detail] + " is not determined)"
+                                     : std::string(" (") + core::kGeneNames[detail] + ")";
   else if (code == ErrorCode::coverage)
     s += " (too few of the 32 direction cells)";
   return s;

@@ -15,8 +15,6 @@
 namespace ahrs::ahrsd {
 namespace {
 
-const char* kGeneNames[core::kGeneCount] = {"dx0", "dx1", "dx2", "k00", "k10",
-                                            "k11", "k20", "k21", "k22"};
 
 std::string hex(float v) {
   char buf[16];
@@ -112,7 +110,7 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
   ojson differences = ojson::array();
   ojson genes = ojson::array();
   for (int i = 0; i < core::kGeneCount; ++i)
-    genes.push_back(compare(kGeneNames[i], board.genes[i], host.genes.s[i], identical, differences));
+    genes.push_back(compare(core::kGeneNames[i], board.genes[i], host.genes.s[i], identical, differences));
   ojson normalisation = ojson::array();
   const char* centre_names[3] = {"centre_x", "centre_y", "centre_z"};
   for (int i = 0; i < 3; ++i)
@@ -137,7 +135,7 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
   {
     ojson ga_genes = ojson::array();
     for (int i = 0; i < core::kGeneCount; ++i) {
-      const std::string name = std::string("ga_") + kGeneNames[i];
+      const std::string name = std::string("ga_") + core::kGeneNames[i];
       ga_genes.push_back(compare(name.c_str(), board.ga_genes[i],
                                  refine_iterations > 0 ? refined.start_genes.s[i] : host.genes.s[i],
                                  identical, differences));

@@ -143,7 +143,7 @@ void run_fit(const FitOptions& o) {
   }
   float weight = accel ? o.accel_weight : 0.0f;
   uint16_t mask = core::kAllGenes;
-  if (o.model == "yaw") mask = core::kYawOnlyMask;
+  if (o.model == "yaw") mask = core::kYawGenes;
   if (o.model == "auto") {
     const core::GateLimits l = gate_limits(o);
     mask = core::choose_gene_mask(*data, norm, l, weight, o.accel_tolerance);
@@ -158,8 +158,8 @@ void run_fit(const FitOptions& o) {
                            core::coverage_share(core::dataset_cells(*data, norm)) >=
                                l.coverage_min_full;
       if (!full_ok && core::choose_gene_mask(*data, norm, l, 0.0f, o.accel_tolerance) ==
-                          core::kYawOnlyMask)
-        mask = core::kYawOnlyMask;
+                          core::kYawGenes)
+        mask = core::kYawGenes;
     }
   }
   // With the vertical genes fixed the dip cannot be made constant (the sphere fit's vertical
@@ -189,7 +189,7 @@ void run_fit(const FitOptions& o) {
     not_full = e.what();
   }
   if (!not_full.empty()) {
-    mask = core::kYawOnlyMask;
+    mask = core::kYawGenes;
     report = fit_model(mask);
   }
   const bool reduced = mask != core::kAllGenes;

@@ -22,8 +22,6 @@ constexpr Method kMethods[] = {
     {"lm", "Levenberg-Marquardt, the reference optimum of the same fitness as the GA", method_lm},
 };
 
-constexpr const char* kGeneNames[core::kGeneCount] = {"dx0", "dx1", "dx2", "k00", "k10",
-                                                      "k11", "k20", "k21", "k22"};
 
 std::string status_reason(core::Status st) {
   return std::string(hostcal::status_name(st)) + ": " + core::status_text(st);
@@ -145,7 +143,7 @@ MethodResult fit_ga(const MethodInput& in) {
                                          s.bounds.gain};
   nlohmann::json at_bound = nlohmann::json::array();
   for (int j = 0; j < core::kGeneCount; ++j)
-    if (std::fabs(static_cast<float>(r.genes[j])) >= bound[j]) at_bound.push_back(kGeneNames[j]);
+    if (std::fabs(static_cast<float>(r.genes[j])) >= bound[j]) at_bound.push_back(core::kGeneNames[j]);
   r.extra = {{"preset", o.preset},
              {"population", s.population},
              {"subset", s.subset},

@@ -7,8 +7,6 @@
 namespace ahrs::magcal {
 namespace {
 
-constexpr const char* kGeneNames[core::kGeneCount] = {"dx0", "dx1", "dx2", "k00", "k10",
-                                                      "k11", "k20", "k21", "k22"};
 constexpr const char* kGateNames[8] = {"field_radius", "gain_range", "off_diagonal", "residual",
                                        "coverage",     "dip_spread", "mirror",       "degenerate"};
 // Genes of each row of K and of bias in input units: row i of I - K_in is row i of A, and
@@ -35,7 +33,7 @@ std::string why(const core::GateVerdict& v, const core::GateLimits& l) {
       return fmt::format("gene {} {} (limit {:.3g} times a full tumble's standard error); {} of "
                          "{} direction cells hit; turn the sensor through more orientations or "
                          "fit --model yaw",
-                         kGeneNames[gene], r, l.determination_max,
+                         core::kGeneNames[gene], r, l.determination_max,
                          core::cells_hit(f.coverage.cells), core::kCoverageCells);
     }
     case core::Gate::field_radius:
@@ -69,7 +67,7 @@ std::string why(const core::GateVerdict& v, const core::GateLimits& l) {
       return fmt::format("limit |k_ij| <= {:.3g}", l.off_diagonal_max);
     case core::Gate::mirror:
     case core::Gate::degenerate:
-      if (v.detail < core::kGeneCount) return fmt::format("gene {}", kGeneNames[v.detail]);
+      if (v.detail < core::kGeneCount) return fmt::format("gene {}", core::kGeneNames[v.detail]);
       return "";
   }
   return "";
@@ -113,7 +111,7 @@ nlohmann::json quality_json(const core::GateVerdict& v) {
   for (int i = 0; i < core::kGeneCount; ++i) {
     if (!(f.coverage.det.mask & (1u << i))) continue;
     const float r = f.coverage.det.ratio[i];
-    det[kGeneNames[i]] = r >= core::kUndetermined ? nlohmann::json("undetermined") : nlohmann::json(r);
+    det[core::kGeneNames[i]] = r >= core::kUndetermined ? nlohmann::json("undetermined") : nlohmann::json(r);
   }
   return {{"ok", v.ok},
           {"failed", failed},
@@ -135,13 +133,13 @@ nlohmann::json quality_json(const core::GateVerdict& v) {
 nlohmann::json gene_names(uint16_t mask, bool fitted) {
   nlohmann::json out = nlohmann::json::array();
   for (int i = 0; i < core::kGeneCount; ++i)
-    if (((mask >> i) & 1u) == (fitted ? 1u : 0u)) out.push_back(kGeneNames[i]);
+    if (((mask >> i) & 1u) == (fitted ? 1u : 0u)) out.push_back(core::kGeneNames[i]);
   return out;
 }
 
 std::string model_name(uint16_t mask) {
   if (mask == core::kAllGenes) return "full";
-  if (mask == core::kYawOnlyMask) return "yaw";
+  if (mask == core::kYawGenes) return "yaw";
   return fmt::format("0x{:03x}", mask);
 }
 

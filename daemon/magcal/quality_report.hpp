@@ -26,7 +26,7 @@ nlohmann::json quality_json(const core::GateVerdict& v);
 // Gene names of the mask ("dx0", ...), fitted or the rest.
 nlohmann::json gene_names(uint16_t mask, bool fitted);
 
-// "full" (all nine), "yaw" (core::kYawOnlyMask) or the mask in hex.
+// "full" (all nine), "yaw" (core::kYawGenes) or the mask in hex.
 std::string model_name(uint16_t mask);
 
 // In a result JSON (hostcal::fit_result_json) replaces every value that depends on a gene

@@ -1,4 +1,4 @@
-// Issue 9 end to end on ahrs-emu: a manoeuvre with too little coverage is refused with the
+// The coverage gate end to end on ahrs-emu: a manoeuvre with too little coverage is refused with the
 // coverage reason instead of applied (so it can never be stored); the ±30° manoeuvre of a vehicle
 // that cannot tumble, fitted with the accelerometer term, gives the heading within 1° RMS on the
 // emulator's turntable; and the host replay stays bit-identical with the accelerometer term and
@@ -99,14 +99,14 @@ TEST(CoverageE2E, TooLittleCoverageIsRefusedForCoverageAndNotApplied) {
   // says so, and the host replays that choice bit for bit.
   s.gene_mask = 0;
   const proto::CalResult red = wait_result(c, c.command(s), 120.0);
-  EXPECT_EQ(red.gene_mask, core::kYawOnlyMask);
+  EXPECT_EQ(red.gene_mask, core::kYawGenes);
   EXPECT_GT(red.coverage, r.coverage);
   EXPECT_EQ(red.status, proto::ErrorCode::ok) << proto::error_code_text(red.status);
   for (int g : {core::kDx2, core::kK20, core::kK21, core::kK22}) EXPECT_EQ(red.genes[g], 0.0f) << g;
   expect_replay_identical(c, red);
   if (red.status == proto::ErrorCode::ok) {
     ASSERT_TRUE(c.call(proto::CalGet{}, st, n));
-    EXPECT_EQ(st.params.gene_mask, core::kYawOnlyMask);  // never reported as all nine
+    EXPECT_EQ(st.params.gene_mask, core::kYawGenes);  // never reported as all nine
   }
   EXPECT_EQ(emu.stop(SIGTERM), 0);
 }

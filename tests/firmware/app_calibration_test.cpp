@@ -387,22 +387,22 @@ TEST(FirmwareCalibration, ReducedGeneMaskIsFittedReportedAndStored) {
   Bench b = manoeuvre_bench();
   b.hello();
   proto::CalStart s = settings(2048, 250, 5);
-  s.gene_mask = ahrs::core::kYawOnlyMask;
+  s.gene_mask = ahrs::core::kYawGenes;
   const RunOutcome r = run(b, s);
   ASSERT_TRUE(r.ended);
   ASSERT_EQ(r.result.status, ErrorCode::ok) << proto::error_code_text(r.result.status);
-  EXPECT_EQ(r.result.gene_mask, ahrs::core::kYawOnlyMask);
+  EXPECT_EQ(r.result.gene_mask, ahrs::core::kYawGenes);
   for (int i = 0; i < 9; ++i)
-    if ((ahrs::core::kYawOnlyMask & (1u << i)) == 0) {
+    if ((ahrs::core::kYawGenes & (1u << i)) == 0) {
       EXPECT_EQ(r.result.genes[i], 0.0f) << i;
     }
   const auto st = b.request(proto::CalGet{})->as<proto::CalStateReply>();
-  EXPECT_EQ(st.params.gene_mask, ahrs::core::kYawOnlyMask);
+  EXPECT_EQ(st.params.gene_mask, ahrs::core::kYawGenes);
   const auto stored = b.request(proto::CalStore{});
   ASSERT_TRUE(stored && stored->is<proto::CalStored>());
   const auto after = b.request(proto::CalGet{})->as<proto::CalStateReply>();
   EXPECT_EQ(after.state, proto::CalState::stored);
-  EXPECT_EQ(after.params.gene_mask, ahrs::core::kYawOnlyMask);
+  EXPECT_EQ(after.params.gene_mask, ahrs::core::kYawGenes);
 }
 
 TEST(FirmwareCalibration, MinAngleKeepsOnlySamplesThatFarFromTheKeptOnes) {

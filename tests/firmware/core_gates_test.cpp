@@ -92,11 +92,11 @@ TEST(CoreCoverage, YawOnlyLeavesTheVerticalGenesUndetermined) {
   EXPECT_GT(full.ratio[core::kK22], 20.0f);
   // The horizontal genes alone are well determined, and that is the model chosen.
   const core::Determination reduced =
-      core::determination(core::Genes{}, *d, n, core::kYawOnlyMask, lim.determination_max);
-  EXPECT_EQ(reduced.determined, core::kYawOnlyMask);
+      core::determination(core::Genes{}, *d, n, core::kYawGenes, lim.determination_max);
+  EXPECT_EQ(reduced.determined, core::kYawGenes);
   EXPECT_EQ(reduced.ratio[core::kDx2], 0.0f);  // not fitted: not evaluated
-  EXPECT_EQ(core::choose_gene_mask(*d, n, lim), core::kYawOnlyMask);
-  EXPECT_EQ(core::choose_gene_mask(*d, n, lim, 4.0f), core::kYawOnlyMask);
+  EXPECT_EQ(core::choose_gene_mask(*d, n, lim), core::kYawGenes);
+  EXPECT_EQ(core::choose_gene_mask(*d, n, lim, 4.0f), core::kYawGenes);
 }
 
 TEST(CoreCoverage, TheAccelerometerTermDeterminesAllNineWithin30Degrees) {
@@ -104,7 +104,7 @@ TEST(CoreCoverage, TheAccelerometerTermDeterminesAllNineWithin30Degrees) {
   ahrs::test::TiltedBoard b;  // with soft and hard iron: chosen before the fit, at g = 0
   auto d = b.manoeuvre(30, 2);
   const core::Normalisation n = norm_of(*d);
-  EXPECT_EQ(core::choose_gene_mask(*d, n, lim), core::kYawOnlyMask);  // magnitude alone
+  EXPECT_EQ(core::choose_gene_mask(*d, n, lim), core::kYawGenes);  // magnitude alone
   EXPECT_EQ(core::choose_gene_mask(*d, n, lim, 4.0f), core::kAllGenes);
   auto full = b.manoeuvre(180, 2);
   EXPECT_EQ(core::choose_gene_mask(*full, norm_of(*full), lim), core::kAllGenes);
@@ -185,7 +185,7 @@ TEST(CoreGates, CoverageNamesTheFirstUndeterminedGene) {
   EXPECT_EQ(v.detail, static_cast<uint32_t>(core::kDx2));
   // The reduced model on the same data passes.
   const core::GateVerdict r =
-      core::check_gates(core::Genes{}, core::kYawOnlyMask, *d, n, core::GateLimits{});
+      core::check_gates(core::Genes{}, core::kYawGenes, *d, n, core::GateLimits{});
   EXPECT_TRUE(r.ok) << core::gate_text(r.first);
   // Too little of a turn for even the reduced model: the samples of one 45° sector only.
   static core::Dataset arc;
@@ -198,7 +198,7 @@ TEST(CoreGates, CoverageNamesTheFirstUndeterminedGene) {
   }
   ASSERT_GT(arc.count, 300u);
   const core::GateVerdict q =
-      core::check_gates(core::Genes{}, core::kYawOnlyMask, arc, n, core::GateLimits{});
+      core::check_gates(core::Genes{}, core::kYawGenes, arc, n, core::GateLimits{});
   EXPECT_FALSE(q.ok);
   EXPECT_EQ(q.first, Gate::coverage);
   EXPECT_LE(q.figures.coverage.share, 2.0f / 32.0f);
@@ -240,10 +240,10 @@ TEST(CoreGates, Degenerate) {
   EXPECT_EQ(v.first, Gate::degenerate);
   EXPECT_EQ(v.detail, static_cast<uint32_t>(core::kK22));
   // A gene outside the fitted model that is not 0 is reported as if calibrated: refused.
-  v = core::check_parameters(gene(core::kDx2, 0.01f), core::kYawOnlyMask, core::GateLimits{});
+  v = core::check_parameters(gene(core::kDx2, 0.01f), core::kYawGenes, core::GateLimits{});
   EXPECT_EQ(v.first, Gate::degenerate);
   EXPECT_EQ(v.detail, static_cast<uint32_t>(core::kDx2));
-  EXPECT_TRUE(core::check_parameters(gene(core::kDx1, 0.01f), core::kYawOnlyMask, {}).ok);
+  EXPECT_TRUE(core::check_parameters(gene(core::kDx1, 0.01f), core::kYawGenes, {}).ok);
   // Every sample corrected to (nearly) one point, on data: a hard iron of 5 fields.
   auto d = clean(180);
   v = core::check_gates(gene(core::kDx0, -5.0f), core::kAllGenes, *d, norm_of(*d), wide);

@@ -40,7 +40,7 @@ TEST(FirmwareQuality, UploadGateChecksTheParametersWithTheirOwnCodes) {
   EXPECT_EQ(v.detail, static_cast<uint32_t>(ahrs::core::kK00));
   // A reduced model with a gene outside it that is not 0: it would be reported as calibrated.
   c.genes.s[ahrs::core::kK00] = 0.1f;
-  c.gene_mask = ahrs::core::kYawOnlyMask;
+  c.gene_mask = ahrs::core::kYawGenes;
   EXPECT_EQ(gate_upload(c).status, ErrorCode::ok);
   c.genes.s[ahrs::core::kDx2] = 0.02f;
   v = gate_upload(c);

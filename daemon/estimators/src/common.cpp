@@ -7,8 +7,6 @@
 namespace ahrs::est {
 namespace detail {
 
-bool finite(double v) { return std::isfinite(v); }
-
 std::string num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -21,7 +19,7 @@ std::string check_samples(std::span<const Vec3d> samples, std::size_t minimum) {
            std::to_string(minimum) + " needed";
   for (std::size_t i = 0; i < samples.size(); ++i)
     for (int j = 0; j < 3; ++j)
-      if (!finite(samples[i][j]))
+      if (!std::isfinite(samples[i][j]))
         return "sample " + std::to_string(i) + " axis " + std::to_string(j) + " is not finite";
   return {};
 }
@@ -74,7 +72,7 @@ struct Spread {
 // is one the GA's checks would accept too.
 std::string check_genes(const Genes9& g, std::span<const Vec3d> samples) {
   for (double v : g)
-    if (!detail::finite(v)) return "the solution is not finite";
+    if (!std::isfinite(v)) return "the solution is not finite";
   const double diag[3] = {1.0 - g[3], 1.0 - g[5], 1.0 - g[8]};
   static const char* const names[3] = {"1 - k00", "1 - k11", "1 - k22"};
   for (int i = 0; i < 3; ++i)

@@ -13,8 +13,6 @@ std::string check_samples(std::span<const Vec3d> samples, std::size_t minimum);
 // Fills fit.sse, fit.rms and fit.mean_abs for fit.genes over the samples.
 void summarise(Fit& fit, std::span<const Vec3d> samples);
 
-bool finite(double v);
-
 // %.6g of v, for messages.
 std::string num(double v);
 

@@ -75,7 +75,7 @@ Fit fit_ellipsoid(std::span<const Vec3d> samples) {
   fit.genes = Genes9{b[0],           b[1],     b[2],     1.0 - a(0, 0), -a(1, 0),
                      1.0 - a(1, 1),  -a(2, 0), -a(2, 1), 1.0 - a(2, 2)};
   for (double g : fit.genes)
-    if (!detail::finite(g)) {
+    if (!std::isfinite(g)) {
       fit.genes = Genes9{};
       fit.error = "the solution is not finite";
       return fit;

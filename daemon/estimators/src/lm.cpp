@@ -244,15 +244,13 @@ Run iterate(const Problem& prob, const Genes9& start, const std::vector<int>& id
   return out;
 }
 
-constexpr const char* kGeneNames[9] = {"dx0", "dx1", "dx2", "k00", "k10",
-                                       "k11", "k20", "k21", "k22"};
 
 }  // namespace
 
 Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   Fit fit;
   if (options.max_iterations < 1 || !(options.tolerance >= 0.0) ||
-      !detail::finite(options.tolerance)) {
+      !std::isfinite(options.tolerance)) {
     fit.error = "max_iterations must be at least 1 and the tolerance finite and >= 0";
     return fit;
   }
@@ -265,11 +263,11 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
     fit.error = "noise_aware and noise_weighted are two answers to the same bias: choose one";
     return fit;
   }
-  if (!(options.noise_sigma >= 0.0) || !detail::finite(options.noise_sigma)) {
+  if (!(options.noise_sigma >= 0.0) || !std::isfinite(options.noise_sigma)) {
     fit.error = "noise_sigma must be finite and >= 0 (0: estimated)";
     return fit;
   }
-  if (!(options.dip_weight >= 0.0) || !detail::finite(options.dip_weight)) {
+  if (!(options.dip_weight >= 0.0) || !std::isfinite(options.dip_weight)) {
     fit.error = "the accelerometer weight must be finite and >= 0";
     return fit;
   }
@@ -286,7 +284,7 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   }
   for (std::size_t i = 0; i < options.gravity.size(); ++i)
     for (int j = 0; j < 3; ++j)
-      if (!detail::finite(options.gravity[i][j])) {
+      if (!std::isfinite(options.gravity[i][j])) {
         fit.error = "gravity of sample " + std::to_string(i) + " axis " + std::to_string(j) +
                     " is not finite";
         return fit;
@@ -295,7 +293,8 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   prob.correct_magnitude = options.correct_magnitude;
   prob.correct_dip = options.correct_dip;
   nlohmann::json fitted = nlohmann::json::array(), fixed = nlohmann::json::array();
-  for (int i = 0; i < 9; ++i) (options.gene_mask & (1u << i) ? fitted : fixed).push_back(kGeneNames[i]);
+  for (int i = 0; i < core::kGeneCount; ++i)
+    (options.gene_mask & (1u << i) ? fitted : fixed).push_back(kGeneNames[i]);
   fit.extra["fitted"] = fitted;
   fit.extra["fixed"] = fixed;
 
@@ -320,7 +319,7 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   for (int i = 0; i < 9; ++i)
     if (!(options.gene_mask & (1u << i))) start[i] = 0.0;
   for (double v : start)
-    if (!detail::finite(v)) {
+    if (!std::isfinite(v)) {
       fit.error = "the start is not finite";
       return fit;
     }
@@ -362,8 +361,9 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
     run = iterate(prob, to_genes(run.theta), idx, options);
     fit.iterations += run.iterations;
     fit.extra["noise_weighted_total"] = run.ne.f;
-    // Not used by the fit; reported so that a user can compare it with the sensor's own noise
-    // (the correction assumes white isotropic noise, bench/README issue 9).
+    // Not used by the fit; reported so that a user can compare it with the sensor's own noise (the
+    // correction assumes white isotropic noise, bench/README, "The accelerometer term on a vehicle
+    // that cannot tumble").
     fit.extra["noise_sigma"] = std::sqrt(estimate_noise_var(to_genes(run.theta), samples, p));
     fit.extra["noise_sigma_source"] = "estimated (not used by the noise-weighted fit)";
   }

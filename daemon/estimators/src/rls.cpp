@@ -34,7 +34,7 @@ constexpr double kTiny = 1e-12;
 
 // √v of a divisor-to-be: the reason when v is zero (division by zero) or negative.
 std::string check_root_divisor(double v, const char* what) {
-  if (!detail::finite(v)) return std::string(what) + " is not finite";
+  if (!std::isfinite(v)) return std::string(what) + " is not finite";
   if (v < -kTiny)
     return std::string("root of a negative number: ") + what + " = " + detail::num(v);
   if (v <= kTiny) return std::string("division by zero: ") + what + " = " + detail::num(v);
@@ -45,7 +45,7 @@ std::string check_root_divisor(double v, const char* what) {
 
 std::string rls_coefficients_to_genes(const std::array<double, 6>& a, Genes9& genes) {
   for (int i = 0; i < 6; ++i)
-    if (!detail::finite(a[i])) return "coefficient a" + std::to_string(i) + " is not finite";
+    if (!std::isfinite(a[i])) return "coefficient a" + std::to_string(i) + " is not finite";
   if (auto e = check_root_divisor(a[1], "a1 = (1-k00)²/(1-k22)²"); !e.empty()) return e;
   if (auto e = check_root_divisor(a[3], "a3 = (1-k11)²/(1-k22)²"); !e.empty()) return e;
   const double q = (a[0] * a[0] / a[1] + a[2] * a[2] / a[3] + a[4] * a[4]) - a[5];
@@ -56,7 +56,7 @@ std::string rls_coefficients_to_genes(const std::array<double, 6>& a, Genes9& ge
   genes = Genes9{d2 * a[0] / r1, d2 * a[2] / r3, d2 * a[4],
                  1.0 - d2 * r1, 0.0, 1.0 - d2 * r3, 0.0, 0.0, 1.0 - d2};
   for (double g : genes)
-    if (!detail::finite(g)) return "the converted genes are not finite";
+    if (!std::isfinite(g)) return "the converted genes are not finite";
   return {};
 }
 
@@ -65,7 +65,7 @@ Fit fit_rls(std::span<const Vec3d> samples, const RlsOptions& options) {
   fit.extra["misalignment"] = "not estimated (6-coefficient model)";
   fit.extra["initial_covariance"] = options.initial_covariance;
   fit.extra["forgetting"] = options.forgetting;
-  if (!(options.initial_covariance > 0.0) || !detail::finite(options.initial_covariance)) {
+  if (!(options.initial_covariance > 0.0) || !std::isfinite(options.initial_covariance)) {
     fit.error = "the initial covariance must be positive and finite, not " +
                 detail::num(options.initial_covariance);
     return fit;

@@ -3,11 +3,8 @@
 #include "le.hpp"
 
 namespace ahrs::app {
-namespace {
 
-bool finite(float v) { return v == v && v <= 3.4e38f && v >= -3.4e38f; }
-
-}  // namespace
+using core::finite;
 
 void record_encode(const CalibrationRecord& c, uint8_t out[kRecordBytes]) {
   uint8_t* p = out;

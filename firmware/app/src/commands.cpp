@@ -26,11 +26,12 @@ const void* bad_cal_start_field(const proto::CalStart& m) {
   if (m.sample_divider < 1) return &m.sample_divider;
   // Any set of genes (0: chosen by coverage), but not bits beyond the nine.
   if ((m.gene_mask & ~proto::kAllGenes) != 0) return &m.gene_mask;
-  if (m.population < 4 || m.population > ahrs::core::kMaxPopulation) return &m.population;
-  if (m.subset < ahrs::core::kGeneCount || m.subset > ahrs::core::kMaxSubset ||
+  if (m.population < ahrs::core::kMinPopulation || m.population > ahrs::core::kMaxPopulation)
+    return &m.population;
+  if (m.subset < ahrs::core::kMinSubset || m.subset > ahrs::core::kMaxSubset ||
       m.subset > m.dataset_size)
     return &m.subset;
-  if (m.generations < 1 || m.generations > 10000000) return &m.generations;
+  if (m.generations < 1 || m.generations > ahrs::core::kMaxGenerations) return &m.generations;
   if (m.elite + 2u > m.population) return &m.elite;
   if (!in(m.mutation_probability, 0.0f, 1.0f)) return &m.mutation_probability;
   if (!in(m.crossover_probability, 0.0f, 1.0f)) return &m.crossover_probability;

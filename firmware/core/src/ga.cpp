@@ -8,10 +8,6 @@ namespace {
 // The PRNG stream is fixed; the seed selects the starting state.
 constexpr uint64_t kStream = 0x0a4b5c3d2e1f0987ULL;
 
-constexpr float abs_f(float v) { return v < 0.0f ? -v : v; }
-
-bool finite(float v) { return v == v && abs_f(v) <= 3.0e38f; }
-
 float gene_bound(const GeneBounds& b, int gene) {
   switch (gene) {
     case kDx0: case kDx1: case kDx2: return b.bias;
@@ -56,8 +52,8 @@ GaSettings preset_paper() { return GaSettings{}; }
 
 Status validate(const GaSettings& s) {
   const bool ok =
-      s.population >= 4 && s.population <= kMaxPopulation && s.elite + 2 <= s.population &&
-      s.subset >= static_cast<uint32_t>(kGeneCount) && s.subset <= kMaxSubset &&
+      s.population >= kMinPopulation && s.population <= kMaxPopulation &&
+      s.elite + 2 <= s.population && s.subset >= kMinSubset && s.subset <= kMaxSubset &&
       s.generations >= 1 && s.generations <= 10000000 &&
       // 0 turns mutation off; below 1e-3 the gap draw (draw_gap) would loop for long.
       (s.mutation_probability == 0.0f ||

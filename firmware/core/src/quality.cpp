@@ -394,9 +394,9 @@ uint16_t choose_gene_mask(const Dataset& data, const Normalisation& n, const Gat
   c.det = determination(zero, data, n, kAllGenes, limits.determination_max, dip_weight,
                         accel_tolerance);
   if (covered(c, limits, detail)) return kAllGenes;
-  c.det = determination(zero, data, n, kYawOnlyMask, limits.determination_max, dip_weight,
+  c.det = determination(zero, data, n, kYawGenes, limits.determination_max, dip_weight,
                         accel_tolerance);
-  if (covered(c, limits, detail)) return kYawOnlyMask;
+  if (covered(c, limits, detail)) return kYawGenes;
   return kAllGenes;
 }
 

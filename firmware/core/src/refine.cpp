@@ -200,8 +200,6 @@ bool cholesky_solve(float* m, uint32_t p, float* b) {
   return true;
 }
 
-bool finite(float v) { return v == v && v <= 3.0e38f && v >= -3.0e38f; }
-
 float lambda_of(const RefineSettings& s, bool dip) {
   return dip ? s.dip_weight * (1.0f - s.dip_ref * s.dip_ref) : 0.0f;
 }

@@ -39,6 +39,7 @@ constexpr size_t scalar_size() {
   return std::is_same_v<T, bool> ? 1 : sizeof(T);
 }
 
+// Not NaN, not ±infinity: the same test as ahrs::core::finite (the protocol depends on libc only).
 constexpr bool finite(float v) { return v == v && v <= 3.40282347e38f && v >= -3.40282347e38f; }
 
 constexpr size_t bounded_strlen(const char* s, size_t cap) {

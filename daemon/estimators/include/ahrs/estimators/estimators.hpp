@@ -39,9 +39,8 @@ struct RlsOptions {
 // Every gene fitted: bit i set = gene i (paper order) fitted, clear = held at 0 and not
 // calibrated (the core's GaSettings::gene_mask uses the same bits).
 using ahrs::core::kAllGenes;  // firmware/core model.hpp
-// The reduced model for a vehicle that can only yaw: horizontal hard iron and the 2x2 soft iron
-// of the horizontal axes {Δx0, Δx1, k00, k10, k11}; the vertical genes stay 0.
-inline constexpr uint16_t kYawGenes = 0x03b;
+using ahrs::core::kYawGenes;  // the yaw-only reduced model (firmware/core model.hpp)
+using ahrs::core::kGeneNames;  // the genes' names (firmware/core model.hpp)
 
 struct LmOptions {
   int max_iterations = 200;
@@ -58,14 +57,14 @@ struct LmOptions {
   // c = ĝ·X/|X| over the n_g samples that have a direction: the same F the GA minimises.
   std::span<const Vec3d> gravity{};
   double dip_weight = 0.0;
-  // Noise-aware fit (adjusted least squares). Magnetometer noise of σ per axis biases the
-  // minimum of F by O(σ²): E[(1 - |e|)²] and E[spread of c] grow with the noise carried through
-  // the correction, σ²·AAᵀ (A = I - K), so F prefers genes that shrink A where the data hold it
-  // poorly (the vertical terms of a vehicle that cannot tumble). With noise_aware, F minus the
-  // expected noise contribution to second order in σ is minimised (see lm.cpp), σ estimated from
-  // the magnitude residual at the fit unless noise_sigma > 0 gives it (normalised units, per
-  // axis, the same on every axis). The accelerometer's own noise is not corrected for: its
-  // effect is two orders smaller (bench/README, issue 9).
+  // Noise-aware fit (adjusted least squares). Magnetometer noise of σ per axis biases the minimum
+  // of F by O(σ²): E[(1 - |e|)²] and E[spread of c] grow with the noise carried through the
+  // correction, σ²·AAᵀ (A = I - K), so F prefers genes that shrink A where the data hold it poorly
+  // (the vertical terms of a vehicle that cannot tumble). With noise_aware, F minus the expected
+  // noise contribution to second order in σ is minimised (see lm.cpp), σ estimated from the
+  // magnitude residual at the fit unless noise_sigma > 0 gives it (normalised units, per axis, the
+  // same on every axis). The accelerometer's own noise is not corrected for: its effect is two
+  // orders smaller (bench/README, "The accelerometer term on a vehicle that cannot tumble").
   bool noise_aware = false;
   double noise_sigma = 0.0;
   // Which terms are corrected (for the measurement that tells which one is biased; both in use).

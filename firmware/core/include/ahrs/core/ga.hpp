@@ -46,8 +46,15 @@
 
 namespace ahrs::core {
 
+// The limits of GaSettings (validate() checks them; the board's cal_start, the daemon's and
+// ahrsctl's options take theirs from here): population, subset (at least the nine genes),
+// generations, and the elite, which leaves at least two individuals to breed.
+inline constexpr uint32_t kMinPopulation = 4;
 inline constexpr uint32_t kMaxPopulation = 64;
+inline constexpr uint32_t kMinSubset = kGeneCount;
 inline constexpr uint32_t kMaxSubset = 256;
+inline constexpr uint32_t kMaxGenerations = 10000000;
+inline constexpr uint32_t kMaxElite = kMaxPopulation - 2;
 // Mutation gaps are drawn from a table of this many entries (see GaRun::draw_gap).
 inline constexpr uint32_t kGapTable = 64;
 // Archive snapshots are scored on the whole dataset in batches of this many (see archive_elite).

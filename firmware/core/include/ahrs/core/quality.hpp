@@ -28,10 +28,6 @@
 namespace ahrs::core {
 
 inline constexpr uint32_t kCoverageCells = 32;
-// The yaw-only reduced model: horizontal hard iron Δx0, Δx1 and the 2×2 soft iron k00, k10, k11
-// (k01 = 0 as K is lower triangular). What a board that can only yaw determines.
-inline constexpr uint16_t kYawOnlyMask =
-    (1u << kDx0) | (1u << kDx1) | (1u << kK00) | (1u << kK10) | (1u << kK11);
 // Determination ratio of a gene the data do not determine at all (singular JᵀJ).
 inline constexpr float kUndetermined = 1e30f;
 
