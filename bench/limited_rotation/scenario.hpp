@@ -1,4 +1,4 @@
-// One limited-rotation scenario (issue 9): the vehicle simulator's samples (firmware/sim
+// One limited-rotation scenario (a vehicle that cannot tumble): the vehicle simulator's samples (firmware/sim
 // vehicle_sim.hpp) taken through the same path as `magcal fit` (hostcal: int16 quantisation,
 // the core's sphere-fit normalisation, gravity directions as the core computes them), and the
 // heading error of a calibration against the truth.

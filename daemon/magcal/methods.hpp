@@ -46,10 +46,11 @@ struct FitOptions {
   float accel_weight = 64.0f;
   bool no_accel = false;
   float accel_tolerance = 0.1f;  // |a| within 1 g ± this for a sample to enter the term
-  // lm with the accelerometer term: the correction of the O(σ²) bias that magnetometer noise
-  // gives the minimum of F (bench/README issue 9): "weighted" (LmOptions::noise_weighted, no σ
-  // needed), "aware" (noise_aware, σ estimated from the residual) or "off" (--plain-lm, the GA's
-  // own F). Without the term F is the magnitude alone, whose bias the estimators do not correct.
+  // lm with the accelerometer term: the correction of the O(σ²) bias that magnetometer noise gives
+  // the minimum of F (bench/README, "The accelerometer term on a vehicle that cannot tumble"):
+  // "weighted" (LmOptions::noise_weighted, no σ needed), "aware" (noise_aware, σ estimated from the
+  // residual) or "off" (--plain-lm, the GA's own F). Without the term F is the magnitude alone,
+  // whose bias the estimators do not correct.
   std::string lm_noise = "weighted";
   std::string model = "full";    // full | yaw | auto (the core's choose_gene_mask)
   // The field-radius gate's range in input units; off unless given (magcal does not know the

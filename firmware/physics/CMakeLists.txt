@@ -1,5 +1,5 @@
 # Sensor physics of the emulated board (earth field, distortion, noise, counts, motion). Portable:
-# the host emulator and the Cortex-M4F image (issue 8) link this same library. libm only.
+# the host emulator and the Cortex-M4F images link this same library. libm only.
 add_library(ahrs_physics STATIC src/attitude.cpp src/noise.cpp src/config.cpp src/motion.cpp
                                 src/board.cpp)
 target_include_directories(ahrs_physics PUBLIC include

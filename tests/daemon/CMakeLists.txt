@@ -14,7 +14,7 @@ if(TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu)
     AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
     AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
   add_dependencies(swing_e2e_test ahrs-emu ahrsd ahrsctl)
-  # Issue 9: quality gates, accelerometer term and reduced model through ahrsd and ahrsctl.
+  # Quality gates, accelerometer term and reduced model through ahrsd and ahrsctl.
   ahrs_test(gates_e2e_test SOURCES gates_e2e_test.cpp harness.cpp LIBS nlohmann_json::nlohmann_json)
   target_compile_definitions(gates_e2e_test PRIVATE
     AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"

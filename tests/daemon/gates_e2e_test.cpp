@@ -1,4 +1,4 @@
-// Issue 9 through ahrsd and ahrsctl on ahrs-emu: a calibration the coverage gate refuses fails
+// The quality gates through ahrsd and ahrsctl on ahrs-emu: a calibration the coverage gate refuses fails
 // with the plain sentence and leaves nothing to store; an on-device run with the accelerometer
 // term and the reduced model chosen by coverage verifies bit-identical on the host.
 #include <gtest/gtest.h>

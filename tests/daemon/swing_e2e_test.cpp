@@ -227,7 +227,7 @@ TEST(SwingE2E, UncalibratedRouvFailsAndPassesAfterOnDeviceCalibration) {
   EXPECT_NE(human.out.find("reference"), std::string::npos) << human.out;
 }
 
-// Issue 9: a vehicle that cannot tumble (pitch and roll within ±30°). The magnitude-only fit is
+// A vehicle that cannot tumble (pitch and roll within ±30°). The magnitude-only fit is
 // refused by the coverage gate and nothing is applied; with the accelerometer term the board's
 // calibration passes the compass swing within 1° RMS.
 TEST(SwingE2E, VehicleWithinThirtyDegreesPassesWithTheAccelerometerTerm) {
@@ -342,7 +342,7 @@ TEST(SwingE2E, NmeaReferenceCompass) {
   EXPECT_NE(none["error"]["message"].get<std::string>().find("no swing is running"), std::string::npos);
 }
 
-// Issue 7: `swing --manual` on a terminal, as a technician runs it. The emulator has a turntable,
+// `swing --manual` on a terminal, as a technician runs it. The emulator has a turntable,
 // so only --manual brings the prompts. The board is held still at 0° and never turned: every row
 // reads about the same heading and the uncalibrated board fails.
 TEST(SwingE2E, ManualSwingPromptsOnTheTerminal) {

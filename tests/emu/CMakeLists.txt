@@ -15,7 +15,7 @@ if(TARGET ahrs-emu)
   ahrs_test(emu_e2e_test SOURCES e2e_test.cpp e2e_support.cpp emu_client.cpp LIBS ahrs_protocol ahrs_app ahrs_core
             nlohmann_json::nlohmann_json)
   add_dependencies(emu_e2e_test ahrs-emu)
-  # Issue 9: coverage gate, accelerometer term and reduced model end to end.
+  # Coverage gate, accelerometer term and reduced model end to end.
   ahrs_test(emu_coverage_e2e_test SOURCES coverage_e2e_test.cpp e2e_support.cpp emu_client.cpp
             LIBS ahrs_protocol ahrs_app ahrs_core nlohmann_json::nlohmann_json)
   add_dependencies(emu_coverage_e2e_test ahrs-emu)

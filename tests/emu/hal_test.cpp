@@ -336,7 +336,7 @@ TEST(EmuTruth, CorrectionUndoesTheDistortion) {
             physics::ConfigError::ok);
   ASSERT_EQ(physics::physics_preset("rouv", physics::EarthField{}, rouv), physics::ConfigError::ok);
   const emu::BoardIdentity id{"EMU7", 100, 20.0};
-  // The paper's preset: K = I/6 and bias = 5/12 in normalised units (issue 2).
+  // The paper's preset: K = I/6 and bias = 5/12 in normalised units.
   const auto p = emu::truth_json(paper, 3, id);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(p["correction_normalised"]["bias"][i].get<double>(), 5.0 / 12.0, 1e-15);

@@ -247,8 +247,9 @@ TEST(LmAccel, SamplesWithoutGravityAreLeftOutOfTheTerm) {
 }
 
 // Noise-aware lm (LmOptions::noise_aware). At ±15° the plain minimum of F is biased by the
-// magnetometer noise, mostly through the dip term's spread (bench/README, issue 9): the vertical
-// and diagonal genes move together by several standard deviations, the same way on every seed.
+// magnetometer noise, mostly through the dip term's spread (bench/README, "The accelerometer term
+// on a vehicle that cannot tumble"): the vertical and diagonal genes move together by several
+// standard deviations, the same way on every seed.
 est::LmOptions noise_aware(const Data& d, double sigma = 0.0) {
   est::LmOptions o = with_accel(d, 64.0);
   o.noise_aware = true;

@@ -1,6 +1,7 @@
 // magcal fit --method lm with the accelerometer term corrects the O(σ²) bias that magnetometer
-// noise gives the fit of a vehicle that cannot tumble (bench/README issue 9), through the real
-// binary on `magcal simulate --envelope` CSV checked against its truth file.
+// noise gives the fit of a vehicle that cannot tumble (bench/README, "The accelerometer term on a
+// vehicle that cannot tumble"), through the real binary on `magcal simulate --envelope` CSV checked
+// against its truth file.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,21 +1,19 @@
 // The noise terms of lm.cpp's noise-aware and noise-weighted fits.
 //
-// Noise-aware fit (LmOptions::noise_aware). A sample y = m + ν with ν ~ N(0, σ²I) gives
-// e = e0 + δ, δ = A·ν ~ N(0, σ²P), P = AAᵀ. To second order in σ, with u = e/ρ:
-//   E[(1 - |e|)²] = (1 - ρ0)² + σ²·(uᵀPu - (1 - ρ0)(tr P - uᵀPu)/ρ0),
-//   E[c] = c0 + σ²·b,  b = ½·tr(∇²c·P) = (-2ĝᵀPu - c·tr P + 3c·uᵀPu)/(2ρ²),
-//   Var c = σ²·wᵀPw,   w = (ĝ - c·u)/ρ,
-// so E[Σ(c - c̄)²] = Σ(c0 + σ²b - mean)² + (1 - 1/n_g)·σ²·Σ wᵀPw. Both noise terms depend on A:
-// F's minimum moves by O(σ²) towards genes that shrink A along the directions these weigh, and
-// with a small tilt envelope that is where F is flattest (Δx2, k22, k00, k11: measured in
-// bench/README, issue 9). Minimising F + Q, Q = -(the σ² terms above, each evaluated at the
-// noisy e, which changes them only at O(σ⁴)) and c replaced by c - σ²b, removes the O(σ²) bias
-// (adjusted least squares in the sense of Kukush, Markovsky and Van Huffel). Q is a small smooth
-// function of the genes: its gradient is taken by central differences and its Hessian left out
-// of the Gauss-Newton matrix (that costs a few iterations, not accuracy: the fixed point is
-// where the full gradient vanishes). σ² is estimated from the magnitude residual at the fit:
-// E[r²] = σ²·uᵀPu + O(σ⁴), so σ² = Σr²/Σ uᵀPu · n/(n - p); model error not in the noise
-// model inflates it.
+// Noise-aware fit (LmOptions::noise_aware). A sample y = m + ν with ν ~ N(0, σ²I) gives e = e0 + δ,
+// δ = A·ν ~ N(0, σ²P), P = AAᵀ. To second order in σ, with u = e/ρ: E[(1 - |e|)²] = (1 - ρ0)² +
+// σ²·(uᵀPu - (1 - ρ0)(tr P - uᵀPu)/ρ0), E[c] = c0 + σ²·b,  b = ½·tr(∇²c·P) = (-2ĝᵀPu - c·tr P +
+// 3c·uᵀPu)/(2ρ²), Var c = σ²·wᵀPw,   w = (ĝ - c·u)/ρ, so E[Σ(c - c̄)²] = Σ(c0 + σ²b - mean)² + (1 -
+// 1/n_g)·σ²·Σ wᵀPw. Both noise terms depend on A: F's minimum moves by O(σ²) towards genes that
+// shrink A along the directions these weigh, and with a small tilt envelope that is where F is
+// flattest (Δx2, k22, k00, k11: measured in bench/README, "The accelerometer term on a vehicle that
+// cannot tumble"). Minimising F + Q, Q = -(the σ² terms above, each evaluated at the noisy e, which
+// changes them only at O(σ⁴)) and c replaced by c - σ²b, removes the O(σ²) bias (adjusted least
+// squares in the sense of Kukush, Markovsky and Van Huffel). Q is a small smooth function of the
+// genes: its gradient is taken by central differences and its Hessian left out of the Gauss-Newton
+// matrix (that costs a few iterations, not accuracy: the fixed point is where the full gradient
+// vanishes). σ² is estimated from the magnitude residual at the fit: E[r²] = σ²·uᵀPu + O(σ⁴), so σ²
+// = Σr²/Σ uᵀPu · n/(n - p); model error not in the noise model inflates it.
 //
 // Noise-weighted fit (LmOptions::noise_weighted), needing no σ: each residual is divided by its
 // own noise variance up to the common σ², r²/uᵀPu and (c - m)²/wᵀPw (m the weighted mean of c),

@@ -1,5 +1,5 @@
 /* Memory map of the image on QEMU's mps2-an386 (see regs.hpp). The board has 4 MB of each RAM;
-   the regions below are the firmware's budget on an STM32F411-class part (issue 8): 256 KB of
+   the regions below are the firmware's budget on an STM32F411-class part: 256 KB of
    flash and 96 KB of RAM, so a link that outgrows the budget fails here, with ld naming the
    region. RAM holds, from its bottom: the stack (so that an overflow leaves RAM instead of
    running into the App's buffers, see stack.hpp), .data, .bss. There is no heap. */

@@ -1,4 +1,4 @@
-// A vehicle that yaws freely but pitches and rolls only within an envelope (issue 9: the paper's
+// A vehicle that yaws freely but pitches and rolls only within an envelope (the paper's
 // remotely operated underwater vehicle, section 1), with the paper's magnetometer distortion and
 // noise (section 5) and an accelerometer.
 //
