@@ -6,7 +6,8 @@
 #   link        the board link (sessions, retries) shared by ahrsd and its tests
 #   wmm         the World Magnetic Model (declination, expected field) for --location
 #   export      the calibration as ArduPilot and PX4 parameter files and a C header
-foreach(dir wmm hostcal estimators fastga swing link export magcal ahrsd ahrsctl)
+#   station     the production station: results stores (SQLite, PostgreSQL, spool), batch report
+foreach(dir wmm hostcal estimators fastga swing link export magcal ahrsd ahrsctl station)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

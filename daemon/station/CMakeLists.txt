@@ -1,0 +1,25 @@
+# The production station: its results stores (SQLite, PostgreSQL, the local spool) and the batch
+# report. The schema is the numbered SQL files in migrations/, compiled into the library.
+find_package(SQLite3 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(spdlog REQUIRED)
+
+file(GLOB station_migrations CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/migrations/*.sql)
+list(SORT station_migrations)
+string(REPLACE ";" "|" station_migrations_arg "${station_migrations}")
+set(station_migrations_cpp ${CMAKE_CURRENT_BINARY_DIR}/migrations_embedded.cpp)
+add_custom_command(
+  OUTPUT ${station_migrations_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${station_migrations_cpp} "-DFILES=${station_migrations_arg}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_migrations.cmake
+  DEPENDS ${station_migrations} ${CMAKE_CURRENT_SOURCE_DIR}/embed_migrations.cmake
+  COMMENT "Embedding the station's schema migrations" VERBATIM)
+
+# The results stores behind ResultStore (include/ahrs/station/store.hpp).
+add_library(ahrs_station_store STATIC
+  src/fields.cpp src/result_json.cpp src/migrations.cpp src/store_sql.cpp src/sqlite_store.cpp
+  src/open_store.cpp
+  ${station_migrations_cpp})
+target_include_directories(ahrs_station_store PUBLIC include PRIVATE src)
+target_link_libraries(ahrs_station_store PUBLIC nlohmann_json::nlohmann_json
+                      PRIVATE SQLite::SQLite3 spdlog::spdlog)

@@ -1,0 +1,42 @@
+-- One row per board test at a station: the figures themselves (queryable), not paths or blobs.
+-- Written in the SQL both SQLite and PostgreSQL accept: TEXT, DOUBLE PRECISION, BIGINT.
+CREATE TABLE station_runs (
+  run_id TEXT PRIMARY KEY,
+  batch_id TEXT NOT NULL,
+  station TEXT NOT NULL,
+  serial TEXT NOT NULL,
+  operator_scan TEXT NOT NULL,
+  firmware TEXT NOT NULL,
+  sensor_model TEXT NOT NULL,
+  profile_name TEXT NOT NULL,
+  profile_version TEXT NOT NULL,
+  profile_sha256 TEXT NOT NULL,
+  profile_text TEXT NOT NULL,
+  verdict TEXT NOT NULL,
+  failed_step TEXT NOT NULL,
+  reason TEXT NOT NULL,
+  started_utc TEXT NOT NULL,
+  finished_utc TEXT NOT NULL,
+  cal_run_id TEXT NOT NULL,
+  step_times_json TEXT NOT NULL,
+  hard_iron_x_ut DOUBLE PRECISION,
+  hard_iron_y_ut DOUBLE PRECISION,
+  hard_iron_z_ut DOUBLE PRECISION,
+  soft_iron_11 DOUBLE PRECISION,
+  soft_iron_12 DOUBLE PRECISION,
+  soft_iron_13 DOUBLE PRECISION,
+  soft_iron_21 DOUBLE PRECISION,
+  soft_iron_22 DOUBLE PRECISION,
+  soft_iron_23 DOUBLE PRECISION,
+  soft_iron_31 DOUBLE PRECISION,
+  soft_iron_32 DOUBLE PRECISION,
+  soft_iron_33 DOUBLE PRECISION,
+  field_ut DOUBLE PRECISION,
+  residual_rms_ut DOUBLE PRECISION,
+  residual_rms_percent DOUBLE PRECISION,
+  coverage DOUBLE PRECISION,
+  swing_rms_deg DOUBLE PRECISION,
+  swing_max_deg DOUBLE PRECISION
+);
+CREATE INDEX station_runs_serial ON station_runs (serial);
+CREATE INDEX station_runs_batch ON station_runs (batch_id);

@@ -1,0 +1,11 @@
+#include "ahrs/station/store.hpp"
+#include "sqlite_store.hpp"
+
+namespace ahrs::station {
+
+std::unique_ptr<ResultStore> open_store(const std::string& target) {
+  if (target.empty()) throw StoreError("results store: no database named (a path or a URL)");
+  return open_sqlite_store(target);
+}
+
+}  // namespace ahrs::station
