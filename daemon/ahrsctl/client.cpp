@@ -72,6 +72,10 @@ Client::~Client() {
   if (fd_ >= 0) ::close(fd_);
 }
 
+void Client::shutdown() {
+  if (fd_ >= 0) ::shutdown(fd_, SHUT_RDWR);
+}
+
 std::string Client::read_line() {
   for (;;) {
     const size_t nl = buffer_.find('\n');

@@ -65,6 +65,9 @@ class Client {
   const std::string& last_error_code() const { return last_error_code_; }
   // While *flag is non-zero, a read interrupted by a signal throws Interrupted (nullptr: off).
   void set_interrupt_flag(const volatile int* flag) { interrupt_ = flag; }
+  // Shuts the connection down from another thread: a call blocked in it fails at once with
+  // kExitNoDaemon (the daemon then ends what this connection started, cancelling a calibrate).
+  void shutdown();
 
  private:
   std::string read_line();

@@ -23,3 +23,19 @@ add_library(ahrs_station_store STATIC
 target_include_directories(ahrs_station_store PUBLIC include PRIVATE src)
 target_link_libraries(ahrs_station_store PUBLIC nlohmann_json::nlohmann_json
                       PRIVATE SQLite::SQLite3 spdlog::spdlog)
+
+# The station's flow (profile, per-board steps, console, batch folder) and ahrs-station, a
+# client of ahrsd's control socket (ahrsctl's client library).
+if(TARGET ahrsctl_client)
+  find_package(CLI11 REQUIRED)
+  find_package(OpenSSL REQUIRED)  # the profile's sha256
+  find_package(Threads REQUIRED)
+  add_library(ahrs_station_flow STATIC profile.cpp verdict.cpp console.cpp batch_files.cpp
+                                       flow.cpp batch.cpp history.cpp)
+  target_include_directories(ahrs_station_flow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(ahrs_station_flow PUBLIC ahrs_station_store ahrsctl_client
+                        nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto Threads::Threads)
+  add_executable(ahrs-station main.cpp)
+  target_link_libraries(ahrs-station PRIVATE ahrs_station_flow CLI11::CLI11)
+  install(TARGETS ahrs-station RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
