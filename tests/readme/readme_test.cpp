@@ -31,6 +31,9 @@ constexpr Skip kSkipped[] = {
      "runs scripts/setup (apt-get as root, and a build of the source tree's build/) from inside "
      "a build's own tests; the same chain (emulator, on-device calibration, verify, store) runs "
      "in tests/daemon"},
+    {"scripts/station-demo",
+     "starts 8 emulators and a daemon from the source tree's build/; it runs in CTest on this "
+     "build as scripts_station_demo (tests/station)"},
     {"scripts/setup", "apt-get as root and a build of the source tree's build/, as scripts/demo"},
     {"sudo ", "installs into the system (a package, a service, a group): tests/install installs "
               "the same files into a temporary prefix and the .deb into a folder, and runs them"},

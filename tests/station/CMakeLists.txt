@@ -13,3 +13,11 @@ if(TARGET ahrsd AND TARGET ahrs-emu AND TARGET ahrs-station)
     AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>" AHRS_STATION_BIN="$<TARGET_FILE:ahrs-station>")
   add_dependencies(station_e2e_test ahrs-emu ahrsd ahrsctl ahrs-station)
 endif()
+
+# README's station command, scripts/station-demo, on this build: 8 boards, the faulty one FAILs
+# at verify, the others PASS (the script checks it and exits 0 then). Not in the sanitizer
+# build, as scripts_demo.
+if(NOT AHRS_SANITIZE AND TARGET ahrs-station)
+  add_test(NAME scripts_station_demo COMMAND ${PROJECT_SOURCE_DIR}/scripts/station-demo --build ${PROJECT_BINARY_DIR})
+  set_tests_properties(scripts_station_demo PROPERTIES TIMEOUT 600)
+endif()
