@@ -71,7 +71,8 @@ struct Batch {
   FlowContext ctx;
   std::atomic<bool> interrupted{false}, finished{false};
   std::map<std::string, std::string> scans;
-  std::mutex mutex;  // guards what follows, and the store and stdin
+  std::mutex stdin_mutex;  // one operator prompt at a time
+  std::mutex mutex;  // guards what follows, and the store
   std::map<std::string, BoardFlow*> active;
   std::vector<StationResult> results;
   std::map<std::string, int> attempts;
@@ -85,9 +86,9 @@ struct Batch {
 // An operator scan: from the --scan file, else (the profile requires one) read from stdin, one
 // board at a time.
 std::string scan_for(Batch& b, const std::string& serial) {
-  std::lock_guard lock(b.mutex);
   if (auto it = b.scans.find(serial); it != b.scans.end()) return it->second;
   if (!b.profile.scan_required) return "";
+  std::lock_guard lock(b.stdin_mutex);
   b.console.note("prompt", "scan the label of " + serial + " (then Enter)", serial);
   std::string line;
   while (!b.interrupted.load()) {

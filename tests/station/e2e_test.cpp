@@ -174,6 +174,27 @@ TEST(StationE2E, CtrlCCancelsTheRunInFlightAndRecordsItInterrupted) {
   EXPECT_EQ(r["runs"][0]["status"], "cancelled") << r.dump();
 }
 
+TEST(StationE2E, WatchTestsABoardPluggedInAfterTheStart) {
+  TempDir dir("stwatch");
+  Fixtures fix(dir);
+  // The daemon knows the fixture's port; no board is on it yet (closed, reopened every second).
+  Daemon d(dir, {}, {"--port", fix.port("ST-W1")});
+  auto p = station(dir, d, {"--json", "run", "--profile", kProfile, "--watch", "--count", "1"}, "run");
+  const auto t0 = std::chrono::steady_clock::now();
+  while (read_file(p->out_path()).find("batch_started") == std::string::npos) {
+    ASSERT_TRUE(p->running()) << read_file(p->err_path());
+    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_TRUE(p->running());  // waiting for a board, not ended for want of one
+  fix.start("ST-W1", "--speed 25");
+  ASSERT_EQ(p->wait(300), 0) << read_file(p->out_path()) << read_file(p->err_path());
+  const auto v = verdicts(json_lines(read_file(p->out_path())));
+  ASSERT_EQ(v.count("ST-W1"), 1u);
+  EXPECT_EQ(v.at("ST-W1")["verdict"], "PASS");
+}
+
 TEST(StationE2E, ABadProfileIsOneLineNamingTheFileAndField) {
   TempDir dir("stbad");
   std::ofstream(dir / "p.json") << R"({"format": 1, "name": "x", "version": "1", "firmware": "0.1.0",
