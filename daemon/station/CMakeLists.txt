@@ -3,6 +3,12 @@
 find_package(SQLite3 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
+if(NOT TARGET ahrs_hostcal)
+  message(STATUS "station: skipped (needs ahrs_hostcal)")
+  return()
+endif()
 
 file(GLOB station_migrations CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/migrations/*.sql)
 list(SORT station_migrations)
@@ -15,11 +21,12 @@ add_custom_command(
   DEPENDS ${station_migrations} ${CMAKE_CURRENT_SOURCE_DIR}/embed_migrations.cmake
   COMMENT "Embedding the station's schema migrations" VERBATIM)
 
-# The results stores behind ResultStore (include/ahrs/station/store.hpp).
+# The results stores behind ResultStore (include/ahrs/station/store.hpp) and the spool in
+# front of them (spool.hpp).
 add_library(ahrs_station_store STATIC
   src/fields.cpp src/result_json.cpp src/migrations.cpp src/store_sql.cpp src/sqlite_store.cpp
-  src/open_store.cpp
+  src/pg_store.cpp src/spool_store.cpp src/open_store.cpp
   ${station_migrations_cpp})
 target_include_directories(ahrs_station_store PUBLIC include PRIVATE src)
 target_link_libraries(ahrs_station_store PUBLIC nlohmann_json::nlohmann_json
-                      PRIVATE SQLite::SQLite3 spdlog::spdlog)
+                      PRIVATE ahrs_hostcal SQLite::SQLite3 PkgConfig::LIBPQ spdlog::spdlog)
