@@ -30,3 +30,14 @@ add_library(ahrs_station_store STATIC
 target_include_directories(ahrs_station_store PUBLIC include PRIVATE src)
 target_link_libraries(ahrs_station_store PUBLIC nlohmann_json::nlohmann_json
                       PRIVATE ahrs_hostcal SQLite::SQLite3 PkgConfig::LIBPQ spdlog::spdlog)
+
+# The batch report (report.hpp): station_report.py draws it with matplotlib; installed with the
+# program, found beside it (BIN/../share/ahrsbench).
+add_library(ahrs_station_report STATIC src/report.cpp)
+target_include_directories(ahrs_station_report PUBLIC include)
+target_compile_definitions(ahrs_station_report PRIVATE
+  AHRS_STATION_REPORT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/station_report.py")
+install(PROGRAMS station_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/ahrsbench)
+add_executable(ahrs-station-report report_main.cpp)
+target_link_libraries(ahrs-station-report PRIVATE ahrs_station_report)
+install(TARGETS ahrs-station-report RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -61,8 +61,8 @@ int PgServer::run(const std::vector<std::string>& argv, bool as_server_user) con
       dup2(fd, 1);
       dup2(fd, 2);
     }
-    if (pw != nullptr && (setgroups(0, nullptr) != 0 || setgid(pw->pw_gid) != 0 ||
-                          setuid(pw->pw_uid) != 0))
+    if (pw != nullptr &&
+        (setgroups(0, nullptr) != 0 || setgid(pw->pw_gid) != 0 || setuid(pw->pw_uid) != 0))
       _exit(126);
     ::setenv("LC_ALL", "C", 1);
     execv(args[0], args.data());
@@ -76,7 +76,8 @@ int PgServer::run(const std::vector<std::string>& argv, bool as_server_user) con
 
 PgServer::PgServer() : bin_(bin_dir()) {
   if (bin_.empty())
-    throw std::runtime_error("PgServer: no /usr/lib/postgresql/*/bin/initdb (scripts/setup installs postgresql)");
+    throw std::runtime_error(
+        "PgServer: no /usr/lib/postgresql/*/bin/initdb (scripts/setup installs postgresql)");
   char tmpl[] = "/tmp/station_pg_XXXXXX";
   if (mkdtemp(tmpl) == nullptr) throw std::runtime_error("PgServer: mkdtemp failed");
   dir_ = tmpl;
@@ -121,7 +122,8 @@ void PgServer::start() {
 
 void PgServer::stop() {
   if (!running_) return;
-  if (run({bin_ + "/pg_ctl", "-D", dir_ + "/data", "-m", "fast", "-w", "-t", "120", "stop"}, true) != 0)
+  if (run({bin_ + "/pg_ctl", "-D", dir_ + "/data", "-m", "fast", "-w", "-t", "120", "stop"},
+          true) != 0)
     throw std::runtime_error("PgServer: pg_ctl stop failed:\n" + read_all(dir_ + "/tool.log"));
   running_ = false;
 }
@@ -144,7 +146,8 @@ std::vector<std::string> PgServer::query(const std::string& db, const std::strin
   const int rc = run({bin_ + "/psql", "-X", "-q", "-A", "-t", "-v", "ON_ERROR_STOP=1", "-h", dir_,
                       "-p", std::to_string(port_), "-U", k_user, "-d", db, "-o", out, "-c", sql},
                      false);
-  if (rc != 0) throw std::runtime_error("psql " + sql + ": failed:\n" + read_all(dir_ + "/tool.log"));
+  if (rc != 0)
+    throw std::runtime_error("psql " + sql + ": failed:\n" + read_all(dir_ + "/tool.log"));
   std::vector<std::string> rows;
   std::ifstream in(out);
   for (std::string line; std::getline(in, line);) rows.push_back(line);

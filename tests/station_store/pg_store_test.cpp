@@ -1,5 +1,7 @@
 // The PostgreSQL results store on a real server (PgServer): the same round trip as SQLite,
 // concurrent stations, a station killed and restarted, the server stopped mid-batch.
+#include "pg_store.hpp"
+
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -14,7 +16,6 @@
 #include "ahrs/station/spool.hpp"
 #include "ahrs/station/store.hpp"
 #include "pg_server.hpp"
-#include "pg_store.hpp"
 #include "sample.hpp"
 
 extern char** environ;
@@ -50,7 +51,8 @@ class PgStoreTest : public ::testing::Test {
     fs::create_directories(tmp_);
   }
   void TearDown() override {
-    if (server_ != nullptr && !server_->running()) server_->start();  // a test that stopped it and failed
+    if (server_ != nullptr && !server_->running())
+      server_->start();  // a test that stopped it and failed
     fs::remove_all(tmp_);
   }
   long count(const std::string& sql) const { return std::stol(server_->query(db_, sql).at(0)); }
@@ -68,9 +70,9 @@ int PgStoreTest::databases_ = 0;
 // A writer process (writer.cpp); returns its pid.
 pid_t spawn_writer(const std::string& url, const std::string& spool, const std::string& batch,
                    int first, int n, int pause_ms) {
-  const std::vector<std::string> argv = {STATION_STORE_WRITER, url, spool, batch,
-                                         std::to_string(first), std::to_string(n),
-                                         std::to_string(pause_ms)};
+  const std::vector<std::string> argv = {
+      STATION_STORE_WRITER,    url, spool, batch, std::to_string(first), std::to_string(n),
+      std::to_string(pause_ms)};
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -109,7 +111,8 @@ TEST_F(PgStoreTest, EveryFieldRoundTripsIncludingAbsentFigures) {
 
 TEST_F(PgStoreTest, MessagesNameTheDatabaseButNeverItsPassword) {
   const std::string url = url_;
-  const std::string with_pw = "postgresql://station:s3cr3t-pw@/no_such_db" + url.substr(url.find('?'));
+  const std::string with_pw =
+      "postgresql://station:s3cr3t-pw@/no_such_db" + url.substr(url.find('?'));
   try {
     open_store(with_pw);
     FAIL() << "no error";
@@ -119,7 +122,8 @@ TEST_F(PgStoreTest, MessagesNameTheDatabaseButNeverItsPassword) {
     EXPECT_NE(msg.find("postgresql://station@"), std::string::npos) << msg;
     EXPECT_NE(msg.find("no_such_db"), std::string::npos) << msg;
   }
-  EXPECT_EQ(postgres_where("postgres://u:pw@db.example:5433/line"), "postgresql://u@db.example:5433/line");
+  EXPECT_EQ(postgres_where("postgres://u:pw@db.example:5433/line"),
+            "postgresql://u@db.example:5433/line");
   EXPECT_EQ(store_where("postgres://u:pw@h/d"), "postgresql://u@h/d");
 }
 
@@ -141,7 +145,8 @@ TEST_F(PgStoreTest, AStationKilledMidBatchAndRestartedLosesAndDoublesNothing) {
   const std::string spool = (tmp_ / "spool").string();
   const pid_t pid = spawn_writer(url_, spool, "K", 0, 200, 10);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (count("SELECT COUNT(*) FROM station_runs") < 20 && std::chrono::steady_clock::now() < deadline)
+  while (count("SELECT COUNT(*) FROM station_runs") < 20 &&
+         std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);

@@ -39,7 +39,8 @@ inline StationResult full_result(const std::string& run_id, const std::string& s
 }
 
 // A FAIL at collect: no calibration, so every figure is absent.
-inline StationResult failed_result(const std::string& run_id, const std::string& serial = "SN-0002") {
+inline StationResult failed_result(const std::string& run_id,
+                                   const std::string& serial = "SN-0002") {
   StationResult r = full_result(run_id, serial);
   r.verdict = "FAIL";
   r.failed_step = "collect";
@@ -58,36 +59,36 @@ inline StationResult failed_result(const std::string& run_id, const std::string&
 }
 
 // Field by field, so a failure names the field.
-#define EXPECT_SAME_RESULT(a, b)                              \
-  do {                                                        \
-    const ahrs::station::StationResult& a_ = (a);             \
-    const ahrs::station::StationResult& b_ = (b);             \
-    EXPECT_EQ(a_.run_id, b_.run_id);                          \
-    EXPECT_EQ(a_.batch_id, b_.batch_id);                      \
-    EXPECT_EQ(a_.station, b_.station);                        \
-    EXPECT_EQ(a_.serial, b_.serial);                          \
-    EXPECT_EQ(a_.operator_scan, b_.operator_scan);            \
-    EXPECT_EQ(a_.firmware, b_.firmware);                      \
-    EXPECT_EQ(a_.sensor_model, b_.sensor_model);              \
-    EXPECT_EQ(a_.profile_name, b_.profile_name);              \
-    EXPECT_EQ(a_.profile_version, b_.profile_version);        \
-    EXPECT_EQ(a_.profile_sha256, b_.profile_sha256);          \
-    EXPECT_EQ(a_.profile_text, b_.profile_text);              \
-    EXPECT_EQ(a_.verdict, b_.verdict);                        \
-    EXPECT_EQ(a_.failed_step, b_.failed_step);                \
-    EXPECT_EQ(a_.reason, b_.reason);                          \
-    EXPECT_EQ(a_.started_utc, b_.started_utc);                \
-    EXPECT_EQ(a_.finished_utc, b_.finished_utc);              \
-    EXPECT_EQ(a_.cal_run_id, b_.cal_run_id);                  \
-    EXPECT_EQ(a_.hard_iron_ut, b_.hard_iron_ut);              \
-    EXPECT_EQ(a_.soft_iron, b_.soft_iron);                    \
-    EXPECT_EQ(a_.field_ut, b_.field_ut);                      \
-    EXPECT_EQ(a_.residual_rms_ut, b_.residual_rms_ut);        \
+#define EXPECT_SAME_RESULT(a, b)                                 \
+  do {                                                           \
+    const ahrs::station::StationResult& a_ = (a);                \
+    const ahrs::station::StationResult& b_ = (b);                \
+    EXPECT_EQ(a_.run_id, b_.run_id);                             \
+    EXPECT_EQ(a_.batch_id, b_.batch_id);                         \
+    EXPECT_EQ(a_.station, b_.station);                           \
+    EXPECT_EQ(a_.serial, b_.serial);                             \
+    EXPECT_EQ(a_.operator_scan, b_.operator_scan);               \
+    EXPECT_EQ(a_.firmware, b_.firmware);                         \
+    EXPECT_EQ(a_.sensor_model, b_.sensor_model);                 \
+    EXPECT_EQ(a_.profile_name, b_.profile_name);                 \
+    EXPECT_EQ(a_.profile_version, b_.profile_version);           \
+    EXPECT_EQ(a_.profile_sha256, b_.profile_sha256);             \
+    EXPECT_EQ(a_.profile_text, b_.profile_text);                 \
+    EXPECT_EQ(a_.verdict, b_.verdict);                           \
+    EXPECT_EQ(a_.failed_step, b_.failed_step);                   \
+    EXPECT_EQ(a_.reason, b_.reason);                             \
+    EXPECT_EQ(a_.started_utc, b_.started_utc);                   \
+    EXPECT_EQ(a_.finished_utc, b_.finished_utc);                 \
+    EXPECT_EQ(a_.cal_run_id, b_.cal_run_id);                     \
+    EXPECT_EQ(a_.hard_iron_ut, b_.hard_iron_ut);                 \
+    EXPECT_EQ(a_.soft_iron, b_.soft_iron);                       \
+    EXPECT_EQ(a_.field_ut, b_.field_ut);                         \
+    EXPECT_EQ(a_.residual_rms_ut, b_.residual_rms_ut);           \
     EXPECT_EQ(a_.residual_rms_percent, b_.residual_rms_percent); \
-    EXPECT_EQ(a_.coverage, b_.coverage);                      \
-    EXPECT_EQ(a_.swing_rms_deg, b_.swing_rms_deg);            \
-    EXPECT_EQ(a_.swing_max_deg, b_.swing_max_deg);            \
-    EXPECT_EQ(a_.step_times_json, b_.step_times_json);        \
+    EXPECT_EQ(a_.coverage, b_.coverage);                         \
+    EXPECT_EQ(a_.swing_rms_deg, b_.swing_rms_deg);               \
+    EXPECT_EQ(a_.swing_max_deg, b_.swing_max_deg);               \
+    EXPECT_EQ(a_.step_times_json, b_.step_times_json);           \
   } while (0)
 
 }  // namespace ahrs::station::test

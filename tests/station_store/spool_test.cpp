@@ -1,5 +1,7 @@
 // The spool in front of a results store: results wait in files while the database is
 // unreachable and go, oldest first and each once, when it returns.
+#include "ahrs/station/spool.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -7,7 +9,6 @@
 #include <fstream>
 #include <map>
 
-#include "ahrs/station/spool.hpp"
 #include "sample.hpp"
 
 namespace fs = std::filesystem;
@@ -60,11 +61,12 @@ class SpoolTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::unique_ptr<SpoolStore> store() {
-    return std::make_unique<SpoolStore>(dir_.string(), "fake", [this]() -> std::unique_ptr<ResultStore> {
-      ++db_.connects;
-      if (!db_.up) throw StoreError("fake: cannot connect");
-      return std::make_unique<FakeStore>(db_);
-    });
+    return std::make_unique<SpoolStore>(dir_.string(), "fake",
+                                        [this]() -> std::unique_ptr<ResultStore> {
+                                          ++db_.connects;
+                                          if (!db_.up) throw StoreError("fake: cannot connect");
+                                          return std::make_unique<FakeStore>(db_);
+                                        });
   }
   size_t files() const {
     size_t n = 0;

@@ -1,5 +1,7 @@
 // The SQLite results store: every field through the file and back, idempotent by run_id, the
 // numbered migrations, and errors that name the file.
+#include "sqlite_store.hpp"
+
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -12,7 +14,6 @@
 #include "ahrs/station/store.hpp"
 #include "fields.hpp"
 #include "sample.hpp"
-#include "sqlite_store.hpp"
 
 namespace fs = std::filesystem;
 using namespace ahrs::station;
@@ -137,8 +138,9 @@ TEST_F(SqliteStoreTest, UpgradesWithTheMigrationsItLacks) {
   std::vector<Migration> v1 = builtin_migrations();
   open_sqlite_store(path(), v1)->put(full_result("run-1"));
   std::vector<Migration> v2 = v1;
-  v2.push_back({2, "002_test.sql", "ALTER TABLE station_runs ADD COLUMN note TEXT;\n"
-                                   "UPDATE station_runs SET note = 'upgraded';"});
+  v2.push_back({2, "002_test.sql",
+                "ALTER TABLE station_runs ADD COLUMN note TEXT;\n"
+                "UPDATE station_runs SET note = 'upgraded';"});
   auto store = open_sqlite_store(path(), v2);
   EXPECT_EQ(column("SELECT number FROM schema_migrations ORDER BY number"),
             (std::vector<std::string>{"1", "2"}));
@@ -205,7 +207,8 @@ TEST(StationResultJson, WrongTypesNameTheFileAndKey) {
         try {
           result_from_json(j, "boards/SN1/result.json");
         } catch (const std::runtime_error& e) {
-          EXPECT_STREQ(e.what(), "boards/SN1/result.json: hard_iron_ut: is not an array of 3 numbers");
+          EXPECT_STREQ(e.what(),
+                       "boards/SN1/result.json: hard_iron_ut: is not an array of 3 numbers");
           throw;
         }
       },

@@ -21,8 +21,8 @@ int main(int argc, char** argv) {
     const std::string batch = argv[3];
     const int first = std::stoi(argv[4]), count = std::stoi(argv[5]), pause = std::stoi(argv[6]);
     for (int i = first; i < first + count; ++i) {
-      ahrs::station::StationResult r =
-          ahrs::station::test::full_result(batch + "-" + std::to_string(i), "SN-" + std::to_string(i));
+      ahrs::station::StationResult r = ahrs::station::test::full_result(
+          batch + "-" + std::to_string(i), "SN-" + std::to_string(i));
       r.batch_id = batch;
       store->put(r);
       if (pause > 0) std::this_thread::sleep_for(std::chrono::milliseconds(pause));

@@ -51,9 +51,12 @@ class PgStore final : public ResultStore {
     std::vector<std::string> text(cells.size());
     std::vector<const char*> params(cells.size(), nullptr);
     for (size_t i = 0; i < cells.size(); ++i) {
-      if (const std::string* s = std::get_if<std::string>(&cells[i])) text[i] = *s;
-      else if (const double* d = std::get_if<double>(&cells[i])) text[i] = fmt_real(*d);
-      else continue;
+      if (const std::string* s = std::get_if<std::string>(&cells[i]))
+        text[i] = *s;
+      else if (const double* d = std::get_if<double>(&cells[i]))
+        text[i] = fmt_real(*d);
+      else
+        continue;
       params[i] = text[i].c_str();
     }
     // One statement is one transaction: the row is there whole, or not at all.
@@ -85,7 +88,8 @@ class PgStore final : public ResultStore {
     std::string msg = conn_ ? PQerrorMessage(conn_.get()) : "";
     while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
     if (!password_.empty())
-      for (size_t at; (at = msg.find(password_)) != std::string::npos;) msg.replace(at, password_.size(), "***");
+      for (size_t at; (at = msg.find(password_)) != std::string::npos;)
+        msg.replace(at, password_.size(), "***");
     throw StoreError(where_ + ": " + what + ": " + msg);
   }
 
@@ -96,8 +100,8 @@ class PgStore final : public ResultStore {
     if (PQstatus(conn_.get()) != CONNECTION_OK) fail("cannot reconnect");
   }
 
-  Result exec(const std::string& sql, const std::vector<const char*>& params,
-              ExecStatusType want, const std::string& what) {
+  Result exec(const std::string& sql, const std::vector<const char*>& params, ExecStatusType want,
+              const std::string& what) {
     // A connection the server closed (it restarted) shows only when used: then one retry on a
     // new connection, which is safe as every such statement is idempotent (insert by run_id, a
     // select).
@@ -190,8 +194,8 @@ std::string postgres_where(const std::string& url) {
     if (k == "dbname") db = v;
   }
   PQconninfoFree(opts);
-  return "postgresql://" + (user.empty() ? "" : user + "@") + host + (port.empty() ? "" : ":" + port) +
-         "/" + db;
+  return "postgresql://" + (user.empty() ? "" : user + "@") + host +
+         (port.empty() ? "" : ":" + port) + "/" + db;
 }
 
 std::unique_ptr<ResultStore> open_pg_store(const std::string& url,

@@ -1,5 +1,3 @@
-#include "ahrs/station/spool.hpp"
-
 #include <fcntl.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -12,6 +10,7 @@
 
 #include "ahrs/hostcal/atomic_file.hpp"
 #include "ahrs/station/result_json.hpp"
+#include "ahrs/station/spool.hpp"
 #include "pg_store.hpp"
 
 namespace ahrs::station {
@@ -83,7 +82,8 @@ SpoolStore::SpoolStore(std::string spool_dir, std::string where, Connect connect
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec || !fs::is_directory(dir_))
-    throw StoreError("spool " + dir_ + ": cannot create: " + (ec ? ec.message() : "not a directory"));
+    throw StoreError("spool " + dir_ +
+                     ": cannot create: " + (ec ? ec.message() : "not a directory"));
 }
 
 ResultStore& SpoolStore::db() {

@@ -62,8 +62,8 @@ class SqliteStore final : public ResultStore {
  public:
   SqliteStore(const std::string& path, const std::vector<Migration>& migrations)
       : where_("sqlite:" + path) {
-    const int rc = sqlite3_open_v2(path.c_str(), &db_,
-                                   SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+    const int rc =
+        sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
     if (rc != SQLITE_OK) {
       const std::string msg = db_ != nullptr ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
       sqlite3_close(db_);
@@ -161,7 +161,8 @@ class SqliteStore final : public ResultStore {
     std::vector<StationResult> out;
     std::vector<Cell> cells(cols.size());
     while (st.row()) {
-      for (size_t i = 0; i < cols.size(); ++i) cells[i] = st.cell(static_cast<int>(i), cols[i].type);
+      for (size_t i = 0; i < cols.size(); ++i)
+        cells[i] = st.cell(static_cast<int>(i), cols[i].type);
       out.push_back(from_cells(cells));
     }
     return out;
