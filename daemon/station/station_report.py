@@ -167,9 +167,11 @@ def cloud_figure(row, path):
     for ax, (i, j, name) in zip(axes, [(0, 1, "X-Y"), (0, 2, "X-Z"), (1, 2, "Y-Z")]):
         ax.scatter([p[i] for p in raw], [p[j] for p in raw], s=2, c=MISSING_COLOUR, label="raw")
         if cor:
-            ax.scatter([p[i] for p in cor], [p[j] for p in cor], s=2, c="#1565c0", label="corrected")
+            ax.scatter([p[i] for p in cor], [p[j] for p in cor], s=2, c="#1565c0",
+                       label="corrected")
             if row["field_ut"]:
-                ax.add_patch(plt.Circle((0, 0), row["field_ut"], fill=False, ls="--", color="k", lw=0.8))
+                ax.add_patch(plt.Circle((0, 0), row["field_ut"], fill=False, ls="--", color="k",
+                                        lw=0.8))
         ax.set_title(name)
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(alpha=0.3)
@@ -205,7 +207,9 @@ def swing_figure(row, path):
     ax.set_xlabel("reference heading (deg)")
     ax.set_ylabel("deviation (deg)")
     rms, mx = row["swing_rms_deg"], row["swing_max_deg"]
-    ax.set_title(title + (f": RMS {rms:.2f} deg, max {mx:.2f} deg" if rms is not None and mx is not None else ""))
+    if rms is not None and mx is not None:
+        title += f": RMS {rms:.2f} deg, max {mx:.2f} deg"
+    ax.set_title(title)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
@@ -235,7 +239,25 @@ def yield_figure(rows, path):
     plt.close(fig)
 
 
-def distribution_figure(rows, key, label, path):
+def profile_limits(batch):
+    """The profile's limits the distributions show, when its text is the station's JSON profile
+    (limits.residual_max_percent, limits.hard_iron_max_ut, swing.rms_max_deg)."""
+    prof = batch.get("profile") if isinstance(batch.get("profile"), dict) else {}
+    try:
+        p = json.loads(prof.get("text", ""))
+    except (TypeError, ValueError):
+        return {}
+    if not isinstance(p, dict):
+        return {}
+    limits = p.get("limits") if isinstance(p.get("limits"), dict) else {}
+    swing = p.get("swing") if isinstance(p.get("swing"), dict) else {}
+    found = {"residual_rms_percent": number(limits.get("residual_max_percent")),
+             "hard_iron_norm": number(limits.get("hard_iron_max_ut")),
+             "swing_rms_deg": number(swing.get("rms_max_deg"))}
+    return {k: v for k, v in found.items() if v is not None}
+
+
+def distribution_figure(rows, key, label, path, limit=None):
     values = [(r[key], r["verdict"] == "PASS") for r in rows if r.get(key) is not None]
     if not values:
         return missing_figure(path, label, f"no board has a {label}")
@@ -249,6 +271,8 @@ def distribution_figure(rows, key, label, path):
     ax.set_ylabel("boards")
     ax.yaxis.get_major_locator().set_params(integer=True)
     ax.set_title(f"{label}: {len(values)} boards")
+    if limit is not None:
+        ax.axvline(limit, color="k", ls="--", lw=1, label=f"profile limit {limit:g}")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
@@ -288,8 +312,8 @@ def html_page(batch, rows, images):
     boards = []
     for r in rows:
         notes = "".join(f"<p class='problem'>{e(p)}</p>" for p in r["problems"])
-        imgs = "".join(f'<figure><img src="{e(i)}" alt="{e(a)}"><figcaption>{e(a)}</figcaption></figure>'
-                       for i, a in images[r["serial"]])
+        imgs = "".join(f'<figure><img src="{e(i)}" alt="{e(a)}">'
+                       f'<figcaption>{e(a)}</figcaption></figure>' for i, a in images[r["serial"]])
         boards.append(f"<section class='board'><h3>{e(r['serial'])}: {e(r['verdict'])}"
                       f"{(' at ' + e(r['failed_step'])) if r['failed_step'] else ''}</h3>"
                       f"<p>{e(r['reason'])}</p>{notes}{imgs}</section>")
@@ -301,7 +325,8 @@ def html_page(batch, rows, images):
 body {{ font-family: sans-serif; margin: 1.5em; }}
 table {{ border-collapse: collapse; font-size: 12px; }}
 th, td {{ border: 1px solid #bbb; padding: 2px 5px; }}
-tr.pass td:nth-child(2) {{ background: #c8e6c9; }} tr.fail td:nth-child(2) {{ background: #ffcdd2; }}
+tr.pass td:nth-child(2) {{ background: #c8e6c9; }}
+tr.fail td:nth-child(2) {{ background: #ffcdd2; }}
 tr.missing td:nth-child(2) {{ background: #e0e0e0; }}
 img {{ max-width: 100%; margin: 4px; }} figure {{ display: inline-block; margin: 0; }}
 figcaption {{ font-size: 11px; color: #555; }} .problem {{ color: {FAIL_COLOUR}; }}
@@ -327,8 +352,9 @@ window.addEventListener("load", function () {{
   var imgs = document.images, ok = 0;
   for (var i = 0; i < imgs.length; ++i) if (imgs[i].complete && imgs[i].naturalWidth > 0) ++ok;
   var p = document.getElementById("images-status");
-  p.textContent = ok === imgs.length ? "all " + ok + " plots loaded"
-                                     : (imgs.length - ok) + " of " + imgs.length + " plots did not load";
+  p.textContent = ok === imgs.length
+      ? "all " + ok + " plots loaded"
+      : (imgs.length - ok) + " of " + imgs.length + " plots did not load";
   document.body.setAttribute("data-images", ok + "/" + imgs.length);
 }});
 </script>
@@ -347,21 +373,27 @@ def write_report(batch_dir, out_dir):
     img_dir = os.path.join(out_dir, "img")
     os.makedirs(img_dir, exist_ok=True)
     images = {"_batch": []}
-    for name, key, label, alt in [("yield", None, None, "yield"),
-                                  ("residual", "residual_rms_ut", "residual RMS (uT)", "residual"),
-                                  ("hard_iron", "hard_iron_norm", "hard iron |h| (uT)", "hard iron"),
-                                  ("swing_rms", "swing_rms_deg", "swing RMS (deg)", "swing RMS")]:
+    limits = profile_limits(batch)
+    for name, key, label, alt in [
+            ("yield", None, None, "yield"),
+            ("residual", "residual_rms_percent", "residual RMS (%)", "residual"),
+            ("hard_iron", "hard_iron_norm", "hard iron |h| (uT)", "hard iron"),
+            ("swing_rms", "swing_rms_deg", "swing RMS (deg)", "swing RMS")]:
         path = os.path.join(img_dir, name + ".png")
-        yield_figure(rows, path) if key is None else distribution_figure(rows, key, label, path)
+        if key is None:
+            yield_figure(rows, path)
+        else:
+            distribution_figure(rows, key, label, path, limits.get(key))
         images["_batch"].append(("img/" + name + ".png", alt))
     for r in rows:
         base = file_name(r["serial"])
         cloud = cloud_figure(r, os.path.join(img_dir, base + "_cloud.png"))
         swing = swing_figure(r, os.path.join(img_dir, base + "_swing.png"))
         # The alt text and caption say what is missing, as the plot does.
-        images[r["serial"]] = [
-            (f"img/{base}_cloud.png", f"{r['serial']} field cloud" + (f": {cloud}" if cloud else "")),
-            (f"img/{base}_swing.png", f"{r['serial']} swing deviation" + (f": {swing}" if swing else ""))]
+        cloud_alt = f"{r['serial']} field cloud" + (f": {cloud}" if cloud else "")
+        swing_alt = f"{r['serial']} swing deviation" + (f": {swing}" if swing else "")
+        images[r["serial"]] = [(f"img/{base}_cloud.png", cloud_alt),
+                               (f"img/{base}_swing.png", swing_alt)]
     write_csv(rows, os.path.join(out_dir, "report.csv"))
     tmp = os.path.join(out_dir, "report.html.tmp")
     with open(tmp, "w", encoding="utf-8") as f:

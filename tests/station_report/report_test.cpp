@@ -103,7 +103,7 @@ class ReportTest : public ::testing::Test {
                          {{"name", "default"},
                           {"version", "3"},
                           {"sha256", std::string(64, 'c')},
-                          {"text", "limits.swing_rms_deg = 1.0\n"}}},
+                          {"text", R"({"limits": {"residual_max_percent": 3.0}, "swing": {"rms_max_deg": 1.0}})"}}},
                         {"started_utc", "2026-12-17T08:00:00.000Z"},
                         {"finished_utc", "2026-12-17T08:20:00.000Z"}};
     std::ofstream(dir_ / "batch" / "batch.json") << batch.dump(1);
