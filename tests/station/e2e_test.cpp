@@ -72,8 +72,9 @@ TEST(StationE2E, ABatchPassesItsGoodBoardsAndFailsTheWrongResultAtVerify) {
   fix.start("ST-BAD", "--speed 25 --seed 13 --fault wrong-result");
   Daemon d(dir, {fix.port("ST-A1"), fix.port("ST-A2"), fix.port("ST-BAD")});
 
+  std::ofstream(dir / "scans.txt") << "ST-A1 LABEL 0001\n";  // the operator scanned one label
   auto p = station(dir, d, {"--json", "run", "--profile", kProfile, "--station", "e2e",
-                            "--reset-cmd", fix.reset_cmd()}, "run");
+                            "--reset-cmd", fix.reset_cmd(), "--scan", dir / "scans.txt"}, "run");
   const int code = p->wait(900);
   const std::string out = read_file(p->out_path()), err = read_file(p->err_path());
   ASSERT_EQ(code, 1) << out << err;  // one board FAILED
@@ -99,6 +100,7 @@ TEST(StationE2E, ABatchPassesItsGoodBoardsAndFailsTheWrongResultAtVerify) {
     EXPECT_EQ(r.profile_text, read_file(kProfile));
     EXPECT_EQ(r.profile_sha256.size(), 64u);
     EXPECT_FALSE(r.cal_run_id.empty());
+    EXPECT_EQ(r.operator_scan, r.serial == "ST-A1" ? "LABEL 0001" : "") << r.serial;
     ASSERT_TRUE(r.hard_iron_ut && r.soft_iron && r.residual_rms_percent && r.field_ut) << r.serial;
     EXPECT_NEAR((*r.hard_iron_ut)[0], -125, 10) << r.serial;  // the rouv board's truth
     if (r.verdict == "PASS") {
