@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 
 #include "ahrs/station/result_json.hpp"
@@ -97,15 +96,16 @@ class ReportTest : public ::testing::Test {
     moved.failed_step = "collect";
     moved.reason = "the board was never moved";
     write(moved, "EMU-0003");
-    const json batch = {{"batch_id", "B-TEST"},
-                        {"station", "bench-3"},
-                        {"profile",
-                         {{"name", "default"},
-                          {"version", "3"},
-                          {"sha256", std::string(64, 'c')},
-                          {"text", R"({"limits": {"residual_max_percent": 3.0}, "swing": {"rms_max_deg": 1.0}})"}}},
-                        {"started_utc", "2026-12-17T08:00:00.000Z"},
-                        {"finished_utc", "2026-12-17T08:20:00.000Z"}};
+    const json batch = {
+        {"batch_id", "B-TEST"},
+        {"station", "bench-3"},
+        {"profile",
+         {{"name", "default"},
+          {"version", "3"},
+          {"sha256", std::string(64, 'c')},
+          {"text", R"({"limits": {"residual_max_percent": 3.0}, "swing": {"rms_max_deg": 1.0}})"}}},
+        {"started_utc", "2026-12-17T08:00:00.000Z"},
+        {"finished_utc", "2026-12-17T08:20:00.000Z"}};
     std::ofstream(dir_ / "batch" / "batch.json") << batch.dump(1);
     out_ = dir_ / "out";
     write_report((dir_ / "batch").string(), out_.string());
@@ -140,14 +140,19 @@ TEST_F(ReportTest, TheCsvHasEveryBoardWithItsVerdictAndFigures) {
 
 TEST_F(ReportTest, EveryPlotTheHtmlShowsIsAPngAndMissingFilesAreSaid) {
   const std::string html = read_file(out_ / "report.html");
-  const std::regex img("<img src=\"([^\"]+)\" alt=\"([^\"]*)\"");
+  // Every <img src="S" alt="A"> as the script writes it (no <regex>: GCC 12 with ASan warns
+  // inside it).
   std::vector<std::string> alts;
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), img); it != std::sregex_iterator();
-       ++it) {
-    const auto [w, h] = png_size(read_file(out_ / (*it)[1].str()));
-    EXPECT_GT(w, 100) << (*it)[1];
-    EXPECT_GT(h, 100) << (*it)[1];
-    alts.push_back((*it)[2]);
+  const std::string src = "<img src=\"", alt = "\" alt=\"";
+  for (size_t at = html.find(src); at != std::string::npos; at = html.find(src, at + 1)) {
+    const size_t s0 = at + src.size(), s1 = html.find(alt, s0);
+    ASSERT_NE(s1, std::string::npos);
+    const size_t a0 = s1 + alt.size(), a1 = html.find('"', a0);
+    const std::string file = html.substr(s0, s1 - s0);
+    const auto [w, h] = png_size(read_file(out_ / file));
+    EXPECT_GT(w, 100) << file;
+    EXPECT_GT(h, 100) << file;
+    alts.push_back(html.substr(a0, a1 - a0));
   }
   ASSERT_EQ(alts.size(), 4u + 2 * 4);  // yield, three distributions, two per board
   auto has = [&](const std::string& s) {

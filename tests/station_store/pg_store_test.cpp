@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -56,6 +57,13 @@ class PgStoreTest : public ::testing::Test {
     fs::remove_all(tmp_);
   }
   long count(const std::string& sql) const { return std::stol(server_->query(db_, sql).at(0)); }
+  long rows_or_zero(const std::string& batch) const {
+    try {
+      return count("SELECT COUNT(*) FROM station_runs WHERE batch_id = '" + batch + "'");
+    } catch (const std::exception&) {
+      return 0;
+    }
+  }
 
   static PgServer* server_;
   static std::string error_;
@@ -67,25 +75,42 @@ PgServer* PgStoreTest::server_ = nullptr;
 std::string PgStoreTest::error_;
 int PgStoreTest::databases_ = 0;
 
-// A writer process (writer.cpp); returns its pid.
-pid_t spawn_writer(const std::string& url, const std::string& spool, const std::string& batch,
-                   int first, int n, int pause_ms) {
-  const std::vector<std::string> argv = {
-      STATION_STORE_WRITER,    url, spool, batch, std::to_string(first), std::to_string(n),
-      std::to_string(pause_ms)};
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ), 0);
-  return pid;
-}
+// A writer process (writer.cpp), killed by the destructor unless it was waited for, so that a
+// failing test leaves no writer behind.
+class Writer {
+ public:
+  Writer(const std::string& url, const std::string& spool, const std::string& batch, int first,
+         int n, int pause_ms) {
+    const std::vector<std::string> argv = {
+        STATION_STORE_WRITER,    url, spool, batch, std::to_string(first), std::to_string(n),
+        std::to_string(pause_ms)};
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    if (posix_spawn(&pid_, args[0], nullptr, nullptr, args.data(), environ) != 0) pid_ = 0;
+    EXPECT_GT(pid_, 0) << "cannot start " << STATION_STORE_WRITER;
+  }
+  ~Writer() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      wait();
+    }
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  void kill() { ::kill(pid_, SIGKILL); }
+  // Its exit status, 128 + the signal that ended it.
+  int wait() {
+    int status = 0;
+    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = 0;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
 
-int wait_exit(pid_t pid) {
-  int status = 0;
-  EXPECT_EQ(waitpid(pid, &status, 0), pid);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+ private:
+  pid_t pid_ = 0;
+};
 
 TEST_F(PgStoreTest, EveryFieldRoundTripsIncludingAbsentFigures) {
   const StationResult pass = full_result("run-1");
@@ -129,13 +154,13 @@ TEST_F(PgStoreTest, MessagesNameTheDatabaseButNeverItsPassword) {
 
 TEST_F(PgStoreTest, ThreeStationsAtOnceRecordEveryRunExactlyOnce) {
   // Each writes 60 runs of its own and the same 40 shared ones: 3 x 60 + 40 distinct runs.
-  std::vector<pid_t> pids;
+  std::vector<std::unique_ptr<Writer>> writers;
   for (int w = 0; w < 3; ++w) {
     const std::string spool = (tmp_ / ("spool" + std::to_string(w))).string();
-    pids.push_back(spawn_writer(url_, spool, "B", 1000 * (w + 1), 60, 0));
-    pids.push_back(spawn_writer(url_, spool + "s", "B", 0, 40, 0));
+    writers.push_back(std::make_unique<Writer>(url_, spool, "B", 1000 * (w + 1), 60, 0));
+    writers.push_back(std::make_unique<Writer>(url_, spool + "s", "B", 0, 40, 0));
   }
-  for (const pid_t pid : pids) EXPECT_EQ(wait_exit(pid), 0);
+  for (auto& w : writers) EXPECT_EQ(w->wait(), 0);
   EXPECT_EQ(count("SELECT COUNT(*) FROM station_runs"), 3 * 60 + 40);
   EXPECT_EQ(count("SELECT COUNT(DISTINCT run_id) FROM station_runs"), 3 * 60 + 40);
   EXPECT_EQ(open_store(url_)->batch("B").size(), 3u * 60 + 40);
@@ -143,18 +168,18 @@ TEST_F(PgStoreTest, ThreeStationsAtOnceRecordEveryRunExactlyOnce) {
 
 TEST_F(PgStoreTest, AStationKilledMidBatchAndRestartedLosesAndDoublesNothing) {
   const std::string spool = (tmp_ / "spool").string();
-  const pid_t pid = spawn_writer(url_, spool, "K", 0, 200, 10);
+  Writer first(url_, spool, "K", 0, 200, 20);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (count("SELECT COUNT(*) FROM station_runs") < 20 &&
-         std::chrono::steady_clock::now() < deadline)
+  // Until the writer has migrated the database the table does not exist: 0 rows.
+  while (rows_or_zero("K") < 20 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_EQ(::kill(pid, SIGKILL), 0);
-  EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
+  first.kill();
+  EXPECT_EQ(first.wait(), 128 + SIGKILL);
   const long before = count("SELECT COUNT(*) FROM station_runs");
   EXPECT_GE(before, 20);
   EXPECT_LT(before, 200) << "the writer finished before it was killed";
   // Restarted, it re-sends the whole batch.
-  EXPECT_EQ(wait_exit(spawn_writer(url_, spool, "K", 0, 200, 0)), 0);
+  EXPECT_EQ(Writer(url_, spool, "K", 0, 200, 0).wait(), 0);
   EXPECT_EQ(count("SELECT COUNT(*) FROM station_runs"), 200);
   EXPECT_EQ(count("SELECT COUNT(DISTINCT run_id) FROM station_runs"), 200);
   EXPECT_TRUE(fs::is_empty(spool));
