@@ -219,6 +219,23 @@ void Board::on_session(const proto::Info& info, bool rebooted) {
   sink_.board_changed(*this, rebooted ? "rebooted" : "session");
 }
 
+// A board is its serial number: the run in progress, the streams and whoever waits for this
+// board end (board_offline with `why`); the daemon gives the port to a new board entry.
+void Board::on_other_board(const proto::Info& newcomer, const std::string& why) {
+  spdlog::warn("board {} on {}: offline for good: {}; {} is a new board", id(), port(), why,
+               newcomer.serial);
+  stopped_ = true;
+  auto close_all = [](auto& subs) {
+    for (auto& w : subs)
+      if (auto m = w.lock()) m->close();
+  };
+  close_all(raw_subs_);
+  close_all(heading_subs_);
+  close_all(cal_watchers_);
+  close_all(state_watchers_);
+  sink_.board_replaced(*this, newcomer);
+}
+
 void Board::on_event(const proto::Frame& frame) {
   proto::DecodeError err;
   const proto::Status st = proto::dispatch(frame, *this, &err);

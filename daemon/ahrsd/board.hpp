@@ -29,6 +29,9 @@ class Board;
 class BoardSink {
  public:
   virtual void board_changed(const Board& board, const std::string& what) = 0;
+  // The board's port answered as another board (a different serial): `board` has retired
+  // (offline for good, reason naming both serials); the port is free for the newcomer.
+  virtual void board_replaced(const Board& board, const proto::Info& newcomer) = 0;
 
  protected:
   ~BoardSink() = default;
@@ -51,6 +54,16 @@ class Board final : public link::LinkObserver {
   const std::string& port() const { return link_.path(); }
   bool watched() const { return watched_; }
   bool online() const { return link_.online(); }
+  // Its port now leads to another board: this one stays listed offline, for good.
+  bool retired() const { return link_.retired(); }
+  // Why the board is not online (the link's last error), empty when it is.
+  std::string offline_reason() const { return online() ? std::string() : link_.last_error(); }
+  // The code and message of an operation whose board's mailbox closed: the board retired
+  // (board_offline, with why) or the daemon is shutting down.
+  std::string gone_code() const { return retired() ? "board_offline" : "shutting_down"; }
+  std::string gone_reason() const {
+    return retired() ? link_.last_error() : std::string("the daemon is shutting down");
+  }
   link::LinkState state() const { return link_.state(); }
   const link::BoardLink& link() const { return link_; }
   const proto::Info& info() const { return link_.info(); }
@@ -118,6 +131,7 @@ class Board final : public link::LinkObserver {
   void on_link_state(link::LinkState state, const std::string& why) override;
   void on_session(const proto::Info& info, bool rebooted) override;
   void on_event(const proto::Frame& frame) override;
+  void on_other_board(const proto::Info& newcomer, const std::string& why) override;
 
   // Event handlers for proto::dispatch (public for it only).
   void operator()(const proto::RawSample& m, const proto::FrameHeader&);

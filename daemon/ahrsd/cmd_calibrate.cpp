@@ -141,6 +141,9 @@ asio::awaitable<proto::CalResult> await_result(CommandContext& ctx, Board& b, ui
   for (;;) {
     co_await cancel_if_asked(ctx, b, detach, cancel_sent);
     auto ev = co_await watcher.pop(std::chrono::seconds(1));
+    if (watcher.closed() && b.retired())
+      throw CommandError("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
+                                              " is lost: " + b.gone_reason());
     if (watcher.closed())
       throw CommandError("shutting_down", "ahrsd is shutting down: board " + b.id() +
                                               " goes on with run " + std::to_string(id) +
@@ -154,7 +157,10 @@ asio::awaitable<proto::CalResult> await_result(CommandContext& ctx, Board& b, ui
       continue;
     }
     // No event for a second (lost, or the board dropped out): ask.
-    if (!b.online() && !co_await b.wait_online(kRebootWait))
+    if (!b.online() && !co_await b.wait_online(kRebootWait) && b.retired())
+      throw CommandError("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
+                                              " is lost: " + b.gone_reason());
+    if (!b.online())
       throw CommandError("board_offline", "board " + b.id() + ": the link was lost during run " +
                                               std::to_string(id) + " (offline for " +
                                               std::to_string(kRebootWait.count() / 1000) + " s)");
@@ -371,9 +377,13 @@ asio::awaitable<std::unique_ptr<core::Dataset>> host_collect(CommandContext& ctx
     stop_if_cancelled(ctx, b, q, "while collecting");
     auto s = co_await mb->pop(wait);
     if (!s)
-      throw CommandError(mb->closed() ? "shutting_down" : "board_offline",
-                         "board " + b.id() + ": no samples for " +
-                             std::to_string(static_cast<int>(q.timeout_s)) + " s while collecting");
+    {
+      if (mb->closed())
+        throw CommandError(b.gone_code(), "board " + b.id() + ": stopped while collecting: " + b.gone_reason());
+      throw CommandError("board_offline", "board " + b.id() + ": no samples for " +
+                                              std::to_string(static_cast<int>(q.timeout_s)) +
+                                              " s while collecting");
+    }
     core::RawSample& d = data->samples[data->count++];
     for (int k = 0; k < 3; ++k) {
       d.mag[k] = s->mag[k];

@@ -54,7 +54,7 @@ struct LinkSnapshot {
 };
 
 [[noreturn]] void no_samples(const Board& b, const char* what, double timeout_s, bool closed) {
-  if (closed) throw CommandError("shutting_down", "board " + b.id() + ": stopped");
+  if (closed) throw CommandError(b.gone_code(), "board " + b.id() + ": stopped: " + b.gone_reason());
   throw CommandError("board_offline", "board " + b.id() + ": no " + what + " for " +
                                           std::to_string(static_cast<int>(timeout_s)) +
                                           " s (board " + link::state_name(b.state()) + ")");

@@ -240,7 +240,8 @@ class Swing {
   asio::awaitable<proto::HeadingSample> next() {
     auto h = co_await headings->pop(std::chrono::seconds(5));
     if (!h) {
-      if (headings->closed()) throw CommandError("shutting_down", "board " + b_.id() + ": stopped");
+      if (headings->closed())
+        throw CommandError(b_.gone_code(), "board " + b_.id() + ": stopped: " + b_.gone_reason());
       throw CommandError("board_offline", "board " + b_.id() + ": swing: no heading sample for 5 s (board " +
                                               link::state_name(b_.state()) + ")");
     }

@@ -33,6 +33,9 @@ link::LinkOptions Daemon::link_options(const std::string& path) const {
 
 void Daemon::start() {
   records_ = std::make_unique<Records>(options_.data_dir);
+  if (const int n = records_->close_unfinished(
+          "ahrsd stopped during the run (found unfinished when ahrsd started again)"))
+    spdlog::warn("records: {} run(s) an earlier ahrsd left unfinished are now interrupted", n);
   pool_ = std::make_unique<asio::thread_pool>(2);
   ControlLimits limits;
   limits.max_line = options_.max_request_bytes;
@@ -93,7 +96,7 @@ std::vector<std::string> watch_dir_entries(const std::string& dir) {
 
 std::shared_ptr<Board> Daemon::add_board(const std::string& path, bool watched) {
   for (const auto& b : boards_)
-    if (same_port(b->port(), path)) return b;
+    if (!b->retired() && same_port(b->port(), path)) return b;
   auto b = std::make_shared<Board>(io_, link_options(path), *this, watched);
   boards_.push_back(b);
   spdlog::info("board on {}{}: opening", path, watched ? " (plugged in)" : "");
@@ -161,18 +164,43 @@ void Daemon::finish_shutdown() {
 std::shared_ptr<Board> Daemon::select(const std::optional<std::string>& id) const {
   if (boards_.empty()) throw CommandError("no_board", "no board: ahrsd has no port open");
   if (!id || id->empty()) {
-    if (boards_.size() == 1) return boards_.front();
+    std::vector<std::shared_ptr<Board>> live;
+    for (const auto& b : boards_)
+      if (!b->retired()) live.push_back(b);
+    if (live.size() == 1) return live.front();
+    if (live.empty() && boards_.size() == 1) return boards_.front();
     std::string names;
     for (const auto& b : boards_) names += (names.empty() ? "" : ", ") + b->id();
     throw CommandError("ambiguous_board",
                        "several boards (" + names + "): choose one with --board ID");
   }
   for (const auto& b : boards_)
-    if (b->matches(*id)) return b;
+    if (!b->retired() && b->matches(*id)) return b;
+  for (const auto& b : boards_)
+    if (b->retired() && b->has_info() && *id == b->info().serial) return b;
   throw CommandError("board_not_found", "board not found: " + *id);
 }
 
+// A board is its serial number. The retired entry stays listed (offline, with the reason) until
+// its serial answers again on some port, or another board retires on the same port; the port
+// gets a new entry, which opens it afresh and learns the newcomer's serial from its hello.
+void Daemon::board_replaced(const Board& board, const proto::Info& newcomer) {
+  spdlog::warn("board {} on {}: the port now leads to board {}: a new board entry takes the port",
+               board.id(), board.port(), newcomer.serial);
+  std::erase_if(boards_, [&](const std::shared_ptr<Board>& b) {
+    return b.get() != &board && b->retired() && same_port(b->port(), board.port());
+  });
+  asio::post(io_, [this, port = board.port(), watched = board.watched()] {
+    if (!stopping_) add_board(port, watched);
+  });
+}
+
 void Daemon::board_changed(const Board& board, const std::string& what) {
+  if (what == "session" || what == "rebooted") {
+    std::erase_if(boards_, [&](const std::shared_ptr<Board>& b) {
+      return b.get() != &board && b->retired() && b->id() == board.id();
+    });
+  }
   if (!control_) return;
   ojson e{{"event", "board"}, {"board", board.id()}, {"port", board.port()}, {"state", what}};
   if (!board.online() && !board.link().last_error().empty())

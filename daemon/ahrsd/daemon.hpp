@@ -49,7 +49,8 @@ class Daemon final : public BoardSink {
   Records& records() { return *records_; }
 
   const std::vector<std::shared_ptr<Board>>& boards() const { return boards_; }
-  // The board named by id (serial or port), or the only board when id is empty. Throws
+  // The board named by id (serial or port), or the only board when id is empty; a retired
+  // board (its port led to another board) is found by its serial only. Throws
   // CommandError no_board / board_not_found / ambiguous_board.
   std::shared_ptr<Board> select(const std::optional<std::string>& id) const;
 
@@ -85,6 +86,7 @@ class Daemon final : public BoardSink {
 
   // BoardSink: pushed to the connections that subscribed.
   void board_changed(const Board& board, const std::string& what) override;
+  void board_replaced(const Board& board, const proto::Info& newcomer) override;
 
  private:
   std::shared_ptr<Board> add_board(const std::string& path, bool watched);

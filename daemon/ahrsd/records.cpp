@@ -9,8 +9,10 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include "ahrs/hostcal/atomic_file.hpp"
 #include "ahrs/hostcal/error.hpp"
@@ -190,6 +192,46 @@ RunRecord Records::begin_run(const std::string& serial, const std::string& kind)
   s.step();
   r.number = sqlite3_last_insert_rowid(db_);
   return r;
+}
+
+int Records::close_unfinished(const std::string& reason) {
+  std::vector<std::pair<RunRecord, std::string>> open;
+  {
+    Statement s(db_, "SELECT number, run_id, serial, kind, dir, started_utc FROM runs WHERE "
+                     "status = 'running'");
+    while (s.step() == SQLITE_ROW) {
+      RunRecord r;
+      r.number = s.integer(0);
+      r.run_id = s.text(1);
+      r.serial = s.text(2);
+      r.kind = s.text(3);
+      r.dir = dir_ + "/" + s.text(4);
+      open.emplace_back(std::move(r), s.text(5));
+    }
+  }
+  for (const auto& [r, started] : open) {
+    RunUpdate u;
+    u.status = "interrupted";
+    u.reason = reason;
+    u.finished = true;
+    update(r, u);
+    ojson run;
+    try {
+      std::ifstream in(r.dir + "/run.json");
+      run = ojson::parse(in);
+    } catch (const std::exception&) {
+      run = ojson{{"run_id", r.run_id}, {"kind", r.kind}, {"board", r.serial},
+                  {"started_utc", started}};
+    }
+    if (!run.is_object()) run = ojson{{"run_id", r.run_id}, {"kind", r.kind}, {"board", r.serial}};
+    run["status"] = "interrupted";
+    run["finished_utc"] = utc_now();
+    run["reason"] = reason;
+    std::error_code ec;
+    fs::create_directories(r.dir, ec);
+    write_json(r, "run.json", run);
+  }
+  return static_cast<int>(open.size());
 }
 
 void Records::update(const RunRecord& r, const RunUpdate& u) {

@@ -35,7 +35,8 @@ asio::awaitable<FetchedDataset> fetch_dataset(
 // A calibration run's record from its start to its end. Every way a run ends (a result, a gate,
 // the link lost, a reboot, a cancel) goes through finish(): run.json and the index get the final
 // status and its reason, so no run that ended is left "running". Only a daemon that stops while
-// the board goes on leaves it "running" (the run did not end; verify fetches it later).
+// the board goes on leaves it "running" (the run did not end; verify fetches it later), until
+// the next start ends it "interrupted" (Records::close_unfinished).
 class RunLog {
  public:
   RunLog(Records& records, RunRecord rec, const Board& board);

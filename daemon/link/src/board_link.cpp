@@ -2,6 +2,7 @@
 
 #include <boost/asio/post.hpp>
 #include <boost/asio/write.hpp>
+#include <cstring>
 #include <random>
 
 namespace ahrs::link {
@@ -82,6 +83,24 @@ void BoardLink::stop() {
   }
   fail_queue(Outcome::stopped, "the daemon is shutting down");
   set_state(LinkState::stopped, "stopped");
+}
+
+void BoardLink::retire(const std::string& why) {
+  if (state_ == LinkState::stopped || retired_) return;
+  retired_ = true;
+  stopping_ = true;
+  close_port();
+  reopen_timer_.cancel();
+  const std::string text = "board offline: " + why;
+  if (current_) {
+    InFlight f = std::move(*current_);
+    current_.reset();
+    complete(f.pending, Response{Outcome::offline, {}, {}, {}, text});
+  }
+  fail_queue(Outcome::offline, text);
+  if (state_ != LinkState::offline) ++stats_.went_offline;
+  set_state(LinkState::offline, why);
+  last_error_ = why;
 }
 
 // --- Port ---------------------------------------------------------------------------------
@@ -334,6 +353,9 @@ void BoardLink::request(proto::MsgType type, Encoder encode, Callback done) {
     if (state_ == LinkState::closed) {
       o = Outcome::closed;
       why = "board port " + options_.path + " is not open";
+    } else if (retired_) {
+      o = Outcome::offline;
+      why = "board offline";
     } else if (state_ == LinkState::stopped) {
       o = Outcome::stopped;
       why = "the daemon is shutting down";
@@ -465,6 +487,15 @@ void BoardLink::on_hello(const Response& r, uint32_t proposed) {
   proto::Info info;
   std::string why;
   if (r.outcome == Outcome::reply && r.decode(info, &why)) {
+    if (has_info_ && std::strncmp(info.serial, info_.serial, sizeof info.serial) != 0) {
+      const std::string other = std::string(info.serial, strnlen(info.serial, sizeof info.serial));
+      const std::string known = std::string(info_.serial, strnlen(info_.serial, sizeof info_.serial));
+      const std::string text = options_.path + " now answers as board " + other + ", not " + known +
+                               " (another board on this port)";
+      retire(text);
+      observer_.on_other_board(info, text);
+      return;
+    }
     const bool rebooted = has_info_ && info.boot_id != info_.boot_id;
     session_ = proposed;
     info_ = info;

@@ -12,6 +12,9 @@
 //  - nack bad_session (the board rebooted or another host took it) opens a new session and sends
 //    the request again as a new one; nack busy waits busy_wait and sends it again, up to
 //    busy_limit; sequence_reused is sent again with the next seq;
+//  - a board is its serial number: when the port answers hello with another serial than the
+//    board the link has known (a stale link or a reused pty now leads to another board), the
+//    link retires (below) instead of opening the session, and tells its observer;
 //  - an idle online board is pinged every ping_interval, so a board that stops answering is
 //    noticed even when nobody asks it anything;
 //  - events are handed to the observer; gaps in the event sequence, CRC errors, garbage,
@@ -131,6 +134,9 @@ class LinkObserver {
   virtual void on_session(const proto::Info& info, bool rebooted) = 0;
   // An event frame (valid CRC and header; the payload is not yet decoded).
   virtual void on_event(const proto::Frame& frame) = 0;
+  // The port answered hello as another board (`newcomer`, a different serial): the link has
+  // retired with `why`, which names both serials. info() is still the known board's.
+  virtual void on_other_board(const proto::Info& newcomer, const std::string& why) = 0;
 
  protected:
   ~LinkObserver() = default;
@@ -151,6 +157,11 @@ class BoardLink {
   void start();
   // Closes the port; every queued request completes with Outcome::stopped.
   void stop();
+  // For good, without a shutdown: closes the port and never reopens it, every request (queued
+  // or later) completes with Outcome::offline and `why`, the state stays offline with `why` as
+  // last_error(). stop() still ends it.
+  void retire(const std::string& why);
+  bool retired() const { return retired_; }
 
   LinkState state() const { return state_; }
   bool online() const { return state_ == LinkState::online; }
@@ -245,6 +256,7 @@ class BoardLink {
   LinkState state_ = LinkState::closed;
   std::string last_error_;
   bool stopping_ = false;
+  bool retired_ = false;
   bool hello_pending_ = false;
 
   proto::FrameDecoder decoder_{};

@@ -1,0 +1,1 @@
+regress_daemon_test(regress_009_stale_link_another_serial test.cpp)
