@@ -1,0 +1,1 @@
+regress_daemon_test(regress_010_runs_left_running_after_kill test.cpp)
