@@ -65,7 +65,9 @@ ojson Board::describe() const {
                {"port_losses", s.port_losses},   {"rx_bytes", s.rx_bytes},
                {"tx_bytes", s.tx_bytes},         {"crc_errors", s.decoder.crc_errors},
                {"short_frames", s.decoder.short_frames}, {"oversize_frames", s.decoder.oversize},
-               {"garbage_bytes", s.decoder.garbage_bytes}, {"frames", s.decoder.frames_ok}};
+               {"garbage_bytes", s.decoder.garbage_bytes}, {"frames", s.decoder.frames_ok},
+               {"byte_loss", s.byte_loss}, {"srtt_ms", s.srtt_ms},
+               {"reply_timeout_ms", s.reply_timeout_ms}};
   return o;
 }
 

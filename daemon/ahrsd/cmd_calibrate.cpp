@@ -138,9 +138,10 @@ asio::awaitable<proto::CalResult> await_result(CommandContext& ctx, Board& b, ui
                                                uint32_t boot, bool detach,
                                                Mailbox<CalEvent>& watcher) {
   bool cancel_sent = false;
+  bool ending = false;  // the board said the run ended: its cal_result should follow at once
   for (;;) {
     co_await cancel_if_asked(ctx, b, detach, cancel_sent);
-    auto ev = co_await watcher.pop(std::chrono::seconds(1));
+    auto ev = co_await watcher.pop(ending ? Millis(150) : Millis(1000));
     if (watcher.closed() && b.retired())
       throw CommandError("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
                                               " is lost: " + b.gone_reason());
@@ -150,13 +151,18 @@ asio::awaitable<proto::CalResult> await_result(CommandContext& ctx, Board& b, ui
                                               "; ahrsctl verify fetches it after a restart");
     if (ev) {
       if (const auto* p = std::get_if<proto::CalProgress>(&*ev)) {
-        if (p->dataset_id == id) ctx.event("progress", progress_json(*p));
+        if (p->dataset_id == id) {
+          ctx.event("progress", progress_json(*p));
+          ending = ended(p->phase);
+        }
       } else if (const auto* r = std::get_if<proto::CalResult>(&*ev)) {
         if (r->dataset_id == id) co_return *r;
       }
       continue;
     }
-    // No event for a second (lost, or the board dropped out): ask.
+    // No event for a second, or no cal_result soon after the run ended (lost, or the board
+    // dropped out): ask.
+    ending = false;
     if (!b.online() && !co_await b.wait_online(kRebootWait) && b.retired())
       throw CommandError("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
                                               " is lost: " + b.gone_reason());

@@ -13,6 +13,24 @@ namespace ahrs::ahrsd {
 
 namespace {
 constexpr Millis kPatience{15000};
+
+// The chunk that moves the most samples per second at the link's measured loss: a chunk of n
+// samples is one attempt of (overhead + 12 n) bytes, lost with the link's q(bytes), and each
+// lost attempt costs a reply timeout. Long chunks on a clean link, short ones on a bad one.
+uint32_t best_chunk(const link::BoardLink& l) {
+  constexpr size_t kOverhead = 60;  // dataset_read and the chunk's header, both frames
+  const double rtt = std::max(1.0, l.stats().srtt_ms);
+  const double rto = static_cast<double>(l.reply_timeout_now().count());
+  uint32_t best = proto::kMaxChunkSamples;
+  double best_cost = 1e300;
+  for (uint32_t n = 1; n <= proto::kMaxChunkSamples; ++n) {
+    const double q = l.attempt_loss(kOverhead + 12 * n);
+    if (q >= 0.999) break;
+    const double cost = (rtt + q / (1.0 - q) * rto) / n;
+    if (cost < best_cost) best_cost = cost, best = n;
+  }
+  return best;
+}
 }
 
 asio::awaitable<FetchedDataset> fetch_dataset(
@@ -38,17 +56,13 @@ asio::awaitable<FetchedDataset> fetch_dataset(
   d.count = info.count;
   d.mag_scale = info.mag_scale;
   d.acc_scale = info.acc_scale;
-  // Chunks shrink after a lost reply (a shorter frame is less likely to be hit by a link fault)
-  // and grow back after a run of good ones.
-  uint32_t chunk = proto::kMaxChunkSamples;
-  uint32_t good = 0;
   uint32_t offset = 0;
   while (offset < info.count) {
+    const uint32_t chunk = best_chunk(b.link());
     proto::DatasetRead req;
     req.dataset_id = info.dataset_id;
     req.offset = offset;
     req.count = static_cast<uint8_t>(std::min<uint32_t>(chunk, info.count - offset));
-    const uint64_t retries_before = b.link().stats().retries;
     const link::Response c = co_await b.call_patiently(req, kPatience);
     ++out.requests;
     if (c.outcome == link::Outcome::nack && c.nack.code == proto::ErrorCode::no_dataset)
@@ -70,13 +84,6 @@ asio::awaitable<FetchedDataset> fetch_dataset(
       }
     }
     offset += ch.count;
-    if (b.link().stats().retries != retries_before) {
-      chunk = std::max<uint32_t>(4, chunk / 2);
-      good = 0;
-    } else if (++good >= 8 && chunk < proto::kMaxChunkSamples) {
-      chunk = std::min<uint32_t>(proto::kMaxChunkSamples, chunk * 2);
-      good = 0;
-    }
     if (progress) progress(offset, info.count);
   }
   uint32_t crc = 0;

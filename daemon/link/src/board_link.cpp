@@ -2,6 +2,8 @@
 
 #include <boost/asio/post.hpp>
 #include <boost/asio/write.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 
@@ -101,6 +103,70 @@ void BoardLink::retire(const std::string& why) {
   if (state_ != LinkState::offline) ++stats_.went_offline;
   set_state(LinkState::offline, why);
   last_error_ = why;
+}
+
+// --- Measurements -------------------------------------------------------------------------
+
+namespace {
+constexpr double kDecay = 0.99;            // per attempt: the loss is that of the last ~100
+constexpr double kFalseOffline = 1e-4;     // chance that an answering board is judged offline
+constexpr size_t kFrameOverhead = 24;      // header, CRC, COBS and delimiters of one frame
+}  // namespace
+
+double BoardLink::attempt_loss(size_t bytes) const {
+  return 1.0 - std::pow(1.0 - std::min(stats_.byte_loss, 0.5), static_cast<double>(bytes));
+}
+
+int BoardLink::attempts_for(size_t bytes) const {
+  const int least = 1 + options_.retries;
+  const double q = attempt_loss(bytes);
+  if (q <= 0.0) return least;
+  if (q >= 1.0) return std::max(least, options_.max_attempts);
+  const double n = std::ceil(std::log(kFalseOffline) / std::log(q));
+  return std::clamp(static_cast<int>(n), least, std::max(least, options_.max_attempts));
+}
+
+Millis BoardLink::reply_timeout_now() const {
+  if (stats_.srtt_ms <= 0.0) return options_.reply_timeout;
+  const auto t = Millis(static_cast<int64_t>(std::ceil(stats_.srtt_ms + 4.0 * rttvar_ms_)));
+  return std::clamp(t, std::min(options_.min_reply_timeout, options_.reply_timeout),
+                    options_.reply_timeout);
+}
+
+size_t BoardLink::expected_reply(proto::MsgType type) const {
+  const uint16_t known = reply_bytes_[static_cast<uint8_t>(type)];
+  return known != 0 ? known : 64;
+}
+
+// An answered request: its round trip when the first attempt was answered (Karn: a retried
+// request's reply may answer either attempt), and its lost attempts against the bytes they
+// carried. A request that got no answer at all is not counted: a board that is gone says
+// nothing about the link.
+void BoardLink::measure(const InFlight& f, size_t reply_bytes) {
+  const size_t bytes = f.frame.size + reply_bytes + kFrameOverhead;
+  reply_bytes_[static_cast<uint8_t>(f.pending.type)] =
+      static_cast<uint16_t>(std::min<size_t>(reply_bytes + kFrameOverhead, 0xffff));
+  for (int i = 0; i < f.attempts; ++i) {
+    lost_attempts_ = lost_attempts_ * kDecay + (i + 1 < f.attempts ? 1.0 : 0.0);
+    attempts_ = attempts_ * kDecay + 1.0;
+    attempt_bytes_ = attempt_bytes_ * kDecay + static_cast<double>(bytes);
+  }
+  // An attempt of L bytes is lost with q = 1 - (1 - p)^L: p from the share of attempts lost
+  // and their mean size.
+  const double q = std::min(0.9, lost_attempts_ / attempts_);
+  stats_.byte_loss = -std::log1p(-q) / (attempt_bytes_ / attempts_);
+  if (f.attempts == 1) {
+    const double rtt =
+        std::chrono::duration<double, std::milli>(Clock::now() - f.sent_at).count();
+    if (stats_.srtt_ms <= 0.0) {
+      stats_.srtt_ms = rtt;
+      rttvar_ms_ = rtt / 2.0;
+    } else {
+      rttvar_ms_ = 0.75 * rttvar_ms_ + 0.25 * std::abs(stats_.srtt_ms - rtt);
+      stats_.srtt_ms = 0.875 * stats_.srtt_ms + 0.125 * rtt;
+    }
+  }
+  stats_.reply_timeout_ms = static_cast<double>(reply_timeout_now().count());
 }
 
 // --- Port ---------------------------------------------------------------------------------
@@ -267,6 +333,7 @@ void BoardLink::on_reply(const proto::Frame& f) {
   }
   last_answer_ = Clock::now();
   ++stats_.requests;
+  measure(*current_, f.payload_size);
   if (r.outcome == Outcome::nack) {
     ++stats_.nacks;
     Pending& p = current_->pending;
@@ -395,13 +462,14 @@ void BoardLink::send_next() {
     f.pending.done = [this, proposed, alive = alive_](Response r) {
       if (*alive) on_hello(r, proposed);
     };
-    // Offline, a hello goes once per hello_interval (PROTOCOL.md section 8), not with resends.
-    f.max_attempts = state_ == LinkState::offline ? 1 : 1 + options_.retries;
+    // Offline, a hello goes once per hello_interval (PROTOCOL.md section 8), with the resends
+    // beyond the clean link's that the measured loss asks for (none on a clean link).
+    const int attempts = attempts_for(expected_reply(proto::msg_type::hello) + 16);
+    f.max_attempts = state_ == LinkState::offline ? attempts - options_.retries : attempts;
   } else {
     if (queue_.empty() || state_ != LinkState::online) return;
     f.pending = std::move(queue_.front());
     queue_.pop_front();
-    f.max_attempts = 1 + options_.retries;
   }
   f.seq = ++seq_;
   const uint32_t session = f.pending.type == proto::msg_type::hello ? f.hello_session : session_;
@@ -412,6 +480,8 @@ void BoardLink::send_next() {
                                      proto::status_text(st)});
     return send_next();
   }
+  if (f.pending.type != proto::msg_type::hello)
+    f.max_attempts = attempts_for(f.frame.size + expected_reply(f.pending.type));
   current_ = std::move(f);
   transmit();
 }
@@ -426,8 +496,14 @@ void BoardLink::transmit() {
   // The timeout counts from the last byte sent: add the time the bytes take on the wire.
   const auto wire = std::chrono::microseconds(bytes.size() * 10u * 1000000u / options_.baud);
   write(std::move(bytes));
+  f.sent_at = Clock::now();
   const uint64_t token = ++timer_token_;
-  reply_timer_.expires_after(options_.reply_timeout + wire);
+  // Each resend waits a quarter longer, up to twice the measured timeout: a reply that was only
+  // late still arrives (every attempt has the same seq, so it answers the request) and a loaded
+  // host sends fewer needless resends, while a lossy link is not slowed down much.
+  const Millis base = reply_timeout_now();
+  const Millis wait = std::min({base + base * (f.attempts - 1) / 4, base * 2, options_.reply_timeout});
+  reply_timer_.expires_after(std::max(wait, base) + wire);
   reply_timer_.async_wait([this, token, alive = alive_](const error_code& ec) {
     if (!*alive || ec) return;
     on_reply_timeout(token);

@@ -6,9 +6,15 @@
 //    again every reopen_interval, so a board that comes back is taken back by itself;
 //  - a session is opened with hello and a random non-zero session id;
 //  - requests are queued and sent one at a time (the protocol allows one outstanding request),
-//    matched to their reply by sequence number and type, resent with identical bytes after
-//    reply_timeout (a 0x00 first) up to `retries` times; after that the board is offline, and
-//    hello is sent with a new session id every hello_interval until it answers again;
+//    matched to their reply by sequence number and type, resent with identical bytes after the
+//    reply timeout (a 0x00 first); after the last attempt the board is offline, and hello is
+//    sent with a new session id every hello_interval until it answers again;
+//  - the link measures itself (PROTOCOL.md section 8): the round trip of the requests answered
+//    at their first attempt sets the reply timeout (srtt + 4 rttvar, between min_reply_timeout
+//    and reply_timeout), and the attempts lost per byte sent and received (a decaying count)
+//    set how many attempts a request gets before the board is judged offline: enough that a
+//    board that answers is judged offline by bad luck with a chance below 1e-4, at least
+//    1 + retries, at most max_attempts;
 //  - nack bad_session (the board rebooted or another host took it) opens a new session and sends
 //    the request again as a new one; nack busy waits busy_wait and sends it again, up to
 //    busy_limit; sequence_reused is sent again with the next seq;
@@ -50,8 +56,10 @@ using Millis = std::chrono::milliseconds;
 struct LinkOptions {
   std::string path;                 // /dev/ttyUSB0, a pty, or the emulator's --link symlink
   uint32_t baud = 115200;
-  Millis reply_timeout{200};        // PROTOCOL.md section 8, from the last byte sent
-  int retries = 3;                  // resends after a timeout (4 attempts in all)
+  Millis reply_timeout{200};        // PROTOCOL.md section 8, from the last byte sent: the most
+  Millis min_reply_timeout{20};     // the least, however fast the measured round trip
+  int retries = 3;                  // resends after a timeout on a clean link (4 attempts)
+  int max_attempts = 100;           // on a lossy link, as the measured loss asks
   Millis hello_interval{1000};      // while offline
   Millis ping_interval{1000};       // idle link check
   Millis reopen_interval{1000};     // while the port cannot be opened
@@ -86,6 +94,10 @@ struct LinkStats {
   uint64_t rx_bytes = 0;
   uint64_t tx_bytes = 0;
   proto::DecoderCounters decoder{};  // summed over every time the port was open
+  // The measurements the link adapts to (see the header comment).
+  double byte_loss = 0.0;      // attempts lost per byte of request and reply
+  double srtt_ms = 0.0;        // smoothed round trip (0: none measured yet)
+  double reply_timeout_ms = 0.0;  // the one in use now
 };
 
 enum class Outcome : uint8_t {
@@ -171,6 +183,12 @@ class BoardLink {
   const LinkStats& stats() const { return stats_; }
   const LinkOptions& options() const { return options_; }
   const std::string& path() const { return options_.path; }
+  // The attempts a request of `bytes` (request and reply) gets before the board is offline.
+  int attempts_for(size_t bytes) const;
+  // The chance that one attempt of `bytes` bytes is lost, from the measured byte loss.
+  double attempt_loss(size_t bytes) const;
+  // The reply timeout in use now (from the last byte sent).
+  Millis reply_timeout_now() const;
   // Why the link is not online (last port error, or the unanswered request).
   const std::string& last_error() const { return last_error_; }
 
@@ -216,6 +234,7 @@ class BoardLink {
     proto::EncodedFrame frame{};
     int attempts = 0;
     int max_attempts = 1;
+    std::chrono::steady_clock::time_point sent_at{};  // of the last attempt
   };
 
   void open_port();
@@ -235,6 +254,8 @@ class BoardLink {
   void complete(Pending& p, Response r);
   void fail_queue(Outcome o, const std::string& why);
 
+  void measure(const InFlight& f, size_t reply_bytes);
+  size_t expected_reply(proto::MsgType type) const;
   void send_hello();
   void on_hello(const Response& r, uint32_t proposed);
   void go_offline(const std::string& why);
@@ -274,6 +295,11 @@ class BoardLink {
   uint32_t event_seq_ = 0;
   std::chrono::steady_clock::time_point last_answer_{};
   LinkStats stats_{};
+  double lost_attempts_ = 0.0;  // decaying counts of attempts, those lost, and their bytes
+  double attempts_ = 0.0;
+  double attempt_bytes_ = 0.0;
+  double rttvar_ms_ = 0.0;
+  std::vector<uint16_t> reply_bytes_ = std::vector<uint16_t>(256, 0);  // last reply size by type
   std::shared_ptr<bool> alive_;  // handlers posted by request() check it
 };
 

@@ -1,0 +1,1 @@
+regress_daemon_test(regress_011_bad_link_1e_2 test.cpp)
