@@ -6,12 +6,21 @@
 //    again every reopen_interval, so a board that comes back is taken back by itself;
 //  - a session is opened with hello and a random non-zero session id;
 //  - requests are queued and sent one at a time (the protocol allows one outstanding request),
-//    matched to their reply by sequence number and type, resent with identical bytes after
-//    reply_timeout (a 0x00 first) up to `retries` times; after that the board is offline, and
-//    hello is sent with a new session id every hello_interval until it answers again;
+//    matched to their reply by sequence number and type, resent with identical bytes after the
+//    reply timeout (a 0x00 first); after the last attempt the board is offline, and hello is
+//    sent with a new session id every hello_interval until it answers again;
+//  - the link measures itself (PROTOCOL.md section 8): the round trip of the requests answered
+//    at their first attempt sets the reply timeout (srtt + 4 rttvar, between min_reply_timeout
+//    and reply_timeout), and the attempts lost per byte sent and received (a decaying count)
+//    set how many attempts a request gets before the board is judged offline: enough that a
+//    board that answers is judged offline by bad luck with a chance below 1e-4, at least
+//    1 + retries, at most max_attempts;
 //  - nack bad_session (the board rebooted or another host took it) opens a new session and sends
 //    the request again as a new one; nack busy waits busy_wait and sends it again, up to
 //    busy_limit; sequence_reused is sent again with the next seq;
+//  - a board is its serial number: when the port answers hello with another serial than the
+//    board the link has known (a stale link or a reused pty now leads to another board), the
+//    link retires (below) instead of opening the session, and tells its observer;
 //  - an idle online board is pinged every ping_interval, so a board that stops answering is
 //    noticed even when nobody asks it anything;
 //  - events are handed to the observer; gaps in the event sequence, CRC errors, garbage,
@@ -47,8 +56,10 @@ using Millis = std::chrono::milliseconds;
 struct LinkOptions {
   std::string path;                 // /dev/ttyUSB0, a pty, or the emulator's --link symlink
   uint32_t baud = 115200;
-  Millis reply_timeout{200};        // PROTOCOL.md section 8, from the last byte sent
-  int retries = 3;                  // resends after a timeout (4 attempts in all)
+  Millis reply_timeout{200};        // PROTOCOL.md section 8, from the last byte sent: the most
+  Millis min_reply_timeout{20};     // the least, however fast the measured round trip
+  int retries = 3;                  // resends after a timeout on a clean link (4 attempts)
+  int max_attempts = 100;           // on a lossy link, as the measured loss asks
   Millis hello_interval{1000};      // while offline
   Millis ping_interval{1000};       // idle link check
   Millis reopen_interval{1000};     // while the port cannot be opened
@@ -83,6 +94,10 @@ struct LinkStats {
   uint64_t rx_bytes = 0;
   uint64_t tx_bytes = 0;
   proto::DecoderCounters decoder{};  // summed over every time the port was open
+  // The measurements the link adapts to (see the header comment).
+  double byte_loss = 0.0;      // attempts lost per byte of request and reply
+  double srtt_ms = 0.0;        // smoothed round trip (0: none measured yet)
+  double reply_timeout_ms = 0.0;  // the one in use now
 };
 
 enum class Outcome : uint8_t {
@@ -131,6 +146,9 @@ class LinkObserver {
   virtual void on_session(const proto::Info& info, bool rebooted) = 0;
   // An event frame (valid CRC and header; the payload is not yet decoded).
   virtual void on_event(const proto::Frame& frame) = 0;
+  // The port answered hello as another board (`newcomer`, a different serial): the link has
+  // retired with `why`, which names both serials. info() is still the known board's.
+  virtual void on_other_board(const proto::Info& newcomer, const std::string& why) = 0;
 
  protected:
   ~LinkObserver() = default;
@@ -151,6 +169,11 @@ class BoardLink {
   void start();
   // Closes the port; every queued request completes with Outcome::stopped.
   void stop();
+  // For good, without a shutdown: closes the port and never reopens it, every request (queued
+  // or later) completes with Outcome::offline and `why`, the state stays offline with `why` as
+  // last_error(). stop() still ends it.
+  void retire(const std::string& why);
+  bool retired() const { return retired_; }
 
   LinkState state() const { return state_; }
   bool online() const { return state_ == LinkState::online; }
@@ -160,6 +183,12 @@ class BoardLink {
   const LinkStats& stats() const { return stats_; }
   const LinkOptions& options() const { return options_; }
   const std::string& path() const { return options_.path; }
+  // The attempts a request of `bytes` (request and reply) gets before the board is offline.
+  int attempts_for(size_t bytes) const;
+  // The chance that one attempt of `bytes` bytes is lost, from the measured byte loss.
+  double attempt_loss(size_t bytes) const;
+  // The reply timeout in use now (from the last byte sent).
+  Millis reply_timeout_now() const;
   // Why the link is not online (last port error, or the unanswered request).
   const std::string& last_error() const { return last_error_; }
 
@@ -205,6 +234,7 @@ class BoardLink {
     proto::EncodedFrame frame{};
     int attempts = 0;
     int max_attempts = 1;
+    std::chrono::steady_clock::time_point sent_at{};  // of the last attempt
   };
 
   void open_port();
@@ -224,6 +254,8 @@ class BoardLink {
   void complete(Pending& p, Response r);
   void fail_queue(Outcome o, const std::string& why);
 
+  void measure(const InFlight& f, size_t reply_bytes);
+  size_t expected_reply(proto::MsgType type) const;
   void send_hello();
   void on_hello(const Response& r, uint32_t proposed);
   void go_offline(const std::string& why);
@@ -245,6 +277,7 @@ class BoardLink {
   LinkState state_ = LinkState::closed;
   std::string last_error_;
   bool stopping_ = false;
+  bool retired_ = false;
   bool hello_pending_ = false;
 
   proto::FrameDecoder decoder_{};
@@ -262,6 +295,11 @@ class BoardLink {
   uint32_t event_seq_ = 0;
   std::chrono::steady_clock::time_point last_answer_{};
   LinkStats stats_{};
+  double lost_attempts_ = 0.0;  // decaying counts of attempts, those lost, and their bytes
+  double attempts_ = 0.0;
+  double attempt_bytes_ = 0.0;
+  double rttvar_ms_ = 0.0;
+  std::vector<uint16_t> reply_bytes_ = std::vector<uint16_t>(256, 0);  // last reply size by type
   std::shared_ptr<bool> alive_;  // handlers posted by request() check it
 };
 
