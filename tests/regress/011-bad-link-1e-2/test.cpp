@@ -20,8 +20,10 @@ TEST(Regress011, CalibrateVerifyStoreCompleteAtOnePercentLossPerByte) {
   o.fault = "flip=0.01,drop=0.01";
   Emulator emu(dir, "board", o);
   Daemon d(dir, {emu.link()});
+  // 500 samples, one kept in two: 10 s of the manoeuvre, as the other small runs cover (5 s
+  // covered too little of the sphere for the gate on some runs, the start point varies).
   const CtlResult cal = d.ctl({"--json", "calibrate", "--on-device", "--seed", "7", "--samples",
-                               "500", "--generations", "200"},
+                               "500", "--divider", "2", "--generations", "200"},
                               300);
   ASSERT_EQ(cal.code, 0) << cal.out << cal.err;
   const json c = cal.doc();
