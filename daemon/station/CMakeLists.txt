@@ -38,9 +38,6 @@ target_include_directories(ahrs_station_report PUBLIC include)
 target_compile_definitions(ahrs_station_report PRIVATE
   AHRS_STATION_REPORT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/station_report.py")
 install(PROGRAMS station_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/ahrsbench)
-add_executable(ahrs-station-report report_main.cpp)
-target_link_libraries(ahrs-station-report PRIVATE ahrs_station_report)
-install(TARGETS ahrs-station-report RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The station's flow (profile, per-board steps, console, batch folder) and ahrs-station, a
 # client of ahrsd's control socket (ahrsctl's client library).
@@ -54,6 +51,6 @@ if(TARGET ahrsctl_client)
   target_link_libraries(ahrs_station_flow PUBLIC ahrs_station_store ahrsctl_client
                         nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto Threads::Threads)
   add_executable(ahrs-station main.cpp)
-  target_link_libraries(ahrs-station PRIVATE ahrs_station_flow CLI11::CLI11)
+  target_link_libraries(ahrs-station PRIVATE ahrs_station_flow ahrs_station_report CLI11::CLI11)
   install(TARGETS ahrs-station RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "ahrs/station/report.hpp"
 #include "ahrs/version.hpp"
 #include "batch.hpp"
 #include "client.hpp"
@@ -62,6 +63,26 @@ std::function<int()> add_history(CLI::App& app, const Common& g) {
   };
 }
 
+// The batch report (ahrs/station/report.hpp) from a batch folder; exit 2 when the folder
+// cannot be read, 1 when the report could not be written.
+std::function<int()> add_report(CLI::App& app) {
+  auto* cmd = app.add_subcommand("report", "the batch report: report.html, report.csv and plots");
+  auto batch = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  cmd->add_option("BATCH-DIR", *batch, "the batch folder (ahrs-station run's)")->required();
+  cmd->add_option("OUT-DIR", *out, "where the report goes (default BATCH-DIR/report)");
+  return [cmd, batch, out]() {
+    if (!cmd->parsed()) return -1;
+    try {
+      write_report(*batch, out->empty() ? *batch + "/report" : *out);
+      return 0;
+    } catch (const ReportError& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return e.exit_code();
+    }
+  };
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,7 +95,7 @@ int main(int argc, char** argv) {
   app.add_option("--data-dir", g.data_dir, "the station's data directory (default ~/.local/share/ahrs-station)");
   app.add_option("--db", g.db, "the results store: an SQLite file or postgresql://... (default DATA-DIR/station.sqlite)");
   app.add_flag("--json", g.json, "JSON on stdout: events one per line (run), one document (history)");
-  std::vector<std::function<int()>> commands{add_run(app, g), add_history(app, g)};
+  std::vector<std::function<int()>> commands{add_run(app, g), add_history(app, g), add_report(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,13 +1,13 @@
 # The station's batch report from a batch folder built of real daemon output (fixture/: one
 # emulated board's dataset.csv, calibration.json and swing.csv from ahrsd + ahrs-emu), rendered
 # in headless Chromium.
-if(NOT TARGET ahrs_station_report OR NOT TARGET ahrs_station_store)
+if(NOT TARGET ahrs_station_report OR NOT TARGET ahrs_station_store OR NOT TARGET ahrs-station)
   return()
 endif()
 find_package(nlohmann_json REQUIRED)
 ahrs_test(station_report_test SOURCES report_test.cpp
           LIBS ahrs_station_report ahrs_station_store nlohmann_json::nlohmann_json)
 target_compile_definitions(station_report_test PRIVATE
-  STATION_REPORT_BIN="$<TARGET_FILE:ahrs-station-report>"
+  STATION_BIN="$<TARGET_FILE:ahrs-station>"
   STATION_REPORT_FIXTURE="${CMAKE_CURRENT_SOURCE_DIR}/fixture")
-add_dependencies(station_report_test ahrs-station-report)
+add_dependencies(station_report_test ahrs-station)

@@ -169,11 +169,22 @@ TEST_F(ReportTest, ABatchFolderWithoutBatchJsonIsExit2NamingIt) {
   const fs::path empty = dir_ / "empty";
   fs::create_directories(empty);
   std::string out;
-  const std::string cmd = std::string(STATION_REPORT_BIN) + " " + empty.string() + " " +
+  const std::string cmd = std::string(STATION_BIN) + " report " + empty.string() + " " +
                           (dir_ / "empty-out").string() + " 2>&1";
   EXPECT_EQ(run(cmd, out), 2);
   EXPECT_NE(out.find((empty / "batch.json").string() + ": missing"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir_ / "empty-out" / "report.html"));
+}
+
+TEST_F(ReportTest, TheStationsReportSubcommandWritesItIntoTheBatchFolder) {
+  const fs::path batch = dir_ / "batch";
+  fs::remove_all(batch / "report");
+  std::string out;
+  EXPECT_EQ(run(std::string(STATION_BIN) + " report " + batch.string() + " 2>&1", out), 0) << out;
+  const std::string csv = read_file(batch / "report" / "report.csv");
+  EXPECT_EQ(csv, read_file(out_ / "report.csv"));
+  EXPECT_NE(csv.find("EMU-0004"), std::string::npos) << csv;
+  EXPECT_TRUE(fs::exists(batch / "report" / "report.html"));
 }
 
 TEST_F(ReportTest, RendersInHeadlessChromiumWithEveryPlot) {
