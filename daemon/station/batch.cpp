@@ -18,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "ahrs/station/spool.hpp"
 #include "ahrs/station/store.hpp"
 #include "batch_files.hpp"
 #include "flow.hpp"
@@ -211,19 +212,33 @@ Profile load_or_usage(const std::string& path) {
   }
 }
 
+// The results still waiting in the spool after one more flush; 0 without a spool.
+size_t still_spooled(ResultStore& store) {
+  auto* spool = dynamic_cast<SpoolStore*>(&store);
+  return spool == nullptr ? 0 : spool->flush();
+}
+
 void finish(Batch& b, const std::string& started) {
+  size_t spooled = 0;
+  {
+    std::lock_guard lock(b.mutex);
+    spooled = still_spooled(*b.store);
+  }
   BatchInfo info{b.ctx.batch_id, b.ctx.station, started, utc_now(), &b.profile, b.store->where(),
                  !b.o.reset_cmd.empty()};
   write_batch_json(b.ctx.batch_dir, info, b.results);
   size_t pass = 0;
   for (const auto& r : b.results) pass += r.verdict == "PASS";
-  char text[200];
-  std::snprintf(text, sizeof text, "batch %s: %zu boards, %zu PASS, %zu FAIL; records in %s",
-                b.ctx.batch_id.c_str(), b.results.size(), pass, b.results.size() - pass,
-                b.ctx.batch_dir.c_str());
+  std::string text = "batch " + b.ctx.batch_id + ": " + std::to_string(b.results.size()) +
+                     " boards, " + std::to_string(pass) + " PASS, " +
+                     std::to_string(b.results.size() - pass) + " FAIL; records in " + b.ctx.batch_dir;
+  if (spooled > 0)
+    text += "; " + std::to_string(spooled) + " results still spooled for " + b.store->where() +
+            " (sent by the next run)";
   b.console.event({{"event", "batch_finished"}, {"batch_id", b.ctx.batch_id}, {"text", text},
                    {"boards", b.results.size()}, {"pass", pass}, {"fail", b.results.size() - pass},
-                   {"batch_dir", b.ctx.batch_dir}, {"store", b.store->where()}});
+                   {"batch_dir", b.ctx.batch_dir}, {"store", b.store->where()},
+                   {"spooled", spooled}});
 }
 
 int exit_code(const Batch& b) {
@@ -244,7 +259,7 @@ int run_batch(const RunOptions& o) {
   const std::string data_dir = o.data_dir.empty() ? default_data_dir() : o.data_dir;
   std::filesystem::create_directories(data_dir);
   try {
-    b.store = open_store(o.db.empty() ? default_store(data_dir) : o.db);
+    b.store = open_station_store(o.db, data_dir);
   } catch (const StoreError& e) {
     throw CtlError(kExitStore, e.what());
   }
@@ -260,6 +275,10 @@ int run_batch(const RunOptions& o) {
   c.scan = [&b](const std::string& serial) { return scan_for(b, serial); };
   c.interrupted = &b.interrupted;
   std::filesystem::create_directories(c.batch_dir);
+  // What an earlier run left in the spool goes first (a database that was down then).
+  if (const size_t left = still_spooled(*b.store); left > 0)
+    b.console.note("spool", std::to_string(left) + " results of earlier runs still spooled for " +
+                                b.store->where());
   const std::string started = utc_now();
   b.console.event({{"event", "batch_started"}, {"batch_id", c.batch_id}, {"station", c.station},
                    {"profile", {{"name", b.profile.name}, {"version", b.profile.version},
@@ -298,5 +317,12 @@ std::string default_data_dir() {
 }
 
 std::string default_store(const std::string& data_dir) { return data_dir + "/station.sqlite"; }
+
+std::unique_ptr<ResultStore> open_station_store(const std::string& target,
+                                                const std::string& data_dir) {
+  if (target.empty()) return open_store(default_store(data_dir));
+  if (is_postgres_url(target)) return open_spooled_store(target, data_dir + "/spool");
+  return open_store(target);
+}
 
 }  // namespace ahrs::station

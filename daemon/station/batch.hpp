@@ -1,7 +1,10 @@
 // `ahrs-station run`: one batch under one profile, every board in its own thread.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "ahrs/station/store.hpp"
 
 namespace ahrs::station {
 
@@ -37,5 +40,10 @@ int run_batch(const RunOptions& o);
 std::string default_data_dir();
 // The store by default: DATA-DIR/station.sqlite.
 std::string default_store(const std::string& data_dir);
+// The station's store for --db TARGET (empty: default_store): a shared database
+// (postgresql://...) behind the spool DATA-DIR/spool (spool.hpp), so that a station that loses
+// it goes on recording and sends the spool when it is back; an SQLite file directly.
+std::unique_ptr<ResultStore> open_station_store(const std::string& target,
+                                                const std::string& data_dir);
 
 }  // namespace ahrs::station

@@ -29,7 +29,7 @@ int show_history(const HistoryOptions& o) {
   std::vector<StationResult> runs;
   std::string where;
   try {
-    auto store = open_store(o.db.empty() ? default_store(o.data_dir.empty() ? default_data_dir() : o.data_dir) : o.db);
+    auto store = open_station_store(o.db, o.data_dir.empty() ? default_data_dir() : o.data_dir);
     runs = store->history(o.serial);
     where = store->where();
   } catch (const StoreError& e) {

@@ -9,9 +9,6 @@
 
 namespace ahrs::station {
 
-// True for postgresql://... and postgres://...
-bool is_postgres_url(const std::string& target);
-
 // "postgresql://user@host:port/db": the URL without its password, for messages.
 std::string postgres_where(const std::string& url);
 

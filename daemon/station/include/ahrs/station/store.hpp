@@ -36,4 +36,7 @@ class ResultStore {
 // else a path of an SQLite file. Throws StoreError.
 std::unique_ptr<ResultStore> open_store(const std::string& target);
 
+// True for postgresql://... and postgres://... (a shared database, open_store's URL targets).
+bool is_postgres_url(const std::string& target);
+
 }  // namespace ahrs::station
