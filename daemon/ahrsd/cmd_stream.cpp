@@ -79,6 +79,7 @@ asio::awaitable<ojson> cmd_stream(CommandContext& ctx) {
                                {"acc_scale", info.acc_scale},
                                {"gyro_scale", info.gyro_scale},
                                {"divider", divider}});
+  const std::string id_json = ctx.id_json();
   GapCounter gaps;
   gaps.divider = divider;
   uint64_t received = 0;
@@ -92,12 +93,7 @@ asio::awaitable<ojson> cmd_stream(CommandContext& ctx) {
     if (received == 0) t_first = s->device_time_us;
     t_last = s->device_time_us;
     ++received;
-    ctx.event("sample", {{"t_us", s->device_time_us},
-                         {"seq", s->sequence},
-                         {"mag", s->mag},
-                         {"acc", s->acc},
-                         {"gyro", s->gyro},
-                         {"temp_centi", s->temperature_centi}});
+    ctx.event_line(raw_sample_event_line(id_json, *s));
   }
   ojson out{{"board", b->id()},
             {"received", received},

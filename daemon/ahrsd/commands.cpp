@@ -36,6 +36,12 @@ void CommandContext::event(const std::string& name, ojson fields) const {
   c->send(e);
 }
 
+void CommandContext::event_line(std::string line) const {
+  auto c = connection_.lock();
+  if (!c || c->closed()) return;
+  c->send_line(std::move(line));
+}
+
 bool CommandContext::client_gone() const {
   auto c = connection_.lock();
   return !c || c->closed();

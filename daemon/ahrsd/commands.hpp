@@ -33,6 +33,10 @@ class CommandContext {
 
   // Sends an event for this request ({"id": ..., "event": name, ...fields}).
   void event(const std::string& name, ojson fields) const;
+  // Sends an event already written as one JSON line (made with id_json()).
+  void event_line(std::string line) const;
+  // This request's id as JSON text, for events written without a JSON tree.
+  std::string id_json() const { return id_.dump(-1, ' ', false, ojson::error_handler_t::replace); }
   // True once the client went away: long operations may stop early.
   bool client_gone() const;
   std::shared_ptr<Connection> connection() const { return connection_.lock(); }

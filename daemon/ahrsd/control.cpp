@@ -193,7 +193,11 @@ void Connection::handle_line(const std::string& raw) {
 
 void Connection::send(const ojson& message) {
   if (closed_) return;
-  std::string text = message.dump(-1, ' ', false, ojson::error_handler_t::replace);
+  send_line(message.dump(-1, ' ', false, ojson::error_handler_t::replace));
+}
+
+void Connection::send_line(std::string text) {
+  if (closed_) return;
   text.push_back('\n');
   const size_t limit = server_.limits().client_queue;
   if (queued_ + text.size() > limit)

@@ -48,6 +48,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // Queues one JSON line. Dropped when closed; a client that lets more than the per-client
   // limit pile up is disconnected (it would otherwise hold the daemon's memory).
   void send(const ojson& message);
+  // The same for a message already written as one line of JSON (without its newline).
+  void send_line(std::string line);
   bool subscribed() const { return subscribed_; }
   void set_subscribed(bool on) { subscribed_ = on; }
   size_t queued() const { return queued_; }

@@ -1,5 +1,7 @@
 #include "json_msg.hpp"
 
+#include <charconv>
+
 namespace ahrs::ahrsd {
 
 const char* enum_name(proto::Kind v) {
@@ -135,6 +137,41 @@ ojson quality_reason_names(uint32_t reasons) {
     const auto code = static_cast<proto::ErrorCode>(proto::kFirstQualityCode + bit);
     out.push_back(proto::is_quality_gate(code) ? enum_name(code) : "unknown");
   }
+  return out;
+}
+
+namespace {
+template <class T>
+void append_int(std::string& out, T v) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+void append_triple(std::string& out, const char* key, const int16_t (&v)[3]) {
+  out += key;
+  for (int i = 0; i < 3; ++i) {
+    out += i == 0 ? '[' : ',';
+    append_int(out, v[i]);
+  }
+  out += ']';
+}
+}  // namespace
+
+std::string raw_sample_event_line(const std::string& id_json, const proto::RawSample& s) {
+  std::string out;
+  out.reserve(id_json.size() + 160);
+  out += "{\"id\":";
+  out += id_json;
+  out += ",\"event\":\"sample\",\"t_us\":";
+  append_int(out, s.device_time_us);
+  out += ",\"seq\":";
+  append_int(out, s.sequence);
+  append_triple(out, ",\"mag\":", s.mag);
+  append_triple(out, ",\"acc\":", s.acc);
+  append_triple(out, ",\"gyro\":", s.gyro);
+  out += ",\"temp_centi\":";
+  append_int(out, s.temperature_centi);
+  out += '}';
   return out;
 }
 

@@ -32,6 +32,13 @@ const char* enum_name(proto::ErrorCode v);
 // The names of the quality gates whose bits are set in a cal_result.quality_reasons.
 ojson quality_reason_names(uint32_t reasons);
 
+// The stream command's "sample" event for request `id_json` (the request's id, already dumped):
+// the same bytes as dumping {"id", "event": "sample", "t_us", "seq", "mag", "acc", "gyro",
+// "temp_centi"} as an ordered_json, written straight into a string because it runs for every
+// sample of every streaming board (the JSON tree's allocations were most of the daemon's own
+// CPU time then).
+std::string raw_sample_event_line(const std::string& id_json, const proto::RawSample& s);
+
 namespace detail {
 
 class JsonFields {

@@ -241,3 +241,25 @@ TEST(JsonMsg, EveryFieldUnderItsWireNameEnumsByName) {
 }
 
 }  // namespace
+
+// The stream command writes its sample events without a JSON tree: the bytes must be those the
+// tree would dump, at the extremes of every field and for string and number request ids.
+TEST(JsonMsg, SampleEventLineIsTheJsonTreesDump) {
+  proto::RawSample s;
+  s.device_time_us = UINT64_MAX;
+  s.sequence = UINT32_MAX;
+  s.mag[0] = INT16_MIN, s.mag[1] = 0, s.mag[2] = INT16_MAX;
+  s.acc[0] = -1, s.acc[1] = 12, s.acc[2] = -345;
+  s.gyro[0] = 7, s.gyro[1] = INT16_MIN, s.gyro[2] = 9;
+  s.temperature_centi = -2730;
+  for (const ojson& id : {ojson(3), ojson("r-\"7\"\n"), ojson(nullptr), ojson(-1.5)}) {
+    const ojson tree{{"id", id},          {"event", "sample"}, {"t_us", s.device_time_us},
+                     {"seq", s.sequence}, {"mag", s.mag},      {"acc", s.acc},
+                     {"gyro", s.gyro},    {"temp_centi", s.temperature_centi}};
+    EXPECT_EQ(raw_sample_event_line(id.dump(), s), tree.dump()) << id.dump();
+  }
+  s = proto::RawSample{};
+  const ojson zero{{"id", 1},        {"event", "sample"}, {"t_us", 0},   {"seq", 0}, {"mag", s.mag},
+                   {"acc", s.acc}, {"gyro", s.gyro},    {"temp_centi", 0}};
+  EXPECT_EQ(raw_sample_event_line("1", s), zero.dump());
+}
