@@ -497,6 +497,7 @@ void BoardLink::transmit() {
   const auto wire = std::chrono::microseconds(bytes.size() * 10u * 1000000u / options_.baud);
   write(std::move(bytes));
   f.sent_at = Clock::now();
+  if (f.attempts == 1) f.first_at = f.sent_at;
   const uint64_t token = ++timer_token_;
   // Each resend waits a quarter longer, up to twice the measured timeout: a reply that was only
   // late still arrives (every attempt has the same seq, so it answers the request) and a loaded
@@ -510,9 +511,20 @@ void BoardLink::transmit() {
   });
 }
 
+// A request is given up only after its attempts AND the clean link's whole budget (retries + 1
+// times reply_timeout, 800 ms): the measured round trip of an idle emulator is about a
+// millisecond, so its timeout falls to min_reply_timeout, and a host that stalls for a few
+// hundred milliseconds (a loaded CI machine, a swapping bench PC) would otherwise see a board
+// that answers as offline. Hellos keep their own pace (hello_interval while offline).
+bool BoardLink::may_resend(const InFlight& f) const {
+  if (f.attempts < f.max_attempts) return true;
+  if (f.pending.type == proto::msg_type::hello) return false;
+  return Clock::now() - f.first_at < options_.reply_timeout * (options_.retries + 1);
+}
+
 void BoardLink::on_reply_timeout(uint64_t token) {
   if (token != timer_token_ || !current_ || stopping_) return;
-  if (current_->attempts < current_->max_attempts) {
+  if (may_resend(*current_)) {
     ++stats_.retries;
     transmit();
     return;

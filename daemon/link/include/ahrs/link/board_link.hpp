@@ -234,7 +234,8 @@ class BoardLink {
     proto::EncodedFrame frame{};
     int attempts = 0;
     int max_attempts = 1;
-    std::chrono::steady_clock::time_point sent_at{};  // of the last attempt
+    std::chrono::steady_clock::time_point sent_at{};   // of the last attempt
+    std::chrono::steady_clock::time_point first_at{};  // of the first attempt
   };
 
   void open_port();
@@ -250,6 +251,7 @@ class BoardLink {
   void send_next();
   void transmit();
   void on_reply_timeout(uint64_t token);
+  bool may_resend(const InFlight& f) const;
   void finish(Response r);
   void complete(Pending& p, Response r);
   void fail_queue(Outcome o, const std::string& why);

@@ -1,0 +1,1 @@
+regress_daemon_test(regress_012_host_stall_not_offline test.cpp)
