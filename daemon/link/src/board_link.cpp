@@ -135,7 +135,7 @@ Millis BoardLink::reply_timeout_now() const {
 
 size_t BoardLink::expected_reply(proto::MsgType type) const {
   const uint16_t known = reply_bytes_[static_cast<uint8_t>(type)];
-  return known != 0 ? known : 64;
+  return known != 0 ? known : 280;  // not seen yet: as long as a frame can be
 }
 
 // An answered request: its round trip when the first attempt was answered (Karn: a retried
