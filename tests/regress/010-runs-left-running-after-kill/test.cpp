@@ -1,7 +1,8 @@
 // Found while building the soak's audit (bench/soak): after kill -9 of ahrsd during an
 // on-device run, the run stayed "running" in the index and in run.json for good, as if it
-// were still going on; a restarted daemon never ended it. Now the next start ends every such run "interrupted" with its reason,
-// in both places, and the board's finished run can still be verified.
+// were still going on; a restarted daemon never ended it. Now the next start ends every such
+// run "interrupted" with its reason, in both places, and the board's finished run can still
+// be verified.
 #include <gtest/gtest.h>
 #include <signal.h>
 
