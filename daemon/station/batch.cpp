@@ -270,6 +270,10 @@ int run_batch(const RunOptions& o) {
   c.batch_id = batch_id_now();
   c.batch_dir = o.batch_dir.empty() ? data_dir + "/batches/" + c.batch_id : o.batch_dir;
   c.reset_cmd = o.reset_cmd;
+  for (const std::string& item : o.nmea) {
+    const size_t eq = item.find('=');
+    c.nmea[item.substr(0, eq)] = item.substr(eq + 1);  // the form is checked by the option
+  }
   c.reset_timeout_s = o.reset_timeout_s;
   c.console = &b.console;
   c.scan = [&b](const std::string& serial) { return scan_for(b, serial); };

@@ -27,6 +27,7 @@ struct RunOptions {
   std::string scan_file;    // lines "SERIAL LABEL": the operator's scans, bound to serials
   std::string reset_cmd;    // the fixture's power cycle, run as sh -c CMD reset SERIAL
   std::vector<std::string> boards;  // the fixtures' boards; empty: every board the daemon has
+  std::vector<std::string> nmea;    // SERIAL=PORT: a fixture's reference compass (NMEA 0183)
   bool watch = false;       // go on testing boards as they are plugged in, until Ctrl-C
   unsigned count = 0;       // with watch: stop after this many boards (0: no limit)
   bool json = false;        // JSON events on stdout, one per line

@@ -245,10 +245,14 @@ void BoardFlow::reset_board(const std::string& boot_id) {
 void BoardFlow::swing() {
   const Profile& p = *ctx_.profile;
   if (p.swing_headings.empty()) return;
-  enter(Step::swing, turntable_ ? "the fixture turns the board" : "compass swing");
+  const auto compass = ctx_.nmea.find(r_.serial);
+  const bool nmea = compass != ctx_.nmea.end();
+  enter(Step::swing, std::string(turntable_ ? "the fixture turns the board" : "compass swing") +
+                         (nmea ? ", against its reference compass" : ""));
   ojson q{{"reference", p.swing_headings},
           {"limits", {{"rms", p.swing_rms_max_deg}, {"max", p.swing_max_deg}}},
           {"settle_s", p.swing_settle_s}};
+  if (nmea) q["nmea"] = compass->second;
   swing_ = call("swing", q, [&](const ojson& e) {
     const std::string ev = e.value("event", "");
     const int i = e.value("index", 0), n = std::max(1, e.value("count", 1));

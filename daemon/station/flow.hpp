@@ -5,6 +5,7 @@
 #pragma once
 #include <atomic>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -26,6 +27,9 @@ struct FlowContext {
   std::string batch_id;
   std::string batch_dir;    // BATCH-DIR: the result goes to BATCH-DIR/boards/SERIAL/
   std::string reset_cmd;    // the fixture's power cycle (sh -c), empty: read back without one
+  // Serial -> the port of its fixture's reference compass: the swing's reference is then what
+  // the compass reads (the daemon's swing `nmea`), not the table's headings.
+  std::map<std::string, std::string> nmea;
   double reset_timeout_s = 60;
   Console* console = nullptr;
   // The operator's label scan of a serial ("" when none); may block for the operator.

@@ -38,6 +38,15 @@ std::function<int()> add_run(CLI::App& app, const Common& g) {
   cmd->add_option("--reset-cmd", o->reset_cmd,
                   "the fixture's power cycle of a board before its read-back: run as sh -c CMD with the "
                   "serial as $1 (default: read back without a reset)");
+  cmd->add_option("--nmea", o->nmea,
+                  "SERIAL=PORT: the reference compass (NMEA 0183, 4800 baud) on that board's fixture, "
+                  "repeatable; its swing is then measured against what the compass reads")
+      ->check([](const std::string& v) {
+        const size_t eq = v.find('=');
+        return eq == std::string::npos || eq == 0 || eq + 1 == v.size()
+                   ? "--nmea '" + v + "': expected SERIAL=PORT"
+                   : std::string();
+      });
   cmd->add_option("--reset-timeout", o->reset_timeout_s, "seconds for a board to come back after its reset")
       ->capture_default_str();
   return [cmd, o, &g]() {

@@ -197,6 +197,38 @@ TEST(StationE2E, WatchTestsABoardPluggedInAfterTheStart) {
   EXPECT_EQ(v.at("ST-W1")["verdict"], "PASS");
 }
 
+// A fixture with a reference compass (the emulator's NMEA 0183 output on its own pty): the swing
+// is measured against what the compass reads, and a malformed --nmea is refused before anything.
+TEST(StationE2E, AFixtureWithAReferenceCompassSwingsAgainstIt) {
+  TempDir dir("stnmea");
+  Fixtures fix(dir);
+  const std::string compass = dir / "compass";
+  fix.start("ST-N1", "--speed 25 --nmea-link " + compass);
+  Daemon d(dir, {fix.port("ST-N1")});
+  auto bad = station(dir, d, {"run", "--profile", kProfile, "--nmea", "ST-N1"}, "bad");
+  EXPECT_EQ(bad->wait(60), 2);
+  EXPECT_NE(read_file(bad->err_path()).find("expected SERIAL=PORT"), std::string::npos)
+      << read_file(bad->err_path());
+  auto p = station(dir, d, {"--json", "run", "--profile", kProfile, "--board", "ST-N1", "--nmea",
+                            "ST-N1=" + compass},
+                   "run");
+  ASSERT_EQ(p->wait(300), 0) << read_file(p->out_path()) << read_file(p->err_path());
+  const auto v = verdicts(json_lines(read_file(p->out_path())));
+  ASSERT_EQ(v.count("ST-N1"), 1u);
+  EXPECT_EQ(v.at("ST-N1")["verdict"], "PASS") << v.at("ST-N1");
+  // The daemon's swing record says where its reference came from.
+  const json runs = d.ctl({"--json", "runs"}).doc()["runs"];
+  int swings = 0;
+  for (const json& r : runs) {
+    if (r["kind"] != "swing") continue;
+    ++swings;
+    const json s = json::parse(read_file(r["dir"].get<std::string>() + "/swing.json"));
+    EXPECT_EQ(s["reference_source"], "nmea") << s;
+    EXPECT_GT(s["nmea"]["accepted"].get<int>(), 0) << s;
+  }
+  EXPECT_EQ(swings, 1) << runs;
+}
+
 TEST(StationE2E, ABadProfileIsOneLineNamingTheFileAndField) {
   TempDir dir("stbad");
   std::ofstream(dir / "p.json") << R"({"format": 1, "name": "x", "version": "1", "firmware": "0.1.0",
