@@ -77,6 +77,11 @@ int main(int argc, char** argv) {
   bool forced = false;
   {
     Daemon d(io, o);
+    // Before start(), which opens the socket, closes out runs an earlier daemon left running
+    // and opens the boards (seconds with many records): a SIGTERM meanwhile (systemd stopping a
+    // daemon that is starting) is held and handled as a clean stop once the loop runs, instead
+    // of killing the process by the default action.
+    asio::signal_set signals(io, SIGINT, SIGTERM, SIGHUP);
     try {
       d.start();
     } catch (const std::exception& e) {
@@ -84,7 +89,6 @@ int main(int argc, char** argv) {
       spdlog::shutdown();
       return 1;
     }
-    asio::signal_set signals(io, SIGINT, SIGTERM, SIGHUP);
     asio::steady_timer watchdog(io);
     wait_signals(signals, d, watchdog, forced);
     io.run();
