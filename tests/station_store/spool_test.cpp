@@ -3,12 +3,14 @@
 #include "ahrs/station/spool.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
 
+#include "ahrs/station/result_json.hpp"
 #include "sample.hpp"
 
 namespace fs = std::filesystem;
@@ -120,6 +122,33 @@ TEST_F(SpoolTest, AnUnreadableSpoolFileIsSetAsideNotDeleted) {
   s->put(full_result("ok"));
   EXPECT_EQ(db_.order, std::vector<std::string>{"ok"});
   EXPECT_TRUE(fs::exists(dir_ / "broken.json.bad"));
+}
+
+// A station killed between writing a spool file's temporary and renaming it left
+// NAME.json.tmp.PID behind, which no later station sent or removed: the spool never emptied
+// (PgStoreTest's killed writer found it). A finished temporary of a process that is gone is
+// a result: it is taken into the spool. A truncated one never was (its put() did not return)
+// and is removed; one whose process still runs is that process's own and is left alone.
+TEST_F(SpoolTest, TemporariesOfAKilledStationAreTakenOrRemovedNotLeft) {
+  fs::create_directories(dir_);
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  ASSERT_GT(dead, 0);
+  ASSERT_EQ(waitpid(dead, nullptr, 0), dead);
+  const std::string gone = ".json.tmp." + std::to_string(dead);
+  const nlohmann::json entry = {{"spooled_ns", 1}, {"result", result_to_json(full_result("done"))}};
+  std::ofstream(dir_ / ("done" + gone)) << entry.dump(1) << "\n";
+  std::ofstream(dir_ / ("half" + gone)) << entry.dump(1).substr(0, 40);
+  const fs::path live = dir_ / ("live.json.tmp." + std::to_string(getpid()));
+  std::ofstream(live) << "{";
+  auto s = store();
+  EXPECT_FALSE(fs::exists(dir_ / ("done" + gone)));
+  EXPECT_FALSE(fs::exists(dir_ / ("half" + gone)));
+  EXPECT_TRUE(fs::exists(live));
+  s->put(full_result("next"));
+  EXPECT_EQ(db_.order, (std::vector<std::string>{"done", "next"}));
+  EXPECT_SAME_RESULT(db_.rows.at("done"), full_result("done"));
+  EXPECT_EQ(s->pending(), 0u);
 }
 
 TEST_F(SpoolTest, ASpoolThatCannotBeCreatedIsAStoreErrorNamingIt) {

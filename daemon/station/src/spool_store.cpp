@@ -1,8 +1,10 @@
 #include <fcntl.h>
+#include <signal.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -75,6 +77,52 @@ std::vector<Spooled> read_spool(const std::string& dir) {
   return out;
 }
 
+// The pid a temporary of hostcal::write_file_atomic names (NAME.json.tmp.PID), or 0.
+pid_t temporary_owner(const fs::path& p) {
+  const std::string name = p.filename().string();
+  const size_t at = name.rfind(".json.tmp.");
+  if (at == std::string::npos || at == 0) return 0;
+  const std::string digits = name.substr(at + 10);
+  if (digits.empty() || digits.size() > 9 ||
+      digits.find_first_not_of("0123456789") != std::string::npos)
+    return 0;
+  return static_cast<pid_t>(std::stol(digits));
+}
+
+// A station killed between writing a temporary and renaming it leaves NAME.json.tmp.PID. When
+// that process is gone: a whole entry is taken into the spool (its result was written in full
+// and is someone's calibration); a truncated one never was a result (its put() never returned,
+// so the run was not recorded as stored) and is removed. A live process's temporary is its own.
+void recover_temporaries(const std::string& dir) {
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const pid_t owner = temporary_owner(e.path());
+    if (owner <= 0 || (::kill(owner, 0) == 0 || errno == EPERM)) continue;
+    const std::string name = e.path().filename().string();
+    const fs::path target = e.path().parent_path() / name.substr(0, name.rfind(".tmp."));
+    bool whole = false;
+    try {
+      std::ifstream in(e.path());
+      std::stringstream text;
+      text << in.rdbuf();
+      const json j = json::parse(text.str());
+      whole = j.contains("spooled_ns") && j.contains("result");
+    } catch (const std::exception&) {
+    }
+    std::error_code rc;
+    if (whole && !fs::exists(target)) {
+      fs::rename(e.path(), target, rc);
+      spdlog::warn("spool: {}: left by a station that stopped (pid {}), taken as {}",
+                   e.path().string(), owner, target.filename().string());
+    } else {
+      fs::remove(e.path(), rc);
+      spdlog::warn("spool: {}: {} left by a station that stopped (pid {}), removed",
+                   e.path().string(), whole ? "a copy of a spooled result" : "unfinished", owner);
+    }
+  }
+  sync_dir(dir);
+}
+
 }  // namespace
 
 SpoolStore::SpoolStore(std::string spool_dir, std::string where, Connect connect)
@@ -84,6 +132,7 @@ SpoolStore::SpoolStore(std::string spool_dir, std::string where, Connect connect
   if (ec || !fs::is_directory(dir_))
     throw StoreError("spool " + dir_ +
                      ": cannot create: " + (ec ? ec.message() : "not a directory"));
+  recover_temporaries(dir_);
 }
 
 ResultStore& SpoolStore::db() {

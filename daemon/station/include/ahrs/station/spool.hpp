@@ -18,7 +18,8 @@ class SpoolStore final : public ResultStore {
   using Connect = std::function<std::unique_ptr<ResultStore>()>;
 
   // `where` names the database for messages (no password). Creates spool_dir; throws
-  // StoreError naming it when it cannot.
+  // StoreError naming it when it cannot. A temporary a killed station left there is taken
+  // into the spool when it holds a whole entry, else removed (logged either way).
   SpoolStore(std::string spool_dir, std::string where, Connect connect);
 
   // Spools r (a run_id already spooled keeps its first file), then flushes. Succeeds while the
