@@ -22,6 +22,7 @@
 #include <string>
 
 #include "ahrs/core/dataset.hpp"
+#include "ahrs/hostcal/utc_time.hpp"
 
 struct sqlite3;
 
@@ -97,7 +98,7 @@ class Records {
 std::string dataset_csv(const core::Dataset& d);
 
 // Now in UTC, ISO 8601 with milliseconds: 2026-12-14T05:18:51.123Z.
-std::string utc_now();
+using hostcal::utc_now;
 
 // A serial number made safe as one folder name: [A-Za-z0-9._-], anything else '_'.
 std::string safe_name(const std::string& s);

@@ -48,7 +48,7 @@ if(TARGET ahrsctl_client)
   add_library(ahrs_station_flow STATIC profile.cpp verdict.cpp console.cpp batch_files.cpp
                                        flow.cpp batch.cpp history.cpp)
   target_include_directories(ahrs_station_flow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(ahrs_station_flow PUBLIC ahrs_station_store ahrsctl_client
+  target_link_libraries(ahrs_station_flow PUBLIC ahrs_station_store ahrsctl_client ahrs_hostcal
                         nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto Threads::Threads)
   add_executable(ahrs-station main.cpp)
   target_link_libraries(ahrs-station PRIVATE ahrs_station_flow ahrs_station_report CLI11::CLI11)

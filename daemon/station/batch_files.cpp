@@ -10,6 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ahrs/hostcal/atomic_file.hpp"
+
 extern char** environ;
 
 namespace ahrs::station {
@@ -27,14 +29,7 @@ fs::path board_dir(const std::string& batch_dir, const std::string& serial) {
 
 void write_atomic(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());
-  const fs::path tmp = path.string() + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
+  hostcal::write_file_atomic(path.string(), text);  // flushed to disk before the rename
 }
 
 bool copy_atomic(const fs::path& src, const fs::path& dst) {
@@ -44,6 +39,30 @@ bool copy_atomic(const fs::path& src, const fs::path& dst) {
   s << in.rdbuf();
   write_atomic(dst, s.str());
   return true;
+}
+
+std::filesystem::path set_aside_earlier_attempt(const fs::path& dir, const std::string& run_id) {
+  bool any = false;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) any = any || e.is_regular_file();
+  if (!any) return {};
+  std::string earlier;
+  try {
+    std::ifstream in(dir / "result.json");
+    // No result: an attempt the station did not finish (killed during it) left its reset log.
+    earlier = in ? nlohmann::json::parse(in).value("run_id", "") : "unfinished";
+  } catch (const std::exception&) {
+    earlier = "unreadable";  // still another attempt's: kept, not overwritten
+  }
+  if (earlier == run_id) return {};
+  if (earlier.empty()) earlier = "unnamed";
+  for (char& c : earlier)
+    if (c == '/' || c == '\0') c = '_';
+  fs::path to = dir / "earlier" / earlier;
+  for (int n = 2; fs::exists(to); ++n) to = dir / "earlier" / (earlier + "-" + std::to_string(n));
+  fs::create_directories(to);
+  for (const fs::directory_entry& e : fs::directory_iterator(dir))
+    if (e.is_regular_file()) fs::rename(e.path(), to / e.path().filename());
+  return to;
 }
 
 int run_command(const std::string& cmd, const std::string& serial, const std::string& log) {

@@ -33,18 +33,6 @@ std::string percent(double f) { return std::to_string(static_cast<int>(std::lrou
 
 }  // namespace
 
-std::string utc_now() {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  std::tm tm{};
-  ::gmtime_r(&t, &tm);
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
-                tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
-  return buf;
-}
-
 BoardFlow::BoardFlow(const FlowContext& ctx, std::string board, std::string run_id)
     : ctx_(ctx), board_(std::move(board)) {
   r_.run_id = std::move(run_id);
@@ -82,6 +70,7 @@ StationResult BoardFlow::run() {
       client_ = std::make_unique<ahrsctl::Client>(ctx_.socket);
     }
     identify();
+    claim_board_dir();
     collect_and_calibrate();
     verify();
     limits();
@@ -268,9 +257,20 @@ void BoardFlow::swing() {
   if (auto problem = swing_problem(p, swing_)) fail(*problem);
 }
 
-void BoardFlow::write_files() {
+// Once per attempt, as soon as the serial is known and before any file of this attempt (the
+// reset log, the results) goes into the board's folder.
+void BoardFlow::claim_board_dir() {
+  if (board_dir_claimed_) return;
+  board_dir_claimed_ = true;
   const fs::path dir = board_dir(ctx_.batch_dir, r_.serial);
   fs::create_directories(dir);
+  if (const fs::path to = set_aside_earlier_attempt(dir, r_.run_id); !to.empty())
+    ctx_.console->note("retest", "an earlier attempt's files moved to " + to.string(), board_);
+}
+
+void BoardFlow::write_files() {
+  const fs::path dir = board_dir(ctx_.batch_dir, r_.serial);
+  claim_board_dir();
   write_atomic(dir / "result.json", result_to_json(r_).dump(2) + "\n");
   if (!record_.empty()) {
     copy_atomic(fs::path(record_) / "dataset.csv", dir / "dataset.csv");

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <string>
 
+#include "ahrs/hostcal/utc_time.hpp"
 #include "ahrs/station/result.hpp"
 #include "client.hpp"
 #include "console.hpp"
@@ -55,6 +56,7 @@ class BoardFlow {
   void readback();
   void swing();
   void write_files();
+  void claim_board_dir();
   void reset_board(const std::string& boot_id);
   void enter(Step s, const std::string& text = "");
   [[noreturn]] void fail(const std::string& reason);
@@ -70,11 +72,12 @@ class BoardFlow {
   bool turntable_ = false;
   ojson cal_, verify_, swing_;
   std::string record_, swing_record_;
+  bool board_dir_claimed_ = false;  // an earlier attempt's files moved aside
   ojson step_times_ = ojson::object();
   double step_started_ = 0;
 };
 
 // The current time in UTC, ISO 8601 with milliseconds ("2026-12-17T08:30:41.123Z").
-std::string utc_now();
+using hostcal::utc_now;
 
 }  // namespace ahrs::station

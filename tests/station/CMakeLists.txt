@@ -4,6 +4,7 @@ if(NOT TARGET ahrs_station_flow)
   return()
 endif()
 ahrs_test(station_flow_test SOURCES profile_test.cpp verdict_test.cpp store_select_test.cpp
+          batch_files_test.cpp
           LIBS ahrs_station_flow)
 target_include_directories(station_flow_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/station_store)
 if(TARGET ahrsd AND TARGET ahrs-emu AND TARGET ahrs-station)

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "fields.hpp"
+#include "ahrs/hostcal/utc_time.hpp"
 #include "store_sql.hpp"
 
 namespace ahrs::station {
@@ -133,7 +134,7 @@ class PgStore final : public ResultStore {
         applied.insert(std::strtoll(PQgetvalue(res.get(), i, 0), nullptr, 10));
       for (const Migration* m : pending_migrations(migrations, applied, where_)) {
         exec(m->sql, "migration " + m->name);
-        const std::string number = std::to_string(m->number), now = store_utc_now();
+        const std::string number = std::to_string(m->number), now = hostcal::utc_now();
         exec("INSERT INTO schema_migrations (number, name, applied_utc) VALUES ($1, $2, $3)",
              {number.c_str(), m->name.c_str(), now.c_str()}, PGRES_COMMAND_OK, "schema_migrations");
       }

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "fields.hpp"
+#include "ahrs/hostcal/utc_time.hpp"
 #include "store_sql.hpp"
 
 namespace ahrs::station {
@@ -147,7 +148,7 @@ class SqliteStore final : public ResultStore {
               where_);
       st.bind_int(1, m->number);
       st.bind(2, m->name);
-      st.bind(3, store_utc_now());
+      st.bind(3, hostcal::utc_now());
       st.row();
     }
     txn.commit();

@@ -13,7 +13,4 @@ std::string insert_sql(const char* placeholder_prefix);
 // its boards, which a spool's late flush does not change), ties by run_id.
 std::string select_sql(const char* key, const char* placeholder_prefix);
 
-// The time a migration was applied, ISO 8601 UTC with milliseconds.
-std::string store_utc_now();
-
 }  // namespace ahrs::station
