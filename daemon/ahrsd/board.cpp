@@ -19,6 +19,12 @@ void Board::start() { link_.start(); }
 void Board::stop() {
   stopped_ = true;
   link_.stop();
+  close_subscribers();
+}
+
+// Every stream subscriber and watcher of this board sees its mailbox closed: the board is gone
+// (stopped, or its port now answers as another board).
+void Board::close_subscribers() {
   auto close_all = [](auto& subs) {
     for (auto& w : subs)
       if (auto m = w.lock()) m->close();
@@ -227,14 +233,7 @@ void Board::on_other_board(const proto::Info& newcomer, const std::string& why) 
   spdlog::warn("board {} on {}: offline for good: {}; {} is a new board", id(), port(), why,
                newcomer.serial);
   stopped_ = true;
-  auto close_all = [](auto& subs) {
-    for (auto& w : subs)
-      if (auto m = w.lock()) m->close();
-  };
-  close_all(raw_subs_);
-  close_all(heading_subs_);
-  close_all(cal_watchers_);
-  close_all(state_watchers_);
+  close_subscribers();
   sink_.board_replaced(*this, newcomer);
 }
 

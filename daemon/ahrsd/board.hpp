@@ -148,6 +148,7 @@ class Board final : public link::LinkObserver {
   template <class T>
   static void prune(std::vector<std::weak_ptr<Mailbox<T>>>& v);
   void enable_streams();
+  void close_subscribers();
   void send_stream_request(bool raw, bool enable);
 
   asio::io_context& io_;
