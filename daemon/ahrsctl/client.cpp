@@ -1,6 +1,7 @@
 #include "client.hpp"
 
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -50,6 +51,23 @@ std::string default_socket(const std::string& data_dir) {
   if (const char* h = std::getenv("HOME"); h != nullptr && h[0] != '\0')
     return std::string(h) + "/.local/share/ahrsd/ahrsd.sock";
   return "./ahrsd-data/ahrsd.sock";
+}
+
+namespace {
+
+bool is_socket(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISSOCK(st.st_mode);
+}
+
+}  // namespace
+
+std::string find_socket(const std::string& data_dir, const std::string& system_socket) {
+  const std::string personal = default_socket(data_dir);
+  const char* env = std::getenv("AHRSD_SOCKET");
+  const bool chosen = !data_dir.empty() || (env != nullptr && env[0] != '\0');
+  if (chosen || is_socket(personal) || !is_socket(system_socket)) return personal;
+  return system_socket;
 }
 
 Client::Client(std::string socket_path) : path_(std::move(socket_path)) {

@@ -85,4 +85,14 @@ class Client {
 // directory). Without a data_dir, $AHRSD_SOCKET comes first.
 std::string default_socket(const std::string& data_dir = {});
 
+// The system service's socket (packaging/ahrsd.service.in passes it to ahrsd --socket).
+inline constexpr const char* kSystemSocket = "/run/ahrsd/ahrsd.sock";
+
+// The socket to connect to when none was given: default_socket(data_dir), except that on a
+// bench PC running the system service, where the personal default holds no socket and
+// system_socket does, the service's. Never with a data_dir or $AHRSD_SOCKET: those say which
+// daemon is meant.
+std::string find_socket(const std::string& data_dir = {},
+                        const std::string& system_socket = kSystemSocket);
+
 }  // namespace ahrs::ahrsctl

@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
   auto* socket_opt =
       app.add_option("--socket", g.socket,
                      "ahrsd's control socket (default $AHRSD_SOCKET, else as ahrsd chooses it: "
-                     "$XDG_RUNTIME_DIR/ahrsd.sock, else DATA-DIR/ahrsd.sock)");
+                     "$XDG_RUNTIME_DIR/ahrsd.sock, else DATA-DIR/ahrsd.sock; when that holds no daemon "
+                     "and the system service's /run/ahrsd/ahrsd.sock does, that one)");
   app.add_option("--data-dir", data_dir,
                  "the daemon's --data-dir, to find its socket there the way ahrsd does "
                  "(when XDG_RUNTIME_DIR is unset)")
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
   }
   for (const Command& c : registry)
     if (c.app->parsed()) word = c.app->get_name();
-  if (g.socket.empty()) g.socket = default_socket(data_dir);
+  if (g.socket.empty()) g.socket = find_socket(data_dir);
   try {
     for (const Command& c : registry)
       if (c.app->parsed()) return c.run(g);

@@ -51,7 +51,7 @@ std::function<int()> add_run(CLI::App& app, const Common& g) {
       ->capture_default_str();
   return [cmd, o, &g]() {
     if (!cmd->parsed()) return -1;
-    o->socket = g.socket.empty() ? ahrs::ahrsctl::default_socket() : g.socket;
+    o->socket = g.socket.empty() ? ahrs::ahrsctl::find_socket() : g.socket;
     o->data_dir = g.data_dir;
     o->db = g.db;
     o->json = g.json;

@@ -37,3 +37,6 @@ endif()
 # in-memory board): what the board applies is what the host computed.
 ahrs_test(ahrsd_host_upload_test SOURCES host_upload_test.cpp LIBS ahrsd_core ahrs_sim ahrs_app)
 target_include_directories(ahrsd_host_upload_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
+
+# How ahrsctl and ahrs-station find the daemon's socket when none is given.
+ahrs_test(ahrsctl_find_socket_test SOURCES find_socket_test.cpp LIBS ahrsctl_client)
