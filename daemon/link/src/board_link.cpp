@@ -1,5 +1,7 @@
 #include "ahrs/link/board_link.hpp"
 
+#include <sys/stat.h>
+
 #include <boost/asio/post.hpp>
 #include <boost/asio/write.hpp>
 #include <algorithm>
@@ -189,6 +191,8 @@ void BoardLink::open_port() {
     schedule_reopen();
     return;
   }
+  struct stat st {};
+  opened_device_ = ::fstat(port_.native_handle(), &st) == 0 ? st.st_rdev : 0;
   ++port_generation_;
   ++stats_.port_opens;
   decoder_.reset();
@@ -221,6 +225,17 @@ void BoardLink::close_port() {
   ping_timer_.cancel();
   hello_pending_ = false;
   session_ = proto::kNoSession;
+}
+
+// The port's path (a symlink: /dev/serial/by-id/..., an emulator's --link) now names another
+// device than the one open, or none: whoever is behind the open descriptor is no longer the
+// board at this path. Seen after an emulator was killed: its link was opened again while it
+// still pointed at the dead pty, which another emulator had received, and when the restarted
+// emulator re-pointed the link the port stayed on the other board's pty for good.
+bool BoardLink::path_moved() {
+  if (opened_device_ == 0) return false;
+  struct stat st {};
+  return ::stat(options_.path.c_str(), &st) != 0 || st.st_rdev != opened_device_;
 }
 
 void BoardLink::port_lost(const std::string& why) {
@@ -626,6 +641,7 @@ void BoardLink::go_offline(const std::string& why) {
   const uint64_t gen = port_generation_;
   hello_timer_.async_wait([this, gen, alive = alive_](const error_code& ec) {
     if (!*alive || ec || gen != port_generation_ || stopping_) return;
+    if (path_moved()) return port_lost(options_.path + " now names another device");
     if (state_ == LinkState::offline) send_hello();
   });
 }
@@ -643,6 +659,7 @@ void BoardLink::arm_ping() {
   ping_timer_.async_wait([this, gen, alive = alive_](const error_code& ec) {
     if (!*alive || ec || gen != port_generation_ || stopping_) return;
     if (state_ != LinkState::online) return;
+    if (path_moved()) return port_lost(options_.path + " now names another device");
     if (!current_ && queue_.empty() && Clock::now() - last_answer_ >= options_.ping_interval) {
       Pending p;
       p.type = proto::msg_type::ping;

@@ -242,6 +242,7 @@ class BoardLink {
   void schedule_reopen();
   void port_lost(const std::string& why);
   void close_port();
+  bool path_moved();
   void read_more();
   void on_frame(const proto::Frame& f);
   void on_reply(const proto::Frame& f);
@@ -275,6 +276,7 @@ class BoardLink {
   asio::steady_timer hello_timer_;
   asio::steady_timer ping_timer_;
   uint64_t port_generation_ = 0;  // bumps at every open/close: stale handlers see a new value
+  uint64_t opened_device_ = 0;    // st_rdev of the open port: what options_.path named then
   uint64_t timer_token_ = 0;      // bumps at every reply-timer arm
   LinkState state_ = LinkState::closed;
   std::string last_error_;

@@ -1,0 +1,1 @@
+regress_daemon_test(regress_013_port_path_moved test.cpp)
