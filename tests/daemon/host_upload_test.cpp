@@ -11,6 +11,7 @@
 #include "ahrs/app/calibration.hpp"
 #include "ahrs/core/fitness.hpp"
 #include "ahrs/sim/mag_sim.hpp"
+#include "counts_dataset.hpp"
 #include "host.hpp"  // tests/firmware: the App on fake hardware, spoken to over its UART
 #include "replay.hpp"
 
@@ -19,27 +20,7 @@ namespace {
 namespace core = ahrs::core;
 namespace proto = ahrs::protocol;
 using namespace ahrs::ahrsd;
-
-// The paper's distorted field in integer counts (3000 counts per unit field).
-std::unique_ptr<core::Dataset> counts_dataset(uint32_t n, uint64_t seed) {
-  ahrs::sim::SimSettings s = ahrs::sim::preset_paper();
-  s.distortion.scale = 3000.0;
-  for (double& b : s.distortion.bias) b *= 3000.0;
-  s.noise_sigma *= 3000.0;
-  s.samples = n;
-  s.seed = seed;
-  s.integer = true;
-  ahrs::sim::MagSim sim;
-  EXPECT_EQ(sim.start(s), core::Status::ok);
-  auto d = make_dataset();
-  d->mag_scale = 0.015f;
-  double v[3];
-  while (sim.next(v)) {
-    core::RawSample& r = d->samples[d->count++];
-    for (int k = 0; k < 3; ++k) r.mag[k] = static_cast<int16_t>(v[k]);
-  }
-  return d;
-}
+using daemon_test::counts_dataset;
 
 uint32_t bits(float f) { return std::bit_cast<uint32_t>(f); }
 

@@ -13,6 +13,7 @@
 #include "ahrs/sim/mag_sim.hpp"
 #include "json_msg.hpp"
 #include "records.hpp"
+#include "counts_dataset.hpp"
 #include "replay.hpp"
 
 namespace {
@@ -21,30 +22,7 @@ namespace fs = std::filesystem;
 namespace core = ahrs::core;
 namespace proto = ahrs::protocol;
 using namespace ahrs::ahrsd;
-
-// The paper's distorted field in integer counts (scale 3000 counts per unit field).
-std::unique_ptr<core::Dataset> counts_dataset(uint32_t n, uint64_t seed) {
-  ahrs::sim::SimSettings s = ahrs::sim::preset_paper();
-  s.distortion.scale = 3000.0;
-  for (double& b : s.distortion.bias) b *= 3000.0;
-  s.noise_sigma *= 3000.0;
-  s.samples = n;
-  s.seed = seed;
-  s.integer = true;
-  ahrs::sim::MagSim sim;
-  EXPECT_EQ(sim.start(s), core::Status::ok);
-  auto d = make_dataset();
-  d->mag_scale = 0.015f;
-  double v[3];
-  while (sim.next(v)) {
-    core::RawSample& r = d->samples[d->count++];
-    for (int k = 0; k < 3; ++k) {
-      r.mag[k] = static_cast<int16_t>(v[k]);
-      r.acc[k] = 0;
-    }
-  }
-  return d;
-}
+using daemon_test::counts_dataset;
 
 // A run as the board does it (calibration core, sliced GA), reported as its cal_result.
 proto::CalResult board_run(const core::Dataset& d, const proto::CalStart& start) {

@@ -7,11 +7,7 @@
 // path for both emulators (what a reused pty behind a stale link amounts to).
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <thread>
-
-#include "harness.hpp"
-#include "regress_util.hpp"
+#include "regress_daemon.hpp"
 
 namespace daemon_test {
 namespace {
@@ -20,11 +16,6 @@ json board_entry(const json& boards, const std::string& serial) {
   for (const json& b : boards["boards"])
     if (b["serial"] == serial) return b;
   return json();
-}
-
-json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  return json::parse(in);
 }
 
 TEST(Regress009, AnotherSerialOnTheOldPortIsAnotherBoard) {
@@ -39,10 +30,7 @@ TEST(Regress009, AnotherSerialOnTheOldPortIsAnotherBoard) {
                          "cal");
   const fs::path board_dir = fs::path(d.data_dir()) / "boards" / "AAA1";
   // Running on the board (the index has its dataset id), not merely asked for.
-  ASSERT_TRUE(regress::eventually(60, [&] {
-    const json runs = d.ctl({"--json", "runs"}).doc();
-    return !runs["runs"].empty() && !runs["runs"][0]["dataset_id"].is_null();
-  }));
+  ASSERT_TRUE(wait_running_on_board(d, 60));
 
   emu->kill();
   EmuOptions b;

@@ -6,10 +6,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
-#include <fstream>
-
-#include "harness.hpp"
-#include "regress_util.hpp"
+#include "regress_daemon.hpp"
 
 namespace daemon_test {
 namespace {
@@ -24,19 +21,13 @@ TEST(Regress010, ARunLeftRunningByAKilledDaemonEndsInterruptedAtTheNextStart) {
   auto cal = d->ctl_async({"--json", "calibrate", "--on-device", "--seed", "3", "--samples",
                            "1000", "--generations", "300"},
                           "cal");
-  ASSERT_TRUE(regress::eventually(60, [&] {
-    const json runs = d->ctl({"--json", "runs"}).doc();
-    return !runs["runs"].empty() && !runs["runs"][0]["dataset_id"].is_null();
-  }));
+  ASSERT_TRUE(wait_running_on_board(*d, 60));
   d->process().signal(SIGKILL);
   (void)d->process().wait(30);
   (void)Daemon::finish(*cal, 60);
   const std::string run_dir = d->data_dir() + "/boards/KILL1";
   const fs::path run = fs::directory_iterator(run_dir)->path();
-  {
-    std::ifstream in(run / "run.json");
-    ASSERT_EQ(json::parse(in)["status"], "running") << "the kill left it so";
-  }
+  ASSERT_EQ(read_json(run / "run.json")["status"], "running") << "the kill left it so";
   d.reset();
   d = std::make_unique<Daemon>(dir, std::vector<std::string>{emu.link()});
   const json runs = d->ctl({"--json", "runs"}).doc();
@@ -45,8 +36,7 @@ TEST(Regress010, ARunLeftRunningByAKilledDaemonEndsInterruptedAtTheNextStart) {
   EXPECT_NE(runs["runs"][0]["reason"].get<std::string>().find("ahrsd stopped during the run"),
             std::string::npos) << runs;
   EXPECT_FALSE(runs["runs"][0]["finished_utc"].is_null()) << runs;
-  std::ifstream in(run / "run.json");
-  const json rj = json::parse(in);
+  const json rj = read_json(run / "run.json");
   EXPECT_EQ(rj["status"], "interrupted") << rj;
   EXPECT_EQ(rj["run_id"], runs["runs"][0]["run_id"]) << rj;
   EXPECT_FALSE(rj["finished_utc"].is_null()) << rj;
