@@ -467,7 +467,9 @@ void BoardLink::send_next() {
     const int attempts = attempts_for(expected_reply(proto::msg_type::hello) + 16);
     f.max_attempts = state_ == LinkState::offline ? attempts - options_.retries : attempts;
   } else {
-    if (queue_.empty() || state_ != LinkState::online) return;
+    // No session (a bad_session nack was answered by a hello whose reply is not handled yet):
+    // the queue waits for on_hello, or a request would go out in session 0 and be refused.
+    if (queue_.empty() || state_ != LinkState::online || session_ == proto::kNoSession) return;
     f.pending = std::move(queue_.front());
     queue_.pop_front();
   }
