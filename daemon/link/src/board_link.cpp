@@ -3,52 +3,12 @@
 #include <boost/asio/post.hpp>
 #include <boost/asio/write.hpp>
 #include <algorithm>
-#include <cmath>
 #include <cstring>
-#include <random>
 
 namespace ahrs::link {
 
 using Clock = std::chrono::steady_clock;
 using boost::system::error_code;
-
-const char* state_name(LinkState s) {
-  switch (s) {
-    case LinkState::closed: return "closed";
-    case LinkState::connecting: return "connecting";
-    case LinkState::online: return "online";
-    case LinkState::offline: return "offline";
-    case LinkState::stopped: return "stopped";
-  }
-  return "unknown";
-}
-
-const char* outcome_name(Outcome o) {
-  switch (o) {
-    case Outcome::reply: return "reply";
-    case Outcome::nack: return "nack";
-    case Outcome::offline: return "offline";
-    case Outcome::closed: return "closed";
-    case Outcome::stopped: return "stopped";
-    case Outcome::error: return "error";
-  }
-  return "unknown";
-}
-
-proto::Frame Response::frame() const {
-  proto::Frame f;
-  f.header = header;
-  f.payload = payload.data();
-  f.payload_size = payload.size();
-  return f;
-}
-
-uint32_t random_session_id() {
-  static std::random_device device;
-  uint32_t id = 0;
-  while (id == proto::kNoSession) id = device();
-  return id;
-}
 
 BoardLink::BoardLink(asio::io_context& io, LinkOptions options, LinkObserver& observer)
     : io_(io),
@@ -60,6 +20,8 @@ BoardLink::BoardLink(asio::io_context& io, LinkOptions options, LinkObserver& ob
       hello_timer_(io),
       ping_timer_(io),
       rx_buf_(4096),
+      estimator_(EstimatorLimits{options_.reply_timeout, options_.min_reply_timeout,
+                                 options_.retries, options_.max_attempts}),
       alive_(std::make_shared<bool>(true)) {}
 
 BoardLink::~BoardLink() {
@@ -107,65 +69,17 @@ void BoardLink::retire(const std::string& why) {
 
 // --- Measurements -------------------------------------------------------------------------
 
-namespace {
-constexpr double kDecay = 0.99;            // per attempt: the loss is that of the last ~100
-constexpr double kFalseOffline = 1e-4;     // chance that an answering board is judged offline
-constexpr size_t kFrameOverhead = 24;      // header, CRC, COBS and delimiters of one frame
-}  // namespace
+double BoardLink::attempt_loss(size_t bytes) const { return estimator_.attempt_loss(bytes); }
+int BoardLink::attempts_for(size_t bytes) const { return estimator_.attempts_for(bytes); }
+Millis BoardLink::reply_timeout_now() const { return estimator_.reply_timeout(); }
 
-double BoardLink::attempt_loss(size_t bytes) const {
-  return 1.0 - std::pow(1.0 - std::min(stats_.byte_loss, 0.5), static_cast<double>(bytes));
-}
-
-int BoardLink::attempts_for(size_t bytes) const {
-  const int least = 1 + options_.retries;
-  const double q = attempt_loss(bytes);
-  if (q <= 0.0) return least;
-  if (q >= 1.0) return std::max(least, options_.max_attempts);
-  const double n = std::ceil(std::log(kFalseOffline) / std::log(q));
-  return std::clamp(static_cast<int>(n), least, std::max(least, options_.max_attempts));
-}
-
-Millis BoardLink::reply_timeout_now() const {
-  if (stats_.srtt_ms <= 0.0) return options_.reply_timeout;
-  const auto t = Millis(static_cast<int64_t>(std::ceil(stats_.srtt_ms + 4.0 * rttvar_ms_)));
-  return std::clamp(t, std::min(options_.min_reply_timeout, options_.reply_timeout),
-                    options_.reply_timeout);
-}
-
-size_t BoardLink::expected_reply(proto::MsgType type) const {
-  const uint16_t known = reply_bytes_[static_cast<uint8_t>(type)];
-  return known != 0 ? known : 280;  // not seen yet: as long as a frame can be
-}
-
-// An answered request: its round trip when the first attempt was answered (Karn: a retried
-// request's reply may answer either attempt), and its lost attempts against the bytes they
-// carried. A request that got no answer at all is not counted: a board that is gone says
-// nothing about the link.
+// An answered request, to the estimator: the round trip of its last attempt (used only when
+// that was its first).
 void BoardLink::measure(const InFlight& f, size_t reply_bytes) {
-  const size_t bytes = f.frame.size + reply_bytes + kFrameOverhead;
-  reply_bytes_[static_cast<uint8_t>(f.pending.type)] =
-      static_cast<uint16_t>(std::min<size_t>(reply_bytes + kFrameOverhead, 0xffff));
-  for (int i = 0; i < f.attempts; ++i) {
-    lost_attempts_ = lost_attempts_ * kDecay + (i + 1 < f.attempts ? 1.0 : 0.0);
-    attempts_ = attempts_ * kDecay + 1.0;
-    attempt_bytes_ = attempt_bytes_ * kDecay + static_cast<double>(bytes);
-  }
-  // An attempt of L bytes is lost with q = 1 - (1 - p)^L: p from the share of attempts lost
-  // and their mean size.
-  const double q = std::min(0.9, lost_attempts_ / attempts_);
-  stats_.byte_loss = -std::log1p(-q) / (attempt_bytes_ / attempts_);
-  if (f.attempts == 1) {
-    const double rtt =
-        std::chrono::duration<double, std::milli>(Clock::now() - f.sent_at).count();
-    if (stats_.srtt_ms <= 0.0) {
-      stats_.srtt_ms = rtt;
-      rttvar_ms_ = rtt / 2.0;
-    } else {
-      rttvar_ms_ = 0.75 * rttvar_ms_ + 0.25 * std::abs(stats_.srtt_ms - rtt);
-      stats_.srtt_ms = 0.875 * stats_.srtt_ms + 0.125 * rtt;
-    }
-  }
+  const double rtt = std::chrono::duration<double, std::milli>(Clock::now() - f.sent_at).count();
+  estimator_.answered(f.pending.type, f.frame.size, reply_bytes, f.attempts, rtt);
+  stats_.byte_loss = estimator_.byte_loss();
+  stats_.srtt_ms = estimator_.srtt_ms();
   stats_.reply_timeout_ms = static_cast<double>(reply_timeout_now().count());
 }
 
@@ -288,106 +202,123 @@ void BoardLink::on_frame(const proto::Frame& f) {
   }
 }
 
-void BoardLink::on_reply(const proto::Frame& f) {
+// A reply (or ack/nack) answers the request in flight when its seq, session and type (or the
+// request type an ack/nack names) are the request's; anything else is counted and dropped.
+std::optional<Response> BoardLink::match_reply(const proto::Frame& f) {
   if (!current_ || f.header.seq != current_->seq) {
     ++stats_.stale_replies;
-    return;
+    return std::nullopt;
   }
   const uint32_t expected_session =
       current_->pending.type == proto::msg_type::hello ? current_->hello_session : session_;
   if (f.header.session != expected_session) {
     ++stats_.stale_replies;
-    return;
+    return std::nullopt;
   }
   Response r;
   r.header = f.header;
   r.payload.assign(f.payload, f.payload + f.payload_size);
   const proto::MsgType want = current_->pending.type;
+  proto::MsgType names = f.header.type;  // the request type the reply names
   if (f.header.type == proto::msg_type::ack) {
     proto::Ack ack;
     if (proto::decode_message(f, ack) != proto::Status::ok) {
       ++stats_.bad_payloads;
-      return;
+      return std::nullopt;
     }
-    if (ack.request_type != want) {
-      ++stats_.stale_replies;
-      return;
-    }
+    names = ack.request_type;
     r.outcome = Outcome::reply;
   } else if (f.header.type == proto::msg_type::nack) {
     if (proto::decode_message(f, r.nack) != proto::Status::ok) {
       ++stats_.bad_payloads;
-      return;
+      return std::nullopt;
     }
-    if (r.nack.request_type != want) {
-      ++stats_.stale_replies;
-      return;
-    }
+    names = r.nack.request_type;
     r.outcome = Outcome::nack;
     r.error = std::string("nack ") + proto::error_code_text(r.nack.code);
-  } else if (f.header.type == want) {
-    r.outcome = Outcome::reply;
   } else {
-    ++stats_.stale_replies;
-    return;
+    r.outcome = Outcome::reply;
   }
+  if (names != want) {
+    ++stats_.stale_replies;
+    return std::nullopt;
+  }
+  return r;
+}
+
+void BoardLink::on_reply(const proto::Frame& f) {
+  std::optional<Response> r = match_reply(f);
+  if (!r) return;
   last_answer_ = Clock::now();
   ++stats_.requests;
   measure(*current_, f.payload_size);
-  if (r.outcome == Outcome::nack) {
+  if (r->outcome == Outcome::nack) {
     ++stats_.nacks;
-    Pending& p = current_->pending;
-    switch (r.nack.code) {
-      case proto::ErrorCode::bad_session:
-        // Not executed: the board rebooted or another host took over. New session, then the
-        // same request as a new one (once).
-        session_ = proto::kNoSession;
-        if (!p.internal && !p.resessioned) {
-          ++timer_token_;
-          p.resessioned = true;
-          Pending again = std::move(p);
-          current_.reset();
-          enqueue(std::move(again), true);
-          send_hello();
-          return;
-        }
-        hello_pending_ = true;  // finish() below sends it before anything else
-        break;
-      case proto::ErrorCode::sequence_reused:
-        if (!p.internal && !p.resessioned) {
-          ++timer_token_;
-          p.resessioned = true;
-          Pending again = std::move(p);
-          current_.reset();
-          enqueue(std::move(again), true);
-          send_next();
-          return;
-        }
-        break;
-      case proto::ErrorCode::busy:
-        if (Clock::now() - p.first_try + options_.busy_wait < options_.busy_limit) {
-          ++timer_token_;
-          Pending again = std::move(p);
-          current_.reset();
-          auto timer = std::make_shared<asio::steady_timer>(io_, options_.busy_wait);
-          auto held = std::make_shared<Pending>(std::move(again));
-          timer->async_wait([this, timer, held, alive = alive_](const error_code&) {
-            if (!*alive) return;
-            if (state_ != LinkState::online) {
-              complete(*held, Response{Outcome::offline, {}, {}, {}, "board offline"});
-              return;
-            }
-            enqueue(std::move(*held), true);
-            send_next();
-          });
-          send_next();
-          return;
-        }
-        break;
-      default: break;
-    }
+    if (retry_after_nack(r->nack.code)) return;
   }
-  finish(std::move(r));
+  finish(std::move(*r));
+}
+
+// PROTOCOL.md section 8's nacks that the link handles itself. True when the request in flight
+// was taken back (sent again later); false when the nack goes to the caller.
+bool BoardLink::retry_after_nack(proto::ErrorCode code) {
+  Pending& p = current_->pending;
+  switch (code) {
+    case proto::ErrorCode::bad_session:
+      // Not executed: the board rebooted or another host took over. New session, then the
+      // same request as a new one (once).
+      session_ = proto::kNoSession;
+      if (!p.internal && !p.resessioned) {
+        p.resessioned = true;
+        requeue_front();
+        send_hello();
+        return true;
+      }
+      hello_pending_ = true;  // finish() sends it before anything else
+      return false;
+    case proto::ErrorCode::sequence_reused:
+      if (!p.internal && !p.resessioned) {
+        p.resessioned = true;
+        requeue_front();
+        send_next();
+        return true;
+      }
+      return false;
+    case proto::ErrorCode::busy:
+      if (Clock::now() - p.first_try + options_.busy_wait < options_.busy_limit) {
+        hold_for_busy_wait();
+        return true;
+      }
+      return false;
+    default: return false;
+  }
+}
+
+// The request in flight goes back to the front of the queue, to be sent as a new request.
+void BoardLink::requeue_front() {
+  ++timer_token_;
+  Pending again = std::move(current_->pending);
+  current_.reset();
+  enqueue(std::move(again), true);
+}
+
+// The request in flight is sent again as a new request after busy_wait; the queue goes on
+// meanwhile.
+void BoardLink::hold_for_busy_wait() {
+  ++timer_token_;
+  auto held = std::make_shared<Pending>(std::move(current_->pending));
+  current_.reset();
+  auto timer = std::make_shared<asio::steady_timer>(io_, options_.busy_wait);
+  timer->async_wait([this, timer, held, alive = alive_](const error_code&) {
+    if (!*alive) return;
+    if (state_ != LinkState::online) {
+      complete(*held, Response{Outcome::offline, {}, {}, {}, "board offline"});
+      return;
+    }
+    enqueue(std::move(*held), true);
+    send_next();
+  });
+  send_next();
 }
 
 void BoardLink::on_event_frame(const proto::Frame& f) {
@@ -464,7 +395,7 @@ void BoardLink::send_next() {
     };
     // Offline, a hello goes once per hello_interval (PROTOCOL.md section 8), with the resends
     // beyond the clean link's that the measured loss asks for (none on a clean link).
-    const int attempts = attempts_for(expected_reply(proto::msg_type::hello) + 16);
+    const int attempts = attempts_for(estimator_.expected_reply(proto::msg_type::hello) + 16);
     f.max_attempts = state_ == LinkState::offline ? attempts - options_.retries : attempts;
   } else {
     // No session (a bad_session nack was answered by a hello whose reply is not handled yet):
@@ -483,7 +414,7 @@ void BoardLink::send_next() {
     return send_next();
   }
   if (f.pending.type != proto::msg_type::hello)
-    f.max_attempts = attempts_for(f.frame.size + expected_reply(f.pending.type));
+    f.max_attempts = attempts_for(f.frame.size + estimator_.expected_reply(f.pending.type));
   current_ = std::move(f);
   transmit();
 }

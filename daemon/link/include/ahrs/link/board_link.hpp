@@ -9,12 +9,12 @@
 //    matched to their reply by sequence number and type, resent with identical bytes after the
 //    reply timeout (a 0x00 first); after the last attempt the board is offline, and hello is
 //    sent with a new session id every hello_interval until it answers again;
-//  - the link measures itself (PROTOCOL.md section 8): the round trip of the requests answered
-//    at their first attempt sets the reply timeout (srtt + 4 rttvar, between min_reply_timeout
-//    and reply_timeout), and the attempts lost per byte sent and received (a decaying count)
-//    set how many attempts a request gets before the board is judged offline: enough that a
-//    board that answers is judged offline by bad luck with a chance below 1e-4, at least
-//    1 + retries, at most max_attempts;
+//  - the link measures itself (PROTOCOL.md section 8, LinkEstimator): the round trip of the
+//    requests answered at their first attempt sets the reply timeout (srtt + 4 rttvar, between
+//    min_reply_timeout and reply_timeout), and the attempts lost per byte sent and received (a
+//    decaying count) set how many attempts a request gets before the board is judged offline:
+//    enough that a board that answers is judged offline by bad luck with a chance below 1e-4,
+//    at least 1 + retries, at most max_attempts;
 //  - nack bad_session (the board rebooted or another host took it) opens a new session and sends
 //    the request again as a new one; nack busy waits busy_wait and sends it again, up to
 //    busy_limit; sequence_reused is sent again with the next seq;
@@ -45,6 +45,7 @@
 #include <string>
 #include <vector>
 
+#include "ahrs/link/link_estimator.hpp"
 #include "ahrs/protocol/protocol.hpp"
 
 namespace ahrs::link {
@@ -245,6 +246,10 @@ class BoardLink {
   void read_more();
   void on_frame(const proto::Frame& f);
   void on_reply(const proto::Frame& f);
+  std::optional<Response> match_reply(const proto::Frame& f);
+  bool retry_after_nack(proto::ErrorCode code);
+  void requeue_front();
+  void hold_for_busy_wait();
   void on_event_frame(const proto::Frame& f);
 
   void enqueue(Pending p, bool front);
@@ -257,7 +262,6 @@ class BoardLink {
   void fail_queue(Outcome o, const std::string& why);
 
   void measure(const InFlight& f, size_t reply_bytes);
-  size_t expected_reply(proto::MsgType type) const;
   void send_hello();
   void on_hello(const Response& r, uint32_t proposed);
   void go_offline(const std::string& why);
@@ -297,11 +301,7 @@ class BoardLink {
   uint32_t event_seq_ = 0;
   std::chrono::steady_clock::time_point last_answer_{};
   LinkStats stats_{};
-  double lost_attempts_ = 0.0;  // decaying counts of attempts, those lost, and their bytes
-  double attempts_ = 0.0;
-  double attempt_bytes_ = 0.0;
-  double rttvar_ms_ = 0.0;
-  std::vector<uint16_t> reply_bytes_ = std::vector<uint16_t>(256, 0);  // last reply size by type
+  LinkEstimator estimator_;
   std::shared_ptr<bool> alive_;  // handlers posted by request() check it
 };
 
