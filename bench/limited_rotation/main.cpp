@@ -51,6 +51,10 @@ struct Options {
   // every envelope and both GA and LM; beyond it ±15° gets worse again.
   double lambda = 64.0;
   uint32_t generations = 7500;
+  // ga+lm, ga+accel+lm: the default on-device method's generations and trial cap, unless set
+  // (to measure accuracy against them).
+  uint32_t onboard_generations = ahrs::core::kOnboardGenerations;
+  uint32_t refine_iterations = ahrs::core::kOnboardRefineIterations;
   bool quick = false;
   double noise_factor = 1.0;  // times the paper's magnetometer and the accelerometer noise
   // Each sensor's noise alone, on top of noise_factor: an O(σ²) bias of one term shows as
@@ -254,6 +258,14 @@ int main(int argc, char** argv) {
   app.add_option("--generations", opt.generations, "GA generations (paper: 7500)")
       ->check(CLI::Range(1u, 1000000u))
       ->capture_default_str();
+  app.add_option("--onboard-generations", opt.onboard_generations,
+                 "ga+lm, ga+accel+lm: GA generations before the refinement")
+      ->check(CLI::Range(1u, 1000000u))
+      ->capture_default_str();
+  app.add_option("--refine-iterations", opt.refine_iterations,
+                 "ga+lm, ga+accel+lm: refinement trials at most")
+      ->check(CLI::Range(1u, ahrs::core::kMaxRefineIterations))
+      ->capture_default_str();
   app.add_option("--noise-factor", opt.noise_factor,
                  "scale both sensors' noise (1: the paper's; 0: noise-free, to separate the "
                  "method's bias from the noise)")
@@ -375,11 +387,11 @@ int main(int argc, char** argv) {
         if (m == "ga") o = run_ga(sc, seed, 0.0f, est::kAllGenes, opt.generations);
         if (m == "ga+accel") o = run_ga(sc, seed, lambda, est::kAllGenes, opt.generations);
         if (m == "ga+lm")
-          o = run_ga(sc, seed, 0.0f, est::kAllGenes, core::kOnboardGenerations,
-                     core::kOnboardRefineIterations);
+          o = run_ga(sc, seed, 0.0f, est::kAllGenes, opt.onboard_generations,
+                     opt.refine_iterations);
         if (m == "ga+accel+lm")
-          o = run_ga(sc, seed, lambda, est::kAllGenes, core::kOnboardGenerations,
-                     core::kOnboardRefineIterations);
+          o = run_ga(sc, seed, lambda, est::kAllGenes, opt.onboard_generations,
+                     opt.refine_iterations);
         if (m == "ga-reduced") o = run_ga(sc, seed, 0.0f, est::kYawGenes, opt.generations);
         if (m == "ga-reduced+accel")
           o = run_ga(sc, seed, lambda, est::kYawGenes, opt.generations);

@@ -142,6 +142,7 @@ LoopMix inner_loop(const std::string& elf) {
 
 struct Row {
   std::string preset;
+  bool ga_only = false;  // a refined preset run as its GA alone (--split)
   proto::CalStart start;
   proto::CalResult result;
   uint64_t residuals = 0;
@@ -150,10 +151,15 @@ struct Row {
 };
 
 Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t generations,
-               uint32_t rate_hz, bool verify, double timeout_s) {
+               uint32_t rate_hz, bool verify, double timeout_s, bool ga_only = false) {
   Row row;
-  row.preset = preset;
+  row.preset = ga_only ? preset + ":ga" : preset;
+  row.ga_only = ga_only;
   row.start = cal_start_preset(preset, generations);
+  if (ga_only) {  // the same GA, without the refinement after it
+    row.start.method = proto::CalMethod::on_device_ga;
+    row.start.refine_iterations = 0;
+  }
   QemuBoard board(paths, {"--seed", "1"});
   BoardLink link(board.pty());
   link.reply_timeout_s = 0.5;  // QEMU shares the machine: allow late replies (retries are safe)
@@ -195,6 +201,25 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
   return row;
 }
 
+// --split: a refined preset's instructions less its GA's alone are the refinement's; a trial and
+// the pass at the GA's genes each visit every sample once.
+void print_split(const std::vector<Row>& rows) {
+  for (std::size_t i = 0; i + 1 < rows.size(); ++i) {
+    const Row& all = rows[i];
+    const Row& ga = rows[i + 1];
+    if (!ga.ga_only || all.ga_only) continue;
+    const double total = static_cast<double>(all.result.elapsed_us) * kInstructionsPerUs;
+    const double ga_i = static_cast<double>(ga.result.elapsed_us) * kInstructionsPerUs;
+    const double passes = 1.0 + all.result.refine_trials;
+    const double visits = passes * static_cast<double>(all.result.dataset_count);
+    std::printf("%s: GA %.4g + refinement %.4g instructions (%u trials, %.0f passes; %.0f per "
+                "sample visit)\n",
+                all.preset.c_str(), ga_i, total - ga_i,
+                static_cast<unsigned>(all.result.refine_trials), passes,
+                (total - ga_i) / visits);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -203,6 +228,7 @@ int main(int argc, char** argv) {
   uint32_t generations = 0;
   uint32_t rate_hz = 100;
   bool no_verify = false;
+  bool split = false;
   double timeout_s = 1800;
   QemuPaths paths{AHRS_RUN_QEMU, AHRS_FIRMWARE_ELF};
   cli.add_option("--presets", presets,
@@ -212,6 +238,8 @@ int main(int argc, char** argv) {
   cli.add_option("--generations", generations, "override every preset's generation count");
   cli.add_option("--rate", rate_hz, "sensor sample rate of the board during the run, Hz")
       ->check(CLI::Range(1, 1000));
+  cli.add_flag("--split", split,
+               "also run each refined preset's GA alone, and print the refinement's share");
   cli.add_flag("--no-verify", no_verify, "skip the bit-identity check of the host replay");
   cli.add_option("--timeout", timeout_s, "wall-clock seconds allowed per run");
   cli.add_option("--machine", paths.machine, "QEMU board: mps2-an386 or netduinoplus2 (STM32F405)")
@@ -238,8 +266,11 @@ int main(int argc, char** argv) {
     const LoopMix loop = inner_loop(paths.elf);
     const double loop_n = static_cast<double>(loop.mnemonics.size());
     std::vector<Row> rows;
-    for (const auto& p : presets)
+    for (const auto& p : presets) {
       rows.push_back(run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s));
+      if (split && rows.back().start.method == proto::CalMethod::on_device_ga_lm)
+        rows.push_back(run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s, true));
+    }
 
     std::printf("Cortex-M4F image %s on %s\n", paths.elf.c_str(), paths.machine.c_str());
     std::printf("inner loop (one residual): %zu instructions, %.0f cycles (%.2f per instruction):",
@@ -271,6 +302,7 @@ int main(int argc, char** argv) {
                 "generation;\ncycles = residuals × %.0f + other instructions × %.1f; stack = "
                 "high-water mark in bytes; trials = refinement trials (its passes are in \"other\");\ntargets: paper preset <= 5e8 instructions, refined <= 5e7\n",
                 loop.mnemonics.size(), loop.cycles, kOtherCpi);
+    print_split(rows);
     for (const Row& r : rows)
       if (r.verify.rfind("DIFFERS", 0) == 0) return 1;
     return 0;

@@ -365,7 +365,7 @@ void add_calibrate_commands(CLI::App& app, Registry& r) {
               "return once the run has started; it goes on without this client (otherwise Ctrl-C, "
               "or this client going away, cancels it)");
   c->add_option("--preset", o->preset,
-                "on the device: refined (default: the GA with 400 generations, then the board's "
+                "on the device: refined (default: the GA with 100 generations, then the board's "
                 "Levenberg-Marquardt refinement) or paper (the paper's GA alone, Table 1); "
                 "on the host: paper")
       ->check(CLI::IsMember({"refined", "paper"}));

@@ -1,18 +1,16 @@
-// The refinement of refine.hpp. Derivatives, per sample, with e = A·n - ΔX, ρ = |e|, u = e/ρ:
-// a scalar φ(e, A) has ∂φ/∂Δx_j = -a_j and ∂φ/∂k_ij = -a_i·n_j - B_ij, a = ∂φ/∂e, B = ∂φ/∂A
-// (∂e/∂Δx = -I, ∂e_i/∂k_ij = -n_j, ∂A_ij/∂k_ij = -1). With t = Aᵀu, s = Aᵀw, P = AAᵀ:
-//   r = 1 - ρ:      a = -u,                                          B = 0
-//   c = ĝ·u:        a = w = (ĝ - c·u)/ρ,                             B = 0
-//   q = uᵀPu = |t|²: a = 2(Pu - q·u)/ρ,                              B = 2·u ⊗ t
-//   v = wᵀPw = |s|²: a = (2/ρ)(-(tᵀs)·w - (c/ρ)(Pw - (tᵀs)·u) - v·u), B = 2·w ⊗ s
-// Half the gradient of F_w: Σ (r/q)∇r - (r²/2q²)∇q for the magnitude, and for the dip
-// λ'·Σ (d - m)∇c/v - (d - m)²∇v/2v² (the ∂m terms cancel, m being the weighted mean), which is
-// gathered from five running vectors so the data are passed once per trial. The Gauss-Newton
-// matrix holds the weights: Σ ∇r∇rᵀ/q + λ'·(Σ ∇c∇cᵀ/v - (Σ∇c/v)(Σ∇c/v)ᵀ/Σ(1/v)).
+// The refinement of refine.hpp: the Levenberg-Marquardt steps over the sums of refine_sums.cpp.
 #include "ahrs/core/refine.hpp"
+
+#include "refine_sums.hpp"
 
 namespace ahrs::core {
 namespace {
+
+using refine_detail::add_sample;
+using refine_detail::add_sums;
+using refine_detail::finalise_sums;
+using refine_detail::Lower;
+using refine_detail::lower_of;
 
 // The relative decrease of the objective below which the descent has converged, and the
 // |1 - k_ii| band that a trial may not enter (check_diagonal's degenerate threshold).
@@ -21,157 +19,6 @@ constexpr float kSingularBand = 0.05f;
 // Trials that need no pass (a failed factorisation, a step into the singular band) still count
 // as trials, so the iteration bound holds; these are the damping increases allowed for them.
 constexpr uint32_t kMaxDampingRetries = 24;
-
-struct Lower {  // A = I - K
-  float a00, a10, a11, a20, a21, a22;
-};
-
-Lower lower_of(const Coeffs& c) { return Lower{c.a00, c.a10, c.a11, c.a20, c.a21, c.a22}; }
-
-Vec3f a_transpose(const Lower& a, Vec3f x) {
-  return Vec3f{(a.a00 * x.x + a.a10 * x.y) + a.a20 * x.z, a.a11 * x.y + a.a21 * x.z, a.a22 * x.z};
-}
-
-Vec3f a_times(const Lower& a, Vec3f x) {
-  return Vec3f{a.a00 * x.x, a.a10 * x.x + a.a11 * x.y, (a.a20 * x.x + a.a21 * x.y) + a.a22 * x.z};
-}
-
-float dot(Vec3f a, Vec3f b) { return (a.x * b.x + a.y * b.y) + a.z * b.z; }
-
-// The gene vector of a scalar with ∂/∂e = a and ∂/∂A = b ⊗ t (header comment).
-void gene_vector(Vec3f a, Vec3f n, Vec3f b, Vec3f t, float* out) {
-  out[kDx0] = -a.x;
-  out[kDx1] = -a.y;
-  out[kDx2] = -a.z;
-  out[kK00] = -(a.x * n.x) - b.x * t.x;
-  out[kK10] = -(a.y * n.x) - b.y * t.x;
-  out[kK11] = -(a.y * n.y) - b.y * t.y;
-  out[kK20] = -(a.z * n.x) - b.z * t.x;
-  out[kK21] = -(a.z * n.y) - b.z * t.y;
-  out[kK22] = -(a.z * n.z) - b.z * t.z;
-}
-
-void add_scaled(float* acc, float w, const float* x) {
-  for (int i = 0; i < kGeneCount; ++i) acc[i] = acc[i] + w * x[i];
-}
-
-// acc += w·x·xᵀ, lower triangle.
-void rank_update(float* acc, float w, const float* x) {
-  int k = 0;
-  for (int i = 0; i < kGeneCount; ++i) {
-    const float wx = w * x[i];
-    for (int j = 0; j <= i; ++j, ++k) acc[k] = acc[k] + wx * x[j];
-  }
-}
-
-void add_sums(RefineSums& to, const RefineSums& from) {
-  for (int k = 0; k < kTriangle; ++k) {
-    to.h[k] = to.h[k] + from.h[k];
-    to.hc[k] = to.hc[k] + from.hc[k];
-  }
-  for (int i = 0; i < kGeneCount; ++i) {
-    to.g[i] = to.g[i] + from.g[i];
-    to.gc[i] = to.gc[i] + from.gc[i];
-    to.gdc[i] = to.gdc[i] + from.gdc[i];
-    to.v0[i] = to.v0[i] + from.v0[i];
-    to.v1[i] = to.v1[i] + from.v1[i];
-    to.v2[i] = to.v2[i] + from.v2[i];
-  }
-  to.f = to.f + from.f;
-  to.t0 = to.t0 + from.t0;
-  to.t1 = to.t1 + from.t1;
-  to.t2 = to.t2 + from.t2;
-}
-
-// The dip part of one sample (F_w): c, w, v and their gene vectors.
-void add_dip(RefineSums& s, const Lower& a, Vec3f n, Vec3f u, Vec3f t, float inv_rho, Vec3f g,
-             float ref) {
-  const float c = dot(g, u);
-  const Vec3f w{(g.x - c * u.x) * inv_rho, (g.y - c * u.y) * inv_rho, (g.z - c * u.z) * inv_rho};
-  const Vec3f sw = a_transpose(a, w);
-  const float v = dot(sw, sw);
-  if (!(v > 0.0f)) return;
-  const float inv_v = 1.0f / v;
-  const Vec3f pw = a_times(a, sw);
-  const float ts = dot(t, sw);
-  const float k = c * inv_rho;
-  const float two = 2.0f * inv_rho;
-  const Vec3f av{two * ((-(ts * w.x) - k * (pw.x - ts * u.x)) - v * u.x),
-                 two * ((-(ts * w.y) - k * (pw.y - ts * u.y)) - v * u.y),
-                 two * ((-(ts * w.z) - k * (pw.z - ts * u.z)) - v * u.z)};
-  float dc[kGeneCount], dv[kGeneCount];
-  gene_vector(w, n, Vec3f{0.0f, 0.0f, 0.0f}, Vec3f{0.0f, 0.0f, 0.0f}, dc);
-  gene_vector(av, n, Vec3f{2.0f * w.x, 2.0f * w.y, 2.0f * w.z}, sw, dv);
-  const float d = c - ref;
-  const float iv2 = inv_v * inv_v;
-  s.t0 = s.t0 + inv_v;
-  s.t1 = s.t1 + d * inv_v;
-  s.t2 = s.t2 + (d * d) * inv_v;
-  add_scaled(s.gc, inv_v, dc);
-  add_scaled(s.gdc, d * inv_v, dc);
-  add_scaled(s.v0, iv2, dv);
-  add_scaled(s.v1, d * iv2, dv);
-  add_scaled(s.v2, (d * d) * iv2, dv);
-  rank_update(s.hc, inv_v, dc);
-}
-
-// One sample's share of the sums. weighted: F_w (the accelerometer term is on), else F.
-void add_sample(RefineSums& s, const Coeffs& cf, const Lower& a, Vec3f n, const Vec3f* g,
-                float ref) {
-  const Vec3f x = corrected(cf, n);
-  const float rho = __builtin_sqrtf(norm2(x));
-  if (!(rho > 0.0f)) return;  // |e| is not differentiable at 0 (as on the host)
-  const float r = 1.0f - rho;
-  const float inv_rho = 1.0f / rho;
-  const Vec3f u{x.x * inv_rho, x.y * inv_rho, x.z * inv_rho};
-  float j[kGeneCount];
-  gene_vector(Vec3f{-u.x, -u.y, -u.z}, n, Vec3f{0.0f, 0.0f, 0.0f}, Vec3f{0.0f, 0.0f, 0.0f}, j);
-  if (g == nullptr) {
-    s.f = s.f + r * r;
-    add_scaled(s.g, r, j);
-    rank_update(s.h, 1.0f, j);
-    return;
-  }
-  const Vec3f t = a_transpose(a, u);
-  const float q = dot(t, t);
-  if (!(q > 0.0f)) return;
-  const float inv_q = 1.0f / q;
-  const Vec3f pu = a_times(a, t);
-  const float two = 2.0f * inv_rho;
-  const Vec3f aq{two * (pu.x - q * u.x), two * (pu.y - q * u.y), two * (pu.z - q * u.z)};
-  float dq[kGeneCount];
-  gene_vector(aq, n, Vec3f{2.0f * u.x, 2.0f * u.y, 2.0f * u.z}, t, dq);
-  const float r2q = (r * r) * inv_q;
-  s.f = s.f + r2q;
-  add_scaled(s.g, r * inv_q, j);
-  add_scaled(s.g, -0.5f * (r2q * inv_q), dq);
-  rank_update(s.h, inv_q, j);
-  if (g->x != 0.0f || g->y != 0.0f || g->z != 0.0f) add_dip(s, a, n, u, t, inv_rho, *g, ref);
-}
-
-// The objective, half its gradient and the Gauss-Newton matrix (full 9×9) from complete sums.
-float finalise(const RefineSums& s, float lambda, float* h, float* g) {
-  float f = s.f;
-  for (int i = 0; i < kGeneCount; ++i) g[i] = s.g[i];
-  int k = 0;
-  for (int i = 0; i < kGeneCount; ++i)
-    for (int j = 0; j <= i; ++j, ++k) h[i * kGeneCount + j] = h[j * kGeneCount + i] = s.h[k];
-  if (!(lambda > 0.0f) || !(s.t0 > 0.0f)) return f;
-  const float m = s.t1 / s.t0;
-  f = f + lambda * (s.t2 - s.t1 * m);
-  for (int i = 0; i < kGeneCount; ++i) {
-    const float v = (s.v2[i] - (2.0f * m) * s.v1[i]) + (m * m) * s.v0[i];
-    g[i] = g[i] + lambda * ((s.gdc[i] - m * s.gc[i]) - 0.5f * v);
-  }
-  k = 0;
-  for (int i = 0; i < kGeneCount; ++i)
-    for (int j = 0; j <= i; ++j, ++k) {
-      const float e = lambda * (s.hc[k] - (s.gc[i] * s.gc[j]) / s.t0);
-      h[i * kGeneCount + j] = h[i * kGeneCount + j] + e;
-      if (j != i) h[j * kGeneCount + i] = h[i * kGeneCount + j];
-    }
-  return f;
-}
 
 // Solves m·x = b (p×p, symmetric positive definite, row-major, overwritten) by Cholesky.
 bool cholesky_solve(float* m, uint32_t p, float* b) {
@@ -256,6 +103,7 @@ void RefineRun::begin_pass() {
 bool RefineRun::step(uint32_t max_samples) {
   if (!running_) return false;
   uint32_t visited = 0;
+  const float lambda = lambda_of(settings_, dip_);
   const Coeffs cf = coeffs_of(trial_);
   const Lower a = lower_of(cf);
   while (!finished_ && (visited == 0 || visited + kRefineBlock <= max_samples)) {
@@ -266,9 +114,9 @@ bool RefineRun::step(uint32_t max_samples) {
       const Vec3f n = normalised(norm_, inv_scale_, data_->samples[i]);
       if (dip_) {
         const Vec3f g = gravity_direction(*data_, i, settings_.accel_tolerance);
-        add_sample(block, cf, a, n, &g, settings_.dip_ref);
+        add_sample(block, cf, a, n, &g, settings_.dip_ref, lambda);
       } else {
-        add_sample(block, cf, a, n, nullptr, 0.0f);
+        add_sample(block, cf, a, n, nullptr, 0.0f, 0.0f);
       }
     }
     add_sums(pass_, block);
@@ -284,7 +132,7 @@ bool RefineRun::step(uint32_t max_samples) {
 
 void RefineRun::end_pass() {
   float h[kGeneCount * kGeneCount], g[kGeneCount];
-  const float f = finalise(pass_, lambda_of(settings_, dip_), h, g);
+  const float f = finalise_sums(pass_, lambda_of(settings_, dip_), h, g);
   if (first_pass_) {
     first_pass_ = false;
     at_current_ = pass_;
@@ -324,7 +172,7 @@ void RefineRun::end_pass() {
 // bound is reached, or the step is below rounding).
 bool RefineRun::propose() {
   float h[kGeneCount * kGeneCount], g[kGeneCount];
-  (void)finalise(at_current_, lambda_of(settings_, dip_), h, g);
+  (void)finalise_sums(at_current_, lambda_of(settings_, dip_), h, g);
   const uint32_t p = fitted_count_;
   float top = 0.0f;
   for (uint32_t a = 0; a < p; ++a)
@@ -389,6 +237,7 @@ float RefineRun::objective(const Genes& gn, const Dataset& data, const Normalisa
   const Coeffs cf = coeffs_of(gn);
   const Lower a = lower_of(cf);
   const float inv_scale = 1.0f / norm.scale;
+  const float lambda = lambda_of(s, dip);
   RefineSums total{};
   for (uint32_t first = 0; first < data.count; first += kRefineBlock) {
     RefineSums block{};
@@ -396,12 +245,12 @@ float RefineRun::objective(const Genes& gn, const Dataset& data, const Normalisa
     for (uint32_t i = first; i < end; ++i) {
       const Vec3f n = normalised(norm, inv_scale, data.samples[i]);
       const Vec3f g = gravity_direction(data, i, s.accel_tolerance);
-      add_sample(block, cf, a, n, dip ? &g : nullptr, s.dip_ref);
+      add_sample(block, cf, a, n, dip ? &g : nullptr, s.dip_ref, lambda);
     }
     add_sums(total, block);
   }
   float h[kGeneCount * kGeneCount], g[kGeneCount];
-  return finalise(total, lambda_of(s, dip), h, g);
+  return finalise_sums(total, lambda, h, g);
 }
 
 RefineSettings refine_settings_of(const GaSettings& s, float dip_ref, uint32_t iterations) {

@@ -39,7 +39,7 @@ inline constexpr int kTriangle = kGeneCount * (kGeneCount + 1) / 2;
 
 // The default on-device method: the GA with this many generations (the paper's Table 1 otherwise),
 // then at most this many refinement trials. bench/README.md measures it.
-inline constexpr uint32_t kOnboardGenerations = 400;
+inline constexpr uint32_t kOnboardGenerations = 100;
 inline constexpr uint32_t kOnboardRefineIterations = 20;
 
 struct RefineSettings {
@@ -67,16 +67,19 @@ struct RefineResult {
   uint32_t accepted = 0;       // trials that lowered the objective
 };
 
-// The objective's sums over the whole dataset (or a part of it) at one set of genes.
+// The objective's sums over the whole dataset (or a part of it) at one set of genes. F_w's dip
+// part enters with the weight λ' = λ·(1 - ref²), known before the pass, so it is folded in as
+// the sums are gathered: one triangle and four vectors per sample (refine_sums.cpp).
 struct RefineSums {
-  float h[kTriangle];  // Gauss-Newton matrix, lower triangle
-  float g[kGeneCount]; // half the gradient
-  float f;             // F, or the magnitude part of F_w
-  // The dip part of F_w: Σ1/v, Σd/v, Σd²/v, and the vectors Σ∇c/v, Σd∇c/v, Σ∇v/v², Σd∇v/v²,
-  // Σd²∇v/v², and the matrix Σ∇c∇cᵀ/v (lower triangle).
-  float t0, t1, t2;
-  float gc[kGeneCount], gdc[kGeneCount], v0[kGeneCount], v1[kGeneCount], v2[kGeneCount];
-  float hc[kTriangle];
+  // Σ ∇r∇rᵀ/q + λ'·Σ ∇c∇cᵀ/v, lower triangle (weights held, as on the host); F: Σ ∇r∇rᵀ.
+  float h[kTriangle];
+  // Half the gradient but for the parts that need the weighted mean m of d, known at the end:
+  //   g  = Σ (r/q)∇r - (r²/2q²)∇q + λ'·Σ d∇c/v - d²∇v/2v²    (F: Σ r∇r)
+  //   gm = λ'·Σ ∇c/v - d∇v/v²,   gmm = λ'·Σ ∇v/v²:   ½∇F_w = g - m·gm - (m²/2)·gmm
+  float g[kGeneCount], gm[kGeneCount], gmm[kGeneCount];
+  float gc[kGeneCount];  // Σ ∇c/v, for the matrix's -λ'(Σ∇c/v)(Σ∇c/v)ᵀ/Σ(1/v)
+  float f;               // F, or the magnitude part of F_w
+  float t0, t1, t2;      // Σ1/v, Σd/v, Σd²/v
 };
 
 class RefineRun {
