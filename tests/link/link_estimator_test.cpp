@@ -1,5 +1,5 @@
 // LinkEstimator on its own, fed by hand: the reply timeout from the round trip (Karn's rule,
-// the floor and the ceiling), the attempts from the measured loss (the 1e-4 chance of a false
+// the floor and the ceiling), the attempts from the measured loss (the 1e-6 chance of a false
 // offline, the clean link's least, max_attempts), and the reply sizes it remembers.
 #include <gtest/gtest.h>
 
@@ -58,7 +58,8 @@ TEST(LinkEstimator, TheTimeoutStaysBetweenItsFloorAndCeiling) {
 }
 
 // Enough attempts that an answering board is judged offline by bad luck with a chance below
-// 1e-4, and no more: one attempt fewer would leave a chance at or above it.
+// 1e-6, and no more: one attempt fewer would leave a chance at or above it. 1e-6 because a
+// calibration on a lossy link is some 500 requests: at 1e-4 one calibration in 20 failed.
 TEST(LinkEstimator, MeasuredLossGivesJustEnoughAttempts) {
   LinkEstimator e;
   for (int i = 0; i < 20; ++i) e.answered(kPing, 30, 8, i % 2 == 0 ? 2 : 1, 1.0);
@@ -67,8 +68,8 @@ TEST(LinkEstimator, MeasuredLossGivesJustEnoughAttempts) {
     const double q = e.attempt_loss(bytes);
     const int n = e.attempts_for(bytes);
     ASSERT_GT(n, 4) << bytes;
-    EXPECT_LT(std::pow(q, n), 1e-4) << bytes;
-    EXPECT_GE(std::pow(q, n - 1), 1e-4) << bytes;
+    EXPECT_LT(std::pow(q, n), 1e-6) << bytes;
+    EXPECT_GE(std::pow(q, n - 1), 1e-6) << bytes;
   }
   // A longer exchange (a larger dataset chunk) is more likely lost and gets more attempts.
   EXPECT_LT(e.attempt_loss(60), e.attempt_loss(600));

@@ -7,7 +7,10 @@ namespace ahrs::link {
 
 namespace {
 constexpr double kDecay = 0.99;            // per attempt: the loss is that of the last ~100
-constexpr double kFalseOffline = 1e-4;     // chance that an answering board is judged offline
+// The chance that an answering board is judged offline by bad luck, per request. A calibration
+// at 1e-2 per byte is some 500 requests: at 1e-4 one in 20 failed for nothing (Regress011 on a
+// loaded machine: "no reply to cal_start after 18 attempts"); at 1e-6 one in 2000. The cost is only where the link is lossy: a gone board is judged later there.
+constexpr double kFalseOffline = 1e-6;
 constexpr size_t kFrameOverhead = 24;      // header, CRC, COBS and delimiters of one frame
 constexpr size_t kUnknownReply = 280;      // a reply not seen yet: as long as a frame can be
 }  // namespace

@@ -13,7 +13,7 @@
 //    requests answered at their first attempt sets the reply timeout (srtt + 4 rttvar, between
 //    min_reply_timeout and reply_timeout), and the attempts lost per byte sent and received (a
 //    decaying count) set how many attempts a request gets before the board is judged offline:
-//    enough that a board that answers is judged offline by bad luck with a chance below 1e-4,
+//    enough that a board that answers is judged offline by bad luck with a chance below 1e-6,
 //    at least 1 + retries, at most max_attempts;
 //  - nack bad_session (the board rebooted or another host took it) opens a new session and sends
 //    the request again as a new one; nack busy waits busy_wait and sends it again, up to

@@ -6,7 +6,7 @@
 //    min_reply_timeout and reply_timeout;
 //  - the attempts lost per byte sent and received (decaying counts over the last ~100 attempts)
 //    set how many attempts a request gets before the board is judged offline: enough that a
-//    board that answers is judged offline by bad luck with a chance below 1e-4, at least
+//    board that answers is judged offline by bad luck with a chance below 1e-6, at least
 //    1 + retries, at most max_attempts.
 //
 // A request that got no answer at all is not fed: a board that is gone says nothing about the
