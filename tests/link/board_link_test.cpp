@@ -437,5 +437,42 @@ TEST_F(BoardLinkTest, MeasuredLossRaisesTheAttemptsAndLeavesTheRoundTripAlone) {
   EXPECT_TRUE(link_->online());
 }
 
+// On a link that has lost replies, a request whose attempts are spent is still resent until
+// lossy_budget has passed: at 1e-2 per byte a calibration's cal_start was given up after its
+// 18 attempts (1.5 s) with the board answering, because the loss measured on the requests
+// that got through was lower than the loss of its long frame.
+TEST_F(BoardLinkTest, ALossyLinkResendsUntilItsBudgetBeforeOffline) {
+  link::LinkOptions o = options();
+  o.reply_timeout = milliseconds(100);
+  o.min_reply_timeout = o.reply_timeout;
+  o.max_attempts = 6;  // the measured loss asks for no more than this
+  open(o);
+  uint32_t last_seq = 0;
+  int drop = 1;  // each request's first attempt lost: the link measures a loss
+  int dropped = 0;
+  board.script([&](const Seen& r) {
+    if (r.header.type == kPing && r.header.seq != last_seq) {
+      last_seq = r.header.seq;
+      dropped = 0;
+    }
+    if (r.header.type == kPing && dropped < drop) {
+      ++dropped;
+      return;
+    }
+    board.answer(r);
+  });
+  for (int i = 0; i < 6; ++i) ASSERT_EQ(ping().outcome, Outcome::reply) << i;
+  ASSERT_GT(link_->stats().byte_loss, 0.0);
+  ASSERT_EQ(link_->attempts_for(1000), o.max_attempts);
+  // Nine attempts lost, three more than the attempts allow and over 900 ms, less than 5 s.
+  drop = 9;
+  const auto t0 = Clock::now();
+  const Response r = ping();
+  EXPECT_EQ(r.outcome, Outcome::reply) << r.error;
+  EXPECT_GE(Clock::now() - t0, milliseconds(900));
+  EXPECT_EQ(link_->stats().went_offline, 0u);
+  EXPECT_TRUE(link_->online());
+}
+
 }  // namespace
 }  // namespace link_test

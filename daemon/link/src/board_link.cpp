@@ -464,10 +464,20 @@ void BoardLink::transmit() {
 // millisecond, so its timeout falls to min_reply_timeout, and a host that stalls for a few
 // hundred milliseconds (a loaded CI machine, a swapping bench PC) would otherwise see a board
 // that answers as offline. Hellos keep their own pace (hello_interval while offline).
+// On a link that has lost replies the budget is lossy_budget: the attempts come from a loss
+// measured on the requests that got through, which underestimates it early in a session and
+// for long frames (Regress011 at 1e-2 per byte: "no reply to cal_start after 18 attempts",
+// some 1.5 s, with the board answering); a board that is gone is judged so a few seconds later.
 bool BoardLink::may_resend(const InFlight& f) const {
   if (f.attempts < f.max_attempts) return true;
   if (f.pending.type == proto::msg_type::hello) return false;
-  return Clock::now() - f.first_at < options_.reply_timeout * (options_.retries + 1);
+  // Lossy: attempts were lost, or bytes arrived damaged (a link can show that before any
+  // request has been measured: a calibration's first request right after the hello).
+  const proto::DecoderCounters& d = stats_.decoder;
+  const bool lossy = estimator_.byte_loss() > 0.0 || d.crc_errors + d.short_frames + d.garbage_bytes > 0;
+  const Millis clean = options_.reply_timeout * (options_.retries + 1);
+  const Millis budget = lossy ? std::max(clean, options_.lossy_budget) : clean;
+  return Clock::now() - f.first_at < budget;
 }
 
 void BoardLink::on_reply_timeout(uint64_t token) {

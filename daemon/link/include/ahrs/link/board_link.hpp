@@ -61,6 +61,8 @@ struct LinkOptions {
   Millis min_reply_timeout{20};     // the least, however fast the measured round trip
   int retries = 3;                  // resends after a timeout on a clean link (4 attempts)
   int max_attempts = 100;           // on a lossy link, as the measured loss asks
+  Millis lossy_budget{5000};        // on a link that has lost replies, a request's least time
+                                    // before the board is judged offline
   Millis hello_interval{1000};      // while offline
   Millis ping_interval{1000};       // idle link check
   Millis reopen_interval{1000};     // while the port cannot be opened
