@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <regex>
+#include <string>
 
 namespace {
 
@@ -25,9 +25,22 @@ TEST(UtcTime, TruncatesAndNeverCarriesIntoTheNextSecond) {
   EXPECT_EQ(ahrs::hostcal::utc_timestamp(at_ms(-1)), "1969-12-31T23:59:59.999Z");
 }
 
+// Digits where the pattern has 'd', the other characters as they stand (no <regex>: GCC 12
+// with ASan at -O2 warns maybe-uninitialized inside it, an error under -Werror).
+bool has_form(const std::string& text, const std::string& pattern) {
+  if (text.size() != pattern.size()) return false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const bool digit = text[i] >= '0' && text[i] <= '9';
+    if (pattern[i] == 'd' ? !digit : text[i] != pattern[i]) return false;
+  }
+  return true;
+}
+
 TEST(UtcTime, NowHasTheSameForm) {
-  static const std::regex form(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z)");
-  EXPECT_TRUE(std::regex_match(ahrs::hostcal::utc_now(), form)) << ahrs::hostcal::utc_now();
+  const std::string now = ahrs::hostcal::utc_now();
+  EXPECT_TRUE(has_form(now, "dddd-dd-ddTdd:dd:dd.dddZ")) << now;
+  EXPECT_FALSE(has_form("2026-12-17T08:30:41.12Z", "dddd-dd-ddTdd:dd:dd.dddZ"));
+  EXPECT_FALSE(has_form("2026-12-17 08:30:41.123Z", "dddd-dd-ddTdd:dd:dd.dddZ"));
 }
 
 }  // namespace
