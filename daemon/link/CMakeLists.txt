@@ -6,8 +6,8 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 
-add_library(ahrs_link STATIC src/board_link.cpp src/link_estimator.cpp src/link_names.cpp
-                             src/ports.cpp)
+add_library(ahrs_link STATIC src/board_link.cpp src/board_link_port.cpp src/link_estimator.cpp
+                             src/link_names.cpp src/ports.cpp)
 target_include_directories(ahrs_link PUBLIC include)
 target_link_libraries(ahrs_link PUBLIC ahrs_protocol Boost::headers Threads::Threads
                                 PRIVATE PkgConfig::SERIALPORT)

@@ -474,5 +474,29 @@ TEST_F(BoardLinkTest, ALossyLinkResendsUntilItsBudgetBeforeOffline) {
   EXPECT_TRUE(link_->online());
 }
 
+// Damaged frames make the link lossy before any request was measured (a request then gets
+// lossy_budget), and only for a while: after a few hundred clean answers a board that stops
+// answering is judged offline within the clean link's budget again, not lossy_budget.
+TEST_F(BoardLinkTest, DamagedFramesMakeTheLinkLossyOnlyUntilCleanAnswersFadeThem) {
+  link::LinkOptions o = options();
+  o.reply_timeout = milliseconds(100);
+  o.min_reply_timeout = o.reply_timeout;
+  o.lossy_budget = seconds(4);
+  open(o);
+  EXPECT_FALSE(link_->lossy());
+  board.send_bytes({0x05, 0x11, 0x22, 0x33, 0x44, 0x00});  // a frame cut short
+  ASSERT_TRUE(until([&] { return link_->stats().decoder.short_frames > 0; }));
+  EXPECT_TRUE(link_->lossy());
+  for (int i = 0; i < 400; ++i) ASSERT_EQ(ping().outcome, Outcome::reply) << i;
+  EXPECT_FALSE(link_->lossy());
+
+  board.script([](const Seen&) {});  // the board stops answering
+  const auto t0 = Clock::now();
+  const Response r = ping();
+  EXPECT_EQ(r.outcome, Outcome::offline) << r.error;
+  EXPECT_GE(Clock::now() - t0, o.reply_timeout * (o.retries + 1));
+  EXPECT_LT(Clock::now() - t0, o.lossy_budget);
+}
+
 }  // namespace
 }  // namespace link_test

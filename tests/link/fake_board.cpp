@@ -65,6 +65,10 @@ void FakeBoard::send(const proto::EncodedFrame& f) {
   asio::write(stream_, asio::buffer(f.bytes, f.size));
 }
 
+void FakeBoard::send_bytes(const std::vector<uint8_t>& bytes) {
+  asio::write(stream_, asio::buffer(bytes));
+}
+
 void FakeBoard::answer(const Seen& req) {
   proto::EncodedFrame out;
   proto::Status st = proto::Status::ok;

@@ -50,6 +50,7 @@ class FakeBoard {
   void nack(const Seen& req, proto::ErrorCode code);
   void ping_reply(const proto::FrameHeader& to, uint64_t device_time_us);
   void send(const proto::EncodedFrame& f);
+  void send_bytes(const std::vector<uint8_t>& bytes);  // anything, damaged frames included
 
   // Every request received, in order, and those of one type.
   const std::vector<Seen>& requests() const { return requests_; }

@@ -13,11 +13,18 @@ constexpr double kDecay = 0.99;            // per attempt: the loss is that of t
 constexpr double kFalseOffline = 1e-6;
 constexpr size_t kFrameOverhead = 24;      // header, CRC, COBS and delimiters of one frame
 constexpr size_t kUnknownReply = 280;      // a reply not seen yet: as long as a frame can be
+// Lossy while the decaying count of lost attempts or damaged frames is above this: one event
+// stays for some 300 clean attempts (0.99^300 = 0.049).
+constexpr double kRecent = 0.05;
 }  // namespace
 
 double LinkEstimator::attempt_loss(size_t bytes) const {
   return 1.0 - std::pow(1.0 - std::min(byte_loss_, 0.5), static_cast<double>(bytes));
 }
+
+void LinkEstimator::damaged(uint32_t frames) { damage_ += frames; }
+
+bool LinkEstimator::lossy() const { return lost_attempts_ > kRecent || damage_ > kRecent; }
 
 int LinkEstimator::attempts_for(size_t bytes) const {
   const int least = 1 + limits_.retries;
@@ -49,6 +56,7 @@ void LinkEstimator::answered(proto::MsgType type, size_t request_bytes, size_t r
     lost_attempts_ = lost_attempts_ * kDecay + (i + 1 < attempts ? 1.0 : 0.0);
     attempts_ = attempts_ * kDecay + 1.0;
     attempt_bytes_ = attempt_bytes_ * kDecay + static_cast<double>(bytes);
+    damage_ *= kDecay;
   }
   // An attempt of L bytes is lost with q = 1 - (1 - p)^L: p from the share of attempts lost
   // and their mean size.

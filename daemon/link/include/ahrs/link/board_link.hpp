@@ -61,8 +61,8 @@ struct LinkOptions {
   Millis min_reply_timeout{20};     // the least, however fast the measured round trip
   int retries = 3;                  // resends after a timeout on a clean link (4 attempts)
   int max_attempts = 100;           // on a lossy link, as the measured loss asks
-  Millis lossy_budget{5000};        // on a link that has lost replies, a request's least time
-                                    // before the board is judged offline
+  Millis lossy_budget{5000};        // on a lossy link (LinkEstimator::lossy), a request's least
+                                    // time before the board is judged offline
   Millis hello_interval{1000};      // while offline
   Millis ping_interval{1000};       // idle link check
   Millis reopen_interval{1000};     // while the port cannot be opened
@@ -190,6 +190,8 @@ class BoardLink {
   int attempts_for(size_t bytes) const;
   // The chance that one attempt of `bytes` bytes is lost, from the measured byte loss.
   double attempt_loss(size_t bytes) const;
+  // Attempts lost or frames damaged lately: a request then gets lossy_budget before offline.
+  bool lossy() const { return estimator_.lossy(); }
   // The reply timeout in use now (from the last byte sent).
   Millis reply_timeout_now() const;
   // Why the link is not online (last port error, or the unanswered request).
@@ -247,6 +249,7 @@ class BoardLink {
   void close_port();
   bool path_moved();
   void read_more();
+  void note_damage(const proto::DecoderCounters& now);
   void on_frame(const proto::Frame& f);
   void on_reply(const proto::Frame& f);
   std::optional<Response> match_reply(const proto::Frame& f);

@@ -7,7 +7,12 @@
 //  - the attempts lost per byte sent and received (decaying counts over the last ~100 attempts)
 //    set how many attempts a request gets before the board is judged offline: enough that a
 //    board that answers is judged offline by bad luck with a chance below 1e-6, at least
-//    1 + retries, at most max_attempts.
+//    1 + retries, at most max_attempts;
+//  - whether the link is lossy now: attempts lost or frames received damaged (CRC errors, short
+//    or oversized frames, garbage) within the last few hundred attempts. Damage is seen before
+//    any request has been measured (a calibration's first request right after the hello), and
+//    like the loss it fades with clean answers, so one burst of noise does not mark a link for
+//    the rest of its life.
 //
 // A request that got no answer at all is not fed: a board that is gone says nothing about the
 // link.
@@ -41,6 +46,11 @@ class LinkEstimator {
   void answered(proto::MsgType type, size_t request_bytes, size_t reply_payload, int attempts,
                 double rtt_ms);
 
+  // `frames` frames (or runs of garbage) arrived damaged.
+  void damaged(uint32_t frames);
+  // Attempts were lost or frames damaged within the last few hundred attempts.
+  bool lossy() const;
+
   // The chance that one attempt of `bytes` bytes (request and reply) is lost.
   double attempt_loss(size_t bytes) const;
   // The attempts a request of `bytes` bytes gets before the board is judged offline.
@@ -62,6 +72,7 @@ class LinkEstimator {
   double attempts_ = 0.0;
   double attempt_bytes_ = 0.0;
   double byte_loss_ = 0.0;
+  double damage_ = 0.0;  // decaying count of damaged frames, per attempt as the loss
   double srtt_ms_ = 0.0;
   double rttvar_ms_ = 0.0;
   std::vector<uint16_t> reply_bytes_ = std::vector<uint16_t>(256, 0);  // last reply by type
