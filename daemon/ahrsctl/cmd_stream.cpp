@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "ahrs/hostcal/atomic_file.hpp"
 #include "commands.hpp"
 #include "location.hpp"
 
@@ -24,7 +25,7 @@ struct StreamOptions {
 class AtomicOutput {
  public:
   explicit AtomicOutput(std::string path) : path_(std::move(path)) {
-    tmp_ = path_ + ".tmp." + std::to_string(::getpid());
+    tmp_ = hostcal::temporary_of(path_, static_cast<long>(::getpid()));
     file_.open(tmp_, std::ios::binary | std::ios::trunc);
     if (!file_) throw CtlError(kExitFailed, path_ + ": cannot write");
   }

@@ -22,7 +22,27 @@ int write_all(std::FILE* f, std::string_view content, bool sync) {
   return err;
 }
 
+constexpr std::string_view kMark = ".tmp.";
+constexpr size_t kMaxPidDigits = 9;
+
 }  // namespace
+
+std::string temporary_of(const std::string& path, long pid) {
+  return path + std::string(kMark) + std::to_string(pid);
+}
+
+std::optional<Temporary> parse_temporary(std::string_view name) {
+  const size_t at = name.rfind(kMark);
+  if (at == std::string_view::npos || at == 0) return std::nullopt;
+  const std::string_view digits = name.substr(at + kMark.size());
+  if (digits.empty() || digits.size() > kMaxPidDigits ||
+      digits.find_first_not_of("0123456789") != std::string_view::npos)
+    return std::nullopt;
+  long pid = 0;
+  for (const char c : digits) pid = pid * 10 + (c - '0');
+  if (pid <= 0) return std::nullopt;
+  return Temporary{std::string(name.substr(0, at)), pid};
+}
 
 void write_file_atomic(const std::string& path, std::string_view content) {
   // A device or pipe (/dev/stdout, a FIFO) cannot be replaced by a rename: write it directly.
@@ -34,9 +54,7 @@ void write_file_atomic(const std::string& path, std::string_view content) {
       throw UserError(path + ": cannot write: " + std::strerror(err));
     return;
   }
-  // Same directory as the target, so rename() is atomic (never across file systems); the pid
-  // keeps two writers of the same file from sharing a temporary.
-  const std::string tmp = path + ".tmp." + std::to_string(static_cast<long>(getpid()));
+  const std::string tmp = temporary_of(path, static_cast<long>(getpid()));
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) throw UserError(path + ": cannot write: " + std::strerror(errno));
   int err = write_all(f, content, true);

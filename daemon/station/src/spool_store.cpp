@@ -77,18 +77,6 @@ std::vector<Spooled> read_spool(const std::string& dir) {
   return out;
 }
 
-// The pid a temporary of hostcal::write_file_atomic names (NAME.json.tmp.PID), or 0.
-pid_t temporary_owner(const fs::path& p) {
-  const std::string name = p.filename().string();
-  const size_t at = name.rfind(".json.tmp.");
-  if (at == std::string::npos || at == 0) return 0;
-  const std::string digits = name.substr(at + 10);
-  if (digits.empty() || digits.size() > 9 ||
-      digits.find_first_not_of("0123456789") != std::string::npos)
-    return 0;
-  return static_cast<pid_t>(std::stol(digits));
-}
-
 // A station killed between writing a temporary and renaming it leaves NAME.json.tmp.PID. When
 // that process is gone: a whole entry is taken into the spool (its result was written in full
 // and is someone's calibration); a truncated one never was a result (its put() never returned,
@@ -96,10 +84,11 @@ pid_t temporary_owner(const fs::path& p) {
 void recover_temporaries(const std::string& dir) {
   std::error_code ec;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    const pid_t owner = temporary_owner(e.path());
-    if (owner <= 0 || (::kill(owner, 0) == 0 || errno == EPERM)) continue;
-    const std::string name = e.path().filename().string();
-    const fs::path target = e.path().parent_path() / name.substr(0, name.rfind(".tmp."));
+    const auto tmp = hostcal::parse_temporary(e.path().filename().string());
+    if (!tmp || fs::path(tmp->target).extension() != ".json") continue;
+    const auto owner = static_cast<pid_t>(tmp->pid);
+    if (::kill(owner, 0) == 0 || errno == EPERM) continue;
+    const fs::path target = e.path().parent_path() / tmp->target;
     bool whole = false;
     try {
       std::ifstream in(e.path());
