@@ -128,8 +128,30 @@ void BoardFlow::identify() {
   if (auto p = identify_problem(*ctx_.profile, info, r_.operator_scan)) fail(*p);
 }
 
+// A board can still be busy with a run whose client has gone (a station killed mid-batch and
+// restarted: ahrsd cancels that run, which takes a moment to end), or with a technician's
+// command. Its calibration would be refused with board_busy; it is waited for instead, for a
+// bounded time.
+void BoardFlow::wait_until_free() {
+  constexpr double kBusyWaitS = 60;
+  const double t0 = now_s();
+  for (;;) {
+    if (ctx_.interrupted->load()) fail("interrupted");
+    std::string busy;
+    for (const auto& b : client_->call("boards", ojson::object()).value("boards", ojson::array()))
+      if (b.value("id", "") == board_ && b.contains("busy") && b["busy"].is_string())
+        busy = b["busy"].get<std::string>();
+    if (busy.empty()) return;
+    if (now_s() - t0 > kBusyWaitS)
+      fail("the board stayed busy (" + busy + ") for " + std::to_string(static_cast<int>(kBusyWaitS)) + " s");
+    ctx_.console->progress(board_, -1, "waiting for the board's " + busy + " to end");
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+}
+
 void BoardFlow::collect_and_calibrate() {
   const Profile& p = *ctx_.profile;
+  wait_until_free();
   // A fixture with a turntable moves the board through the calibration manoeuvre; without
   // one (unsupported) the operator turns it, guided by the live coverage.
   try {

@@ -49,6 +49,7 @@ class BoardFlow {
 
  private:
   void identify();
+  void wait_until_free();
   void collect_and_calibrate();
   void verify();
   void limits();

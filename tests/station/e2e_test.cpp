@@ -176,6 +176,44 @@ TEST(StationE2E, CtrlCCancelsTheRunInFlightAndRecordsItInterrupted) {
   EXPECT_EQ(r["runs"][0]["status"], "cancelled") << r.dump();
 }
 
+// A board still busy with another client's run (a station killed mid-batch and restarted
+// while ahrsd cancels the old run, a technician's calibrate) is waited for: the station's own
+// collection starts once the other run has ended, instead of a FAIL at collect (board_busy).
+TEST(StationE2E, ABoardBusyWithAnotherRunIsWaitedForNotFailed) {
+  TempDir dir("stbusy");
+  Fixtures fix(dir);
+  fix.start("ST-B1", "--speed 2");
+  Daemon d(dir, {fix.port("ST-B1")});
+  auto other = d.ctl_async({"calibrate", "--on-device", "--seed", "3"}, "other");
+  const auto busy = [&] {
+    const json b = d.ctl({"--json", "boards"}).doc();
+    return !b["boards"].empty() && b["boards"][0]["busy"].is_string();
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!busy()) {
+    ASSERT_TRUE(other->running()) << read_file(other->err_path());
+    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  auto p = station(dir, d, {"--json", "run", "--profile", kProfile}, "run");
+  const auto seen = [&](const std::string& what) {
+    const auto t1 = std::chrono::steady_clock::now();
+    while (read_file(p->out_path()).find(what) == std::string::npos) {
+      if (!p->running() || std::chrono::steady_clock::now() - t1 > std::chrono::seconds(120)) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return true;
+  };
+  ASSERT_TRUE(seen("waiting for the board's on-device calibration to end"))
+      << read_file(p->out_path()) << read_file(p->err_path());
+  other->signal(SIGINT);  // its client gone, ahrsd cancels the run
+  other->wait(60);
+  ASSERT_TRUE(seen("coverage ")) << read_file(p->out_path()) << read_file(p->err_path());
+  EXPECT_EQ(read_file(p->out_path()).find("\"verdict\""), std::string::npos) << read_file(p->out_path());
+  p->signal(SIGINT);
+  EXPECT_EQ(p->wait(120), 130) << read_file(p->err_path());
+}
+
 TEST(StationE2E, WatchTestsABoardPluggedInAfterTheStart) {
   TempDir dir("stwatch");
   Fixtures fix(dir);
