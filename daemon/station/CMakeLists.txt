@@ -5,10 +5,6 @@ find_package(nlohmann_json REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
-if(NOT TARGET ahrs_hostcal)
-  message(STATUS "station: skipped (needs ahrs_hostcal)")
-  return()
-endif()
 
 file(GLOB station_migrations CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/migrations/*.sql)
 list(SORT station_migrations)
@@ -41,16 +37,14 @@ install(PROGRAMS station_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/ahrsbenc
 
 # The station's flow (profile, per-board steps, console, batch folder) and ahrs-station, a
 # client of ahrsd's control socket (ahrsctl's client library).
-if(TARGET ahrsctl_client)
-  find_package(CLI11 REQUIRED)
-  find_package(OpenSSL REQUIRED)  # the profile's sha256
-  find_package(Threads REQUIRED)
-  add_library(ahrs_station_flow STATIC profile.cpp verdict.cpp console.cpp batch_files.cpp
-                                       flow.cpp batch.cpp history.cpp)
-  target_include_directories(ahrs_station_flow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(ahrs_station_flow PUBLIC ahrs_station_store ahrsctl_client ahrs_hostcal
-                        nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto Threads::Threads)
-  add_executable(ahrs-station main.cpp)
-  target_link_libraries(ahrs-station PRIVATE ahrs_station_flow ahrs_station_report CLI11::CLI11)
-  install(TARGETS ahrs-station RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-endif()
+find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED)  # the profile's sha256
+find_package(Threads REQUIRED)
+add_library(ahrs_station_flow STATIC profile.cpp verdict.cpp console.cpp batch_files.cpp
+                                     flow.cpp batch.cpp history.cpp)
+target_include_directories(ahrs_station_flow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ahrs_station_flow PUBLIC ahrs_station_store ahrsctl_client ahrs_hostcal
+                      nlohmann_json::nlohmann_json PRIVATE ahrs_wmm OpenSSL::Crypto Threads::Threads)
+add_executable(ahrs-station main.cpp)
+target_link_libraries(ahrs-station PRIVATE ahrs_station_flow ahrs_station_report CLI11::CLI11)
+install(TARGETS ahrs-station RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "ahrs/wmm/wmm.hpp"
+
 namespace ahrs::station {
 namespace {
 
@@ -96,6 +98,28 @@ void read_limits(const Section& s, Profile& p) {
   }
 }
 
+// limits.wmm: the place of the station ("LAT,LON[,HEIGHT_M]"), the date the model is taken at
+// (default: the day the profile is read; the field changes by some 0.1 % a year) and how far the
+// fitted field strength may be from the model's, in percent.
+void read_wmm(const Section& s, Profile& p) {
+  if (!s.has("location")) {
+    if (s.has("date") || s.has("field_tolerance_percent"))
+      s.fail("location", "required with date or field_tolerance_percent");
+    return;
+  }
+  p.wmm_location = s.string("location");
+  p.wmm_field_tolerance_percent = s.number("field_tolerance_percent", 10, 0, 100);
+  try {
+    const wmm::Location where = wmm::parse_location(p.wmm_location);
+    const double year = wmm::parse_date(s.string("date", std::string("today")));
+    const wmm::Field f = wmm::Model::wmm2025().at(where, year);
+    p.wmm_field_ut = f.f_nt / 1000.0;
+    p.wmm_inclination_deg = f.inclination_deg;
+  } catch (const wmm::Error& e) {
+    s.fail(s.has("date") ? "location or date" : "location", e.what());
+  }
+}
+
 void read_swing(const Section& s, Profile& p) {
   if (s.has("headings")) {
     const json& h = s.at("headings");
@@ -142,7 +166,9 @@ Profile parse_profile(const std::string& text, const std::string& path) {
   const Section gates = top.child("gates", {"min_coverage", "all_genes"});
   p.min_coverage = gates.number("min_coverage", 0, 0, 1);
   p.require_all_genes = gates.boolean("all_genes", true);
-  read_limits(top.child("limits", {"residual_max_percent", "hard_iron_max_ut", "field_ut"}), p);
+  const Section limits = top.child("limits", {"residual_max_percent", "hard_iron_max_ut", "field_ut", "wmm"});
+  read_limits(limits, p);
+  read_wmm(limits.child("wmm", {"location", "date", "field_tolerance_percent"}), p);
   read_swing(top.child("swing", {"headings", "rms_max_deg", "max_deg", "settle_s"}), p);
   p.scan_required = top.child("scan", {"required"}).boolean("required", false);
   return p;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ahrs/core/model.hpp"
+
 namespace ahrs::station {
 namespace {
 
@@ -67,7 +69,7 @@ Problem limits_problem(const Profile& p, const ojson& res) {
   if (p.min_coverage > 0 && !(coverage >= p.min_coverage))
     return "the samples cover " + fixed(100 * coverage, 0) + " % of the field directions, under the "
            "profile's " + fixed(100 * p.min_coverage, 0) + " %: turn the board through more directions";
-  if (p.require_all_genes && res.value("gene_mask", 0x1ffu) != 0x1ffu)
+  if (p.require_all_genes && res.value("gene_mask", unsigned{core::kAllGenes}) != core::kAllGenes)
     return "only a reduced model was fitted (not all nine parameters): the board was not tilted enough";
   if (!res.contains("physical")) return "the result has no physical figures";
   const ojson& ph = res["physical"];
@@ -84,6 +86,14 @@ Problem limits_problem(const Profile& p, const ojson& res) {
   if (!(field >= p.field_min_ut && field <= p.field_max_ut))
     return "field strength " + fixed(field, 1) + " uT is outside " + fixed(p.field_min_ut, 1) +
            ".." + fixed(p.field_max_ut, 1) + " uT: a magnet or steel near the fixture?";
+  if (p.wmm_field_ut > 0) {
+    const double off = 100 * (field - p.wmm_field_ut) / p.wmm_field_ut;
+    if (!(std::fabs(off) <= p.wmm_field_tolerance_percent))
+      return "field strength " + fixed(field, 1) + " uT is " + fixed(off, 1) + " % off the World "
+             "Magnetic Model's " + fixed(p.wmm_field_ut, 1) + " uT at " + p.wmm_location +
+             " (tolerance " + fixed(p.wmm_field_tolerance_percent, 1) +
+             " %): a magnet or steel near the fixture, or the profile's place is wrong?";
+  }
   return std::nullopt;
 }
 

@@ -59,6 +59,24 @@ TEST(Verdict, LimitsInTheirOrderWithTheFigures) {
   EXPECT_TRUE(limits_problem(p, r));
 }
 
+// With a place in the profile, the fitted field strength is checked against the World Magnetic
+// Model's there too, after the profile's plain range.
+TEST(Verdict, FieldStrengthAgainstTheWorldMagneticModel) {
+  Profile p = profile();
+  p.wmm_location = "80,0";
+  p.wmm_field_ut = 55.0;
+  p.wmm_field_tolerance_percent = 5;
+  EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 57.5)));
+  EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 52.5)));
+  EXPECT_EQ(*limits_problem(p, cal_result(1.0, {0, 0, 0}, 50.0)),
+            "field strength 50.0 uT is -9.1 % off the World Magnetic Model's 55.0 uT at 80,0 "
+            "(tolerance 5.0 %): a magnet or steel near the fixture, or the profile's place is wrong?");
+  EXPECT_EQ(limits_problem(p, cal_result(1.0, {0, 0, 0}, 75))->rfind("field strength 75.0 uT is outside", 0),
+            0u);
+  p.wmm_field_ut = 0;  // no place: the plain range only
+  EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 50.0)));
+}
+
 TEST(Verdict, ReadbackMustBeStoredAndBitEqual) {
   const ojson params{{"genes", {0.1, -0.2, 0.3, 0.01, 0, 0, 0, 0, 0}}, {"centre", {1, 2, 3}},
                      {"scale", 50.5}, {"gene_mask", 511}, {"dataset_id", 7}, {"method", "ga"}, {"rms", 0.01}};
