@@ -8,7 +8,5 @@
 #   export      the calibration as ArduPilot and PX4 parameter files and a C header
 #   station     the production station: results stores (SQLite, PostgreSQL, spool), batch report
 foreach(dir wmm hostcal estimators fastga swing link export magcal ahrsd ahrsctl station)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()

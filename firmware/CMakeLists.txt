@@ -1,18 +1,17 @@
 # The board's code. Everything here is portable (no heap, exceptions or RTTI) unless it sits in
 # ports/ for the host emulator.
 add_subdirectory(core)
-add_subdirectory(sim)
-# ports/emu is host-only; ports/mps2 and ports/stm32f405 exist only in the cross build.
+# Host-only: sim (the paper's data generator, for magcal simulate and the tests: it uses libm
+# freely and no board runs it) and ports/emu; ports/mps2 and ports/stm32f405 exist only in the
+# cross build.
 set(parts physics app)
 if(CMAKE_CROSSCOMPILING)
   list(APPEND parts ports/mps2 ports/stm32f405)
 else()
-  list(APPEND parts ports/emu)
+  list(APPEND parts sim ports/emu)
 endif()
 foreach(dir ${parts})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
 
 # From a host build, build the same sources for the Cortex-M4F as a sub-build, so every host
@@ -34,9 +33,7 @@ if(CMAKE_CROSSCOMPILING)
   # Print the size of what the board links, so growth is seen in every build log.
   set(arm_libs ahrs_core)
   foreach(lib ahrs_protocol ahrs_app ahrs_physics)
-    if(TARGET ${lib})
-      list(APPEND arm_libs ${lib})
-    endif()
+    list(APPEND arm_libs ${lib})
   endforeach()
   set(arm_files)
   foreach(lib ${arm_libs})

@@ -12,10 +12,12 @@ function(ahrs_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-list(SORT children)
-foreach(dir ${children})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+# Board side: core, protocol, firmware (the App on an in-memory board), emulator, QEMU images;
+# host side: hostcal, estimators, fastga, link, daemon, magcal, swing, wmm, export, station;
+# the product as a whole: install, readme, regress (one folder per fixed bug), fuzz.
+foreach(dir core protocol firmware emu qemu stm32f405
+            hostcal estimators fastga link daemon magcal swing wmm export
+            station station_store station_report
+            install readme regress fuzz)
+  add_subdirectory(${dir})
 endforeach()

@@ -1,8 +1,5 @@
 # ahrsctl: the command-line client of ahrsd. Talks JSON over the control socket (POSIX, no
 # Asio); lists serial ports itself with libserialport (ahrs_link's ports.cpp).
-if(NOT TARGET ahrs_link)
-  return()
-endif()
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 # The control socket's client, shared with the production station (daemon/station).

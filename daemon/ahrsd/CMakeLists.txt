@@ -1,13 +1,5 @@
 # ahrsd: the host daemon (boards on serial ports, control socket, run records). Host code: the
 # STL and exceptions are fine here; everything runs on one Boost.Asio io_context.
-if(NOT TARGET ahrs_hostcal OR NOT TARGET ahrs_fastga OR NOT TARGET ahrs_estimators
-   OR NOT TARGET ahrs_swing)
-  message(STATUS "ahrsd: skipped (needs ahrs_hostcal, ahrs_fastga, ahrs_estimators and ahrs_swing)")
-  return()
-endif()
-if(NOT TARGET ahrs_link)
-  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../link ${CMAKE_CURRENT_BINARY_DIR}/../link)
-endif()
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(SQLite3 REQUIRED)

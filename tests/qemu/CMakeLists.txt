@@ -19,33 +19,34 @@ if(NOT AHRS_FIRMWARE_ELF STREQUAL "")
   # ahrsd + ahrsctl on the QEMU boards, with the daemon tests' harness, once per machine. Not
   # through ahrs_test: these cases get their own label and a timeout that fits them (each takes
   # well under a minute; a hang fails at 240 s instead of 600).
-  if(TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu)
-    find_package(nlohmann_json REQUIRED)
-    function(qemu_e2e_test name)
-      add_executable(${name} daemon_e2e_test.cpp qemu_harness.cpp
-                     ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp)
-      target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
-      target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json
-                            GTest::gtest GTest::gtest_main)
-      target_compile_definitions(${name} PRIVATE ${ARGN}
-        AHRS_RUN_QEMU="${AHRS_RUN_QEMU}" AHRS_FIRMWARE_ELF="${AHRS_FIRMWARE_ELF}"
-        AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-        AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
-      add_dependencies(${name} ahrs-emu ahrsd ahrsctl)
-      if(AHRS_FIRMWARE_TARGET)
-        add_dependencies(${name} ${AHRS_FIRMWARE_TARGET})
-      endif()
-      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 LABELS qemu)
-    endfunction()
-    qemu_e2e_test(qemu_daemon_e2e_test)
-    # The STM32F405 image on netduinoplus2: the same cases, shorter (300 samples, 200
-    # generations) to keep CI time; the sensor model carries "+hsi" because QEMU does not model
-    # the RCC, so the clock tree's fallback is what `info` must show.
-    if(NOT AHRS_STM32_FIRMWARE_ELF STREQUAL "")
-      qemu_e2e_test(stm32_qemu_e2e_test AHRS_E2E_MACHINE="netduinoplus2"
-        AHRS_E2E_ELF="${AHRS_STM32_FIRMWARE_ELF}" AHRS_E2E_SUITE=Stm32QemuE2E
-        AHRS_E2E_MODEL="emu-rouv+hsi" AHRS_E2E_SERIAL="F405" AHRS_E2E_SAMPLES=300
-        AHRS_E2E_GENERATIONS=200)
+  find_package(nlohmann_json REQUIRED)
+  function(qemu_e2e_test name)
+    add_executable(${name} daemon_e2e_test.cpp qemu_harness.cpp
+                   ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
+    target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json
+                          GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE ${ARGN}
+      AHRS_RUN_QEMU="${AHRS_RUN_QEMU}" AHRS_FIRMWARE_ELF="${AHRS_FIRMWARE_ELF}"
+      AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
+      AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
+    add_dependencies(${name} ahrs-emu ahrsd ahrsctl)
+    if(AHRS_FIRMWARE_TARGET)
+      add_dependencies(${name} ${AHRS_FIRMWARE_TARGET})
     endif()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 240 LABELS qemu)
+  endfunction()
+  qemu_e2e_test(qemu_daemon_e2e_test)
+  # The STM32F405 image on netduinoplus2: the same cases, shorter (300 samples, 200
+  # generations) to keep CI time; the sensor model carries "+hsi" because QEMU does not model
+  # the RCC, so the clock tree's fallback is what `info` must show.
+  if(NOT AHRS_STM32_FIRMWARE_ELF STREQUAL "")
+    qemu_e2e_test(stm32_qemu_e2e_test AHRS_E2E_MACHINE="netduinoplus2"
+      AHRS_E2E_ELF="${AHRS_STM32_FIRMWARE_ELF}" AHRS_E2E_SUITE=Stm32QemuE2E
+      AHRS_E2E_MODEL="emu-rouv+hsi" AHRS_E2E_SERIAL="F405" AHRS_E2E_SAMPLES=300
+      AHRS_E2E_GENERATIONS=200)
   endif()
+else()
+  message(STATUS "tests/qemu: no Cortex-M4F image in this build (AHRS_CROSS_FIRMWARE off, no "
+                 "AHRS_FIRMWARE_ELF): the QEMU end-to-end tests are not registered")
 endif()

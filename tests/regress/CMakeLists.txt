@@ -2,14 +2,11 @@
 # fuzzer would: NNN-short-name/ holds the inputs that showed the bug (bytes, files, requests)
 # and a test that failed before the fix. common/ has what the daemon ones share.
 file(GLOB regress_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
-     ${CMAKE_CURRENT_SOURCE_DIR}/[0-9]*)
+     CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/[0-9]*)
 list(SORT regress_dirs)
 
 # regress_daemon_test(name SOURCES...): a test with the real ahrsd, ahrsctl and ahrs-emu.
 function(regress_daemon_test name)
-  if(NOT (TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu))
-    return()
-  endif()
   find_package(nlohmann_json REQUIRED)
   ahrs_test(${name} SOURCES ${ARGN} ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp
             LIBS nlohmann_json::nlohmann_json)
@@ -22,7 +19,5 @@ function(regress_daemon_test name)
 endfunction()
 
 foreach(dir ${regress_dirs})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()

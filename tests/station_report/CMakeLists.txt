@@ -1,9 +1,6 @@
 # The station's batch report from a batch folder built of real daemon output (fixture/: one
 # emulated board's dataset.csv, calibration.json and swing.csv from ahrsd + ahrs-emu), rendered
 # in headless Chromium.
-if(NOT TARGET ahrs_station_report OR NOT TARGET ahrs_station_store OR NOT TARGET ahrs-station)
-  return()
-endif()
 find_package(nlohmann_json REQUIRED)
 ahrs_test(station_report_test SOURCES report_test.cpp
           LIBS ahrs_station_report ahrs_station_store nlohmann_json::nlohmann_json)

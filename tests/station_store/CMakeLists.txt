@@ -1,8 +1,5 @@
 # The station's results stores: SQLite (a temporary file) and PostgreSQL (a real server started
 # by the test in a temporary directory).
-if(NOT TARGET ahrs_station_store)
-  return()
-endif()
 find_package(SQLite3 REQUIRED)
 ahrs_test(station_sqlite_store_test SOURCES sqlite_store_test.cpp
           LIBS ahrs_station_store SQLite::SQLite3)

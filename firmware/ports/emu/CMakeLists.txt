@@ -16,9 +16,7 @@ if(AHRS_SANITIZE)
   target_compile_options(ahrs_emu_hal PUBLIC -fno-sanitize=vptr)
 endif()
 
-# The executable needs the App class of firmware/app.
-if(TARGET ahrs_app AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/app/src/app.cpp)
-  add_executable(ahrs-emu main.cpp)
-  target_link_libraries(ahrs-emu PRIVATE ahrs_emu_hal ahrs_app)
-  install(TARGETS ahrs-emu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-endif()
+# The board's App (firmware/app) on the emulator's HAL.
+add_executable(ahrs-emu main.cpp)
+target_link_libraries(ahrs-emu PRIVATE ahrs_emu_hal ahrs_app)
+install(TARGETS ahrs-emu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,11 +6,6 @@
 if(NOT CMAKE_CROSSCOMPILING)
   return()
 endif()
-# The App class is being finished in firmware/app; the image needs it.
-if(NOT TARGET ahrs_app OR NOT EXISTS ${PROJECT_SOURCE_DIR}/firmware/app/src/app.cpp)
-  message(STATUS "firmware/ports/mps2: no App yet, firmware.elf not built")
-  return()
-endif()
 
 set(ld_script ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
 set(common ${CMAKE_CURRENT_SOURCE_DIR}/../common)

@@ -8,10 +8,6 @@
 if(NOT CMAKE_CROSSCOMPILING)
   return()
 endif()
-if(NOT TARGET ahrs_app OR NOT EXISTS ${PROJECT_SOURCE_DIR}/firmware/app/src/app.cpp)
-  message(STATUS "firmware/ports/stm32f405: no App yet, no image built")
-  return()
-endif()
 
 set(common ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 set(ld_script ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
