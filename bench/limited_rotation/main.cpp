@@ -96,6 +96,7 @@ Outcome run_ga(const bench::Scenario& sc, uint64_t seed, float lambda, uint16_t 
   s.generations = generations;
   s.dip_weight = lambda;
   if constexpr (kHasGeneMask<S>) s.gene_mask = mask;
+  if (refine > 0) s.final_scoring = core::FinalScoring::elite;  // as the board (run_settings.cpp)
   core::GaResult r{};
   Outcome o;
   core::Status st = fastga::run_ga(*sc.data, sc.norm, s, r);

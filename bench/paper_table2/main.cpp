@@ -128,7 +128,10 @@ Run run_ga(ahrs::core::GaRun& run, const ahrs::core::Dataset& data,
            uint32_t refine = 0) {
   ahrs::core::GaSettings settings = ahrs::core::preset_paper();
   settings.seed = seed;
-  if (refine > 0) settings.generations = ahrs::core::kOnboardGenerations;
+  if (refine > 0) {
+    settings.generations = ahrs::core::kOnboardGenerations;
+    settings.final_scoring = ahrs::core::FinalScoring::elite;  // as the board (run_settings.cpp)
+  }
   const auto t0 = Clock::now();
   ahrs::core::GaResult result{};
   ahrs::core::Status st = run.start(data, norm, settings);

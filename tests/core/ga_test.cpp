@@ -293,3 +293,43 @@ TEST(Ga, SubsetAsLargeAsTheDatasetUsesEverySample) {
   s.subset = 201;
   EXPECT_EQ(run_ga(*d.data, s).status, Status::too_few_samples);
 }
+
+namespace {
+
+// Individual × sample visits of the whole-dataset scoring at the GA's end.
+uint64_t g_visits = 0;
+void counting(const Genes* p, uint32_t n, const Vec3f* f, const Vec3f* g, uint32_t k, Accum* a) {
+  g_visits += static_cast<uint64_t>(n) * k;
+  evaluate_population_scalar(p, n, f, g, k, a);
+}
+
+}  // namespace
+
+TEST(Ga, ElitesOnlyFinalScoringScoresTheEliteAloneOnTheWholeDataset) {
+  const auto pd = paper_data(2);
+  Normalisation n{};
+  ASSERT_EQ(normalise_sphere_fit(*pd.data, n), Status::ok);
+  uint64_t visits[2] = {0, 0};
+  GaResult r[2]{};
+  for (int mode = 0; mode < 2; ++mode) {
+    GaSettings s = paper(5, 60);
+    s.archive_interval = 0;  // the end's scoring alone
+    s.final_scoring = mode == 0 ? FinalScoring::population : FinalScoring::elite;
+    auto ga = std::make_unique<GaRun>();
+    ASSERT_EQ(ga->start(*pd.data, n, s), Status::ok);
+    while (!ga->step(1000)) {
+    }
+    g_visits = 0;
+    ga->set_evaluator(counting);
+    ASSERT_EQ(ga->finish(r[mode]), Status::ok);
+    visits[mode] = g_visits;
+  }
+  EXPECT_EQ(visits[0], 32u * pd.data->count);
+  EXPECT_EQ(visits[1], 2u * pd.data->count);
+  // The elite's best is no worse than the best of everyone on the last generation's subset,
+  // and on this run the two ends pick the same individual.
+  EXPECT_EQ(std::memcmp(r[0].genes.s, r[1].genes.s, sizeof r[0].genes.s), 0);
+  GaSettings bad = preset_paper();
+  bad.final_scoring = static_cast<FinalScoring>(2);
+  EXPECT_EQ(validate(bad), Status::invalid_settings);
+}

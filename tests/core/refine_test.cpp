@@ -127,6 +127,30 @@ TEST(Refine, ReachesTheHostNoiseWeightedLmOptimumWithTheAccelerometerTerm) {
   }
 }
 
+// The default on-device method: kOnboardGenerations of GA (its end scoring the elite alone), then
+// the refinement. From the GA's answer Gauss-Newton converges in two or three steps; a pass is
+// about 500-1000 instructions per sample on the board, so every trial more is a cost.
+TEST(Refine, TheOnDeviceMethodConvergesInAFewTrials) {
+  const auto pd = ahrs::test::paper_data(3);
+  core::Normalisation n{};
+  ASSERT_EQ(core::normalise_sphere_fit(*pd.data, n), core::Status::ok);
+  core::GaSettings gs = core::preset_paper();
+  gs.generations = core::kOnboardGenerations;
+  gs.final_scoring = core::FinalScoring::elite;
+  core::GaResult ga = run_ga(*pd.data, n, gs);
+  core::RefineResult r;
+  ASSERT_EQ(core::refine_ga_result(*pd.data, gs, core::kOnboardRefineIterations, core::Status::ok,
+                                   ga, r),
+            core::Status::ok);
+  const Host h = host_samples(*pd.data, n, 0.1f);
+  const est::Fit lm = est::fit_lm(h.samples, est::LmOptions{});
+  ASSERT_TRUE(lm.ok()) << lm.error;
+  std::printf("paper data, on-device method: %.2e from lm after %u trials (%u accepted)\n",
+              max_difference(r.genes, lm.genes), r.iterations, r.accepted);
+  EXPECT_LT(max_difference(r.genes, lm.genes), 2e-5);
+  EXPECT_LE(r.iterations, 4u);
+}
+
 TEST(Refine, SlicedRunIsBitIdenticalToOneSlice) {
   const ahrs::test::TiltedBoard board;
   const auto d = board.manoeuvre(30, 2);

@@ -36,6 +36,9 @@ ahrs::core::GaSettings ga_settings_of(const proto::CalStart& m) {
   s.seed = m.seed;
   s.dip_weight = m.use_accelerometer ? m.accel_weight : 0.0f;
   s.gene_mask = m.gene_mask == 0 ? ahrs::core::kAllGenes : m.gene_mask;
+  // The refinement takes the GA's best to the optimum: the GA's end scores only its elite.
+  if (m.method == proto::CalMethod::on_device_ga_lm)
+    s.final_scoring = ahrs::core::FinalScoring::elite;
   return s;
 }
 

@@ -67,7 +67,8 @@ Status validate(const GaSettings& s) {
       s.bounds.gain < 1.0f && s.bounds.misalignment > 0.0f && s.bounds.misalignment <= 1.0f &&
       s.archive_interval <= s.generations && s.dip_weight >= 0.0f && s.dip_weight <= 1000.0f &&
       s.accel_tolerance > 0.0f && s.accel_tolerance <= 1.0f && s.gene_mask != 0 &&
-      (s.gene_mask & ~kAllGenes) == 0;
+      (s.gene_mask & ~kAllGenes) == 0 &&
+      (s.final_scoring == FinalScoring::population || s.final_scoring == FinalScoring::elite);
   return ok ? Status::ok : Status::invalid_settings;
 }
 
@@ -440,9 +441,12 @@ Status GaRun::finish(GaResult& out) {
   running_ = false;
   const uint32_t p = settings_.population;
   score_pending();
-  full_fitness(pop_, p, fitness_);
+  // breed() put the elite first, best first: pop_[0..elite) are the last generation's best.
+  const uint32_t scored =
+      settings_.final_scoring == FinalScoring::elite && settings_.elite > 0 ? settings_.elite : p;
+  full_fitness(pop_, scored, fitness_);
   uint32_t best = 0;
-  for (uint32_t i = 1; i < p; ++i)
+  for (uint32_t i = 1; i < scored; ++i)
     if (fitness_[i] < fitness_[best]) best = i;
   out.genes = pop_[best];
   if (has_archive_ && archive_sse_ < fitness_[best]) out.genes = archive_;

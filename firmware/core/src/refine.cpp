@@ -19,6 +19,17 @@ constexpr float kSingularBand = 0.05f;
 // Trials that need no pass (a failed factorisation, a step into the singular band) still count
 // as trials, so the iteration bound holds; these are the damping increases allowed for them.
 constexpr uint32_t kMaxDampingRetries = 24;
+// The first damping μ. The damping is μ·H_aa, each gene's own diagonal entry (Marquardt's
+// scaling), so μ is a pure number: 1e-3 makes the first step 99.9% of the Gauss-Newton step.
+// (μ = 1e-3·max H_aa, the unscaled form's start, damped the first steps here by a factor of some
+// thousand samples' weight, and the descent needed 6-8 trials from the GA's answer.)
+constexpr float kInitialDamping = 1e-3f;
+// Converged when a nearly undamped step (μ < 1: at least about half the Gauss-Newton step)
+// predicts a decrease below this fraction of the objective. 1e-9 of F is a gene offset of a few
+// 1e-6 (½δᵀHδ with H of the order of the sample count), below what the float32 objective can
+// tell apart: every further trial would be refused or gain a rounding, each at one pass.
+constexpr float kPredictedTolerance = 1e-9f;
+constexpr float kNearlyUndamped = 1.0f;
 
 // Solves m·x = b (p×p, symmetric positive definite, row-major, overwritten) by Cholesky.
 bool cholesky_solve(float* m, uint32_t p, float* b) {
@@ -142,8 +153,8 @@ void RefineRun::end_pass() {
       const float d = h[fitted_[a] * kGeneCount + fitted_[a]];
       if (d > top) top = d;
     }
-    mu_ = 1e-3f * top;
-    if (!finite(f) || !(mu_ > 0.0f)) finished_ = true;
+    mu_ = kInitialDamping;
+    if (!finite(f) || !(top > 0.0f)) finished_ = true;
   } else {
     ++trials_;
     if (f < f_current_ && predicted_ > 0.0f) {
@@ -204,6 +215,7 @@ bool RefineRun::propose() {
                           1.0f - trial_.s[kK11] < kSingularBand ||
                           1.0f - trial_.s[kK22] < kSingularBand;
     if (ok && !singular) {
+      if (mu_ < kNearlyUndamped && predicted < kPredictedTolerance * f_current_) return false;
       predicted_ = predicted;
       return true;
     }

@@ -25,7 +25,10 @@
 //  - `gene_mask` selects the genes fitted (a reduced model for poor coverage); the others stay
 //    0 in every individual and mutation runs over the fitted genes only;
 //  - after the last generation every individual is evaluated on the whole dataset and the best
-//    is the result, checked against mirror and degenerate solutions.
+//    is the result, checked against mirror and degenerate solutions. When a refinement follows
+//    (refine.hpp), only the elite is (FinalScoring::elite): the refinement goes to the optimum
+//    from any good start, and scoring all 32 individuals on 4096 samples was a fifth of the
+//    on-device method's cost.
 // One addition to the paper's scheme, because a 64-sample subset makes the elite's fitness noisy
 // and so the elite wanders around the optimum: in the second half of the run, every
 // `archive_interval` generations the generation's best is also scored on the whole dataset, and
@@ -65,6 +68,11 @@ inline constexpr uint32_t kGapGuess = 256;
 
 enum class Selection : uint8_t { roulette = 0, tournament = 1 };
 
+// Which individuals of the last generation finish() scores on the whole dataset: all of them (the
+// paper's scheme), or only the elite carried over from the last evaluated generation (the best on
+// its subset first; the whole population when there is no elite). The archive competes in both.
+enum class FinalScoring : uint8_t { population = 0, elite = 1 };
+
 // Symmetric bounds |gene| <= bound, in normalised units. With |k_ii| <= gain < 1 every diagonal
 // element of I - K stays positive, which excludes the mirror solution by construction.
 // gain 0.9: real sensors need room after the sphere-fit normalisation (the QMC5883L recording in
@@ -95,6 +103,7 @@ struct GaSettings {
   // Bit i set: gene i (model.hpp order) is fitted; the others stay 0. Not 0.
   uint16_t gene_mask = kAllGenes;
   uint64_t seed = 1;
+  FinalScoring final_scoring = FinalScoring::population;
 };
 
 // Table 1 of the paper.
