@@ -18,7 +18,7 @@ namespace {
 struct SwingOptions {
   std::string reference;
   double settle_s = 2.0;
-  uint64_t average = 100;
+  uint64_t average = ahrs::swing::kDefaultAverage;
   std::string limits = "rms=1,max=3";
   std::optional<double> declination;
   LocationOptions place;  // --location: the declination from the World Magnetic Model

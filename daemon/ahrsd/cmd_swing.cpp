@@ -131,7 +131,7 @@ Params read_params(CommandContext& ctx) {
   p.timeout_s = ctx.get_number("timeout_s", 60.0, 1.0, 86400.0);
   p.max_rate = ctx.get_number("max_rate", 1.0, 0.001, 1000.0);
   p.max_spread = ctx.get_number("max_spread", 3.0, 0.001, 180.0);
-  p.average = ctx.get_uint("average", 100, 1, 100000);
+  p.average = ctx.get_uint("average", swing::kDefaultAverage, 1, 100000);
   if (ctx.has("declination")) p.declination = ctx.get_number("declination", 0, -180.0, 180.0);
   p.nmea = ctx.get_string("nmea", "");
   p.interactive = ctx.get_bool("interactive", false);

@@ -193,6 +193,10 @@ TEST(SwingE2E, UncalibratedRouvFailsAndPassesAfterOnDeviceCalibration) {
   ASSERT_EQ(after.code, 0) << after.err << after.out;
   const json a = after.doc();
   expect_rows_consistent(a);
+  // The default average leaves each row's mean well below the 0.2° RMS a swing is to show: one
+  // reading scatters by some 2.5° here, so the mean of 100 would scatter by 0.25°.
+  for (const auto& row : a["rows"])
+    EXPECT_LT(row["spread"].get<double>() / std::sqrt(row["samples"].get<double>()), 0.1) << row;
   EXPECT_TRUE(a["pass"].get<bool>());
   EXPECT_TRUE(a["calibrated"].get<bool>());
   EXPECT_LT(a["rms"].get<double>(), 1.0);

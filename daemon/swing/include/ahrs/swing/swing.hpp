@@ -49,6 +49,13 @@ struct Row {
   std::string label;
 };
 
+// Headings averaged per entry unless the request says otherwise: 1000, 10 s at 100 Hz. One
+// heading reading of the emulator's rouv board scatters by about 2.3° (its magnetometer noise
+// across a horizontal field of 17 µT), so the mean of 100 still scatters by 0.23°, more than
+// the 0.2° RMS a swing is to show; the mean of 1000 scatters by 0.07° (bench/README, compass
+// swing).
+inline constexpr unsigned kDefaultAverage = 1000;
+
 struct Limits {
   double rms = 1.0;  // degrees
   double max = 3.0;  // degrees, on |error|
