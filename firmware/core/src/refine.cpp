@@ -21,8 +21,9 @@ constexpr float kSingularBand = 0.05f;
 constexpr uint32_t kMaxDampingRetries = 24;
 // The first damping μ. The damping is μ·H_aa, each gene's own diagonal entry (Marquardt's
 // scaling), so μ is a pure number: 1e-3 makes the first step 99.9% of the Gauss-Newton step.
-// (μ = 1e-3·max H_aa, the unscaled form's start, damped the first steps here by a factor of some
-// thousand samples' weight, and the descent needed 6-8 trials from the GA's answer.)
+// (μ = 1e-3·max H_aa, the unscaled form's start, is of the order of 1 here, H_aa growing with
+// the sample count: it shortened the first steps to about half Gauss-Newton's, and the descent
+// needed 6-8 trials from the GA's answer where 2-3 now do.)
 constexpr float kInitialDamping = 1e-3f;
 // Converged when a nearly undamped step (μ < 1: at least about half the Gauss-Newton step)
 // predicts a decrease below this fraction of the objective. 1e-9 of F is a gene offset of a few

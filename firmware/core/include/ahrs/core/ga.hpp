@@ -27,8 +27,8 @@
 //  - after the last generation every individual is evaluated on the whole dataset and the best
 //    is the result, checked against mirror and degenerate solutions. When a refinement follows
 //    (refine.hpp), only the elite is (FinalScoring::elite): the refinement goes to the optimum
-//    from any good start, and scoring all 32 individuals on 4096 samples was a fifth of the
-//    on-device method's cost.
+//    from any good start, and scoring the other 30 of 32 individuals on 4096 samples would cost
+//    the board 30 × 4096 residuals for nothing.
 // One addition to the paper's scheme, because a 64-sample subset makes the elite's fitness noisy
 // and so the elite wanders around the optimum: in the second half of the run, every
 // `archive_interval` generations the generation's best is also scored on the whole dataset, and
