@@ -264,6 +264,7 @@ void BoardFlow::swing() {
           {"limits", {{"rms", p.swing_rms_max_deg}, {"max", p.swing_max_deg}}},
           {"settle_s", p.swing_settle_s}};
   if (nmea) q["nmea"] = compass->second;
+  if (p.swing_average > 0) q["average"] = p.swing_average;
   swing_ = call("swing", q, [&](const ojson& e) {
     const std::string ev = e.value("event", "");
     const int i = e.value("index", 0), n = std::max(1, e.value("count", 1));

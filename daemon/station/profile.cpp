@@ -135,6 +135,8 @@ void read_swing(const Section& s, Profile& p) {
   p.swing_rms_max_deg = s.number("rms_max_deg", 1, 0, 180);
   p.swing_max_deg = s.number("max_deg", 3, 0, 180);
   p.swing_settle_s = s.number("settle_s", 2, 0, 60);
+  if (s.has("average") && !s.at("average").is_number_integer()) s.fail("average", "must be a whole number");
+  p.swing_average = static_cast<uint32_t>(s.number("average", 0, 1, 100000));
 }
 
 }  // namespace
@@ -169,7 +171,7 @@ Profile parse_profile(const std::string& text, const std::string& path) {
   const Section limits = top.child("limits", {"residual_max_percent", "hard_iron_max_ut", "field_ut", "wmm"});
   read_limits(limits, p);
   read_wmm(limits.child("wmm", {"location", "date", "field_tolerance_percent"}), p);
-  read_swing(top.child("swing", {"headings", "rms_max_deg", "max_deg", "settle_s"}), p);
+  read_swing(top.child("swing", {"headings", "rms_max_deg", "max_deg", "settle_s", "average"}), p);
   p.scan_required = top.child("scan", {"required"}).boolean("required", false);
   return p;
 }

@@ -52,6 +52,7 @@ struct Profile {
   std::vector<double> swing_headings;
   double swing_rms_max_deg = 1, swing_max_deg = 3;
   double swing_settle_s = 2;
+  uint32_t swing_average = 0;           // headings averaged per entry (0: the daemon's default)
   bool scan_required = false;           // the operator must scan the unit's label
 };
 

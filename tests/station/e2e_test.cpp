@@ -128,6 +128,14 @@ TEST(StationE2E, ABatchPassesItsGoodBoardsAndFailsTheWrongResultAtVerify) {
     EXPECT_EQ(fs::exists(b + "swing.csv"), s != "ST-BAD") << s;
   }
   EXPECT_NE(read_file(batch_dir + "/boards/ST-A1/swing.csv").find("index,label,target_deg"), std::string::npos);
+  // The profile's swing.average reached the daemon: its swing record says what was averaged.
+  int swings = 0;
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(d.data_dir()) / "boards" / "ST-A1"))
+    if (e.path().filename().string().rfind("swing-", 0) == 0) {
+      EXPECT_EQ(json::parse(read_file(e.path().string()))["average"], 100) << e.path();
+      ++swings;
+    }
+  EXPECT_EQ(swings, 1);
 
   // The DIFFERENT result never reached the board's memory; the good ones survived their reset.
   EXPECT_NE(d.ctl({"--json", "--board", "ST-BAD", "calibration"}).doc()["state"], "stored");

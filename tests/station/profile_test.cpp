@@ -40,6 +40,7 @@ TEST(Profile, TheExampleReadsWithItsFiguresAndItsExactTextAndHash) {
   EXPECT_DOUBLE_EQ(p.residual_max_percent, 3.0);
   EXPECT_DOUBLE_EQ(p.field_min_ut, 30);
   EXPECT_DOUBLE_EQ(p.field_max_ut, 70);
+  EXPECT_EQ(p.swing_average, 100u);
   std::ifstream in(kExample, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(p.text, text);
@@ -69,6 +70,9 @@ TEST(Profile, EveryBadFieldIsNamedWithTheFile) {
             "p.json: swing.headings: every heading must be a number in [0, 360)");
   EXPECT_EQ(refusal([](auto& j) { j["limits"]["field_ut"] = {70, 30}; }),
             "p.json: limits.field_ut: must be [min, max] with 0 <= min < max");
+  EXPECT_EQ(refusal([](auto& j) { j["swing"]["average"] = 0; }),
+            "p.json: swing.average: must be between 1 and 100000 (is 0)");
+  EXPECT_EQ(refusal([](auto& j) { j["swing"]["average"] = 10.5; }), "p.json: swing.average: must be a whole number");
   EXPECT_EQ(refusal([](auto& j) { j["gates"] = 1; }), "p.json: gates: must be an object");
   EXPECT_EQ(refusal([](auto& j) { j["scan"]["required"] = "yes"; }), "p.json: scan.required: must be true or false");
 }
