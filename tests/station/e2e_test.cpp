@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -128,14 +129,17 @@ TEST(StationE2E, ABatchPassesItsGoodBoardsAndFailsTheWrongResultAtVerify) {
     EXPECT_EQ(fs::exists(b + "swing.csv"), s != "ST-BAD") << s;
   }
   EXPECT_NE(read_file(batch_dir + "/boards/ST-A1/swing.csv").find("index,label,target_deg"), std::string::npos);
-  // The profile's swing.average reached the daemon: its swing record says what was averaged.
-  int swings = 0;
-  for (const auto& e : fs::recursive_directory_iterator(fs::path(d.data_dir()) / "boards" / "ST-A1"))
-    if (e.path().filename().string().rfind("swing-", 0) == 0) {
-      EXPECT_EQ(json::parse(read_file(e.path().string()))["average"], 100) << e.path();
-      ++swings;
-    }
-  EXPECT_EQ(swings, 1);
+  // The profile's swing.average reached the daemon: its swing record (swing.json in the swing's
+  // run, and a copy beside the calibration's when it is known) says what was averaged.
+  std::set<std::string> swings;
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(d.data_dir()) / "boards" / "ST-A1")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("swing", 0) != 0 || e.path().extension() != ".json") continue;
+    const json swing = json::parse(read_file(e.path().string()));
+    EXPECT_EQ(swing["average"], 100) << e.path();
+    swings.insert(swing.value("run_id", ""));
+  }
+  EXPECT_EQ(swings.size(), 1u);
 
   // The DIFFERENT result never reached the board's memory; the good ones survived their reset.
   EXPECT_NE(d.ctl({"--json", "--board", "ST-BAD", "calibration"}).doc()["state"], "stored");
