@@ -200,8 +200,10 @@ TEST_F(BoardLinkTest, BusyIsSentAgainAsANewRequestAfterBusyWait) {
   EXPECT_EQ(link_->stats().nacks, 2u);
 }
 
-// A board busy for longer than busy_limit: the caller gets the busy nack, and no resend was
-// sent later than busy_limit after the first.
+// A board busy for longer than busy_limit: the caller gets the busy nack after at most one
+// resend per busy_wait within busy_limit, and nothing is sent after it. (Counted, not timed: the
+// board's receive times carry the scheduling delays of a loaded machine, 470 ms against the
+// 400 ms limit once under the sanitizers, while the link decides on its own clock.)
 TEST_F(BoardLinkTest, BusyForLongerThanBusyLimitIsReported) {
   link::LinkOptions o = patient();
   o.busy_wait = milliseconds(50);
@@ -219,7 +221,9 @@ TEST_F(BoardLinkTest, BusyForLongerThanBusyLimitIsReported) {
   const std::vector<Seen> pings = board.requests_of(kPing);
   ASSERT_GE(pings.size(), 2u);
   EXPECT_LE(pings.size(), 8u);  // at most one per busy_wait within busy_limit
-  EXPECT_LT(pings.back().at - pings.front().at, o.busy_limit);
+  for (size_t i = 1; i < pings.size(); ++i) EXPECT_GE(pings[i].at - pings[i - 1].at, o.busy_wait);
+  until([] { return false; }, seconds(1));  // a resend still pending would arrive meanwhile
+  EXPECT_EQ(board.requests_of(kPing).size(), pings.size());
 }
 
 // sequence_reused: sent again with the next seq, same session, no new hello; only once.
