@@ -101,17 +101,26 @@ asio::awaitable<proto::CalProgress> cal_status(Board& b) {
   co_return p;
 }
 
-// Sends cal_start and returns the new run's dataset_id. When the board drops out before the
-// ack arrives, the start may or may not have happened: the daemon asks the board when it is
-// back, and adopts the run it finds running instead of starting a second one.
-asio::awaitable<uint32_t> start_run(Board& b, const proto::CalStart& start) {
+// The run a cal_start began: its dataset_id, and the boot of the board that runs it.
+struct StartedRun {
+  uint32_t dataset_id = 0;
+  uint32_t boot_id = 0;
+};
+
+// Sends cal_start and returns the new run. When the board drops out before the ack arrives,
+// the start may or may not have happened: the daemon asks the board when it is back, and adopts
+// the run it finds running instead of starting a second one. A board that restarted meanwhile
+// has no run: the next cal_start starts it there, so the run's boot is the one that answered
+// (the one before the start would call the run lost at its first status check, while the board
+// goes on and applies it).
+asio::awaitable<StartedRun> start_run(Board& b, const proto::CalStart& start) {
   const uint32_t before = (co_await cal_status(b)).dataset_id;
   for (int attempt = 0; attempt < 3; ++attempt) {
     const link::Response r = co_await b.call(start);
     if (r.ok()) {
       proto::Ack ack;
       (void)r.decode(ack);
-      co_return ack.value;
+      co_return StartedRun{ack.value, b.info().boot_id};
     }
     if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::busy)
       throw CommandError("board_busy", "board " + b.id() + ": a calibration is already running on it");
@@ -120,7 +129,7 @@ asio::awaitable<uint32_t> start_run(Board& b, const proto::CalStart& start) {
     if (!co_await b.wait_online(kPatience)) require_reply(b, "cannot start the calibration", r);
     const proto::CalProgress p = co_await cal_status(b);
     if (p.dataset_id != before && !ended(p.phase) && p.phase != proto::CalPhase::idle)
-      co_return p.dataset_id;
+      co_return StartedRun{p.dataset_id, b.info().boot_id};
   }
   throw CommandError("board_offline", "board " + b.id() + ": cal_start got no answer");
 }
@@ -242,8 +251,9 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
   Records& records = ctx.daemon.records();
   const RunRecord& rec = log.rec();
   auto watcher = b.watch_calibration();
-  const uint32_t boot = b.info().boot_id;
-  const uint32_t id = co_await start_run(b, start);
+  const StartedRun started = co_await start_run(b, start);
+  const uint32_t id = started.dataset_id;
+  const uint32_t boot = started.boot_id;
   RunUpdate u;
   u.dataset_id = id;
   u.boot_id = boot;

@@ -289,7 +289,7 @@ namespace {
 // The columns of a listed run, in row_json's order (a literal, joined to each query's tail).
 #define AHRSD_RUN_COLUMNS                                                                    \
   "SELECT number, run_id, serial, kind, dir, started_utc, finished_utc, status, method, "     \
-  "dataset_id, seed, verified, stored_utc, linked_run, reason FROM runs "
+  "dataset_id, seed, verified, stored_utc, linked_run, reason, boot_id FROM runs "
 
 ojson row_json(Statement& s, const std::string& data_dir) {
   auto opt_text = [&](int c) { return s.null(c) ? ojson(nullptr) : ojson(s.text(c)); };
@@ -308,7 +308,8 @@ ojson row_json(Statement& s, const std::string& data_dir) {
                {"verified", opt_text(11)},
                {"stored_utc", opt_text(12)},
                {"linked_run", opt_text(13)},
-               {"reason", opt_text(14)}};
+               {"reason", opt_text(14)},
+               {"boot_id", opt_int(15)}};
 }
 
 }  // namespace

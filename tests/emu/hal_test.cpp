@@ -53,7 +53,7 @@ std::string error_of(const std::string& spec) {
 TEST(EmuFaults, ParsesEveryItem) {
   const emu::FaultSpec f = emu::parse_fault_spec(
       "flip=0.001,drop=0.002,garbage=0.003,delay=0.004:50ms,hangup=30s,power-loss-store=2,"
-      "wrong-result,dir=rx");
+      "power-loss-cal-start=3,wrong-result,dir=rx");
   EXPECT_DOUBLE_EQ(f.flip, 0.001);
   EXPECT_DOUBLE_EQ(f.drop, 0.002);
   EXPECT_DOUBLE_EQ(f.garbage, 0.003);
@@ -62,6 +62,7 @@ TEST(EmuFaults, ParsesEveryItem) {
   EXPECT_DOUBLE_EQ(f.hangup_after_s, 30.0);
   EXPECT_DOUBLE_EQ(f.hangup_down_s, 1.0);
   EXPECT_EQ(f.power_loss_store, 2u);
+  EXPECT_EQ(f.power_loss_cal_start, 3u);
   EXPECT_TRUE(f.wrong_result);
   EXPECT_TRUE(f.rx);
   EXPECT_FALSE(f.tx);
@@ -78,12 +79,14 @@ TEST(EmuFaults, BadItemsAreNamed) {
   EXPECT_EQ(error_of("flip=2"), "fault item 'flip=2': rate must be a probability in [0, 1]");
   EXPECT_EQ(error_of("flip=0.1,drip=0.1"),
             "fault item 'drip=0.1': unknown fault (flip, drop, garbage, delay, hangup, dir, "
-            "power-loss-store, wrong-result)");
+            "power-loss-store, power-loss-cal-start, wrong-result)");
   EXPECT_EQ(error_of("delay=0.1"), "fault item 'delay=0.1': expected delay=RATE:DURATION");
   EXPECT_EQ(error_of("hangup=30"),
             "fault item 'hangup=30': duration '30' needs a unit: us, ms or s");
   EXPECT_EQ(error_of("power-loss-store=0"),
             "fault item 'power-loss-store=0': expected a store number >= 1");
+  EXPECT_EQ(error_of("power-loss-cal-start=1.5"),
+            "fault item 'power-loss-cal-start=1.5': expected a run number >= 1");
   EXPECT_EQ(error_of("flip=abc"), "fault item 'flip=abc': not a number: abc");
   EXPECT_EQ(error_of("flip=0.1,,drop=0.1"), "fault item '': empty item");
   EXPECT_EQ(error_of("wrong-result=1"), "fault item 'wrong-result=1': takes no value");

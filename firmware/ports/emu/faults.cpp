@@ -96,9 +96,13 @@ FaultSpec parse_fault_spec(const std::string& spec) {
       const double n = number(item, value);
       if (n < 1.0 || n > 1e6 || n != std::floor(n)) bad(item, "expected a store number >= 1");
       f.power_loss_store = static_cast<uint32_t>(n);
+    } else if (key == "power-loss-cal-start") {
+      const double n = number(item, value);
+      if (n < 1.0 || n > 1e6 || n != std::floor(n)) bad(item, "expected a run number >= 1");
+      f.power_loss_cal_start = static_cast<uint32_t>(n);
     } else {
       bad(item, "unknown fault (flip, drop, garbage, delay, hangup, dir, power-loss-store, "
-                "wrong-result)");
+                "power-loss-cal-start, wrong-result)");
     }
   }
   return f;

@@ -8,6 +8,8 @@
 //                                  closed and, after the second (default 1s), reopened
 //   dir=both|rx|tx                 which direction the per-byte faults hit (rx = host to board)
 //   power-loss-store=N             power fails during the N-th calibration store (N >= 1)
+//   power-loss-cal-start=N         power fails as the N-th calibration run starts, before the
+//                                  board's ack leaves (N >= 1)
 //   wrong-result                   one gene of every on-device result is changed after the run
 //
 // DURATION is a number with a unit: us, ms or s ("50ms", "1.5s"). Link times are wall time: the
@@ -33,6 +35,7 @@ struct FaultSpec {
   double hangup_after_s = -1.0;  // < 0: no hang-up
   double hangup_down_s = 1.0;
   uint32_t power_loss_store = 0;  // 0: none
+  uint32_t power_loss_cal_start = 0;  // 0: none
   bool wrong_result = false;
 
   bool any_byte_fault() const { return flip > 0 || drop > 0 || garbage > 0 || delay > 0; }

@@ -114,10 +114,22 @@ int run(emu::EmuOptions& o) {
   sigdelset(&during_wait, SIGINT);
   sigdelset(&during_wait, SIGTERM);
 
+  uint32_t runs_started = 0;
+  uint32_t last_run = firmware->job().dataset_id();
   while (!g_stop) {
     clock.tick();
     uart.service(clock.wall_s());
     const bool busy = firmware->poll();
+    if (o.faults.power_loss_cal_start != 0 && firmware->job().active() &&
+        firmware->job().dataset_id() != last_run) {
+      // Checked before the UART is serviced again: the ack of this cal_start is still queued.
+      last_run = firmware->job().dataset_id();
+      if (++runs_started == o.faults.power_loss_cal_start) {
+        std::fprintf(stderr, "ahrs-emu: power lost at the start of run %u\n", runs_started);
+        remove_links();
+        std::_Exit(kPowerLossExit);
+      }
+    }
     uart.service(clock.wall_s());
     if (compass) {
       // The mount's heading at the last sample (the compass does not move the physics' clock).

@@ -52,7 +52,7 @@ int parse_options(int argc, char** argv, EmuOptions& o) {
                  "strength unless --field does");
   cli.add_option("--fault", o.fault,
                  "inject faults, e.g. flip=0.001,drop=0.001,garbage=0.001,delay=0.001:50ms,"
-                 "hangup=30s,power-loss-store=1,wrong-result");
+                 "hangup=30s,power-loss-store=1,power-loss-cal-start=1,wrong-result");
   cli.add_option("--rate", o.rate_hz, "sensor sample rate at boot in Hz")
       ->check(CLI::Range(1u, 1000u))
       ->capture_default_str();

@@ -1,0 +1,1 @@
+regress_daemon_test(regress_014_cal_start_lost_to_a_restart test.cpp)
