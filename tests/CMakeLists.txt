@@ -12,6 +12,20 @@ function(ahrs_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# daemon_e2e_test(name SOURCES... LIBS...): an ahrs_test on tests/daemon's harness, with the real
+# ahrs-emu, ahrsd and ahrsctl (their paths in AHRS_EMU_BIN, AHRSD_BIN and AHRSCTL_BIN) built first.
+find_package(nlohmann_json REQUIRED)
+function(daemon_e2e_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  ahrs_test(${name} SOURCES ${T_SOURCES} ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp
+            LIBS ${T_LIBS} nlohmann_json::nlohmann_json)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
+  target_compile_definitions(${name} PRIVATE
+    AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
+    AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
+  add_dependencies(${name} ahrs-emu ahrsd ahrsctl)
+endfunction()
+
 # Board side: core, protocol, firmware (the App on an in-memory board), emulator, QEMU images;
 # host side: hostcal, estimators, fastga, link, daemon, magcal, swing, wmm, export, station;
 # the product as a whole: install, readme, regress (one folder per fixed bug), fuzz.

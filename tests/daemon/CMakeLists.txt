@@ -1,30 +1,12 @@
 # ahrsd and ahrsctl end to end: the real binaries (their paths by generator expressions) on
 # ahrs-emu boards over temporary ptys.
-find_package(nlohmann_json REQUIRED)
-ahrs_test(ahrsd_e2e_test SOURCES e2e_test.cpp harness.cpp
-          LIBS ahrs_hostcal nlohmann_json::nlohmann_json)
-target_compile_definitions(ahrsd_e2e_test PRIVATE
-  AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-  AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
-add_dependencies(ahrsd_e2e_test ahrs-emu ahrsd ahrsctl)
+daemon_e2e_test(ahrsd_e2e_test SOURCES e2e_test.cpp LIBS ahrs_hostcal)
 # ahrsctl swing on the emulator's turntable and NMEA compass.
-ahrs_test(swing_e2e_test SOURCES swing_e2e_test.cpp harness.cpp LIBS nlohmann_json::nlohmann_json)
-target_compile_definitions(swing_e2e_test PRIVATE
-  AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-  AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
-add_dependencies(swing_e2e_test ahrs-emu ahrsd ahrsctl)
-# Quality gates, accelerometer term and reduced model through ahrsd and ahrsctl.
-ahrs_test(gates_e2e_test SOURCES gates_e2e_test.cpp harness.cpp LIBS nlohmann_json::nlohmann_json)
-target_compile_definitions(gates_e2e_test PRIVATE
-  AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-  AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
-add_dependencies(gates_e2e_test ahrs-emu ahrsd ahrsctl)
+daemon_e2e_test(swing_e2e_test SOURCES swing_e2e_test.cpp)
+# Quality gates, accelerometer term, reduced model and --location through ahrsd and ahrsctl.
+daemon_e2e_test(gates_e2e_test SOURCES gates_e2e_test.cpp LIBS ahrs_wmm)
 # Only verified runs are stored, cancels, final statuses, exit codes and JSON errors.
-ahrs_test(trust_e2e_test SOURCES trust_e2e_test.cpp harness.cpp LIBS nlohmann_json::nlohmann_json)
-target_compile_definitions(trust_e2e_test PRIVATE
-  AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-  AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
-add_dependencies(trust_e2e_test ahrs-emu ahrsd ahrsctl)
+daemon_e2e_test(trust_e2e_test SOURCES trust_e2e_test.cpp)
 
 # The daemon's parts without processes (replay, records, JSON).
 ahrs_test(ahrsd_unit_test SOURCES units_test.cpp LIBS ahrsd_core ahrs_sim)

@@ -9,15 +9,9 @@ add_dependencies(magcal_test magcal)
 
 # What the product writes (ahrsd's dataset.csv, ahrsctl stream --out, magcal simulate), read back
 # by magcal fit, through the real binaries on an ahrs-emu board (tests/daemon's harness).
-find_package(nlohmann_json REQUIRED)
-ahrs_test(magcal_roundtrip_test
-  SOURCES writers_roundtrip_test.cpp ${CMAKE_SOURCE_DIR}/tests/daemon/harness.cpp
-  LIBS nlohmann_json::nlohmann_json)
-target_include_directories(magcal_roundtrip_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/daemon)
-target_compile_definitions(magcal_roundtrip_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>"
-  AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-  AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
-add_dependencies(magcal_roundtrip_test magcal ahrs-emu ahrsd ahrsctl)
+daemon_e2e_test(magcal_roundtrip_test SOURCES writers_roundtrip_test.cpp)
+target_compile_definitions(magcal_roundtrip_test PRIVATE MAGCAL_BIN="$<TARGET_FILE:magcal>")
+add_dependencies(magcal_roundtrip_test magcal)
 
 # magcal fit --location: the World Magnetic Model's declination and plausibility gate.
 find_package(nlohmann_json REQUIRED)

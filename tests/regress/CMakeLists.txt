@@ -7,15 +7,9 @@ list(SORT regress_dirs)
 
 # regress_daemon_test(name SOURCES...): a test with the real ahrsd, ahrsctl and ahrs-emu.
 function(regress_daemon_test name)
-  find_package(nlohmann_json REQUIRED)
-  ahrs_test(${name} SOURCES ${ARGN} ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp
-            LIBS nlohmann_json::nlohmann_json)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon
-                             ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/common)
-  target_compile_definitions(${name} PRIVATE
-    AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-    AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>" REGRESS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  add_dependencies(${name} ahrs-emu ahrsd ahrsctl)
+  daemon_e2e_test(${name} SOURCES ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/common)
+  target_compile_definitions(${name} PRIVATE REGRESS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endfunction()
 
 foreach(dir ${regress_dirs})

@@ -4,13 +4,9 @@ ahrs_test(station_flow_test SOURCES profile_test.cpp verdict_test.cpp store_sele
           batch_files_test.cpp
           LIBS ahrs_station_flow)
 target_include_directories(station_flow_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/station_store)
-ahrs_test(station_e2e_test SOURCES e2e_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp
-          LIBS ahrs_station_flow)
-target_include_directories(station_e2e_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
-target_compile_definitions(station_e2e_test PRIVATE
-  AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-  AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>" AHRS_STATION_BIN="$<TARGET_FILE:ahrs-station>")
-add_dependencies(station_e2e_test ahrs-emu ahrsd ahrsctl ahrs-station)
+daemon_e2e_test(station_e2e_test SOURCES e2e_test.cpp LIBS ahrs_station_flow)
+target_compile_definitions(station_e2e_test PRIVATE AHRS_STATION_BIN="$<TARGET_FILE:ahrs-station>")
+add_dependencies(station_e2e_test ahrs-station)
 
 # README's station command, scripts/station-demo, on this build: 8 boards, the faulty one FAILs
 # at verify, the others PASS (the script checks it and exits 0 then). Not in the sanitizer
