@@ -221,7 +221,9 @@ const char* device_method_name(const proto::CalStart& start) {
 }
 
 // The result file of an on-device run: the board's result, in the units of the sensor too.
-ojson device_result_file(const Board& b, const proto::CalResult& res, const proto::CalStart& start) {
+// data: the run's dataset as downloaded (nullptr when it could not be), for the dip.
+ojson device_result_file(const Board& b, const proto::CalResult& res, const proto::CalStart& start,
+                         const core::Dataset* data) {
   ojson board_result = to_json(res);
   board_result["quality_reasons_names"] = quality_reason_names(res.quality_reasons);
   if (res.quality_reasons != 0) board_result["quality_reasons_text"] = reasons_sentence(res.quality_reasons);
@@ -237,7 +239,7 @@ ojson device_result_file(const Board& b, const proto::CalResult& res, const prot
   f.mean_abs = res.mean_abs;
   f.count = res.dataset_count;
   ojson out = result_json(device_method_name(start), g, n, b.info().mag_scale, f, res.dataset_count, res.generations,
-                          res.seed, res.elapsed_us * 1e-3,
+                          res.seed, res.elapsed_us * 1e-3, result_dip_deg(g, n, data, res.gene_mask),
                           {{"board_result", board_result},
                            {"gene_mask", res.gene_mask},
                            {"coverage", res.coverage},
@@ -282,7 +284,7 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
   } catch (const CommandError& e) {
     fetch_error = e.what();
   }
-  const ojson result_file = device_result_file(b, res, start);
+  const ojson result_file = device_result_file(b, res, start, fetched ? fetched->data.get() : nullptr);
   records.write_json(rec, "result.json", result_file);
   const std::string why = ok ? std::string() : device_failure(b, res);
   log.finish(enum_name(res.status), why,
@@ -475,6 +477,7 @@ asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, cons
 
   ojson result_file = result_json(method, fit.genes, fit.norm, data->mag_scale, fit.fitness,
                                   data->count, fit.generations, fit.seed, fit.elapsed_ms,
+                                  result_dip_deg(fit.genes, fit.norm, data.get(), set.params.gene_mask),
                                   {{"uploaded", to_json(set.params)}, {"host_gate", "passed"},
                                    {"coverage", gate.figures.coverage.share},
                                    {"gene_mask", set.params.gene_mask},

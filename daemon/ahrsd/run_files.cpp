@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "ahrs/core/ga.hpp"
 #include "ahrs/hostcal/correction.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "errors.hpp"
@@ -150,8 +151,16 @@ ojson board_json(const Board& b) {
   return o;
 }
 
+std::optional<double> result_dip_deg(const core::Genes& genes, const core::Normalisation& norm,
+                                     const core::Dataset* data, uint16_t gene_mask) {
+  if (data == nullptr || gene_mask != core::kAllGenes) return std::nullopt;
+  hostcal::GeneVector g{};
+  for (int i = 0; i < 9; ++i) g[i] = genes.s[i];
+  return hostcal::accelerometer_dip_deg(g, *data, norm, core::GaSettings{}.accel_tolerance);
+}
+
 ojson physical_json(const core::Genes& genes, const core::Normalisation& norm, double unit,
-                    const core::FitnessSummary& f) {
+                    const core::FitnessSummary& f, std::optional<double> dip_deg) {
   hostcal::GeneVector g{};
   for (int i = 0; i < 9; ++i) g[i] = genes.s[i];
   const hostcal::Correction c = hostcal::genes_to_correction(g);  // normalised units
@@ -178,13 +187,14 @@ ojson physical_json(const core::Genes& genes, const core::Normalisation& norm, d
                {"field_ut", field},
                {"residual_rms_ut", static_cast<double>(f.rms) * field},
                {"residual_rms_percent", 100.0 * static_cast<double>(f.rms)},
+               {"dip_deg", dip_deg ? ojson(*dip_deg) : ojson(nullptr)},
                {"model", "B = soft_iron * (D - hard_iron_ut), |B| = field_ut; D the reading in uT, sensor axes"}};
 }
 
 ojson result_json(const std::string& method, const core::Genes& genes,
                   const core::Normalisation& norm, double unit, const core::FitnessSummary& f,
                   uint32_t samples, uint32_t generations, uint64_t seed, double elapsed_ms,
-                  ojson extra) {
+                  std::optional<double> dip_deg, ojson extra) {
   hostcal::FitReport r;
   r.method = method;
   for (int i = 0; i < 9; ++i) r.genes[i] = genes.s[i];
@@ -197,7 +207,7 @@ ojson result_json(const std::string& method, const core::Genes& genes,
   r.seed = seed;
   r.elapsed_ms = elapsed_ms;
   ojson all = extra;
-  all["physical"] = physical_json(genes, norm, unit, f);
+  all["physical"] = physical_json(genes, norm, unit, f, dip_deg);
   r.extra = nlohmann::json(all);
   return hostcal::fit_result_json(r);
 }

@@ -72,14 +72,21 @@ ojson board_json(const Board& board);
 // The calibration in physical terms: the hard iron in µT in sensor axes (where the field's
 // centre really is, the normalisation centre included), the soft-iron matrix W with
 // B = W·(D − hard iron), the fitted field strength |B| and the residual in µT and in %.
+// dip_deg: the accelerometer's dip with this correction (result_dip_deg), null without one.
 ojson physical_json(const core::Genes& genes, const core::Normalisation& norm, double unit,
-                    const core::FitnessSummary& f);
+                    const core::FitnessSummary& f, std::optional<double> dip_deg);
+
+// The dip the accelerometer sees through the fitted correction (hostcal::accelerometer_dip_deg),
+// when it means something: a full model (a reduced one leaves the vertical axis uncalibrated)
+// and a dataset with accelerometer readings near 1 g. nullopt otherwise, or without a dataset.
+std::optional<double> result_dip_deg(const core::Genes& genes, const core::Normalisation& norm,
+                                     const core::Dataset* data, uint16_t gene_mask);
 
 // result.json of a run that produced parameters: hostcal's result schema, "physical" (as
 // physical_json), the board's own result under "board_result" when there is one.
 ojson result_json(const std::string& method, const core::Genes& genes,
                   const core::Normalisation& norm, double unit, const core::FitnessSummary& f,
                   uint32_t samples, uint32_t generations, uint64_t seed, double elapsed_ms,
-                  ojson extra);
+                  std::optional<double> dip_deg, ojson extra);
 
 }  // namespace ahrs::ahrsd

@@ -4,14 +4,12 @@
 
 #include <cmath>
 
-#include "ahrs/core/fitness.hpp"
 #include "ahrs/estimators/yaw_vertical.hpp"
+#include "ahrs/hostcal/correction.hpp"
 #include "commands.hpp"
 
 namespace ahrs::magcal {
 namespace {
-
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
 // nT per input unit; 0 for "none" (the strength is then not checked).
 double nt_per_unit(const std::string& unit) {
@@ -23,18 +21,6 @@ double nt_per_unit(const std::string& unit) {
 }
 
 nlohmann::json not_checked(const std::string& why) { return {{"checked", false}, {"why", why}}; }
-
-// The mean dip the accelerometer sees with the fitted correction: asin of the mean of ĝ·X̂
-// (the core's dip cosine), over the samples whose |a| is within the tolerance of 1 g.
-std::optional<double> accelerometer_dip(const hostcal::FitReport& rep, const core::Dataset& data,
-                                        float tolerance) {
-  if (data.acc_scale <= 0.0f) return std::nullopt;
-  core::Genes g{};
-  for (int i = 0; i < core::kGeneCount; ++i) g.s[i] = static_cast<float>(rep.genes[i]);
-  const core::FitnessSummary f = core::dataset_fitness(g, data, rep.norm, 0.0f, tolerance);
-  if (f.dip_count == 0) return std::nullopt;
-  return std::asin(std::fmax(-1.0, std::fmin(1.0, double(f.dip_mean)))) * kDeg;
-}
 
 }  // namespace
 
@@ -107,7 +93,8 @@ nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
                             "(tolerance {:g}%)",
                             fitted, off, f.f_nt, o.wmm_field_tolerance_pct);
   }
-  const std::optional<double> dip = accelerometer_dip(rep, data, o.accel_tolerance);
+  const std::optional<double> dip =
+      hostcal::accelerometer_dip_deg(rep.genes, data, rep.norm, o.accel_tolerance);
   if (rep.extra.contains("vertical")) {
     dip_check = not_checked("the vertical axis was fitted to this inclination");
   } else if (!full) {

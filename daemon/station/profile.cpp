@@ -99,16 +99,18 @@ void read_limits(const Section& s, Profile& p) {
 }
 
 // limits.wmm: the place of the station ("LAT,LON[,HEIGHT_M]"), the date the model is taken at
-// (default: the day the profile is read; the field changes by some 0.1 % a year) and how far the
-// fitted field strength may be from the model's, in percent.
+// (default: the day the profile is read; the field changes by some 0.1 % a year), how far the
+// fitted field strength may be from the model's, in percent, and how far the accelerometer's dip
+// from the model's inclination, in degrees (0: not checked, for a product without one).
 void read_wmm(const Section& s, Profile& p) {
   if (!s.has("location")) {
-    if (s.has("date") || s.has("field_tolerance_percent"))
-      s.fail("location", "required with date or field_tolerance_percent");
+    for (const char* key : {"date", "field_tolerance_percent", "dip_tolerance_deg"})
+      if (s.has(key)) s.fail("location", std::string("required with ") + key);
     return;
   }
   p.wmm_location = s.string("location");
   p.wmm_field_tolerance_percent = s.number("field_tolerance_percent", 10, 0, 100);
+  p.wmm_dip_tolerance_deg = s.number("dip_tolerance_deg", 3, 0, 90);
   try {
     const wmm::Location where = wmm::parse_location(p.wmm_location);
     const double year = wmm::parse_date(s.string("date", std::string("today")));
@@ -170,7 +172,7 @@ Profile parse_profile(const std::string& text, const std::string& path) {
   p.require_all_genes = gates.boolean("all_genes", true);
   const Section limits = top.child("limits", {"residual_max_percent", "hard_iron_max_ut", "field_ut", "wmm"});
   read_limits(limits, p);
-  read_wmm(limits.child("wmm", {"location", "date", "field_tolerance_percent"}), p);
+  read_wmm(limits.child("wmm", {"location", "date", "field_tolerance_percent", "dip_tolerance_deg"}), p);
   read_swing(top.child("swing", {"headings", "rms_max_deg", "max_deg", "settle_s", "average"}), p);
   p.scan_required = top.child("scan", {"required"}).boolean("required", false);
   return p;

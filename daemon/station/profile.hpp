@@ -42,12 +42,13 @@ struct Profile {
   double residual_max_percent = 5;
   double hard_iron_max_ut = 1000;       // |hard iron| at most
   double field_min_ut = 1, field_max_ut = 1000;
-  // The field strength against the World Magnetic Model at the station's place (limits.wmm):
-  // wmm_field_ut 0 when the profile names no place.
+  // The field strength and the dip against the World Magnetic Model at the station's place
+  // (limits.wmm): wmm_field_ut 0 when the profile names no place.
   std::string wmm_location;             // "LAT,LON[,HEIGHT_M]" as written
   double wmm_field_ut = 0;              // WMM2025's total field there, on limits.wmm.date
-  double wmm_inclination_deg = 0;
+  double wmm_inclination_deg = 0;       // and its inclination
   double wmm_field_tolerance_percent = 10;
+  double wmm_dip_tolerance_deg = 3;     // 0: the dip is not checked
   // The compass swing on the fixture (empty headings: no swing).
   std::vector<double> swing_headings;
   double swing_rms_max_deg = 1, swing_max_deg = 3;

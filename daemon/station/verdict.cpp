@@ -18,6 +18,23 @@ double number_at(const ojson& obj, const char* key) {
   return obj.contains(key) && obj[key].is_number() ? obj[key].get<double>() : NAN;
 }
 
+// The accelerometer's dip through the calibration against the model's inclination: the check of
+// the vertical axis, which the field strength cannot give.
+Problem dip_problem(const Profile& p, const ojson& ph) {
+  const double dip = number_at(ph, "dip_deg");
+  if (std::isnan(dip))
+    return std::string("the result has no accelerometer dip to check against the World Magnetic "
+                       "Model's inclination (limits.wmm.dip_tolerance_deg 0 if the product has no "
+                       "accelerometer)");
+  const double off = dip - p.wmm_inclination_deg;
+  if (!(std::fabs(off) <= p.wmm_dip_tolerance_deg))
+    return "dip " + fixed(dip, 2) + " deg from the accelerometer is " + fixed(off, 2) +
+           " deg off the World Magnetic Model's inclination " + fixed(p.wmm_inclination_deg, 2) +
+           " deg at " + p.wmm_location + " (tolerance " + fixed(p.wmm_dip_tolerance_deg, 2) +
+           " deg): the board tilted on the fixture, or the vertical axis is wrong?";
+  return std::nullopt;
+}
+
 }  // namespace
 
 const char* step_name(Step s) {
@@ -93,6 +110,7 @@ Problem limits_problem(const Profile& p, const ojson& res) {
              "Magnetic Model's " + fixed(p.wmm_field_ut, 1) + " uT at " + p.wmm_location +
              " (tolerance " + fixed(p.wmm_field_tolerance_percent, 1) +
              " %): a magnet or steel near the fixture, or the profile's place is wrong?";
+    if (p.wmm_dip_tolerance_deg > 0) return dip_problem(p, ph);
   }
   return std::nullopt;
 }

@@ -1,11 +1,13 @@
 // The quality gates through ahrsd and ahrsctl on ahrs-emu: a calibration the coverage gate refuses fails
 // with the plain sentence and leaves nothing to store; an on-device run with the accelerometer
-// term and the reduced model chosen by coverage verifies bit-identical on the host.
+// term and the reduced model chosen by coverage verifies bit-identical on the host; a place's
+// field strength and inclination check the result.
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
+#include "ahrs/wmm/wmm.hpp"
 #include "harness.hpp"
 
 using namespace daemon_test;
@@ -76,4 +78,51 @@ TEST(GatesE2E, AccelerometerTermOnTheDeviceVerifiesBitIdentical) {
   EXPECT_TRUE(v["identical"].get<bool>());
   EXPECT_TRUE(v["accelerometer_term"]["used"].get<bool>());
   EXPECT_EQ(v["gene_mask"]["board"], 0x1ff);
+}
+
+// calibrate --location: the fitted field strength and the dip the accelerometer sees through the
+// calibration, against the World Magnetic Model at the place. The emulator simulates the field
+// at 52 N 0 E; told the board is on the equator at 120 E, where the field is weaker and the
+// inclination some 80 deg less, both are refused by name, and the dip alone with the field's
+// tolerance opened wide.
+TEST(GatesE2E, TheLocationChecksTheFieldAndTheDipAgainstTheWorldMagneticModel) {
+  TempDir dir("gates-wmm");
+  EmuOptions o;
+  o.serial = "EMU-GATE-3";
+  o.speed = 40;
+  o.extra = {"--location", "52,0", "--date", "2026.0"};
+  Emulator emu(dir, "board", o);
+  Daemon d(dir, {emu.link()});
+  const double inclination =
+      ahrs::wmm::Model::wmm2025().at(ahrs::wmm::parse_location("52,0"), 2026.0).inclination_deg;
+  const std::vector<std::string> cal{"--json", "calibrate", "--on-device", "--seed", "6",
+                                     "--samples", "1000", "--generations", "300", "--date",
+                                     "2026.0", "--location"};
+  auto at = [&](const std::string& place, const std::vector<std::string>& more = {}) {
+    std::vector<std::string> a = cal;
+    a.push_back(place);
+    a.insert(a.end(), more.begin(), more.end());
+    return d.ctl(a);
+  };
+  const CtlResult here = at("52,0");
+  ASSERT_EQ(here.code, 0) << here.out << here.err;
+  const json res = here.doc()["result"];
+  const double dip = res["physical"]["dip_deg"].get<double>();
+  EXPECT_NEAR(dip, inclination, 0.5) << res["physical"];
+  // The host's figure from the downloaded dataset agrees with the board's (which averages the
+  // angles, where the host takes the angle of the mean sine).
+  EXPECT_NEAR(dip, res["board_result"]["dip_deg"].get<double>(), 0.05) << res["board_result"];
+  EXPECT_NE(here.err.find("location: accelerometer dip"), std::string::npos) << here.err;
+  EXPECT_NE(here.err.find("): plausible"), std::string::npos) << here.err;
+
+  const CtlResult there = at("0,120");
+  EXPECT_EQ(there.code, 1) << there.out << there.err;
+  EXPECT_NE(there.err.find("not plausible at 0,120: the measured field"), std::string::npos)
+      << there.err;
+  EXPECT_NE(there.err.find("; the accelerometer's dip"), std::string::npos) << there.err;
+  EXPECT_NE(there.err.find("do not store"), std::string::npos) << there.err;
+  const CtlResult dip_only = at("0,120", {"--wmm-field-tolerance", "100"});
+  EXPECT_EQ(dip_only.code, 1) << dip_only.out << dip_only.err;
+  EXPECT_NE(dip_only.err.find("not plausible at 0,120: the accelerometer's dip"), std::string::npos)
+      << dip_only.err;
 }

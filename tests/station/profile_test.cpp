@@ -81,18 +81,24 @@ TEST(Profile, EveryBadFieldIsNamedWithTheFile) {
 // level: F 55178.5 nT, I 83.21 deg), the tolerance, and every bad entry named.
 TEST(Profile, TheWmmLimitTakesTheModelsFieldAtThePlace) {
   nlohmann::json j = example();
-  j["limits"]["wmm"] = {{"location", "80,0"}, {"date", "2025.0"}, {"field_tolerance_percent", 5}};
+  j["limits"]["wmm"] = {{"location", "80,0"}, {"date", "2025.0"}, {"field_tolerance_percent", 5},
+                        {"dip_tolerance_deg", 1.5}};
   const Profile p = parse_profile(j.dump(2), "p.json");
   EXPECT_EQ(p.wmm_location, "80,0");
   EXPECT_NEAR(p.wmm_field_ut, 55.1785, 0.00005);
   EXPECT_NEAR(p.wmm_inclination_deg, 83.21, 0.005);
   EXPECT_DOUBLE_EQ(p.wmm_field_tolerance_percent, 5);
+  EXPECT_DOUBLE_EQ(p.wmm_dip_tolerance_deg, 1.5);
   EXPECT_EQ(load_profile(kExample).wmm_field_ut, 0.0);  // no place: no such limit
   const auto wmm = [](nlohmann::json w) { return refusal([&](auto& j) { j["limits"]["wmm"] = w; }); };
   EXPECT_EQ(wmm({{"location", "80,0"}, {"date", "2031-01-01"}}).rfind("p.json: limits.wmm.location or date: ", 0), 0u);
   EXPECT_EQ(wmm({{"location", "95,0"}}).rfind("p.json: limits.wmm.location: ", 0), 0u);
   EXPECT_EQ(wmm({{"field_tolerance_percent", 5}}),
-            "p.json: limits.wmm.location: required with date or field_tolerance_percent");
+            "p.json: limits.wmm.location: required with field_tolerance_percent");
+  EXPECT_EQ(wmm({{"dip_tolerance_deg", 2}}),
+            "p.json: limits.wmm.location: required with dip_tolerance_deg");
+  EXPECT_EQ(wmm({{"location", "80,0"}, {"dip_tolerance_deg", -1}}),
+            "p.json: limits.wmm.dip_tolerance_deg: must be between 0 and 90 (is -1)");
   EXPECT_EQ(wmm({{"location", "80,0"}, {"field_tolerance_percent", 101}}),
             "p.json: limits.wmm.field_tolerance_percent: must be between 0 and 100 (is 101)");
   EXPECT_EQ(wmm({{"place", "80,0"}}), "p.json: limits.wmm.place: unknown field (a typo?)");

@@ -16,7 +16,8 @@ ojson cal_result(double resid, std::array<double, 3> hi, double field, double co
                         {"soft_iron", {{1.1, 0.0, 0.0}, {0.05, 1.2, 0.0}, {-0.03, 0.04, 0.9}}},
                         {"field_ut", field},
                         {"residual_rms_ut", resid * field / 100},
-                        {"residual_rms_percent", resid}}}};
+                        {"residual_rms_percent", resid},
+                        {"dip_deg", 60.0}}}};
 }
 
 TEST(Verdict, IdentifyChecksFirmwareSensorAndScan) {
@@ -65,6 +66,7 @@ TEST(Verdict, FieldStrengthAgainstTheWorldMagneticModel) {
   Profile p = profile();
   p.wmm_location = "80,0";
   p.wmm_field_ut = 55.0;
+  p.wmm_inclination_deg = 60.0;
   p.wmm_field_tolerance_percent = 5;
   EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 57.5)));
   EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 52.5)));
@@ -74,6 +76,28 @@ TEST(Verdict, FieldStrengthAgainstTheWorldMagneticModel) {
   EXPECT_EQ(limits_problem(p, cal_result(1.0, {0, 0, 0}, 75))->rfind("field strength 75.0 uT is outside", 0),
             0u);
   p.wmm_field_ut = 0;  // no place: the plain range only
+  EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 50.0)));
+}
+
+// And the accelerometer's dip against the model's inclination: the vertical axis, which the
+// field strength cannot check. A result without a dip is no pass, unless the profile says 0.
+TEST(Verdict, DipAgainstTheWorldMagneticModelsInclination) {
+  Profile p = profile();
+  p.wmm_location = "80,0";
+  p.wmm_field_ut = 50.0;
+  p.wmm_inclination_deg = 62.5;
+  p.wmm_dip_tolerance_deg = 3;
+  EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 50.0)));  // dip 60: 2.5 deg off
+  p.wmm_inclination_deg = 63.5;
+  EXPECT_EQ(*limits_problem(p, cal_result(1.0, {0, 0, 0}, 50.0)),
+            "dip 60.00 deg from the accelerometer is -3.50 deg off the World Magnetic Model's "
+            "inclination 63.50 deg at 80,0 (tolerance 3.00 deg): the board tilted on the "
+            "fixture, or the vertical axis is wrong?");
+  ojson r = cal_result(1.0, {0, 0, 0}, 50.0);
+  r["physical"]["dip_deg"] = nullptr;
+  EXPECT_EQ(limits_problem(p, r)->rfind("the result has no accelerometer dip", 0), 0u);
+  p.wmm_dip_tolerance_deg = 0;  // not checked
+  EXPECT_FALSE(limits_problem(p, r));
   EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 50.0)));
 }
 

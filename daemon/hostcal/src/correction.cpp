@@ -1,6 +1,10 @@
 #include "ahrs/hostcal/correction.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "ahrs/core/fitness.hpp"
 
 namespace ahrs::hostcal {
 namespace {
@@ -68,6 +72,17 @@ Mat3d inverse_i_plus(const Mat3d& k) {
   const Eigen::Matrix3d m = Eigen::Matrix3d::Identity() + to_eigen(k);
   // Lower-triangular: solve against the identity by forward substitution.
   return from_eigen(m.triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity()));
+}
+
+std::optional<double> accelerometer_dip_deg(const GeneVector& g, const core::Dataset& data,
+                                            const core::Normalisation& n, float accel_tolerance) {
+  if (data.acc_scale <= 0.0f) return std::nullopt;
+  core::Genes genes{};
+  for (int i = 0; i < core::kGeneCount; ++i) genes.s[i] = static_cast<float>(g[i]);
+  const core::FitnessSummary f = core::dataset_fitness(genes, data, n, 0.0f, accel_tolerance);
+  if (f.dip_count == 0) return std::nullopt;
+  const double sine = std::clamp(static_cast<double>(f.dip_mean), -1.0, 1.0);
+  return std::asin(sine) * 180.0 / 3.14159265358979323846;
 }
 
 }  // namespace ahrs::hostcal
