@@ -163,6 +163,7 @@ ojson calibrate_params(const Globals& g, const CalibrateOptions& o) {
   if (o.min_angle_deg) p["min_angle_deg"] = *o.min_angle_deg;
   if (o.coverage_target) p["coverage_target"] = *o.coverage_target;
   if (o.detach) p["detach"] = true;
+  add_place_params(o.place, p);
   return p;
 }
 
@@ -250,7 +251,7 @@ int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
   view.finish();
   if (g.json) print_json(r);
   else print_result(r);
-  check_calibration(r, o.place);
+  print_place_checks(r);
   return 0;
 }
 

@@ -1,6 +1,6 @@
 // --location LAT,LON[,HEIGHT] and --date on calibrate, heading and swing: the World Magnetic
-// Model (daemon/wmm) gives the declination for true heading without typing it, and a
-// calibration result's field strength and dip are checked against the model's.
+// Model (daemon/wmm) gives the declination for true heading without typing it, and the daemon
+// checks a calibration's field strength and dip against the model's.
 #pragma once
 #include <optional>
 #include <string>
@@ -30,11 +30,14 @@ void add_location_options(CLI::App* c, LocationOptions& o, bool gate);
 // CtlError(kExitUsage) for a bad location or a date outside the model's validity.
 std::optional<double> location_declination(const LocationOptions& o);
 
-// With --location: checks a calibration's result against the model: its field strength (the
-// normalisation scale in uT over det(I - K)^(1/3)) and its dip (physical.dip_deg, from the
-// accelerometer; not checked for a reduced model or without an accelerometer, and said so).
-// Prints one line each on stderr; CtlError(kExitFailed) naming every check outside its
-// tolerance. Nothing without --location.
-void check_calibration(const ojson& result, const LocationOptions& o);
+// calibrate --location: the daemon checks the result against the model (location, date,
+// wmm_field_tolerance, wmm_dip_tolerance in the request) and refuses an implausible one
+// (gate_refused; the run cannot be stored). Adds those parameters to p; nothing without
+// --location.
+void add_place_params(const LocationOptions& o, ojson& p);
+
+// The daemon's checks of a calibration at the place (the result's "location"), one line each on
+// stderr; nothing when the result has none.
+void print_place_checks(const ojson& result);
 
 }  // namespace ahrs::ahrsctl

@@ -109,6 +109,10 @@ std::string store_refusal(const AppliedRun& a) {
   if (!a.run)
     return "the board applies its on-device run " + std::to_string(p.dataset_id) +
            ", which this daemon has no record of: run ahrsctl verify first";
+  // A run that ended otherwise on the daemon's side (the link lost, ahrsd restarted) while the
+  // board finished it is storable once verified; one found implausible at its place is not.
+  if (a.row.value("status", "") == "implausible")
+    return run + " was found implausible: " + a.row.value("reason", std::string("?"));
   const ojson v = a.row.value("verified", ojson());
   if (v.is_null()) return run + " was not verified: run ahrsctl verify first";
   if (v != "identical") return "the verification of " + run + " found the host replay DIFFERENT from the board";

@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "daemon.hpp"
 #include "gates.hpp"
+#include "plausibility.hpp"
 #include "json_msg.hpp"
 #include "replay.hpp"
 #include "run_files.hpp"
@@ -249,7 +250,8 @@ ojson device_result_file(const Board& b, const proto::CalResult& res, const prot
 }
 
 asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& log,
-                                         const proto::CalStart& start, bool detach) {
+                                         const proto::CalStart& start, bool detach,
+                                         const std::optional<PlaceCheck>& place) {
   Records& records = ctx.daemon.records();
   const RunRecord& rec = log.rec();
   auto watcher = b.watch_calibration();
@@ -284,16 +286,27 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
   } catch (const CommandError& e) {
     fetch_error = e.what();
   }
-  const ojson result_file = device_result_file(b, res, start, fetched ? fetched->data.get() : nullptr);
+  ojson result_file = device_result_file(b, res, start, fetched ? fetched->data.get() : nullptr);
+  std::string implausible;
+  if (ok && place) {
+    const Plausibility p = check_plausibility(*place, result_file);
+    result_file["location"] = p.record;
+    if (!p.refusal.empty())
+      implausible = "the calibration is not plausible at " + place->location + ": " + p.refusal;
+  }
   records.write_json(rec, "result.json", result_file);
-  const std::string why = ok ? std::string() : device_failure(b, res);
-  log.finish(enum_name(res.status), why,
+  const std::string why = !ok ? device_failure(b, res) : implausible;
+  log.finish(!ok ? enum_name(res.status) : implausible.empty() ? "ok" : "implausible", why,
              {{"dataset_id", id}, {"seed", start.seed},
               {"dataset_file", fetched ? ojson("dataset.csv") : ojson(nullptr)},
               {"dataset_error", fetch_error.empty() ? ojson(nullptr) : ojson(fetch_error)}});
   if (!ok)
     throw CommandError(failure_code(res.status), "board " + b.id() + ": calibration failed: " + why +
                                                      " (run " + rec.run_id + ")");
+  if (!implausible.empty())
+    throw CommandError("gate_refused", "board " + b.id() + ": " + implausible + " (run " + rec.run_id +
+                                           "; the board applies it until it is reset, it cannot be "
+                                           "stored): check the place, the date and for iron nearby");
   ojson out{{"board", b.id()}, {"mode", "device"}, {"run_id", rec.run_id}, {"record", rec.dir},
             {"dataset_id", id}, {"status", "ok"}, {"result", result_file}};
   if (!fetch_error.empty()) out["dataset_error"] = fetch_error;
@@ -303,7 +316,9 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
 asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   ctx.allow({"mode", "preset", "seed", "generations", "samples", "divider", "population",
              "subset", "elite", "timeout_s", "field_ut", "accel_weight", "gene_mask",
-             "min_angle_deg", "coverage_target", "detach", "refine_iterations"});
+             "min_angle_deg", "coverage_target", "detach", "refine_iterations", "location", "date",
+             "wmm_field_tolerance", "wmm_dip_tolerance"});
+  const std::optional<PlaceCheck> place = place_check_of(ctx);
   // refined (default): the GA with fewer generations, then the board's refinement; paper: the
   // paper's GA alone (Table 1).
   const std::string preset = ctx.get_string("preset", "refined", {"refined", "paper"});
@@ -350,7 +365,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   spdlog::info("board {}: calibrate on the device, run {} (seed {}, {} samples, {} generations{})",
                b->id(), rec.run_id, start.seed, samples, start.generations, detach ? ", detached" : "");
   try {
-    co_return co_await follow_device_run(ctx, *b, log, start, detach);
+    co_return co_await follow_device_run(ctx, *b, log, start, detach, place);
   } catch (const CommandError& e) {
     // The board goes on with the run while the daemon stops: it did not end ("running").
     if (e.code() != "shutting_down") log.finish(e.code(), e.what());
@@ -367,6 +382,7 @@ struct HostRequest {
   double timeout_s = 5;
   bool detach = false;
   core::GaSettings ga{};
+  std::optional<PlaceCheck> place;  // with location: the World Magnetic Model's checks
 };
 
 // A cancel asked for (`cancel`), or the client gone from a run not started detached: the host
@@ -473,8 +489,6 @@ asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, cons
   stop_if_cancelled(ctx, b, q, "after the fit");
 
   const proto::CalSet set = host_upload_of(fit, static_cast<uint32_t>(rec.number));
-  const proto::CalStateReply back = co_await upload(b, set);
-
   ojson result_file = result_json(method, fit.genes, fit.norm, data->mag_scale, fit.fitness,
                                   data->count, fit.generations, fit.seed, fit.elapsed_ms,
                                   result_dip_deg(fit.genes, fit.norm, data.get(), set.params.gene_mask),
@@ -482,6 +496,22 @@ asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, cons
                                    {"coverage", gate.figures.coverage.share},
                                    {"gene_mask", set.params.gene_mask},
                                    {"method_details", fit.extra}});
+  if (q.place) {
+    // Checked before the upload: an implausible host fit never reaches the board.
+    const Plausibility p = check_plausibility(*q.place, result_file);
+    result_file["location"] = p.record;
+    if (!p.refusal.empty()) {
+      result_file["status"] = "implausible";
+      result_file["uploaded"] = nullptr;
+      records.write_json(rec, "result.json", result_file);
+      const std::string why = "the calibration is not plausible at " + q.place->location + ": " + p.refusal;
+      log.finish("implausible", why);
+      throw CommandError("gate_refused", "board " + b.id() + ": " + why + " (run " + rec.run_id +
+                                             "): nothing was uploaded; check the place, the date "
+                                             "and for iron nearby");
+    }
+  }
+  const proto::CalStateReply back = co_await upload(b, set);
   records.write_json(rec, "result.json", result_file);
   log.finish("ok", "");
   co_return ojson{{"board", b.id()}, {"mode", "host"}, {"method", method}, {"run_id", rec.run_id},
@@ -491,8 +521,10 @@ asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, cons
 
 asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
   ctx.allow({"mode", "method", "preset", "seed", "generations", "samples", "divider",
-             "population", "subset", "elite", "timeout_s", "accel_weight", "detach"});
+             "population", "subset", "elite", "timeout_s", "accel_weight", "detach", "location",
+             "date", "wmm_field_tolerance", "wmm_dip_tolerance"});
   HostRequest q;
+  q.place = place_check_of(ctx);
   q.method = ctx.get_string("method", "ga", {"ga", "lm", "rls"});
   (void)ctx.get_string("preset", "paper", {"paper"});
   q.samples = static_cast<uint32_t>(ctx.get_uint("samples", core::kDatasetCapacity, 9, core::kDatasetCapacity));

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "ahrs/core/ga.hpp"
 #include "ahrs/hostcal/correction.hpp"
@@ -176,6 +177,10 @@ ojson physical_json(const core::Genes& genes, const core::Normalisation& norm, d
     n[r] = v / a[r][r];
   }
   const double field = static_cast<double>(norm.scale) * unit;
+  // The field the sensor measures, the fitted ellipsoid's mean radius: field over det(A)^(1/3).
+  // A calibration cannot tell a gain error from the field's strength (the soft iron absorbs
+  // either), so this is the earth field through the sensor's gain and the vehicle's soft iron.
+  const double measured = field / std::cbrt(a[0][0] * a[1][1] * a[2][2]);
   ojson hard = ojson::array(), soft = ojson::array();
   for (int r = 0; r < 3; ++r) {
     hard.push_back(unit * (static_cast<double>(norm.centre[r]) + static_cast<double>(norm.scale) * n[r]));
@@ -185,6 +190,7 @@ ojson physical_json(const core::Genes& genes, const core::Normalisation& norm, d
                {"hard_iron_ut", hard},
                {"soft_iron", soft},
                {"field_ut", field},
+               {"measured_field_ut", std::isfinite(measured) ? ojson(measured) : ojson(nullptr)},
                {"residual_rms_ut", static_cast<double>(f.rms) * field},
                {"residual_rms_percent", 100.0 * static_cast<double>(f.rms)},
                {"dip_deg", dip_deg ? ojson(*dip_deg) : ojson(nullptr)},

@@ -104,9 +104,11 @@ Problem limits_problem(const Profile& p, const ojson& res) {
     return "field strength " + fixed(field, 1) + " uT is outside " + fixed(p.field_min_ut, 1) +
            ".." + fixed(p.field_max_ut, 1) + " uT: a magnet or steel near the fixture?";
   if (p.wmm_field_ut > 0) {
-    const double off = 100 * (field - p.wmm_field_ut) / p.wmm_field_ut;
+    // The field the sensor measures (the fitted ellipsoid's mean radius), as ahrsd's own check.
+    const double measured = number_at(ph, "measured_field_ut");
+    const double off = 100 * (measured - p.wmm_field_ut) / p.wmm_field_ut;
     if (!(std::fabs(off) <= p.wmm_field_tolerance_percent))
-      return "field strength " + fixed(field, 1) + " uT is " + fixed(off, 1) + " % off the World "
+      return "measured field " + fixed(measured, 1) + " uT is " + fixed(off, 1) + " % off the World "
              "Magnetic Model's " + fixed(p.wmm_field_ut, 1) + " uT at " + p.wmm_location +
              " (tolerance " + fixed(p.wmm_field_tolerance_percent, 1) +
              " %): a magnet or steel near the fixture, or the profile's place is wrong?";

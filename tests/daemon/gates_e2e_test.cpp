@@ -80,11 +80,12 @@ TEST(GatesE2E, AccelerometerTermOnTheDeviceVerifiesBitIdentical) {
   EXPECT_EQ(v["gene_mask"]["board"], 0x1ff);
 }
 
-// calibrate --location: the fitted field strength and the dip the accelerometer sees through the
-// calibration, against the World Magnetic Model at the place. The emulator simulates the field
-// at 52 N 0 E; told the board is on the equator at 120 E, where the field is weaker and the
-// inclination some 80 deg less, both are refused by name, and the dip alone with the field's
-// tolerance opened wide.
+// calibrate --location: the daemon checks the field the sensor measures and the dip the
+// accelerometer sees through the calibration against the World Magnetic Model at the place. The
+// emulator simulates the field at 52 N 0 E; told the board is on the equator at 120 E, where the
+// field is weaker and the inclination some 80 deg less, both are refused by name (exit 7, the run
+// "implausible"), and the dip alone with the field's tolerance opened wide. Such a run verifies
+// IDENTICAL (the board computed what it reports) but cannot be stored.
 TEST(GatesE2E, TheLocationChecksTheFieldAndTheDipAgainstTheWorldMagneticModel) {
   TempDir dir("gates-wmm");
   EmuOptions o;
@@ -112,17 +113,32 @@ TEST(GatesE2E, TheLocationChecksTheFieldAndTheDipAgainstTheWorldMagneticModel) {
   // The host's figure from the downloaded dataset agrees with the board's (which averages the
   // angles, where the host takes the angle of the mean sine).
   EXPECT_NEAR(dip, res["board_result"]["dip_deg"].get<double>(), 0.05) << res["board_result"];
+  EXPECT_EQ(res["location"]["plausible"], true) << res["location"];
+  EXPECT_EQ(res["location"]["dip"]["ok"], true) << res["location"];
   EXPECT_NE(here.err.find("location: accelerometer dip"), std::string::npos) << here.err;
   EXPECT_NE(here.err.find("): plausible"), std::string::npos) << here.err;
 
   const CtlResult there = at("0,120");
-  EXPECT_EQ(there.code, 1) << there.out << there.err;
+  EXPECT_EQ(there.code, 7) << there.out << there.err;
   EXPECT_NE(there.err.find("not plausible at 0,120: the measured field"), std::string::npos)
       << there.err;
   EXPECT_NE(there.err.find("; the accelerometer's dip"), std::string::npos) << there.err;
-  EXPECT_NE(there.err.find("do not store"), std::string::npos) << there.err;
+  const json runs = d.ctl({"--json", "runs"}).doc()["runs"];
+  ASSERT_GE(runs.size(), 2u) << runs;
+  EXPECT_EQ(runs[0]["status"], "implausible") << runs[0];
+  const CtlResult ver = d.ctl({"--json", "verify"});
+  ASSERT_EQ(ver.code, 0) << ver.out << ver.err;
+  EXPECT_EQ(ver.doc()["run_id"], runs[0]["run_id"]) << ver.out;
+  const CtlResult store = d.ctl({"store"});
+  EXPECT_EQ(store.code, 8) << store.out << store.err;
+  EXPECT_NE(store.err.find("was found implausible: the calibration is not plausible at 0,120"),
+            std::string::npos) << store.err;
+
   const CtlResult dip_only = at("0,120", {"--wmm-field-tolerance", "100"});
-  EXPECT_EQ(dip_only.code, 1) << dip_only.out << dip_only.err;
+  EXPECT_EQ(dip_only.code, 7) << dip_only.out << dip_only.err;
   EXPECT_NE(dip_only.err.find("not plausible at 0,120: the accelerometer's dip"), std::string::npos)
       << dip_only.err;
+  // A tolerance without a place is refused, not ignored.
+  const CtlResult lone = d.ctl({"calibrate", "--on-device", "--wmm-dip-tolerance", "2"});
+  EXPECT_EQ(lone.code, 2) << lone.out << lone.err;
 }

@@ -100,6 +100,16 @@ TEST(LinkEstimator, LossDecaysWithCleanAnswers) {
   EXPECT_EQ(e.attempts_for(62), 4);
 }
 
+// Clean first-attempt pings answered until the link is no longer lossy (at most 1000).
+int clean_answers_until_not_lossy(LinkEstimator& e) {
+  int clean = 0;
+  while (e.lossy() && clean < 1000) {
+    e.answered(kPing, 30, 8, 1, 1.0);
+    ++clean;
+  }
+  return clean;
+}
+
 // Lossy (a request gets lossy_budget before offline) while attempts were lost or frames damaged
 // lately, not for the rest of the link's life: some 300 clean answers fade one event.
 TEST(LinkEstimator, DamageMakesItLossyUntilCleanAnswersFadeIt) {
@@ -109,11 +119,7 @@ TEST(LinkEstimator, DamageMakesItLossyUntilCleanAnswersFadeIt) {
   EXPECT_TRUE(e.lossy());
   EXPECT_EQ(e.byte_loss(), 0.0);  // damage is no measured loss: the attempts stay the clean's
   EXPECT_EQ(e.attempts_for(300), 4);
-  int clean = 0;
-  while (e.lossy() && clean < 1000) {
-    e.answered(kPing, 30, 8, 1, 1.0);
-    ++clean;
-  }
+  const int clean = clean_answers_until_not_lossy(e);
   EXPECT_GT(clean, 250);
   EXPECT_LT(clean, 350);
 }
@@ -124,11 +130,7 @@ TEST(LinkEstimator, LostAttemptsMakeItLossyUntilCleanAnswersFadeThem) {
   EXPECT_FALSE(e.lossy());
   e.answered(kPing, 30, 8, 2, 1.0);
   EXPECT_TRUE(e.lossy());
-  int clean = 0;
-  while (e.lossy() && clean < 1000) {
-    e.answered(kPing, 30, 8, 1, 1.0);
-    ++clean;
-  }
+  const int clean = clean_answers_until_not_lossy(e);
   EXPECT_GT(clean, 250);
   EXPECT_LT(clean, 350);
 }

@@ -15,6 +15,7 @@ ojson cal_result(double resid, std::array<double, 3> hi, double field, double co
           {"physical", {{"hard_iron_ut", hi},
                         {"soft_iron", {{1.1, 0.0, 0.0}, {0.05, 1.2, 0.0}, {-0.03, 0.04, 0.9}}},
                         {"field_ut", field},
+                        {"measured_field_ut", field},
                         {"residual_rms_ut", resid * field / 100},
                         {"residual_rms_percent", resid},
                         {"dip_deg", 60.0}}}};
@@ -71,7 +72,7 @@ TEST(Verdict, FieldStrengthAgainstTheWorldMagneticModel) {
   EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 57.5)));
   EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 52.5)));
   EXPECT_EQ(*limits_problem(p, cal_result(1.0, {0, 0, 0}, 50.0)),
-            "field strength 50.0 uT is -9.1 % off the World Magnetic Model's 55.0 uT at 80,0 "
+            "measured field 50.0 uT is -9.1 % off the World Magnetic Model's 55.0 uT at 80,0 "
             "(tolerance 5.0 %): a magnet or steel near the fixture, or the profile's place is wrong?");
   EXPECT_EQ(limits_problem(p, cal_result(1.0, {0, 0, 0}, 75))->rfind("field strength 75.0 uT is outside", 0),
             0u);
