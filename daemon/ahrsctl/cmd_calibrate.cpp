@@ -236,6 +236,9 @@ int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
     else std::printf("run %s started on %s, detached: it goes on without this client (ahrsctl runs, "
                      "ahrsctl verify, ahrsctl cancel)\n", d.event.value("run_id", "").c_str(),
                      d.event.value("board", "").c_str());
+    if (!o.place.location.empty())
+      std::fprintf(stderr, "ahrsctl: the daemon checks the result at %s when the run ends: "
+                           "ahrsctl runs shows it ok or implausible\n", o.place.location.c_str());
     return 0;
   } catch (const Interrupted&) {
     view.finish();

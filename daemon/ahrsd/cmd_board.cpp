@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <fstream>
 
 #include "ahrs/hostcal/correction.hpp"
 #include "board.hpp"
@@ -93,8 +94,28 @@ uint8_t slot_param(CommandContext& ctx, const char* auto_name) {
   return ctx.get_string("slot", "") == "0" ? 0 : 1;
 }
 
+// A run asked to be checked at a place (its settings.json has "location") is storable only when
+// its result says plausible: one that ended on the daemon's side before the check (the link
+// lost, ahrsd stopped) while the board finished it was never checked. Empty: no such refusal.
+std::string place_refusal(const AppliedRun& a, const std::string& run) {
+  const auto read = [&](const char* name) {
+    std::ifstream in(a.row.value("dir", std::string()) + "/" + name);
+    return in ? ojson::parse(in, nullptr, false) : ojson();
+  };
+  const ojson settings = read("settings.json");
+  if (!settings.is_object() || !settings.contains("location")) return "";
+  const ojson result = read("result.json");
+  const std::string place = settings["location"].value("location", std::string("?"));
+  if (result.is_object() && result.contains("location") &&
+      result["location"].value("plausible", false))
+    return "";
+  return run + " was to be checked at " + place + " and was not (it ended " +
+         a.row.value("status", std::string("?")) + " before the check): calibrate again";
+}
+
 // Why the calibration the board applies may not be stored (empty: it may): an on-device run
-// must be verified IDENTICAL by the host replay, a host run must have passed its gates.
+// must be verified IDENTICAL by the host replay, a host run must have passed its gates, and a
+// run asked to be checked at a place must have been found plausible there.
 std::string store_refusal(const AppliedRun& a) {
   const proto::CalParams& p = a.state.params;
   if (a.state.state == proto::CalState::none) return "the board applies no calibration";
@@ -113,6 +134,7 @@ std::string store_refusal(const AppliedRun& a) {
   // board finished it is storable once verified; one found implausible at its place is not.
   if (a.row.value("status", "") == "implausible")
     return run + " was found implausible: " + a.row.value("reason", std::string("?"));
+  if (const std::string why = place_refusal(a, run); !why.empty()) return why;
   const ojson v = a.row.value("verified", ojson());
   if (v.is_null()) return run + " was not verified: run ahrsctl verify first";
   if (v != "identical") return "the verification of " + run + " found the host replay DIFFERENT from the board";

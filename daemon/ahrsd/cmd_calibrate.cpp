@@ -288,15 +288,23 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
   }
   ojson result_file = device_result_file(b, res, start, fetched ? fetched->data.get() : nullptr);
   std::string implausible;
-  if (ok && place) {
+  std::string status = ok ? "ok" : enum_name(res.status);
+  if (ok && place && !fetched) {
+    // The dip needs the dataset: fail closed rather than pass on the field strength alone.
+    status = "unchecked";
+    implausible = "the calibration could not be checked at " + place->location +
+                  ": the dataset could not be downloaded (" + fetch_error + ")";
+  } else if (ok && place) {
     const Plausibility p = check_plausibility(*place, result_file);
     result_file["location"] = p.record;
-    if (!p.refusal.empty())
+    if (!p.refusal.empty()) {
+      status = "implausible";
       implausible = "the calibration is not plausible at " + place->location + ": " + p.refusal;
+    }
   }
   records.write_json(rec, "result.json", result_file);
   const std::string why = !ok ? device_failure(b, res) : implausible;
-  log.finish(!ok ? enum_name(res.status) : implausible.empty() ? "ok" : "implausible", why,
+  log.finish(status, why,
              {{"dataset_id", id}, {"seed", start.seed},
               {"dataset_file", fetched ? ojson("dataset.csv") : ojson(nullptr)},
               {"dataset_error", fetch_error.empty() ? ojson(nullptr) : ojson(fetch_error)}});
@@ -361,6 +369,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   records.write_json(rec, "board.json", board_json(*b));
   ojson settings = to_json(start);
   settings["preset_name"] = preset;
+  if (place) settings["location"] = place_json(*place);
   records.write_json(rec, "settings.json", settings);
   spdlog::info("board {}: calibrate on the device, run {} (seed {}, {} samples, {} generations{})",
                b->id(), rec.run_id, start.seed, samples, start.generations, detach ? ", detached" : "");
@@ -369,6 +378,9 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   } catch (const CommandError& e) {
     // The board goes on with the run while the daemon stops: it did not end ("running").
     if (e.code() != "shutting_down") log.finish(e.code(), e.what());
+    throw;
+  } catch (const std::exception& e) {
+    log.finish("failed", e.what());  // a bug, but the run still gets its final status
     throw;
   }
 }
@@ -545,6 +557,7 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
     settings["preset_name"] = "paper";
     settings["ga"] = to_json(cal_start_of(q.ga, proto::CalStart{}));
   }
+  if (q.place) settings["location"] = place_json(*q.place);
   records.write_json(rec, "settings.json", settings);
   RunUpdate u;
   u.method = q.method;
@@ -558,6 +571,9 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
   } catch (const CommandError& e) {
     if (e.code() != "shutting_down") log.finish(e.code(), e.what());
     else log.finish("interrupted", e.what());
+    throw;
+  } catch (const std::exception& e) {
+    log.finish("failed", e.what());  // a bug, but the run still gets its final status
     throw;
   }
 }

@@ -14,6 +14,11 @@ ojson not_checked(const std::string& why) { return {{"checked", false}, {"why", 
 
 }  // namespace
 
+ojson place_json(const PlaceCheck& p) {
+  return {{"location", p.location}, {"date", p.year}, {"wmm_field_tolerance", p.field_tolerance_pct},
+          {"wmm_dip_tolerance", p.dip_tolerance_deg}};
+}
+
 std::optional<PlaceCheck> place_check_of(CommandContext& ctx) {
   if (!ctx.has("location")) {
     for (const char* key : {"date", "wmm_field_tolerance", "wmm_dip_tolerance"})
@@ -36,47 +41,65 @@ std::optional<PlaceCheck> place_check_of(CommandContext& ctx) {
   return p;
 }
 
+namespace {
+
+// One check: its record and, when it fails, why (empty: passed or not checked).
+struct Check {
+  ojson record;
+  std::string refusal;
+};
+
+Check field_check(const PlaceCheck& place, const ojson& measured) {
+  if (!measured.is_number())  // a singular correction: fail closed
+    return {not_checked("the measured field could not be computed from the correction"),
+            "the measured field could not be computed from the correction"};
+  const double m = measured.get<double>();
+  const double expected = place.field.f_nt / 1000.0;
+  const double off = 100.0 * (m / expected - 1.0);
+  const bool ok = std::fabs(off) <= place.field_tolerance_pct;
+  Check c{{{"checked", true}, {"measured_ut", m}, {"expected_ut", expected},
+           {"difference_pct", off}, {"tolerance_pct", place.field_tolerance_pct}, {"ok", ok}},
+          ""};
+  if (!ok)
+    c.refusal = fmt::format("the measured field {:.1f} uT is {:+.1f} % from the model's {:.1f} uT "
+                            "(tolerance {:g} %)", m, off, expected, place.field_tolerance_pct);
+  return c;
+}
+
+Check dip_check(const PlaceCheck& place, const ojson& dip) {
+  if (!dip.is_number())
+    return {not_checked("no accelerometer reading near 1 g in the run's dataset"), ""};
+  const double d = dip.get<double>();
+  const double inclination = place.field.inclination_deg;
+  const double off = d - inclination;
+  const bool ok = std::fabs(off) <= place.dip_tolerance_deg;
+  Check c{{{"checked", true}, {"accelerometer_deg", d}, {"expected_deg", inclination},
+           {"difference_deg", off}, {"tolerance_deg", place.dip_tolerance_deg}, {"ok", ok}},
+          ""};
+  if (!ok)
+    c.refusal = fmt::format("the accelerometer's dip {:.2f} deg is {:+.2f} deg from the model's "
+                            "inclination {:.2f} deg (tolerance {:g} deg)",
+                            d, off, inclination, place.dip_tolerance_deg);
+  return c;
+}
+
+}  // namespace
+
 Plausibility check_plausibility(const PlaceCheck& place, const ojson& result) {
-  const wmm::Field& f = place.field;
-  Plausibility out;
-  ojson field_check, dip_check;
   const ojson ph = result.value("physical", ojson::object());
   const bool full = result.value("gene_mask", static_cast<unsigned>(core::kAllGenes)) == core::kAllGenes;
-  const ojson measured = ph.value("measured_field_ut", ojson());
-  const ojson dip = ph.value("dip_deg", ojson());
-  auto refuse = [&](const std::string& why) {
-    out.refusal += (out.refusal.empty() ? "" : "; ") + why;
-  };
-  if (!full) {
-    field_check = not_checked("the reduced model's scale is not the field's");
-    dip_check = not_checked("the reduced model leaves the vertical axis uncalibrated");
-  } else {
-    const double m = measured.get<double>();
-    const double expected = f.f_nt / 1000.0;
-    const double off = 100.0 * (m / expected - 1.0);
-    const bool ok = std::fabs(off) <= place.field_tolerance_pct;
-    field_check = {{"checked", true}, {"measured_ut", m}, {"expected_ut", expected},
-                   {"difference_pct", off}, {"tolerance_pct", place.field_tolerance_pct}, {"ok", ok}};
-    if (!ok)
-      refuse(fmt::format("the measured field {:.1f} uT is {:+.1f} % from the model's {:.1f} uT "
-                         "(tolerance {:g} %)", m, off, expected, place.field_tolerance_pct));
-    if (!dip.is_number()) {
-      dip_check = not_checked("no accelerometer reading near 1 g in the run's dataset, or no dataset");
-    } else {
-      const double d = dip.get<double>();
-      const double doff = d - f.inclination_deg;
-      const bool dok = std::fabs(doff) <= place.dip_tolerance_deg;
-      dip_check = {{"checked", true}, {"accelerometer_deg", d}, {"expected_deg", f.inclination_deg},
-                   {"difference_deg", doff}, {"tolerance_deg", place.dip_tolerance_deg}, {"ok", dok}};
-      if (!dok)
-        refuse(fmt::format("the accelerometer's dip {:.2f} deg is {:+.2f} deg from the model's "
-                           "inclination {:.2f} deg (tolerance {:g} deg)",
-                           d, doff, f.inclination_deg, place.dip_tolerance_deg));
-    }
+  Check field{not_checked("the reduced model's scale is not the field's"), ""};
+  Check dip{not_checked("the reduced model leaves the vertical axis uncalibrated"), ""};
+  if (full) {
+    field = field_check(place, ph.value("measured_field_ut", ojson()));
+    dip = dip_check(place, ph.value("dip_deg", ojson()));
   }
+  Plausibility out;
+  out.refusal = field.refusal;
+  if (!dip.refusal.empty()) out.refusal += (out.refusal.empty() ? "" : "; ") + dip.refusal;
   out.record = {{"model", wmm::Model::wmm2025().name()}, {"location", place.location},
-                {"date", place.year}, {"declination_deg", f.declination_deg},
-                {"field", field_check}, {"dip", dip_check}, {"plausible", out.refusal.empty()}};
+                {"date", place.year}, {"declination_deg", place.field.declination_deg},
+                {"field", field.record}, {"dip", dip.record}, {"plausible", out.refusal.empty()}};
   return out;
 }
 

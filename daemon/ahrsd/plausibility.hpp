@@ -20,6 +20,10 @@ struct PlaceCheck {
   double dip_tolerance_deg = 3.0;
 };
 
+// The place as settings.json records it at the run's start (store reads it back: a run asked to
+// be checked is storable only once found plausible).
+ojson place_json(const PlaceCheck& p);
+
 // The request's place and tolerances; nullopt without `location`. bad_parameter naming the
 // parameter at fault (a bad place, a date outside the model's validity, a tolerance out of range).
 std::optional<PlaceCheck> place_check_of(CommandContext& ctx);

@@ -106,6 +106,8 @@ Problem limits_problem(const Profile& p, const ojson& res) {
   if (p.wmm_field_ut > 0) {
     // The field the sensor measures (the fitted ellipsoid's mean radius), as ahrsd's own check.
     const double measured = number_at(ph, "measured_field_ut");
+    if (std::isnan(measured))
+      return std::string("the result has no measured field to check against the World Magnetic Model");
     const double off = 100 * (measured - p.wmm_field_ut) / p.wmm_field_ut;
     if (!(std::fabs(off) <= p.wmm_field_tolerance_percent))
       return "measured field " + fixed(measured, 1) + " uT is " + fixed(off, 1) + " % off the World "

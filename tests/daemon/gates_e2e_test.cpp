@@ -138,6 +138,15 @@ TEST(GatesE2E, TheLocationChecksTheFieldAndTheDipAgainstTheWorldMagneticModel) {
   EXPECT_EQ(dip_only.code, 7) << dip_only.out << dip_only.err;
   EXPECT_NE(dip_only.err.find("not plausible at 0,120: the accelerometer's dip"), std::string::npos)
       << dip_only.err;
+  // On the host an implausible fit never reaches the board: it still applies the on-device run.
+  const json before = d.ctl({"--json", "calibration"}).doc();
+  const CtlResult host = d.ctl({"--json", "calibrate", "--host", "--method", "lm", "--samples",
+                                "1500", "--date", "2026.0", "--location", "0,120"});
+  EXPECT_EQ(host.code, 7) << host.out << host.err;
+  EXPECT_NE(host.err.find("nothing was uploaded"), std::string::npos) << host.err;
+  EXPECT_EQ(d.ctl({"--json", "runs"}).doc()["runs"][0]["status"], "implausible");
+  const json after = d.ctl({"--json", "calibration"}).doc();
+  EXPECT_EQ(after["params"], before["params"]) << after;
   // A tolerance without a place is refused, not ignored.
   const CtlResult lone = d.ctl({"calibrate", "--on-device", "--wmm-dip-tolerance", "2"});
   EXPECT_EQ(lone.code, 2) << lone.out << lone.err;

@@ -15,7 +15,7 @@ ojson cal_result(double resid, std::array<double, 3> hi, double field, double co
           {"physical", {{"hard_iron_ut", hi},
                         {"soft_iron", {{1.1, 0.0, 0.0}, {0.05, 1.2, 0.0}, {-0.03, 0.04, 0.9}}},
                         {"field_ut", field},
-                        {"measured_field_ut", field},
+                        {"measured_field_ut", 1.02 * field},  // the ellipsoid's radius
                         {"residual_rms_ut", resid * field / 100},
                         {"residual_rms_percent", resid},
                         {"dip_deg", 60.0}}}};
@@ -61,19 +61,26 @@ TEST(Verdict, LimitsInTheirOrderWithTheFigures) {
   EXPECT_TRUE(limits_problem(p, r));
 }
 
-// With a place in the profile, the fitted field strength is checked against the World Magnetic
-// Model's there too, after the profile's plain range.
+// With a place in the profile, the field the sensor measures (the fitted ellipsoid's radius, 2 %
+// above field_ut in cal_result) is checked against the World Magnetic Model's there too, after
+// the profile's plain range.
 TEST(Verdict, FieldStrengthAgainstTheWorldMagneticModel) {
   Profile p = profile();
   p.wmm_location = "80,0";
   p.wmm_field_ut = 55.0;
   p.wmm_inclination_deg = 60.0;
   p.wmm_field_tolerance_percent = 5;
-  EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 57.5)));
-  EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 52.5)));
+  EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 56.0)));  // measured 57.12
+  EXPECT_FALSE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 52.5)));  // measured 53.55
+  // field_ut 57.0 is +3.6 %, but the measured 58.14 is +5.7 %: the measured one counts.
+  EXPECT_TRUE(limits_problem(p, cal_result(1.0, {0, 0, 0}, 57.0)));
   EXPECT_EQ(*limits_problem(p, cal_result(1.0, {0, 0, 0}, 50.0)),
-            "measured field 50.0 uT is -9.1 % off the World Magnetic Model's 55.0 uT at 80,0 "
+            "measured field 51.0 uT is -7.3 % off the World Magnetic Model's 55.0 uT at 80,0 "
             "(tolerance 5.0 %): a magnet or steel near the fixture, or the profile's place is wrong?");
+  ojson none = cal_result(1.0, {0, 0, 0}, 55.0);
+  none["physical"]["measured_field_ut"] = nullptr;
+  EXPECT_EQ(*limits_problem(p, none),
+            "the result has no measured field to check against the World Magnetic Model");
   EXPECT_EQ(limits_problem(p, cal_result(1.0, {0, 0, 0}, 75))->rfind("field strength 75.0 uT is outside", 0),
             0u);
   p.wmm_field_ut = 0;  // no place: the plain range only

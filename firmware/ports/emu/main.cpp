@@ -48,11 +48,89 @@ void remove_links() {
 // replay is bit-identical) yet small enough to pass the quality gates.
 void corrupt_result(void*, core::GaResult& r) { r.genes.s[core::kDx0] += 0.004f; }
 
+// power-loss-cal-start=N: the board loses power as its N-th run starts, checked after each
+// App::poll and before the UART is serviced again, so the ack of that cal_start is still queued.
+class CalStartPowerLoss {
+ public:
+  CalStartPowerLoss(uint32_t at, const app::App& app) : at_(at), last_(app.job().dataset_id()) {}
+  void check(const app::App& app) {
+    if (at_ == 0 || !app.job().active() || app.job().dataset_id() == last_) return;
+    last_ = app.job().dataset_id();
+    if (++started_ != at_) return;
+    std::fprintf(stderr, "ahrs-emu: power lost at the start of run %u\n", started_);
+    remove_links();
+    std::_Exit(kPowerLossExit);
+  }
+
+ private:
+  uint32_t at_;  // 0: never
+  uint32_t last_;
+  uint32_t started_ = 0;
+};
+
+// The exit summary on stderr: device time, link bytes, the faults injected, the clock's slip.
+void print_summary(const emu::LinkUart& uart, emu::SpeedClock& clock) {
+  const auto& lc = uart.counters();
+  const auto& rx = uart.rx_faults();
+  const auto& tx = uart.tx_faults();
+  std::fprintf(stderr,
+               "ahrs-emu: stopped at device time %.3f s; link rx %llu tx %llu bytes; faults rx "
+               "flip %llu drop %llu garbage %llu delay %llu, tx flip %llu drop %llu garbage %llu "
+               "delay %llu; hang-ups %u; clock slipped %.3f s\n",
+               clock.now_us() * 1e-6, (unsigned long long)lc.rx_bytes,
+               (unsigned long long)lc.tx_bytes, (unsigned long long)rx.flipped,
+               (unsigned long long)rx.dropped, (unsigned long long)rx.garbage,
+               (unsigned long long)rx.delays, (unsigned long long)tx.flipped,
+               (unsigned long long)tx.dropped, (unsigned long long)tx.garbage,
+               (unsigned long long)tx.delays, lc.hangups, clock.slipped_us() * 1e-6);
+}
+
 uint32_t random_boot_id() {
   uint32_t id = 0;
   while (id == 0)
     if (getrandom(&id, sizeof id, 0) != static_cast<ssize_t>(sizeof id)) id = ::getpid();
   return id;
+}
+
+// The main loop until SIGINT or SIGTERM: the device clock, the UART, the firmware's turn, the
+// NMEA compass; then a wait for the host, the pty or the next sample.
+void serve(const emu::EmuOptions& o, app::App& firmware, const physics::SimulatedBoard& board,
+           emu::SpeedClock& clock, emu::LinkUart& uart, emu::NmeaCompass* compass) {
+  // SIGINT/SIGTERM are blocked except inside ppoll(), so a signal can never slip in between the
+  // check of g_stop and the wait.
+  sigset_t block, during_wait;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT);
+  sigaddset(&block, SIGTERM);
+  sigprocmask(SIG_BLOCK, &block, &during_wait);
+  sigdelset(&during_wait, SIGINT);
+  sigdelset(&during_wait, SIGTERM);
+
+  CalStartPowerLoss cal_start_power_loss(o.faults.power_loss_cal_start, firmware);
+  while (!g_stop) {
+    clock.tick();
+    uart.service(clock.wall_s());
+    const bool busy = firmware.poll();
+    cal_start_power_loss.check(firmware);
+    uart.service(clock.wall_s());
+    if (compass != nullptr) {
+      // The mount's heading at the last sample (the compass does not move the physics' clock).
+      const physics::BoardTruth& t = board.last_truth();
+      compass->service(t.t_us, t.mount.heading * physics::kDegPerRad);
+    }
+    // Wait for the host, the pty draining, or the next sample (at most 2 ms of wall time):
+    // the firmware takes every sample due at its scheduled device time, so waking late never
+    // loses one. While calibration work is pending, only look (timeout 0).
+    double wait_s = 0.0;
+    if (!busy) {
+      const double period = 1.0 / (firmware.sampler().rate_hz() * clock.speed());
+      wait_s = std::fmin(period, 0.002);
+      wait_s = std::fmin(wait_s, std::fmax(0.0, uart.next_deadline() - clock.wall_s()));
+    }
+    pollfd fd{uart.fd(), static_cast<short>(POLLIN | (uart.wants_write() ? POLLOUT : 0)), 0};
+    const timespec ts{0, static_cast<long>(wait_s * 1e9)};
+    ::ppoll(&fd, fd.fd >= 0 ? 1 : 0, &ts, &during_wait);
+  }
 }
 
 int run(emu::EmuOptions& o) {
@@ -104,65 +182,8 @@ int run(emu::EmuOptions& o) {
   std::printf("%s\n", pty.slave_path().c_str());
   std::fflush(stdout);
 
-  // SIGINT/SIGTERM are blocked except inside ppoll(), so a signal can never slip in between the
-  // check of g_stop and the wait.
-  sigset_t block, during_wait;
-  sigemptyset(&block);
-  sigaddset(&block, SIGINT);
-  sigaddset(&block, SIGTERM);
-  sigprocmask(SIG_BLOCK, &block, &during_wait);
-  sigdelset(&during_wait, SIGINT);
-  sigdelset(&during_wait, SIGTERM);
-
-  uint32_t runs_started = 0;
-  uint32_t last_run = firmware->job().dataset_id();
-  while (!g_stop) {
-    clock.tick();
-    uart.service(clock.wall_s());
-    const bool busy = firmware->poll();
-    if (o.faults.power_loss_cal_start != 0 && firmware->job().active() &&
-        firmware->job().dataset_id() != last_run) {
-      // Checked before the UART is serviced again: the ack of this cal_start is still queued.
-      last_run = firmware->job().dataset_id();
-      if (++runs_started == o.faults.power_loss_cal_start) {
-        std::fprintf(stderr, "ahrs-emu: power lost at the start of run %u\n", runs_started);
-        remove_links();
-        std::_Exit(kPowerLossExit);
-      }
-    }
-    uart.service(clock.wall_s());
-    if (compass) {
-      // The mount's heading at the last sample (the compass does not move the physics' clock).
-      const physics::BoardTruth& t = board->last_truth();
-      compass->service(t.t_us, t.mount.heading * physics::kDegPerRad);
-    }
-    // Wait for the host, the pty draining, or the next sample (at most 2 ms of wall time):
-    // the firmware takes every sample due at its scheduled device time, so waking late never
-    // loses one. While calibration work is pending, only look (timeout 0).
-    double wait_s = 0.0;
-    if (!busy) {
-      const double period = 1.0 / (firmware->sampler().rate_hz() * clock.speed());
-      wait_s = std::fmin(period, 0.002);
-      wait_s = std::fmin(wait_s, std::fmax(0.0, uart.next_deadline() - clock.wall_s()));
-    }
-    pollfd fd{uart.fd(), static_cast<short>(POLLIN | (uart.wants_write() ? POLLOUT : 0)), 0};
-    const timespec ts{0, static_cast<long>(wait_s * 1e9)};
-    ::ppoll(&fd, fd.fd >= 0 ? 1 : 0, &ts, &during_wait);
-  }
-
-  const auto& lc = uart.counters();
-  const auto& rx = uart.rx_faults();
-  const auto& tx = uart.tx_faults();
-  std::fprintf(stderr,
-               "ahrs-emu: stopped at device time %.3f s; link rx %llu tx %llu bytes; faults rx "
-               "flip %llu drop %llu garbage %llu delay %llu, tx flip %llu drop %llu garbage %llu "
-               "delay %llu; hang-ups %u; clock slipped %.3f s\n",
-               clock.now_us() * 1e-6, (unsigned long long)lc.rx_bytes,
-               (unsigned long long)lc.tx_bytes, (unsigned long long)rx.flipped,
-               (unsigned long long)rx.dropped, (unsigned long long)rx.garbage,
-               (unsigned long long)rx.delays, (unsigned long long)tx.flipped,
-               (unsigned long long)tx.dropped, (unsigned long long)tx.garbage,
-               (unsigned long long)tx.delays, lc.hangups, clock.slipped_us() * 1e-6);
+  serve(o, *firmware, *board, clock, uart, compass.get());
+  print_summary(uart, clock);
   remove_links();
   return 0;
 }

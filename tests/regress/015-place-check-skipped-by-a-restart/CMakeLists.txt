@@ -1,0 +1,1 @@
+regress_daemon_test(regress_015_place_check_skipped_by_a_restart test.cpp)
