@@ -147,7 +147,20 @@ TEST(GatesE2E, TheLocationChecksTheFieldAndTheDipAgainstTheWorldMagneticModel) {
   EXPECT_EQ(d.ctl({"--json", "runs"}).doc()["runs"][0]["status"], "implausible");
   const json after = d.ctl({"--json", "calibration"}).doc();
   EXPECT_EQ(after["params"], before["params"]) << after;
-  // A tolerance without a place is refused, not ignored.
+  // A tolerance without a place is refused, not ignored: by ahrsctl, and by the daemon itself,
+  // which also names a bad place and a date that is not a string, before any run begins.
   const CtlResult lone = d.ctl({"calibrate", "--on-device", "--wmm-dip-tolerance", "2"});
   EXPECT_EQ(lone.code, 2) << lone.out << lone.err;
+  const size_t runs_before = d.ctl({"--json", "runs"}).doc()["runs"].size();
+  RawSocket raw(d.socket());
+  auto refusal = [&](const std::string& params) {
+    raw.send("{\"id\": 1, \"cmd\": \"calibrate\", " + params + "}\n");
+    const json r = raw.reply();
+    EXPECT_EQ(r["error"]["code"], "bad_parameter") << r;
+    return r["error"]["message"].get<std::string>();
+  };
+  EXPECT_EQ(refusal("\"wmm_dip_tolerance\": 2"), "calibrate: wmm_dip_tolerance needs location");
+  EXPECT_EQ(refusal("\"location\": \"95,0\"").rfind("calibrate: location 95,0, date today: ", 0), 0u);
+  EXPECT_NE(refusal("\"location\": \"52,0\", \"date\": 2026.5").find("date"), std::string::npos);
+  EXPECT_EQ(d.ctl({"--json", "runs"}).doc()["runs"].size(), runs_before);
 }
