@@ -14,6 +14,14 @@ endif()
 # -ffp-contract=off: no silent fused multiply-add, so host and board round every float operation
 # the same way (the GA must give bit-identical results on both). Never -ffast-math.
 add_compile_options(-Wall -Wextra -Werror -ffp-contract=off -fno-fast-math)
+# GCC 12 at -O3 (Release) reports restrict and maybe-uninitialized inside libstdc++'s std::string
+# and std::variant for plain assignments, copies and concatenations (GCC bug 105651 and its
+# kin); in a Release build those two stay warnings, so that it compiles. Every other build type,
+# the developers' and CI's included, keeps them errors.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options($<$<CONFIG:Release>:-Wno-error=restrict>
+                      $<$<CONFIG:Release>:-Wno-error=maybe-uninitialized>)
+endif()
 # x86-64 does float math in SSE registers (no x87 excess precision), as the Cortex-M4F FPU does
 # in its single-precision registers. The GA's formula uses explicit fused multiply-adds
 # (fitness.hpp): -mfma makes them the FMA3 instruction instead of a libm call, as VFMA.F32 is on

@@ -79,8 +79,13 @@ void ProgressView::update(const nlohmann::ordered_json& e) {
   if (terminal_) {
     std::string bar;
     if (f >= 0) {
-      const int width = 24, full = static_cast<int>(f * width + 0.5);
-      bar = "[" + std::string(full, '#') + std::string(width - full, '-') + "] ";
+      // Clamped: a fraction above 1 (a board that collects past its target) must not ask for
+      // a negative count of '-'.
+      const int width = 24, full = std::clamp(static_cast<int>(f * width + 0.5), 0, width);
+      bar += '[';
+      bar.append(static_cast<size_t>(full), '#');
+      bar.append(static_cast<size_t>(width - full), '-');
+      bar += "] ";
     }
     std::fprintf(out_, "\r\x1b[K%s%s", bar.c_str(), describe(e, eta).c_str());
     std::fflush(out_);

@@ -200,7 +200,8 @@ std::unique_ptr<Process> Daemon::ctl_async(const std::vector<std::string>& args,
   argv.insert(argv.end(), args.begin(), args.end());
   for (char& c : tag)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  tag += "." + std::to_string(++calls_);
+  tag += '.';
+  tag += std::to_string(++calls_);
   return std::make_unique<Process>(argv, dir_ / ("ctl." + tag + ".out"),
                                    dir_ / ("ctl." + tag + ".err"));
 }

@@ -55,7 +55,12 @@ std::map<std::string, std::string> document_example(const std::string& message, 
 
 float as_float(const std::string& s) { return std::strtof(s.c_str(), nullptr); }
 unsigned long as_uint(const std::string& s) { return std::strtoul(s.c_str(), nullptr, 0); }
-std::string quoted(const char* s) { return "\"" + std::string(s) + "\""; }
+std::string quoted(const char* s) {
+  std::string q = "\"";
+  q += s;
+  q += '"';
+  return q;
+}
 
 // Runs a program and returns what it printed on stdout; exit_code gets its exit status.
 std::string run_program(const std::string& command, int& exit_code) {

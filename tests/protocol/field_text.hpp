@@ -163,12 +163,18 @@ class Collect {
   template <class T, size_t N>
   [[gnu::noinline]] void operator()(const T (&a)[N], const char* name) {
     if constexpr (std::is_same_v<T, char>) {
-      values.emplace_back(prefix_ + name, "\"" + std::string(a, detail::bounded_strlen(a, N)) + "\"");
+      std::string quoted = "\"";
+      quoted.append(a, detail::bounded_strlen(a, N));
+      quoted += '"';
+      values.emplace_back(prefix_ + name, quoted);
     } else if constexpr (Record<T>) {
       for (size_t i = 0; i < N; ++i) nest(std::string(name) + "[" + std::to_string(i) + "].", a[i]);
     } else {
       std::string s;
-      for (size_t i = 0; i < N; ++i) s += (i ? " " : "") + value_text(a[i]);
+      for (size_t i = 0; i < N; ++i) {
+        if (i) s += ' ';
+        s += value_text(a[i]);
+      }
       values.emplace_back(prefix_ + name, s);
     }
   }

@@ -77,7 +77,10 @@ namespace {
 
 template <size_t N>
 void put_array(std::vector<Cell>& out, const std::optional<std::array<double, N>>& a) {
-  for (size_t i = 0; i < N; ++i) out.push_back(a ? Cell(a->at(i)) : Cell());
+  for (size_t i = 0; i < N; ++i) {
+    if (a) out.emplace_back(std::in_place_type<double>, (*a)[i]);
+    else out.emplace_back();
+  }
 }
 
 template <size_t N>
@@ -101,8 +104,10 @@ std::vector<Cell> to_cells(const StationResult& r) {
   for (const TextField& f : text_fields()) out.emplace_back(r.*f.member);
   put_array(out, r.hard_iron_ut);
   put_array(out, r.soft_iron);
-  for (const RealField& f : real_fields())
-    out.push_back((r.*f.member) ? Cell(*(r.*f.member)) : Cell());
+  for (const RealField& f : real_fields()) {
+    if (r.*f.member) out.emplace_back(std::in_place_type<double>, *(r.*f.member));
+    else out.emplace_back();
+  }
   return out;
 }
 
