@@ -12,9 +12,12 @@
 //   lm          Levenberg-Marquardt, magnitude term only
 //   lm+accel    Levenberg-Marquardt with the same accelerometer term as the GA
 // and for the yaw-only manoeuvre the reduced model {Δx0, Δx1, k00, k10, k11} (the rest fixed
-// at 0), magnitude only and with the accelerometer term: lm-reduced(+accel), and
-// ga-reduced(+accel) once the core GA has a gene mask. (With the vertical genes fixed the dip
-// cannot be made constant on the sphere fit's normalisation, so the term may hurt there.)
+// at 0), magnitude only and with the accelerometer term: lm-reduced(+accel), ga-reduced(+accel).
+// (With the vertical genes fixed the dip cannot be made constant on the sphere fit's
+// normalisation, so the term may hurt there.) With the inclination known (the World Magnetic
+// Model's at the place) the vertical axis follows from the dip: lm-reduced+vert on the host
+// (est::fit_yaw_vertical), and as the board does it, its float32 core::fit_vertical after the
+// paper's GA (ga-reduced+vert) or after the default on-device method (ga+lm-reduced+vert).
 // The metric is the tilt-compensated heading against the truth over headings within the
 // envelope (scenario.hpp); a failed fit (the method's own guards) is counted, not averaged.
 // Prints one table: per envelope and method the fits that succeeded, heading RMS mean and worst
@@ -33,6 +36,7 @@
 
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/refine.hpp"
+#include "ahrs/core/vertical.hpp"
 #include "ahrs/fastga/fastga.hpp"
 #include "ahrs/hostcal/error.hpp"
 #include "ahrs/estimators/yaw_vertical.hpp"
@@ -76,10 +80,7 @@ constexpr double kYawWobbleDeg = 2.0;
 // A yaw-only calibration is also scored at pitch and roll up to this (a hull in a seaway): the
 // vertical axis, which level data leave uncalibrated, enters the heading there.
 constexpr double kYawScoreTiltDeg = 3.0;
-
-// GaSettings::gene_mask arrives with the lead's core change; until then ga-reduced is skipped.
-template <class S>
-constexpr bool kHasGeneMask = requires(S s) { s.gene_mask; };
+constexpr double kRad = 3.14159265358979323846 / 180.0;
 
 struct Outcome {
   bool ok = false;
@@ -88,14 +89,13 @@ struct Outcome {
   std::optional<Genes9> std_error{};  // lm: from σ²(JᵀJ)⁻¹ (fixed genes 0)
 };
 
-template <class S = core::GaSettings>
 Outcome run_ga(const bench::Scenario& sc, uint64_t seed, float lambda, uint16_t mask,
                uint32_t generations, uint32_t refine = 0) {
-  S s = core::preset_paper();
+  core::GaSettings s = core::preset_paper();
   s.seed = seed;
   s.generations = generations;
   s.dip_weight = lambda;
-  if constexpr (kHasGeneMask<S>) s.gene_mask = mask;
+  s.gene_mask = mask;
   if (refine > 0) s.final_scoring = core::FinalScoring::elite;  // as the board (run_settings.cpp)
   core::GaResult r{};
   Outcome o;
@@ -108,6 +108,22 @@ Outcome run_ga(const bench::Scenario& sc, uint64_t seed, float lambda, uint16_t 
   }
   o.ok = true;
   for (int j = 0; j < 9; ++j) o.genes[j] = r.genes.s[j];
+  return o;
+}
+
+// The board's vertical fit (core/vertical.hpp, float32, the code the board runs) after a
+// reduced-model GA: the inclination known, as the host sends it with the calibration request.
+Outcome with_vertical(const bench::Scenario& sc, Outcome o) {
+  if (!o.ok) return o;
+  core::Genes g{};
+  for (int j = 0; j < 9; ++j) g.s[j] = static_cast<float>(o.genes[j]);  // the GA's floats
+  core::VerticalSettings vs;
+  vs.sin_inclination = static_cast<float>(std::sin(sc.settings.inclination_deg * kRad));
+  vs.accel_tolerance = bench::kAccelTolerance;
+  core::VerticalResult v;
+  const core::Status st = core::fit_vertical(*sc.data, sc.norm, g, vs, v);
+  if (st != core::Status::ok) return Outcome{false, core::status_text(st), {}, std::nullopt};
+  for (int j = 0; j < 9; ++j) o.genes[j] = v.genes.s[j];
   return o;
 }
 
@@ -353,14 +369,15 @@ int main(int argc, char** argv) {
       if (std::find(opt.methods.begin(), opt.methods.end(), m) != opt.methods.end())
         names.push_back(m);
     if (yaw) {
-      if constexpr (kHasGeneMask<core::GaSettings>) {
-        names.push_back("ga-reduced");
-        names.push_back("ga-reduced+accel");
-      }
+      names.push_back("ga-reduced");
+      names.push_back("ga-reduced+accel");
       names.push_back("lm-reduced");
       names.push_back("lm-reduced+accel");
-      // The vertical axis from the dip, the inclination known (the World Magnetic Model's).
+      // The vertical axis from the dip, the inclination known (the World Magnetic Model's): on
+      // the host (lm), and on the board (its GA, refinement and float32 vertical fit).
       names.push_back("lm-reduced+vert");
+      names.push_back("ga-reduced+vert");
+      names.push_back("ga+lm-reduced+vert");
     }
     if (!opt.methods.empty())
       std::erase_if(names, [&](const std::string& m) {
@@ -396,6 +413,11 @@ int main(int argc, char** argv) {
         if (m == "ga-reduced") o = run_ga(sc, seed, 0.0f, est::kYawGenes, opt.generations);
         if (m == "ga-reduced+accel")
           o = run_ga(sc, seed, lambda, est::kYawGenes, opt.generations);
+        if (m == "ga-reduced+vert")
+          o = with_vertical(sc, run_ga(sc, seed, 0.0f, est::kYawGenes, opt.generations));
+        if (m == "ga+lm-reduced+vert")
+          o = with_vertical(sc, run_ga(sc, seed, 0.0f, est::kYawGenes, opt.onboard_generations,
+                                       opt.refine_iterations));
         if (m == "rls") o = from_fit(est::fit_rls(sc.normalised, {}));
         if (m == "lm") o = run_lm(sc, 0.0, est::kAllGenes);
         if (m == "lm+accel") o = run_lm(sc, opt.lambda, est::kAllGenes);

@@ -1,0 +1,101 @@
+// The vertical axis of a vehicle that can only yaw, on the board, in float32.
+//
+// Level data calibrate the horizontal axes (the reduced model, kYawGenes) but not the vertical
+// one: the vertical reading hardly changes, so its hard iron and its pick-up of the horizontal
+// axes (k20, k21) leave the magnitude alone. They do change the dip, the angle between the
+// corrected field and gravity, and with the inclination I known (the World Magnetic Model's at
+// the place, sent by the host: the board needs no model of its own) every sample gives
+//   r = ĝ·X/|X| - sin I,   X the corrected field, ĝ the accelerometer's gravity direction,
+// and Gauss-Newton on Σ r² over the samples with a gravity direction fits Δx2, k20, k21 from the
+// GA's horizontal answer. k22 stays 0: on level data the vertical scale and Δx2 are one unknown,
+// and Δx2 alone fixes the level field. The host's double-precision twin, a reference for this
+// one, is daemon/estimators yaw_vertical.cpp.
+//
+// As the refinement (refine.hpp): a fixed order of operations, no libm but sqrtf, blocked sums,
+// no heap; step() visits a bounded number of samples, so the board keeps answering between
+// slices and the host replays it bit for bit.
+#pragma once
+#include <cstdint>
+
+#include "ahrs/core/dataset.hpp"
+#include "ahrs/core/fitness.hpp"
+#include "ahrs/core/model.hpp"
+#include "ahrs/core/normalise.hpp"
+#include "ahrs/core/status.hpp"
+
+namespace ahrs::core {
+
+// The genes the vertical fit determines.
+inline constexpr uint16_t kVerticalGenes = (1u << kDx2) | (1u << kK20) | (1u << kK21);
+// The model after it: the reduced model and the vertical genes (k22 fixed at 0).
+inline constexpr uint16_t kYawVerticalGenes = kYawGenes | kVerticalGenes;
+// sin 89°: beyond it the horizontal field, and with it the heading, is gone.
+inline constexpr float kMaxSinInclination = 0.99984770f;
+inline constexpr uint32_t kVerticalPasses = 8;
+
+struct VerticalSettings {
+  float sin_inclination = 0.0f;  // of the field at the place, positive below the horizontal
+  float accel_tolerance = 0.1f;  // as GaSettings: the samples whose gravity is known
+  uint32_t passes = kVerticalPasses;  // over the dataset at most (the last one only scores)
+};
+
+// invalid_settings: |sin_inclination| above kMaxSinInclination or not finite, passes 0 or more
+// than 100, a negative or non-finite tolerance.
+[[nodiscard]] Status validate(const VerticalSettings& s);
+
+struct VerticalResult {
+  Genes genes{};          // the start's horizontal genes with Δx2, k20, k21 fitted, k22 = 0
+  uint32_t passes = 0;    // passes made
+  uint32_t samples = 0;   // samples with a gravity direction
+  float rms = 0.0f;       // sqrt(Σ r² / samples) at genes: the dip's sine misfit
+};
+
+class VerticalRun {
+ public:
+  // From the horizontal genes of `start` (its vertical genes are replaced). The dataset must stay
+  // unchanged and alive until finish(). too_few_samples: fewer than 9 samples with a gravity
+  // direction (or no accelerometer).
+  [[nodiscard]] Status start(const Dataset& data, const Normalisation& norm, const Genes& start,
+                             const VerticalSettings& s);
+
+  // Visits up to max_samples samples (at least one block). Returns true once done.
+  bool step(uint32_t max_samples);
+
+  [[nodiscard]] bool done() const { return running_ && finished_; }
+  // degenerate_data: the normal equations are singular (e.g. a single heading); not_finite.
+  [[nodiscard]] Status finish(VerticalResult& out);
+  void cancel() { running_ = false; }
+
+ private:
+  struct Sums {
+    float h[6];  // Σ ∇r∇rᵀ, lower triangle: 00, 10, 11, 20, 21, 22
+    float b[3];  // Σ r∇r
+    float sse;   // Σ r²
+  };
+  void visit(uint32_t i, Sums& into) const;
+  void end_pass();
+
+  const Dataset* data_ = nullptr;
+  Normalisation norm_{};
+  float inv_scale_ = 1.0f;
+  VerticalSettings settings_{};
+  bool running_ = false;
+  bool finished_ = false;
+  Status status_ = Status::ok;
+  Genes genes_{};
+  Coeffs coeffs_{};  // of genes_
+  Sums pass_{};
+  Sums block_{};
+  uint32_t block_count_ = 0;
+  uint32_t next_sample_ = 0;
+  uint32_t passes_ = 0;
+  uint32_t samples_ = 0;
+  float rms_ = 0.0f;
+};
+
+// The whole fit in one call (host replays, benches, tests): what the board does in slices.
+[[nodiscard]] Status fit_vertical(const Dataset& data, const Normalisation& norm,
+                                  const Genes& start, const VerticalSettings& s,
+                                  VerticalResult& out);
+
+}  // namespace ahrs::core

@@ -1,0 +1,179 @@
+// core::fit_vertical, the board's float32 fit of the vertical axis of a vehicle that can only
+// yaw: on level-ish int16 data (full turns of heading, ±2° of pitch and roll) with the horizontal
+// genes known, the dip at a known inclination gives back Δx2, k20, k21; it agrees with the host's
+// double-precision twin (est::fit_yaw_vertical) on noisy data; sliced as the board runs it, it
+// gives the one-call result bit for bit; settings it cannot use are refused.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "ahrs/core/pcg32.hpp"
+#include "ahrs/core/vertical.hpp"
+#include "ahrs/estimators/yaw_vertical.hpp"
+#include "paper_data.hpp"
+
+namespace core = ahrs::core;
+namespace est = ahrs::est;
+
+namespace {
+
+constexpr double kRad = 3.14159265358979323846 / 180.0;
+constexpr double kInclination = 66.0;
+constexpr float kAccScale = 1.0f / 8192.0f;
+// The normalisation the data are made with, so that the true genes are known in its units.
+constexpr core::Normalisation kNorm{{120.0f, -80.0f, 300.0f}, 1500.0f};
+// Δx0 Δx1 Δx2 k00 k10 k11 k20 k21 k22 (k22 = 0: level data cannot tell it from Δx2).
+constexpr double kTruth[9] = {0.11, -0.07, 0.35, 0.05, 0.02, -0.04, 0.06, -0.03, 0.0};
+
+// Body axes of a NED vector at heading h, pitch p, roll r (z-y-x).
+void to_body(const double v[3], double h, double p, double r, double out[3]) {
+  const double ch = std::cos(h), sh = std::sin(h), cp = std::cos(p), sp = std::sin(p),
+               cr = std::cos(r), sr = std::sin(r);
+  const double x1 = ch * v[0] + sh * v[1], y1 = -sh * v[0] + ch * v[1], z1 = v[2];
+  const double x2 = cp * x1 - sp * z1, z2 = sp * x1 + cp * z1;
+  out[0] = x2;
+  out[1] = cr * y1 + sr * z2;
+  out[2] = -sr * y1 + cr * z2;
+}
+
+// Two turns of heading; noise of sigma (normalised units, and g) when rng is given.
+std::unique_ptr<core::Dataset> yaw_data(int count, core::Pcg32* rng, double sigma) {
+  auto d = std::make_unique<core::Dataset>();
+  d->count = static_cast<uint32_t>(count);
+  d->acc_scale = kAccScale;
+  const double* t = kTruth;
+  const double a[3][3] = {{1 - t[3], 0, 0}, {-t[4], 1 - t[5], 0}, {-t[6], -t[7], 1 - t[8]}};
+  const double field[3] = {std::cos(kInclination * kRad), 0.0, std::sin(kInclination * kRad)};
+  const double down[3] = {0.0, 0.0, 1.0};  // PROTOCOL.md: +1 g on z when level
+  for (int i = 0; i < count; ++i) {
+    const double h = i * 720.0 / count * kRad, p = 2.0 * std::sin(i * 0.013) * kRad,
+                 r = 2.0 * std::cos(i * 0.029) * kRad;
+    double x[3], g[3];
+    to_body(field, h, p, r, x);
+    to_body(down, h, p, r, g);
+    // n = A⁻¹(x + Δx) by forward substitution: the reading the correction maps onto x.
+    double n[3];
+    n[0] = (x[0] + t[0]) / a[0][0];
+    n[1] = (x[1] + t[1] - a[1][0] * n[0]) / a[1][1];
+    n[2] = (x[2] + t[2] - a[2][0] * n[0] - a[2][1] * n[1]) / a[2][2];
+    core::RawSample& s = d->samples[i];
+    for (int k = 0; k < 3; ++k) {
+      const double nk = n[k] + (rng ? sigma * ahrs::test::gaussian(*rng) : 0.0);
+      const double gk = g[k] + (rng ? 0.003 * ahrs::test::gaussian(*rng) : 0.0);
+      s.mag[k] = static_cast<int16_t>(std::lround(kNorm.centre[k] + kNorm.scale * nk));
+      s.acc[k] = static_cast<int16_t>(std::lround(gk / kAccScale));
+    }
+  }
+  return d;
+}
+
+core::Genes horizontal() {
+  core::Genes g{};
+  for (int j = 0; j < 9; ++j) g.s[j] = static_cast<float>(kTruth[j]);
+  g.s[core::kDx2] = g.s[core::kK20] = g.s[core::kK21] = 0.0f;
+  return g;
+}
+
+core::VerticalSettings settings() {
+  core::VerticalSettings s;
+  s.sin_inclination = static_cast<float>(std::sin(kInclination * kRad));
+  return s;
+}
+
+TEST(Vertical, RecoversTheVerticalGenesFromTheDip) {
+  const auto data = yaw_data(2048, nullptr, 0.0);
+  core::VerticalResult r;
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), settings(), r), core::Status::ok);
+  EXPECT_EQ(r.samples, 2048u);
+  // int16 counts at 1500 per unit: a reading is quantised to 3e-4 of the field (1e-5 measured).
+  EXPECT_NEAR(r.genes.s[core::kDx2], kTruth[2], 1e-4);
+  EXPECT_NEAR(r.genes.s[core::kK20], kTruth[6], 1e-4);
+  EXPECT_NEAR(r.genes.s[core::kK21], kTruth[7], 1e-4);
+  EXPECT_EQ(r.genes.s[core::kK22], 0.0f);
+  for (int j : {0, 1, 3, 4, 5}) EXPECT_EQ(r.genes.s[j], horizontal().s[j]) << j;
+  EXPECT_LT(r.rms, 1e-3f);
+  EXPECT_GT(r.passes, 2u);
+  EXPECT_LT(r.passes, core::kVerticalPasses);  // converged before the last pass
+
+  // From the horizontal genes alone the dip is off by degrees: the fit had something to find.
+  core::VerticalSettings one = settings();
+  one.passes = 1;
+  core::VerticalResult start;
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), one, start), core::Status::ok);
+  EXPECT_EQ(std::bit_cast<uint32_t>(start.genes.s[core::kDx2]), 0u);
+  EXPECT_GT(start.rms, 0.03f);  // 0.039 in the sine: 5.5° of dip
+}
+
+TEST(Vertical, AgreesWithTheHostsDoublePrecisionTwin) {
+  core::Pcg32 rng(7, 1);
+  const auto data = yaw_data(4096, &rng, 0.016);
+  core::VerticalResult r;
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), settings(), r), core::Status::ok);
+
+  std::vector<est::Vec3d> n, g;
+  for (uint32_t i = 0; i < data->count; ++i) {
+    const core::RawSample& s = data->samples[i];
+    est::Vec3d v{}, a{};
+    for (int k = 0; k < 3; ++k) {
+      v[k] = (s.mag[k] - static_cast<double>(kNorm.centre[k])) / kNorm.scale;
+      a[k] = s.acc[k] * static_cast<double>(kAccScale);
+    }
+    const double len = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    for (double& c : a) c = std::fabs(len - 1.0) <= 0.1 ? c / len : 0.0;
+    n.push_back(v);
+    g.push_back(a);
+  }
+  est::Genes9 h{};
+  for (int j = 0; j < 9; ++j) h[j] = horizontal().s[j];
+  const est::YawVerticalFit twin = est::fit_yaw_vertical(n, g, h, kInclination);
+  ASSERT_EQ(twin.error, "");
+  EXPECT_EQ(static_cast<int>(r.samples), twin.samples);
+  for (int j : {core::kDx2, core::kK20, core::kK21})
+    EXPECT_NEAR(r.genes.s[j], twin.genes[j], 1e-5) << core::kGeneNames[j];
+  // Noise of 0.016 of the field still leaves the truth within a hundredth (0.0045 measured).
+  EXPECT_NEAR(r.genes.s[core::kDx2], kTruth[2], 1e-2);
+}
+
+TEST(Vertical, SlicedAsOnTheBoardIsTheOneCallBitForBit) {
+  core::Pcg32 rng(11, 1);
+  const auto data = yaw_data(3000, &rng, 0.016);
+  core::VerticalResult whole;
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), settings(), whole), core::Status::ok);
+  core::VerticalRun run;
+  ASSERT_EQ(run.start(*data, kNorm, horizontal(), settings()), core::Status::ok);
+  int slices = 0;
+  while (!run.step(100)) ++slices;
+  EXPECT_GT(slices, 60);
+  core::VerticalResult sliced;
+  ASSERT_EQ(run.finish(sliced), core::Status::ok);
+  for (int j = 0; j < 9; ++j)
+    EXPECT_EQ(std::bit_cast<uint32_t>(sliced.genes.s[j]), std::bit_cast<uint32_t>(whole.genes.s[j]));
+  EXPECT_EQ(std::bit_cast<uint32_t>(sliced.rms), std::bit_cast<uint32_t>(whole.rms));
+  EXPECT_EQ(sliced.passes, whole.passes);
+}
+
+TEST(Vertical, RefusesWhatItCannotUse) {
+  const auto data = yaw_data(512, nullptr, 0.0);
+  core::VerticalResult r;
+  core::VerticalSettings s = settings();
+  s.sin_inclination = 1.0f;  // the field straight down: no horizontal field, no heading
+  EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), s, r), core::Status::invalid_settings);
+  s.sin_inclination = std::nanf("");
+  EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), s, r), core::Status::invalid_settings);
+  s = settings();
+  s.passes = 0;
+  EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), s, r), core::Status::invalid_settings);
+  // Without an accelerometer there is no dip to fit.
+  data->acc_scale = 0.0f;
+  EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), settings(), r),
+            core::Status::too_few_samples);
+  // A step or finish without a start.
+  core::VerticalRun idle;
+  EXPECT_TRUE(idle.step(64));
+  EXPECT_EQ(idle.finish(r), core::Status::not_running);
+}
+
+}  // namespace
