@@ -1,6 +1,7 @@
 # The board's code. Everything here is portable (no heap, exceptions or RTTI) unless it sits in
 # ports/ for the host emulator.
 add_subdirectory(core)
+add_subdirectory(hal)
 # Host-only: sim (the paper's data generator, for magcal simulate and the tests: it uses libm
 # freely and no board runs it) and ports/emu; ports/mps2 and ports/stm32f405 exist only in the
 # cross build.

@@ -9,7 +9,7 @@
 #include <functional>
 #include <vector>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 
 namespace fw_test {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "fakes.hpp"
 
 namespace fw_test {

@@ -9,8 +9,9 @@ add_library(ahrs_emu_hal STATIC faults.cpp pty.cpp link_uart.cpp nv_file.cpp spe
                                 truth_file.cpp options.cpp nmea_out.cpp
                                 distortion_file.cpp)
 target_include_directories(ahrs_emu_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ahrs_emu_hal PUBLIC ahrs_physics ahrs_core nlohmann_json::nlohmann_json
-                                          CLI11::CLI11 PRIVATE Eigen3::Eigen ahrs_wmm)
+target_link_libraries(ahrs_emu_hal PUBLIC ahrs_physics ahrs_core ahrs_app
+                                          nlohmann_json::nlohmann_json CLI11::CLI11
+                                   PRIVATE Eigen3::Eigen ahrs_wmm)
 # UBSan's vptr check needs typeinfo, which the portable (no-RTTI) classes do not have.
 if(AHRS_SANITIZE)
   target_compile_options(ahrs_emu_hal PUBLIC -fno-sanitize=vptr)

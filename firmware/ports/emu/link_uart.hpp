@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "faults.hpp"
 #include "pty.hpp"
 

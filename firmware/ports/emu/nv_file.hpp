@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 
 namespace ahrs::emu {
 

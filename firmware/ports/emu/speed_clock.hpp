@@ -11,7 +11,7 @@
 #include <cstdint>
 
 #include "ahrs/app/cal_job.hpp"
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 
 namespace ahrs::emu {
 

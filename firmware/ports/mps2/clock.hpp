@@ -18,7 +18,7 @@
 #pragma once
 #include <cstdint>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 
 namespace ahrs::mps2 {
 

@@ -14,7 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "byte_ring.hpp"
 
 namespace ahrs::mps2 {

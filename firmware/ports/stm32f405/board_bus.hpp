@@ -12,7 +12,7 @@
 #pragma once
 #include <cstdint>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "sensor_bus.hpp"
 
 namespace ahrs::stm32 {

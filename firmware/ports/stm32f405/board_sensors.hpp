@@ -6,7 +6,7 @@
 #pragma once
 #include <cstdint>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "lis3mdl.hpp"
 #include "mpu6000.hpp"
 

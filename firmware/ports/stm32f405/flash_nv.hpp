@@ -21,7 +21,7 @@
 #include <cstdint>
 
 #include "ahrs/app/cal_store.hpp"
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 
 namespace ahrs::stm32 {
 

@@ -9,7 +9,7 @@
 #pragma once
 #include <cstdint>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 
 namespace ahrs::stm32 {
 

@@ -13,7 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "byte_ring.hpp"
 
 namespace ahrs::stm32 {

@@ -25,7 +25,7 @@
 #include "ahrs/app/cal_job.hpp"
 #include "ahrs/app/cal_store.hpp"
 #include "ahrs/app/calibration.hpp"
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "ahrs/app/sampler.hpp"
 #include "ahrs/app/tx_queue.hpp"
 #include "ahrs/protocol/frame.hpp"

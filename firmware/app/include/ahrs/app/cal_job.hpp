@@ -12,7 +12,7 @@
 #include <cstdint>
 
 #include "ahrs/app/coverage.hpp"
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/refine.hpp"

@@ -20,7 +20,7 @@
 #include <cstdint>
 
 #include "ahrs/app/calibration.hpp"
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "ahrs/protocol/types.hpp"
 
 namespace ahrs::app {

@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "ahrs/protocol/frame.hpp"
 
 namespace ahrs::app {

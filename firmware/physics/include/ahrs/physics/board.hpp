@@ -14,7 +14,7 @@
 #pragma once
 #include <cstdint>
 
-#include "ahrs/app/hal.hpp"
+#include "ahrs/hal/hal.hpp"
 #include "ahrs/physics/attitude.hpp"
 #include "ahrs/physics/config.hpp"
 #include "ahrs/physics/motion.hpp"
