@@ -5,12 +5,6 @@
 // AHRS and error. With `nmea` the reference is a live compass on a second serial port. The
 // result goes into a "swing" record linked to the board's calibration record, and optionally
 // into out/swing.csv and out/swing.json.
-#include <termios.h>
-
-#include <boost/asio/co_spawn.hpp>
-#include <boost/asio/detached.hpp>
-#include <boost/asio/redirect_error.hpp>
-#include <boost/asio/serial_port.hpp>
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -19,7 +13,7 @@
 
 #include "ahrs/hostcal/atomic_file.hpp"
 #include "ahrs/hostcal/error.hpp"
-#include "ahrs/swing/nmea.hpp"
+#include "ahrs/swing/nmea_source.hpp"
 #include "ahrs/swing/swing.hpp"
 #include "board.hpp"
 #include "commands.hpp"
@@ -52,59 +46,6 @@ struct PromptWait {
 std::map<std::string, std::weak_ptr<PromptWait>>& prompts() {
   static std::map<std::string, std::weak_ptr<PromptWait>> m;
   return m;
-}
-
-// The live reference compass: reads the port on its own coroutine and keeps the headings it
-// got with their arrival time. A sentence it cannot use for a heading (HDT without a
-// declination) is fatal; a corrupt one (checksum, length) is counted and skipped, as the
-// standard asks of a listener.
-struct NmeaSource {
-  NmeaSource(asio::any_io_executor ex, std::string p, std::optional<double> decl)
-      : port(ex), path(std::move(p)), declination(decl) {}
-  asio::serial_port port;
-  std::string path;
-  std::optional<double> declination;
-  swing::NmeaLineReader lines;
-  std::deque<std::pair<Clock::time_point, double>> readings;  // magnetic degrees
-  std::string error, last_bad, sentence;
-  uint64_t good = 0, bad = 0;
-  bool ended = false;
-};
-
-asio::awaitable<void> read_nmea(std::shared_ptr<NmeaSource> s) {
-  char buf[256];
-  for (;;) {
-    boost::system::error_code ec;
-    const size_t n = co_await s->port.async_read_some(
-        asio::buffer(buf), asio::redirect_error(asio::use_awaitable, ec));
-    if (ec) {
-      if (ec != asio::error::operation_aborted && s->error.empty())
-        s->error = "nmea " + s->path + ": read failed: " + ec.message();
-      break;
-    }
-    for (size_t i = 0; i < n; ++i) {
-      auto line = s->lines.feed(buf[i]);
-      if (!line || line->empty()) continue;
-      std::string why;
-      auto h = swing::parse_nmea(*line, &why);
-      if (!h) {
-        ++s->bad;
-        s->last_bad = why;
-        continue;
-      }
-      auto mag = swing::magnetic_heading(*h, s->declination, &why);
-      if (!mag) {
-        s->error = "nmea " + s->path + ": " + h->talker + h->type + ": " + why;
-        s->ended = true;
-        co_return;
-      }
-      ++s->good;
-      s->sentence = h->talker + h->type;
-      s->readings.emplace_back(Clock::now(), *mag);
-      if (s->readings.size() > 10000) s->readings.pop_front();
-    }
-  }
-  s->ended = true;
 }
 
 struct Params {
@@ -232,7 +173,7 @@ class Swing {
   Swing(CommandContext& ctx, Board& b, const Params& p) : ctx_(ctx), b_(b), p_(p) {}
 
   bool turntable = false;
-  std::shared_ptr<NmeaSource> nmea;
+  std::shared_ptr<swing::NmeaSource> nmea;
   std::shared_ptr<PromptWait> prompt;
   std::shared_ptr<Mailbox<proto::HeadingSample>> headings;
   bool all_calibrated = true;
@@ -246,7 +187,7 @@ class Swing {
                                               link::state_name(b_.state()) + ")");
     }
     if (ctx_.client_gone()) throw CommandError("failed", "board " + b_.id() + ": swing: the client went away");
-    if (nmea && !nmea->error.empty()) throw CommandError("failed", nmea->error);
+    if (nmea && !nmea->error().empty()) throw CommandError("failed", nmea->error());
     co_return *h;
   }
 
@@ -271,8 +212,9 @@ class Swing {
       const proto::HeadingSample h = co_await next();
       if (t0 == 0) t0 = h.device_time_us;
       if (prompt->continued) co_return;
-      if (!p_.interactive && nmea && !nmea->readings.empty() &&
-          std::abs(swing::heading_error(ref.heading_deg, nmea->readings.back().second)) <= 10.0)
+      if (!p_.interactive && nmea && !nmea->readings().empty() &&
+          std::abs(swing::heading_error(ref.heading_deg, nmea->readings().back().magnetic_deg)) <=
+              10.0)
         co_return;
       if (!p_.interactive && (h.device_time_us - t0) * 1e-6 > p_.timeout_s)
         throw CommandError("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) + " (" +
@@ -335,15 +277,16 @@ class Swing {
       // A short average may fall between two sentences: wait (still) for the next one.
       std::vector<double> refs;
       for (const auto deadline = Clock::now() + std::chrono::seconds(3); Clock::now() < deadline;) {
-        for (const auto& [t, deg] : nmea->readings)
+        for (const auto& [t, deg] : nmea->readings())
           if (t >= start) refs.push_back(deg);
         if (!refs.empty()) break;
         const proto::HeadingSample h = co_await next();
         if (h.gyro_rate_dps > p_.max_rate) break;
       }
       if (refs.empty())
-        throw CommandError("failed", "nmea " + nmea->path + ": no heading sentence within 3 s of averaging the board's heading" +
-                                         (nmea->bad > 0 ? " (" + std::to_string(nmea->bad) + " rejected: " + nmea->last_bad + ")" : ""));
+        throw CommandError("failed", "nmea " + nmea->path() +
+                                         ": no heading sentence within 3 s of averaging the "
+                                         "board's heading" + nmea->rejected_text());
       const swing::CircularStats r = swing::circular_mean(refs);
       row.reference_deg = r.mean_deg;
       extra["nmea_sentences"] = refs.size();
@@ -424,8 +367,9 @@ asio::awaitable<ojson> run_swing(CommandContext& ctx, Board& b, Swing& sw, const
             {"calibrated", sw.all_calibrated},
             {"settle_s", p.settle_s},
             {"average", p.average}};
-  if (sw.nmea) out["nmea"] = {{"port", p.nmea}, {"sentence", sw.nmea->sentence}, {"accepted", sw.nmea->good},
-                              {"rejected", sw.nmea->bad}};
+  if (sw.nmea)
+    out["nmea"] = {{"port", p.nmea}, {"sentence", sw.nmea->sentence()},
+                   {"accepted", sw.nmea->good()}, {"rejected", sw.nmea->bad()}};
   if (p.declination) out["declination"] = *p.declination;
   out["finished_utc"] = utc_now();
 
@@ -477,22 +421,12 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
   b->set_busy("swing");
 
   if (!p.nmea.empty()) {
-    sw.nmea = std::make_shared<NmeaSource>(ctx.daemon.io().get_executor(), p.nmea, p.declination);
-    boost::system::error_code ec;
-    sw.nmea->port.open(p.nmea, ec);
-    if (!ec) sw.nmea->port.set_option(asio::serial_port::baud_rate(4800), ec);
-    if (ec) throw CommandError("failed", "nmea " + p.nmea + ": cannot open: " + ec.message());
-    // Sentences that waited in the tty buffer are old headings: only fresh ones count.
-    ::tcflush(sw.nmea->port.native_handle(), TCIFLUSH);
-    asio::co_spawn(ctx.daemon.io(), read_nmea(sw.nmea), asio::detached);
+    std::string error;
+    sw.nmea = swing::NmeaSource::start(ctx.daemon.io().get_executor(), p.nmea, p.declination,
+                                       error);
+    if (!sw.nmea) throw CommandError("failed", error);
   }
-  struct CloseNmea {
-    std::shared_ptr<NmeaSource> s;
-    ~CloseNmea() {
-      boost::system::error_code ignored;
-      if (s) s->port.close(ignored);
-    }
-  } close_nmea{sw.nmea};
+  const swing::NmeaStopper stop_nmea{sw.nmea};
   sw.prompt = std::make_shared<PromptWait>();
   sw.prompt->token = b->id() + "-" + std::to_string(Clock::now().time_since_epoch().count() % 1000000007);
   prompts()[b->id()] = sw.prompt;
@@ -509,12 +443,15 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
   if (sw.nmea) {
     // The first sentence: a compass that is silent or speaks HDT without a declination is
     // found out before anyone turns the board.
-    for (int tries = 0; tries < 50 && sw.nmea->good == 0 && sw.nmea->error.empty() && !sw.nmea->ended; ++tries)
+    for (int tries = 0; tries < 50 && sw.nmea->good() == 0 && sw.nmea->error().empty() &&
+                        !sw.nmea->ended();
+         ++tries)
       (void)co_await sw.headings->pop(std::chrono::milliseconds(100));
-    if (!sw.nmea->error.empty()) throw CommandError("failed", sw.nmea->error);
-    if (sw.nmea->good == 0)
-      throw CommandError("failed", "nmea " + p.nmea + ": no valid heading sentence (HDG, HDM, HDT) within 5 s" +
-                                       (sw.nmea->bad > 0 ? " (" + std::to_string(sw.nmea->bad) + " rejected: " + sw.nmea->last_bad + ")" : ""));
+    if (!sw.nmea->error().empty()) throw CommandError("failed", sw.nmea->error());
+    if (sw.nmea->good() == 0)
+      throw CommandError("failed", "nmea " + p.nmea +
+                                       ": no valid heading sentence (HDG, HDM, HDT) within 5 s" +
+                                       sw.nmea->rejected_text());
   }
 
   std::exception_ptr error;
