@@ -97,7 +97,13 @@ void Board::prune(std::vector<std::weak_ptr<Mailbox<T>>>& v) {
 
 // --- Streams ------------------------------------------------------------------------------
 
-asio::awaitable<std::shared_ptr<Mailbox<proto::RawSample>>> Board::subscribe_raw(uint16_t divider) {
+Board::Claim Board::claim(std::string what) {
+  if (busy()) throw CommandError("board_busy", "board " + id() + " is busy: " + busy_with_);
+  set_busy(std::move(what));
+  return Claim(*this);
+}
+
+asio::awaitable<Board::Subscription<proto::RawSample>> Board::subscribe_raw(uint16_t divider) {
   prune(raw_subs_);
   if (!raw_subs_.empty() && divider != raw_divider_)
     throw CommandError("board_busy", "board " + id() + ": the raw stream is in use with divider " +
@@ -112,22 +118,22 @@ asio::awaitable<std::shared_ptr<Mailbox<proto::RawSample>>> Board::subscribe_raw
     req.divider = divider;
     const link::Response r = co_await call(req);
     if (!r.ok()) {
-      release_raw(m);
+      release(m);
       throw CommandError(r.outcome == link::Outcome::nack ? "nack" : "board_offline",
                          "board " + id() + ": cannot start the raw stream: " + r.error);
     }
   }
-  co_return m;
+  co_return Subscription<proto::RawSample>(*this, std::move(m));
 }
 
-void Board::release_raw(const std::shared_ptr<Mailbox<proto::RawSample>>& m) {
+void Board::release(const std::shared_ptr<Mailbox<proto::RawSample>>& m) {
   raw_subs_.erase(std::remove_if(raw_subs_.begin(), raw_subs_.end(),
                                  [&](const auto& w) { return w.expired() || w.lock() == m; }),
                   raw_subs_.end());
   if (raw_subs_.empty() && !stopped_) send_stream_request(true, false);
 }
 
-asio::awaitable<std::shared_ptr<Mailbox<proto::HeadingSample>>> Board::subscribe_heading(
+asio::awaitable<Board::Subscription<proto::HeadingSample>> Board::subscribe_heading(
     HeadingOptions options) {
   prune(heading_subs_);
   if (!heading_subs_.empty() && !(options == heading_options_))
@@ -145,15 +151,15 @@ asio::awaitable<std::shared_ptr<Mailbox<proto::HeadingSample>>> Board::subscribe
     req.declination_deg = options.declination_deg;
     const link::Response r = co_await call(req);
     if (!r.ok()) {
-      release_heading(m);
+      release(m);
       throw CommandError(r.outcome == link::Outcome::nack ? "nack" : "board_offline",
                          "board " + id() + ": cannot start the heading stream: " + r.error);
     }
   }
-  co_return m;
+  co_return Subscription<proto::HeadingSample>(*this, std::move(m));
 }
 
-void Board::release_heading(const std::shared_ptr<Mailbox<proto::HeadingSample>>& m) {
+void Board::release(const std::shared_ptr<Mailbox<proto::HeadingSample>>& m) {
   heading_subs_.erase(std::remove_if(heading_subs_.begin(), heading_subs_.end(),
                                      [&](const auto& w) { return w.expired() || w.lock() == m; }),
                       heading_subs_.end());

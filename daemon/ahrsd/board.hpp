@@ -94,31 +94,58 @@ class Board final : public link::LinkObserver {
   // Waits until the board is online (true) or timeout / shutdown (false).
   asio::awaitable<bool> wait_online(Millis timeout);
 
-  // Raw samples / heading samples while the returned mailbox lives (release it with
-  // release_*). The stream is enabled on the board for the first subscriber (with its divider;
-  // later ones must ask for the same) and disabled after the last. Throws CommandError.
-  asio::awaitable<std::shared_ptr<Mailbox<proto::RawSample>>> subscribe_raw(uint16_t divider);
-  void release_raw(const std::shared_ptr<Mailbox<proto::RawSample>>& m);
+  // A stream subscription: the samples arrive in its mailbox while it lives; the stream is
+  // released when it ends, however the operation ends.
+  template <class T>
+  class Subscription {
+   public:
+    Subscription(Board& b, std::shared_ptr<Mailbox<T>> m) : b_(&b), m_(std::move(m)) {}
+    Subscription(Subscription&& o) noexcept : b_(o.b_), m_(std::move(o.m_)) { o.m_.reset(); }
+    Subscription(const Subscription&) = delete;
+    Subscription& operator=(const Subscription&) = delete;
+    Subscription& operator=(Subscription&&) = delete;
+    ~Subscription() {
+      if (m_) b_->release(m_);
+    }
+    Mailbox<T>* operator->() const { return m_.get(); }
+    const std::shared_ptr<Mailbox<T>>& mailbox() const { return m_; }
+
+   private:
+    Board* b_;
+    std::shared_ptr<Mailbox<T>> m_;
+  };
+
+  // Raw samples / heading samples. The stream is enabled on the board for the first subscriber
+  // (with its divider; later ones must ask for the same) and disabled after the last. Throws
+  // CommandError.
+  asio::awaitable<Subscription<proto::RawSample>> subscribe_raw(uint16_t divider);
   struct HeadingOptions {
     uint16_t divider = 1;
     proto::HeadingReference reference = proto::HeadingReference::magnetic;
     float declination_deg = 0.0f;
     bool operator==(const HeadingOptions&) const = default;
   };
-  asio::awaitable<std::shared_ptr<Mailbox<proto::HeadingSample>>> subscribe_heading(
-      HeadingOptions options);
-  void release_heading(const std::shared_ptr<Mailbox<proto::HeadingSample>>& m);
+  asio::awaitable<Subscription<proto::HeadingSample>> subscribe_heading(HeadingOptions options);
 
   // cal_progress and cal_result events while the mailbox lives.
   std::shared_ptr<Mailbox<CalEvent>> watch_calibration();
 
-  // One calibration (or verification) at a time per board.
+  // One run (calibration, verification, swing) at a time per board: claim() holds the board for
+  // it until the Claim ends, however the run ends; busy_with() says what holds it. Throws
+  // CommandError board_busy while another run holds the board.
+  class Claim {
+   public:
+    explicit Claim(Board& b) : b_(b) {}
+    Claim(const Claim&) = delete;
+    Claim& operator=(const Claim&) = delete;
+    ~Claim() { b_.set_busy(""); }
+
+   private:
+    Board& b_;
+  };
+  [[nodiscard]] Claim claim(std::string what);
   bool busy() const { return !busy_with_.empty(); }
   const std::string& busy_with() const { return busy_with_; }
-  void set_busy(std::string what) {
-    busy_with_ = std::move(what);
-    cancel_reason_.clear();
-  }
   // A cancel asked for the run that keeps the board busy (`cancel`, a client gone): the run
   // looks at it between its steps and ends "cancelled" with this reason.
   void request_cancel(std::string why) { cancel_reason_ = why.empty() ? "cancelled" : std::move(why); }
@@ -145,6 +172,12 @@ class Board final : public link::LinkObserver {
   }
 
  private:
+  void set_busy(std::string what) {
+    busy_with_ = std::move(what);
+    cancel_reason_.clear();
+  }
+  void release(const std::shared_ptr<Mailbox<proto::RawSample>>& m);
+  void release(const std::shared_ptr<Mailbox<proto::HeadingSample>>& m);
   template <class T>
   static void prune(std::vector<std::weak_ptr<Mailbox<T>>>& v);
   void enable_streams();

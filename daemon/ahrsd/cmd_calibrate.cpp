@@ -23,12 +23,6 @@ namespace {
 constexpr Millis kPatience{15000};
 constexpr Millis kRebootWait{60000};
 
-struct Busy {
-  Board& b;
-  Busy(Board& board, std::string what) : b(board) { b.set_busy(std::move(what)); }
-  ~Busy() { b.set_busy(""); }
-};
-
 uint64_t random_seed() {
   static std::random_device device;
   return 1 + (static_cast<uint64_t>(device()) % 0xfffffffeu);
@@ -360,7 +354,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   if (start.min_angle_deg > 0.0f &&
       (b->info().capabilities & proto::capability::sample_acceptance) == 0)
     throw CommandError("unsupported", "board " + b->id() + " does not accept min_angle_deg");
-  Busy busy(*b, "on-device calibration");
+  const Board::Claim claim = b->claim("on-device calibration");
   const bool detach = ctx.get_bool("detach", false);
   Records& records = ctx.daemon.records();
   RunLog log(records, records.begin_run(b->info().serial, "on_device"), *b);
@@ -412,12 +406,7 @@ asio::awaitable<std::unique_ptr<core::Dataset>> host_collect(CommandContext& ctx
   auto data = make_dataset();
   data->mag_scale = b.info().mag_scale;
   data->acc_scale = b.info().acc_scale;
-  auto mb = co_await b.subscribe_raw(q.divider);
-  struct Release {
-    Board& b;
-    std::shared_ptr<Mailbox<proto::RawSample>> m;
-    ~Release() { b.release_raw(m); }
-  } release{b, mb};
+  const auto mb = co_await b.subscribe_raw(q.divider);
   const auto wait = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(q.timeout_s));
   const auto t0 = std::chrono::steady_clock::now();
@@ -546,7 +535,7 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
   q.ga = ga_request(ctx, q.samples);
 
   auto b = ctx.online_board(true);
-  Busy busy(*b, "host calibration");
+  const Board::Claim claim = b->claim("host calibration");
   Records& records = ctx.daemon.records();
   RunLog log(records, records.begin_run(b->info().serial, "host"), *b);
   const RunRecord& rec = log.rec();

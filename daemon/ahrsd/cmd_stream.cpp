@@ -68,12 +68,7 @@ asio::awaitable<ojson> cmd_stream(CommandContext& ctx) {
   auto b = ctx.online_board();
   const proto::Info& info = b->info();
   const LinkSnapshot before(*b);
-  auto mb = co_await b->subscribe_raw(divider);
-  struct Release {
-    Board& b;
-    std::shared_ptr<Mailbox<proto::RawSample>> m;
-    ~Release() { b.release_raw(m); }
-  } release{*b, mb};
+  const auto mb = co_await b->subscribe_raw(divider);
   ctx.event("stream_started", {{"board", b->id()},
                                {"mag_scale", info.mag_scale},
                                {"acc_scale", info.acc_scale},
@@ -124,12 +119,7 @@ asio::awaitable<ojson> cmd_heading(CommandContext& ctx) {
   opt.declination_deg = static_cast<float>(ctx.get_number("declination", 0.0, -180.0, 180.0));
   auto b = ctx.online_board();
   const LinkSnapshot before(*b);
-  auto mb = co_await b->subscribe_heading(opt);
-  struct Release {
-    Board& b;
-    std::shared_ptr<Mailbox<proto::HeadingSample>> m;
-    ~Release() { b.release_heading(m); }
-  } release{*b, mb};
+  const auto mb = co_await b->subscribe_heading(opt);
   GapCounter gaps;
   gaps.divider = opt.divider;
   uint64_t received = 0, calibrated = 0;

@@ -414,11 +414,7 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
                                      "no nmea reference compass was given and the client cannot "
                                      "answer prompts (not a terminal)");
   }
-  struct Busy {
-    Board& b;
-    ~Busy() { b.set_busy(""); }
-  } busy{*b};
-  b->set_busy("swing");
+  const Board::Claim claim = b->claim("swing");
 
   if (!p.nmea.empty()) {
     std::string error;
@@ -432,13 +428,8 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
   prompts()[b->id()] = sw.prompt;
 
   const Board::HeadingOptions magnetic{};  // one heading per sensor sample
-  auto subscribed = co_await b->subscribe_heading(magnetic);
-  sw.headings = subscribed;
-  struct Release {
-    Board& b;
-    std::shared_ptr<Mailbox<proto::HeadingSample>> m;
-    ~Release() { b.release_heading(m); }
-  } release{*b, sw.headings};
+  const auto subscribed = co_await b->subscribe_heading(magnetic);
+  sw.headings = subscribed.mailbox();
 
   if (sw.nmea) {
     // The first sentence: a compass that is silent or speaks HDT without a declination is

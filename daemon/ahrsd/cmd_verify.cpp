@@ -98,11 +98,7 @@ ojson verify_host_run(CommandContext& ctx, Board& b, const AppliedRun& a) {
 asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   ctx.allow({});
   auto b = ctx.online_board(true);
-  struct Busy {
-    Board& b;
-    ~Busy() { b.set_busy(""); }
-  } busy{*b};
-  b->set_busy("verification");
+  const Board::Claim claim = b->claim("verification");
 
   // Exactly the run whose calibration the board applies.
   const AppliedRun applied = co_await applied_run(ctx.daemon.records(), *b);
