@@ -10,6 +10,8 @@
 #include <memory>
 #include <vector>
 
+#include "ahrs/core/fitness.hpp"
+#include "ahrs/core/ga.hpp"
 #include "ahrs/core/pcg32.hpp"
 #include "ahrs/core/vertical.hpp"
 #include "ahrs/estimators/yaw_vertical.hpp"
@@ -153,6 +155,44 @@ TEST(Vertical, SlicedAsOnTheBoardIsTheOneCallBitForBit) {
     EXPECT_EQ(std::bit_cast<uint32_t>(sliced.genes.s[j]), std::bit_cast<uint32_t>(whole.genes.s[j]));
   EXPECT_EQ(std::bit_cast<uint32_t>(sliced.rms), std::bit_cast<uint32_t>(whole.rms));
   EXPECT_EQ(sliced.passes, whole.passes);
+}
+
+// As after a sphere fit of level data: the GA's horizontal correction is too short (here 0.6 of
+// the truth, A and Δx scaled together) because the vertical reading it leaves alone made up the
+// magnitude. The vertical fit follows the dip, so the corrected field comes out 0.6 of the truth
+// in every direction; vertical_result takes that into the normalisation's scale. (Not exactly:
+// q·X needs k22 = 1 - q, which stays 0, and the wobble's vertical reading is not constant, so
+// the dip's sine misfit is 9.4e-4 rms (0.13°), up to 0.3° and 1.2% in magnitude on single
+// samples, measured; a full step from this start overshoots, which the step halving catches.)
+TEST(Vertical, TheResultIsOfUnitMeanMagnitudeWithTheSameDirections) {
+  const auto data = yaw_data(2048, nullptr, 0.0);
+  core::Genes shortened = horizontal();
+  const float q = 0.6f;
+  shortened.s[core::kDx0] *= q;
+  shortened.s[core::kDx1] *= q;
+  for (int j : {core::kK00, core::kK11}) shortened.s[j] = 1.0f - q * (1.0f - shortened.s[j]);
+  shortened.s[core::kK10] *= q;
+  core::VerticalResult v;
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, shortened, settings(), v), core::Status::ok);
+  core::GaResult io{};
+  io.genes = shortened;
+  io.norm = kNorm;
+  core::GaSettings gs = core::preset_paper();
+  ASSERT_EQ(core::vertical_result(*data, gs, v, io), core::Status::ok);
+  EXPECT_NEAR(io.norm.scale, kNorm.scale * q, kNorm.scale * 2e-3);
+  EXPECT_EQ(io.norm.centre[2], kNorm.centre[2]);
+  EXPECT_LT(v.rms, 1.5e-3f);
+  EXPECT_LT(io.fitness.rms, 1e-2f);
+  // The corrected field of every sample is the truth's: the field at 66° below the horizontal.
+  const float inv = 1.0f / io.norm.scale;
+  for (uint32_t i = 0; i < data->count; i += 97) {
+    const core::Vec3f x = core::correct(io.genes, core::normalised(io.norm, inv, data->samples[i]));
+    const core::Vec3f g = core::gravity_direction(*data, i, 0.1f);
+    const double len = std::sqrt(double{x.x} * x.x + double{x.y} * x.y + double{x.z} * x.z);
+    EXPECT_NEAR(len, 1.0, 1.5e-2) << i;
+    EXPECT_NEAR(std::asin((x.x * g.x + x.y * g.y + x.z * g.z) / len) / kRad, kInclination, 0.4)
+        << i;
+  }
 }
 
 TEST(Vertical, RefusesWhatItCannotUse) {

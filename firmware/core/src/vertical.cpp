@@ -1,5 +1,7 @@
 #include "ahrs/core/vertical.hpp"
 
+#include <initializer_list>
+
 namespace ahrs::core {
 namespace {
 
@@ -118,46 +120,51 @@ bool VerticalRun::step(uint32_t max_samples) {
   return finished_;
 }
 
-// A pass ended: its misfit, then a Gauss-Newton step unless this was the last pass or the step
-// is negligible (the genes stay where the misfit was measured).
+// A pass ended at genes_. Gauss-Newton with step halving: a pass that lowered the misfit is
+// accepted and its normal equations give the next step; one that did not halves the step from
+// the accepted genes (the dip saturates towards the vertical, so a full step from a start far
+// off can overshoot). It ends at a negligible step or after the last pass, at the accepted genes.
 void VerticalRun::end_pass() {
   add(pass_.h, block_.h, 6);
   add(pass_.b, block_.b, 3);
   pass_.sse += block_.sse;
   ++passes_;
-  rms_ = __builtin_sqrtf(pass_.sse / static_cast<float>(samples_));
   const Sums sums = pass_;
   pass_ = Sums{};
   block_ = Sums{};
   block_count_ = 0;
   next_sample_ = 0;
-  if (!finite(rms_)) {
-    status_ = Status::not_finite;
-    finished_ = true;
-    return;
+  const bool accepted = passes_ == 1 || sums.sse < best_sse_;
+  if (accepted) {
+    best_ = genes_;
+    best_sse_ = sums.sse;
   }
-  if (passes_ >= settings_.passes) {
-    finished_ = true;
-    return;
+  if (!finite(best_sse_)) return end(Status::not_finite);
+  if (passes_ >= settings_.passes) return end(Status::ok);
+  if (accepted) {
+    float h[6];
+    for (int k = 0; k < 6; ++k) h[k] = sums.h[k];
+    h[0] = __builtin_fmaf(kDamping, h[0], h[0]);
+    h[2] = __builtin_fmaf(kDamping, h[2], h[2]);
+    h[5] = __builtin_fmaf(kDamping, h[5], h[5]);
+    if (!solve3(h, sums.b, step_)) return end(Status::degenerate_data);
+  } else {
+    for (float& d : step_) d = 0.5f * d;
   }
-  float h[6];
-  for (int k = 0; k < 6; ++k) h[k] = sums.h[k];
-  h[0] = __builtin_fmaf(kDamping, h[0], h[0]);
-  h[2] = __builtin_fmaf(kDamping, h[2], h[2]);
-  h[5] = __builtin_fmaf(kDamping, h[5], h[5]);
-  float step[3];
-  if (!solve3(h, sums.b, step)) {
-    status_ = Status::degenerate_data;
-    finished_ = true;
-    return;
-  }
-  if (abs_of(step[0]) < kConverged && abs_of(step[1]) < kConverged &&
-      abs_of(step[2]) < kConverged) {
-    finished_ = true;
-    return;
-  }
-  for (int k = 0; k < 3; ++k) genes_.s[kFitted[k]] += step[k];
+  if (abs_of(step_[0]) < kConverged && abs_of(step_[1]) < kConverged &&
+      abs_of(step_[2]) < kConverged)
+    return end(Status::ok);
+  genes_ = best_;
+  for (int k = 0; k < 3; ++k) genes_.s[kFitted[k]] += step_[k];
   coeffs_ = coeffs_of(genes_);
+}
+
+// Done, at the accepted genes.
+void VerticalRun::end(Status st) {
+  status_ = st;
+  genes_ = best_;
+  rms_ = __builtin_sqrtf(best_sse_ / static_cast<float>(samples_));
+  finished_ = true;
 }
 
 Status VerticalRun::finish(VerticalResult& out) {
@@ -168,6 +175,31 @@ Status VerticalRun::finish(VerticalResult& out) {
   out.samples = samples_;
   out.rms = rms_;
   return status_;
+}
+
+Status vertical_result(const Dataset& data, const GaSettings& s, const VerticalResult& v,
+                       GaResult& io) {
+  const float inv_scale = 1.0f / io.norm.scale;
+  const Coeffs c = coeffs_of(v.genes);
+  float sum = 0.0f, block = 0.0f;
+  for (uint32_t i = 0; i < data.count; ++i) {
+    block += __builtin_sqrtf(norm2(corrected(c, normalised(io.norm, inv_scale, data.samples[i]))));
+    if ((i + 1) % kBlock == 0) {
+      sum += block;
+      block = 0.0f;
+    }
+  }
+  sum += block;
+  const float m = sum / static_cast<float>(data.count);
+  if (!(m > 0.0f) || !finite(m)) return Status::degenerate_solution;
+  io.genes = v.genes;
+  for (int j : {kDx0, kDx1, kDx2}) io.genes.s[j] = v.genes.s[j] / m;
+  io.norm.scale = io.norm.scale * m;
+  const bool dip = s.dip_weight > 0.0f && data.acc_scale > 0.0f;
+  io.fitness = dip ? dataset_fitness_centred(io.genes, data, io.norm, s.dip_weight,
+                                             s.accel_tolerance, io.dip_ref)
+                   : dataset_fitness(io.genes, data, io.norm, 0.0f, s.accel_tolerance);
+  return check_solution(io.genes, data, io.norm);
 }
 
 Status fit_vertical(const Dataset& data, const Normalisation& norm, const Genes& start,

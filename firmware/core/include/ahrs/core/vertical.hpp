@@ -19,6 +19,7 @@
 
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/fitness.hpp"
+#include "ahrs/core/ga.hpp"
 #include "ahrs/core/model.hpp"
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/core/status.hpp"
@@ -31,12 +32,12 @@ inline constexpr uint16_t kVerticalGenes = (1u << kDx2) | (1u << kK20) | (1u << 
 inline constexpr uint16_t kYawVerticalGenes = kYawGenes | kVerticalGenes;
 // sin 89°: beyond it the horizontal field, and with it the heading, is gone.
 inline constexpr float kMaxSinInclination = 0.99984770f;
-inline constexpr uint32_t kVerticalPasses = 8;
+inline constexpr uint32_t kVerticalPasses = 16;
 
 struct VerticalSettings {
   float sin_inclination = 0.0f;  // of the field at the place, positive below the horizontal
   float accel_tolerance = 0.1f;  // as GaSettings: the samples whose gravity is known
-  uint32_t passes = kVerticalPasses;  // over the dataset at most (the last one only scores)
+  uint32_t passes = kVerticalPasses;  // over the dataset at most
 };
 
 // invalid_settings: |sin_inclination| above kMaxSinInclination or not finite, passes 0 or more
@@ -74,6 +75,7 @@ class VerticalRun {
   };
   void visit(uint32_t i, Sums& into) const;
   void end_pass();
+  void end(Status st);
 
   const Dataset* data_ = nullptr;
   Normalisation norm_{};
@@ -82,8 +84,11 @@ class VerticalRun {
   bool running_ = false;
   bool finished_ = false;
   Status status_ = Status::ok;
-  Genes genes_{};
+  Genes genes_{};    // where the pass in progress evaluates
   Coeffs coeffs_{};  // of genes_
+  Genes best_{};     // the accepted genes: the lowest misfit so far
+  float best_sse_ = 0.0f;
+  float step_[3] = {};
   Sums pass_{};
   Sums block_{};
   uint32_t block_count_ = 0;
@@ -92,6 +97,16 @@ class VerticalRun {
   uint32_t samples_ = 0;
   float rms_ = 0.0f;
 };
+
+// The run's result after the vertical fit, as GaRun::finish reports one. The fitted vertical
+// axis lengthens the corrected field (the sphere fit of level data puts the normalisation's
+// centre anywhere along the vertical), so the normalisation's scale is multiplied by the
+// corrected field's mean magnitude m over the dataset and Δx divided by it: the same directions,
+// of unit mean magnitude again, so the magnitude's residual and the gates keep their meaning.
+// Then the fitness over the whole dataset (with the dip statistics as refined_result) and
+// check_solution's verdict. `s` is the run's GA settings (its accelerometer term).
+[[nodiscard]] Status vertical_result(const Dataset& data, const GaSettings& s,
+                                     const VerticalResult& v, GaResult& io);
 
 // The whole fit in one call (host replays, benches, tests): what the board does in slices.
 [[nodiscard]] Status fit_vertical(const Dataset& data, const Normalisation& norm,
