@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/app/run_settings.hpp"
 #include "ahrs/core/refine.hpp"
+#include "ahrs/core/vertical.hpp"
 #include "ahrs/protocol/codec.hpp"
 #include "host.hpp"
 #include "scripts.hpp"
@@ -47,15 +49,18 @@ struct Outcome {
   proto::CalResult result{};
   bool ended = false;
   bool saw_refining = false;
+  bool saw_vertical = false;
 };
 
 // Polls until the run's cal_result; `cancel_when_refining` sends cal_cancel once it refines.
-Outcome run(Bench& b, const proto::CalStart& s, bool cancel_when_refining = false) {
+template <class Start>
+Outcome run(Bench& b, const Start& s, bool cancel_when_refining = false) {
   Outcome out;
   (void)expect_ack(b.request(s));
   for (int polls = 0; polls < 400000; ++polls) {
     b.clock.t_us += b.app->job().collecting() ? kCollectStepUs : kFitStepUs;
     b.poll();
+    if (b.app->job().phase() == ahrs::app::CalPhase::vertical) out.saw_vertical = true;
     if (b.app->job().phase() == ahrs::app::CalPhase::refining) {
       out.saw_refining = true;
       if (cancel_when_refining) {
@@ -71,6 +76,20 @@ Outcome run(Bench& b, const proto::CalStart& s, bool cancel_when_refining = fals
     }
   }
   return out;
+}
+
+// A vehicle that can only yaw: a turn of heading every 10 s, a ±2° wobble in pitch
+// and roll, the field of scripts.hpp at 70° through the distortion d.
+ahrs::app::SensorReading yaw_reading(uint64_t t_us, const Distortion& d) {
+  const double t = static_cast<double>(t_us) * 1e-6;
+  ahrs::app::SensorReading r =
+      attitude_reading(t * 36.0, 2.0 * std::sin(t * 1.3), 2.0 * std::cos(t * 2.9));
+  for (int a = 2; a >= 0; --a) {  // (I + K)·x + ΔX in counts, from the last row up
+    double v = r.mag[a] + d.bias[a];
+    for (int c = 0; c <= a; ++c) v += d.k[a][c] * r.mag[c];
+    r.mag[a] = clamp16(v);
+  }
+  return r;
 }
 
 // The host's copy of the board's last dataset, from dataset_info and dataset_read alone.
@@ -190,5 +209,83 @@ TEST(FirmwareRefinement, MethodFieldsOutOfRangeAreRefusedWithTheirOffset) {
   s.refine_iterations = 5;
   n = expect_nack(b.request(s), ErrorCode::bad_value);
   EXPECT_EQ(n.offset, proto::payload_offset(s, &s.refine_iterations));
+  EXPECT_FALSE(b.app->job().active());
+}
+
+// cal_start_vertical on a board that can only yaw: the board fits the vertical axis from the dip
+// at the inclination sent (after the GA and the refinement of the reduced model), reports the
+// model with the vertical genes, the dip at the inclination, and the host replays every step
+// bit for bit from the downloaded dataset; the same run without the inclination leaves the dip
+// degrees off.
+TEST(FirmwareVertical, AYawOnlyRunFitsTheVerticalAxisAndReplaysBitForBit) {
+  Bench b([](uint64_t t) { return yaw_reading(t, Distortion{}); });
+  const proto::Info info = b.hello();
+  EXPECT_NE(info.capabilities & proto::capability::vertical_fit, 0u);
+  proto::CalStartVertical m;
+  m.start = refined(2048, 100, 20);
+  m.start.gene_mask = ahrs::core::kYawGenes;
+  m.sin_inclination = static_cast<float>(std::sin(kInclinationDeg * kPi / 180.0));
+  const Outcome o = run(b, m);
+  ASSERT_TRUE(o.ended);
+  ASSERT_EQ(o.result.status, ErrorCode::ok) << static_cast<int>(o.result.status);
+  EXPECT_TRUE(o.saw_vertical);
+  EXPECT_EQ(o.result.gene_mask, ahrs::core::kYawVerticalGenes);
+  EXPECT_NEAR(o.result.dip_deg, kInclinationDeg, 0.5);
+  EXPECT_NE(o.result.genes[ahrs::core::kDx2], 0.0f);
+  EXPECT_EQ(o.result.genes[ahrs::core::kK22], 0.0f);
+
+  static ahrs::core::Dataset data;  // 48 KB: not on the stack
+  const proto::DatasetInfo di = download(b, data);
+  ahrs::core::Normalisation norm;
+  ASSERT_EQ(ahrs::core::normalise_sphere_fit(data, norm), ahrs::core::Status::ok);
+  const ahrs::core::GaSettings s = ahrs::app::ga_settings_of(di.settings, data, norm);
+  static ahrs::core::GaRun ga;
+  ASSERT_EQ(ga.start(data, norm, s), ahrs::core::Status::ok);
+  while (!ga.step(97)) {
+  }
+  ahrs::core::GaResult host;
+  const ahrs::core::Status gs = ga.finish(host);
+  ahrs::core::RefineResult r;
+  ASSERT_EQ(ahrs::core::refine_ga_result(data, s, ahrs::app::refine_iterations_of(di.settings), gs,
+                                         host, r),
+            ahrs::core::Status::ok);
+  ahrs::core::VerticalSettings vs;
+  vs.sin_inclination = m.sin_inclination;
+  vs.accel_tolerance = s.accel_tolerance;
+  ahrs::core::VerticalResult v;
+  ASSERT_EQ(ahrs::core::fit_vertical(data, host.norm, host.genes, vs, v), ahrs::core::Status::ok);
+  ASSERT_EQ(ahrs::core::vertical_result(data, s, v, host), ahrs::core::Status::ok);
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(bits(host.genes.s[i]), bits(o.result.genes[i])) << "gene " << i;
+    EXPECT_EQ(bits(r.start_genes.s[i]), bits(o.result.ga_genes[i])) << "GA gene " << i;
+  }
+  EXPECT_EQ(bits(host.norm.scale), bits(o.result.scale));
+  EXPECT_EQ(bits(host.fitness.sse), bits(o.result.sse));
+
+  // Without the inclination, the reduced model leaves the vertical axis, and the dip, wrong.
+  Bench plain([](uint64_t t) { return yaw_reading(t, Distortion{}); });
+  plain.hello();
+  const Outcome p = run(plain, m.start);
+  ASSERT_TRUE(p.ended);
+  ASSERT_EQ(p.result.status, ErrorCode::ok);
+  EXPECT_FALSE(p.saw_vertical);
+  EXPECT_EQ(p.result.gene_mask, ahrs::core::kYawGenes);
+  EXPECT_GT(std::fabs(p.result.dip_deg - kInclinationDeg), 2.0);
+}
+
+TEST(FirmwareVertical, AnInclinationOutOfRangeIsRefusedWithItsOffset) {
+  Bench b([](uint64_t t) { return yaw_reading(t, Distortion{}); });
+  b.hello();
+  proto::CalStartVertical m;
+  m.start = refined(512, 100, 20);
+  for (float bad : {1.0f, -1.0f, 2.5f}) {  // (the codec sends no NaN)
+    m.sin_inclination = bad;
+    const proto::Nack n = expect_nack(b.request(m), ErrorCode::bad_value);
+    EXPECT_EQ(n.offset, proto::payload_offset(m, &m.sin_inclination));
+  }
+  m.sin_inclination = 0.5f;
+  m.start.population = 3;  // a cal_start field: the same offset as in cal_start
+  const proto::Nack n = expect_nack(b.request(m), ErrorCode::bad_value);
+  EXPECT_EQ(n.offset, proto::payload_offset(m.start, &m.start.population));
   EXPECT_FALSE(b.app->job().active());
 }

@@ -27,13 +27,16 @@ Status CalJob::start(const CalJobSettings& s, const SensorInfo& info, uint32_t d
       !(s.coverage_target >= 0.0f && s.coverage_target <= 1.0f) || !(s.field_counts >= 0.0f) ||
       !(s.min_angle_deg >= 0.0f && s.min_angle_deg <= 60.0f) ||
       (s.gene_mask & ~ahrs::core::kAllGenes) != 0 ||
-      s.refine_iterations > ahrs::core::kMaxRefineIterations)
+      s.refine_iterations > ahrs::core::kMaxRefineIterations ||
+      (s.vertical && !(s.sin_inclination >= -ahrs::core::kMaxSinInclination &&
+                       s.sin_inclination <= ahrs::core::kMaxSinInclination)))
     return Status::invalid_settings;
   if (s.sample_count > ahrs::core::kDatasetCapacity) return Status::capacity_exceeded;
   if (s.sample_count < static_cast<uint32_t>(ahrs::core::kGeneCount) || s.sample_count < s.ga.subset)
     return Status::too_few_samples;
   ga_.cancel();
   refine_.cancel();
+  vertical_.cancel();
   settings_ = s;
   data_.count = 0;
   data_.mag_scale = info.mag_scale;
@@ -149,7 +152,10 @@ bool CalJob::work(uint64_t now_us) {
       return finish_ga(now_us);
     case CalPhase::refining:
       if (refine_.step(kRefineSliceSamples)) finish_refinement(now_us);
-      return phase_ == CalPhase::refining;
+      return phase_ == CalPhase::refining || phase_ == CalPhase::vertical;
+    case CalPhase::vertical:
+      if (vertical_.step(kRefineSliceSamples)) finish_vertical(now_us);
+      return phase_ == CalPhase::vertical;
     default:
       return false;
   }
@@ -175,12 +181,8 @@ bool CalJob::finish_ga(uint64_t now_us) {
       return true;
     }
   }
-  // finish() reports check_solution's verdict with the result: the quality gate's business.
-  set_phase(outcome_.status == Status::ok || outcome_.status == Status::mirror_solution ||
-                    outcome_.status == Status::degenerate_solution
-                ? CalPhase::done
-                : CalPhase::failed);
-  return false;
+  end_fit(now_us);
+  return phase_ == CalPhase::vertical;
 }
 
 void CalJob::finish_refinement(uint64_t now_us) {
@@ -189,16 +191,45 @@ void CalJob::finish_refinement(uint64_t now_us) {
   ga.gene_mask = outcome_.gene_mask;
   outcome_.status = ahrs::core::refined_result(data_, ga, outcome_.refine, outcome_.result);
   outcome_.elapsed_us = now_us - ga_start_us_;
+  end_fit(now_us);
+}
+
+// The GA (and refinement) ended: the vertical fit next when asked for and the run's model is the
+// reduced one, on a result that passed check_solution only (as the refinement); otherwise done,
+// or failed. finish() reports check_solution's verdict with the result: the quality gate's
+// business.
+void CalJob::end_fit(uint64_t now_us) {
+  if (settings_.vertical && phase_ != CalPhase::vertical &&
+      outcome_.gene_mask == ahrs::core::kYawGenes && outcome_.status == Status::ok) {
+    ahrs::core::VerticalSettings vs;
+    vs.sin_inclination = settings_.sin_inclination;
+    vs.accel_tolerance = settings_.ga.accel_tolerance;
+    outcome_.status = vertical_.start(data_, norm_, outcome_.result.genes, vs);
+    if (outcome_.status == Status::ok) return set_phase(CalPhase::vertical);
+  }
+  outcome_.elapsed_us = now_us - ga_start_us_;
   set_phase(outcome_.status == Status::ok || outcome_.status == Status::mirror_solution ||
                     outcome_.status == Status::degenerate_solution
                 ? CalPhase::done
                 : CalPhase::failed);
 }
 
+void CalJob::finish_vertical(uint64_t now_us) {
+  outcome_.status = vertical_.finish(outcome_.vertical);
+  if (outcome_.status == Status::ok) {
+    outcome_.horizontal = outcome_.result;
+    outcome_.status =
+        ahrs::core::vertical_result(data_, settings_.ga, outcome_.vertical, outcome_.result);
+    outcome_.gene_mask = ahrs::core::kYawVerticalGenes;
+  }
+  end_fit(now_us);
+}
+
 void CalJob::cancel() {
   if (!active()) return;
   ga_.cancel();
   refine_.cancel();
+  vertical_.cancel();
   set_phase(CalPhase::cancelled);
 }
 

@@ -19,7 +19,8 @@ proto::CalPhase wire_phase(CalPhase p) {
     case CalPhase::normalising:
     case CalPhase::running:
     case CalPhase::finishing:
-    case CalPhase::refining: return proto::CalPhase::fitting;
+    case CalPhase::refining:
+    case CalPhase::vertical: return proto::CalPhase::fitting;
     case CalPhase::done: return proto::CalPhase::done;
     case CalPhase::failed: return proto::CalPhase::failed;
     case CalPhase::cancelled: return proto::CalPhase::cancelled;
@@ -122,7 +123,10 @@ void App::end_of_run() {
       }
       // The quality gate: nothing becomes active (or can be stored) without passing it.
       const DipStats dip = dip_stats(res.genes, res.norm, d);
-      const GateVerdict v = gate_on_device(res, d, job_.settings().ga, o.gene_mask);
+      const GateVerdict v =
+          o.gene_mask == ahrs::core::kYawVerticalGenes
+              ? gate_vertical(o.horizontal, res, d, job_.settings().ga)
+              : gate_on_device(res, d, job_.settings().ga, o.gene_mask);
       // The coverage as the gate judged it, in the measure the live figure used.
       r.coverage = coverage_figure(v.figures, v.reasons);
       r.dip_deg = dip.mean_deg;
@@ -192,6 +196,7 @@ void App::fill_info(proto::Info& info) const {
   info.boot_id = boot_id_;
   info.capabilities = proto::capability::gyro | proto::capability::temperature |
                       proto::capability::accel_term | proto::capability::sample_acceptance |
+                      (sensor_info_.acc_scale > 0.0f ? proto::capability::vertical_fit : 0u) |
                       (turntable_ != nullptr ? proto::capability::turntable : 0u);
   info.mag_scale = sensor_info_.mag_scale;
   info.acc_scale = sensor_info_.acc_scale;

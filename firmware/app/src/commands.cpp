@@ -114,7 +114,18 @@ void App::on(const proto::HeadingStream& m, const FrameHeader& h) {
   ack(h);
 }
 
-void App::on(const proto::CalStart& m, const FrameHeader& h) {
+void App::on(const proto::CalStart& m, const FrameHeader& h) { start_calibration(m, h, nullptr); }
+
+void App::on(const proto::CalStartVertical& m, const FrameHeader& h) {
+  if (!in(m.sin_inclination, -ahrs::core::kMaxSinInclination, ahrs::core::kMaxSinInclination))
+    return nack(h, ErrorCode::bad_value, payload_offset(m, &m.sin_inclination));
+  // `start` is the payload's first field: cal_start's offsets are this message's too.
+  start_calibration(m.start, h, &m.sin_inclination);
+}
+
+// cal_start, and cal_start_vertical with the inclination's sine.
+void App::start_calibration(const proto::CalStart& m, const FrameHeader& h,
+                            const float* sin_inclination) {
   if (job_.active()) return nack(h, ErrorCode::busy);
   if (const void* bad = bad_cal_start_field(m)) return nack(h, ErrorCode::bad_value, payload_offset(m, bad));
   CalJobSettings s;
@@ -127,6 +138,8 @@ void App::on(const proto::CalStart& m, const FrameHeader& h) {
   s.field_counts = m.field_ut > 0.0f ? m.field_ut / sensor_info_.mag_scale : 0.0f;
   s.coverage_target = m.coverage_target;
   s.refine_iterations = refine_iterations_of(m);
+  s.vertical = sin_inclination != nullptr;
+  s.sin_inclination = sin_inclination ? *sin_inclination : 0.0f;
   uint32_t id = ++next_dataset_id_;
   if (id == 0) id = ++next_dataset_id_;  // 0 means "no dataset"
   if (job_.start(s, sensor_info_, id, clock_.now_us()) != ahrs::core::Status::ok)

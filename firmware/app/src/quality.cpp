@@ -1,6 +1,7 @@
 #include "ahrs/app/quality.hpp"
 
 #include "ahrs/app/run_settings.hpp"
+#include "ahrs/core/vertical.hpp"
 
 #include <math.h>
 
@@ -51,6 +52,16 @@ GateVerdict gate_on_device(const ahrs::core::GaResult& r, const ahrs::core::Data
   }
   return verdict_of(ahrs::core::check_gates(r.genes, gene_mask, data, r.norm, board_gate_limits(),
                                             s.dip_weight, s.accel_tolerance));
+}
+
+GateVerdict gate_vertical(const ahrs::core::GaResult& horizontal, const ahrs::core::GaResult& r,
+                          const ahrs::core::Dataset& data, const ahrs::core::GaSettings& s) {
+  const GateVerdict v = gate_on_device(horizontal, data, s, ahrs::core::kYawGenes);
+  if (v.status != ErrorCode::ok || !all_finite(r.genes)) return v;
+  GateVerdict p = verdict_of(
+      ahrs::core::check_parameters(r.genes, ahrs::core::kYawVerticalGenes, board_gate_limits()));
+  p.figures = v.figures;
+  return p;
 }
 
 GateVerdict gate_upload(const CalibrationRecord& c) {

@@ -20,6 +20,7 @@ inline constexpr MsgType cal_get{0x24};
 inline constexpr MsgType cal_set{0x25};
 inline constexpr MsgType cal_store{0x26};
 inline constexpr MsgType cal_erase{0x27};
+inline constexpr MsgType cal_start_vertical{0x2a};
 }  // namespace msg_type
 
 inline constexpr uint8_t kGeneCount = 9;
@@ -196,6 +197,24 @@ struct CalResult {
     v(m.ga_genes, "ga_genes");
     v(m.objective, "objective");
     v(m.ga_objective, "ga_objective");
+  }
+};
+
+// cal_start with the field's inclination at the board's place, which the host knows (the World
+// Magnetic Model): for a vehicle that can only yaw. When the run's model is the reduced one
+// (gene_mask kYawGenes, given or chosen by coverage), the board then fits the vertical axis
+// (Δx2, k20, k21) from the dip (core/vertical.hpp) after the GA and the refinement; otherwise the
+// run is cal_start's. Needs an accelerometer. Info.capabilities has capability::vertical_fit.
+struct CalStartVertical {
+  static constexpr const char* kName = "cal_start_vertical";
+  static constexpr MsgType kType = msg_type::cal_start_vertical;
+  static constexpr uint8_t kKinds = kAsRequest;
+  CalStart start{};
+  float sin_inclination = 0;  // sine of the inclination, positive below the horizontal
+  template <class V, class M>
+  static constexpr void fields(V& v, M& m) {
+    v(m.start, "start");
+    v(m.sin_inclination, "sin_inclination");
   }
 };
 

@@ -28,7 +28,7 @@ using AllMessages =
                 SetSampleRate, RawStream, RawSample, HeadingStream, HeadingSample,  //
                 CalStart, CalStatus, CalProgress, CalResultGet, CalResult, CalCancel, CalGet,
                 CalStateReply, CalSet, CalStore, CalStored, CalErase,  //
-                DatasetInfoGet, DatasetInfo, DatasetRead, DatasetChunk,  //
+                DatasetInfoGet, DatasetInfo, DatasetRead, DatasetChunk, CalStartVertical,  //
                 Turntable>;
 
 namespace detail {

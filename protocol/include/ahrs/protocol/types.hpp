@@ -139,6 +139,7 @@ inline constexpr uint32_t temperature = 1u << 1;
 inline constexpr uint32_t turntable = 1u << 2;     // emulator: the turntable message works
 inline constexpr uint32_t accel_term = 1u << 3;    // GA fitness accepts use_accelerometer
 inline constexpr uint32_t sample_acceptance = 1u << 4;  // cal_start.min_angle_deg honoured
+inline constexpr uint32_t vertical_fit = 1u << 5;  // cal_start_vertical works
 }  // namespace capability
 
 }  // namespace ahrs::protocol

@@ -106,6 +106,7 @@ class App {
   void on(const ahrs::protocol::RawStream& m, const ahrs::protocol::FrameHeader& h);
   void on(const ahrs::protocol::HeadingStream& m, const ahrs::protocol::FrameHeader& h);
   void on(const ahrs::protocol::CalStart& m, const ahrs::protocol::FrameHeader& h);
+  void on(const ahrs::protocol::CalStartVertical& m, const ahrs::protocol::FrameHeader& h);
   void on(const ahrs::protocol::CalStatus& m, const ahrs::protocol::FrameHeader& h);
   void on(const ahrs::protocol::CalResultGet& m, const ahrs::protocol::FrameHeader& h);
   void on(const ahrs::protocol::CalCancel& m, const ahrs::protocol::FrameHeader& h);
@@ -142,6 +143,9 @@ class App {
   void warn_rate_limited(uint64_t now_us);
   uint32_t link_rejects() const;
 
+  // cal_start and cal_start_vertical (commands.cpp); sin_inclination null for cal_start.
+  void start_calibration(const ahrs::protocol::CalStart& m, const ahrs::protocol::FrameHeader& h,
+                         const float* sin_inclination);
   // Calibration (calibrate.cpp).
   void calibration_work(uint64_t now_us);
   void report_progress(uint64_t now_us);

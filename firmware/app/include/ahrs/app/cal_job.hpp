@@ -16,6 +16,7 @@
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/refine.hpp"
+#include "ahrs/core/vertical.hpp"
 #include "ahrs/core/status.hpp"
 
 namespace ahrs::app {
@@ -41,9 +42,10 @@ enum class CalPhase : uint8_t {
   running = 3,    // GA generations
   finishing = 4,  // whole-dataset evaluation and checks
   refining = 5,   // the refinement of the GA's result (CalJobSettings::refine_iterations)
-  done = 6,       // the fit finished (its result still has to pass the quality gate)
-  failed = 7,     // see CalOutcome: collection timed out or the fit could not run
-  cancelled = 8,
+  vertical = 6,   // the vertical axis from the dip (CalJobSettings::vertical)
+  done = 7,       // the fit finished (its result still has to pass the quality gate)
+  failed = 8,     // see CalOutcome: collection timed out or the fit could not run
+  cancelled = 9,
 };
 
 struct CalJobSettings {
@@ -60,6 +62,10 @@ struct CalJobSettings {
   // > 0: after the GA, refine its result (core/refine.hpp) in at most this many trials; 0: the
   // GA alone (the paper's method).
   uint32_t refine_iterations = 0;
+  // A vehicle that can only yaw (cal_start_vertical): when the run's model is the reduced one,
+  // the vertical axis is fitted from the dip at this inclination after the GA and refinement.
+  bool vertical = false;
+  float sin_inclination = 0.0f;
 };
 
 struct CalProgress {
@@ -82,6 +88,8 @@ struct CalOutcome {
   ahrs::core::GaResult result{};   // phase done: the refined result when refined
   ahrs::core::Genes ga_genes{};    // the GA's genes (= result.genes without refinement)
   ahrs::core::RefineResult refine{};  // the refinement (iterations 0 when none ran)
+  ahrs::core::VerticalResult vertical{};  // the vertical fit (passes 0 when none ran)
+  ahrs::core::GaResult horizontal{};      // with the vertical fit: the result before it
   uint16_t gene_mask = ahrs::core::kAllGenes;  // genes fitted (phase running and after)
   uint64_t elapsed_us = 0;  // device time of the fit only (GaRun start to the refinement's end)
 };
@@ -103,9 +111,9 @@ class CalJob {
   bool work(uint64_t now_us);
 
   void cancel();
-  bool active() const { return phase_ >= CalPhase::collecting && phase_ <= CalPhase::refining; }
+  bool active() const { return phase_ >= CalPhase::collecting && phase_ <= CalPhase::vertical; }
   bool collecting() const { return phase_ == CalPhase::collecting; }
-  bool fitting() const { return phase_ >= CalPhase::normalising && phase_ <= CalPhase::refining; }
+  bool fitting() const { return phase_ >= CalPhase::normalising && phase_ <= CalPhase::vertical; }
   CalPhase phase() const { return phase_; }
   CalProgress progress(uint64_t now_us) const;
 
@@ -141,6 +149,8 @@ class CalJob {
   bool covered() const;
   bool finish_ga(uint64_t now_us);
   void finish_refinement(uint64_t now_us);
+  void end_fit(uint64_t now_us);
+  void finish_vertical(uint64_t now_us);
 
   CalPhase phase_ = CalPhase::idle;
   bool phase_changed_ = false;
@@ -150,6 +160,7 @@ class CalJob {
   ahrs::core::Normalisation norm_{};
   ahrs::core::GaRun ga_{};      // population, subset features, forms: about 17 KB
   ahrs::core::RefineRun refine_{};  // about 1.3 KB
+  ahrs::core::VerticalRun vertical_{};
   CalOutcome outcome_{};
   uint32_t dataset_id_ = 0;
   uint32_t crc_ = 0;

@@ -35,6 +35,14 @@ constexpr ahrs::protocol::ErrorCode gate_code(ahrs::core::Gate g) {
 GateVerdict gate_on_device(const ahrs::core::GaResult& r, const ahrs::core::Dataset& data,
                            const ahrs::core::GaSettings& s, uint16_t gene_mask);
 
+// A yaw-only run with the vertical axis fitted from the dip (cal_start_vertical): the reduced
+// model's gates on `horizontal`, the result before the vertical fit (the coverage and the
+// determination of what level data determine, the magnitude's residual), then the bounds and
+// validity of the whole correction `r`. The vertical genes' own evidence is the dip at the
+// inclination the host sent, which the determination's matrix does not model.
+GateVerdict gate_vertical(const ahrs::core::GaResult& horizontal, const ahrs::core::GaResult& r,
+                          const ahrs::core::Dataset& data, const ahrs::core::GaSettings& s);
+
 // Parameters uploaded by the host (cal_set).
 GateVerdict gate_upload(const CalibrationRecord& c);
 
