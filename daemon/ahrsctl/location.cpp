@@ -22,7 +22,9 @@ void add_location_options(CLI::App* c, LocationOptions& o, bool gate) {
   CLI::Option* loc = c->add_option(
       "--location", o.location,
       "LAT,LON[,HEIGHT]: the World Magnetic Model's declination there (degrees, metres above "
-      "WGS-84)" + std::string(gate ? "; checks the result's field strength and dip against the model's"
+      "WGS-84)" + std::string(gate ? "; checks the result's field strength and dip against the "
+                                     "model's; with --genes yaw (or auto) on the device, the "
+                                     "vertical axis from the dip at its inclination"
                                    : " for true heading"));
   c->add_option("--date", o.date, "date for --location: YYYY-MM-DD or a decimal year (default "
                                   "today)")

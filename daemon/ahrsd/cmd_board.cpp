@@ -98,13 +98,9 @@ uint8_t slot_param(CommandContext& ctx, const char* auto_name) {
 // its result says plausible: one that ended on the daemon's side before the check (the link
 // lost, ahrsd stopped) while the board finished it was never checked. Empty: no such refusal.
 std::string place_refusal(const AppliedRun& a, const std::string& run) {
-  const auto read = [&](const char* name) {
-    std::ifstream in(a.row.value("dir", std::string()) + "/" + name);
-    return in ? ojson::parse(in, nullptr, false) : ojson();
-  };
-  const ojson settings = read("settings.json");
+  const ojson settings = run_json(a, "settings.json");
   if (!settings.is_object() || !settings.contains("location")) return "";
-  const ojson result = read("result.json");
+  const ojson result = run_json(a, "result.json");
   const std::string place = settings["location"].value("location", std::string("?"));
   if (result.is_object() && result.contains("location") &&
       result["location"].value("plausible", false))

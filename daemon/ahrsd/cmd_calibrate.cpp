@@ -108,8 +108,10 @@ struct StartedRun {
 // has no run: the next cal_start starts it there, so the run's boot is the one that answered
 // (the one before the start would call the run lost at its first status check, while the board
 // goes on and applies it).
-asio::awaitable<StartedRun> start_run(Board& b, const proto::CalStart& start) {
-  const uint32_t before = (co_await cal_status(b)).dataset_id;
+template <class Start>  // proto::CalStart or proto::CalStartVertical
+asio::awaitable<StartedRun> start_run(Board& b, const Start& start) {
+  const proto::CalProgress at_start = co_await cal_status(b);  // (GCC 12: not in parentheses)
+  const uint32_t before = at_start.dataset_id;
   for (int attempt = 0; attempt < 3; ++attempt) {
     const link::Response r = co_await b.call(start);
     if (r.ok()) {
@@ -245,11 +247,14 @@ ojson device_result_file(const Board& b, const proto::CalResult& res, const prot
 
 asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& log,
                                          const proto::CalStart& start, bool detach,
-                                         const std::optional<PlaceCheck>& place) {
+                                         const std::optional<PlaceCheck>& place,
+                                         std::optional<float> sin_inclination) {
   Records& records = ctx.daemon.records();
   const RunRecord& rec = log.rec();
   auto watcher = b.watch_calibration();
-  const StartedRun started = co_await start_run(b, start);
+  const proto::CalStartVertical vertical{start, sin_inclination.value_or(0.0f)};
+  const StartedRun started =
+      sin_inclination ? co_await start_run(b, vertical) : co_await start_run(b, start);
   const uint32_t id = started.dataset_id;
   const uint32_t boot = started.boot_id;
   RunUpdate u;
@@ -315,6 +320,19 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
   co_return out;
 }
 
+// A vehicle that can only yaw, at a known place: with the reduced model (given, or by coverage)
+// the board fits the vertical axis from the dip at the World Magnetic Model's inclination there
+// (cal_start_vertical), when it can; the sine it is sent. nullopt: a plain cal_start (a model
+// that fits the vertical axis itself, no place, or a board without the capability or an
+// accelerometer; the reduced model's result then says its vertical axis is not calibrated).
+std::optional<float> vertical_request(const Board& b, const proto::CalStart& start,
+                                      const std::optional<PlaceCheck>& place) {
+  if (!place || (start.gene_mask != core::kYawGenes && start.gene_mask != 0)) return std::nullopt;
+  if ((b.info().capabilities & proto::capability::vertical_fit) == 0 || !(b.info().acc_scale > 0.0f))
+    return std::nullopt;
+  return static_cast<float>(std::sin(place->field.inclination_deg * 3.14159265358979323846 / 180.0));
+}
+
 asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   ctx.allow({"mode", "preset", "seed", "generations", "samples", "divider", "population",
              "subset", "elite", "timeout_s", "field_ut", "accel_weight", "gene_mask",
@@ -354,6 +372,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   if (start.min_angle_deg > 0.0f &&
       (b->info().capabilities & proto::capability::sample_acceptance) == 0)
     throw CommandError("unsupported", "board " + b->id() + " does not accept min_angle_deg");
+  const std::optional<float> sin_inclination = vertical_request(*b, start, place);
   const Board::Claim claim = b->claim("on-device calibration");
   const bool detach = ctx.get_bool("detach", false);
   Records& records = ctx.daemon.records();
@@ -364,11 +383,15 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   ojson settings = to_json(start);
   settings["preset_name"] = preset;
   if (place) settings["location"] = place_json(*place);
+  if (sin_inclination)
+    settings["vertical"] = {{"request", "cal_start_vertical"},
+                            {"inclination_deg", place->field.inclination_deg},
+                            {"sin_inclination", *sin_inclination}};
   records.write_json(rec, "settings.json", settings);
   spdlog::info("board {}: calibrate on the device, run {} (seed {}, {} samples, {} generations{})",
                b->id(), rec.run_id, start.seed, samples, start.generations, detach ? ", detached" : "");
   try {
-    co_return co_await follow_device_run(ctx, *b, log, start, detach, place);
+    co_return co_await follow_device_run(ctx, *b, log, start, detach, place, sin_inclination);
   } catch (const CommandError& e) {
     // The board goes on with the run while the daemon stops: it did not end ("running").
     if (e.code() != "shutting_down") log.finish(e.code(), e.what());

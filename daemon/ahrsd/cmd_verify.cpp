@@ -138,7 +138,10 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   ctx.event("progress", {{"phase", "replay"}, {"generation", 0}, {"generations", res.generations}});
   const core::Dataset& data = *fetched.data;
   const proto::DatasetInfo info = fetched.info;
-  const auto job = [&data, &info, &res]() { return verify_run(data, info, res); };
+  const std::optional<float> sin_inclination = run_sin_inclination(applied);
+  const auto job = [&data, &info, &res, sin_inclination]() {
+    return verify_run(data, info, res, sin_inclination);
+  };
   Verification v = co_await ctx.daemon.compute<Verification>(job);
 
   // The dataset the board reported with its result must be the one downloaded.

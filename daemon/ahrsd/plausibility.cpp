@@ -1,5 +1,7 @@
 #include "plausibility.hpp"
 
+#include "ahrs/core/vertical.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -87,9 +89,13 @@ Check dip_check(const PlaceCheck& place, const ojson& dip) {
 
 Plausibility check_plausibility(const PlaceCheck& place, const ojson& result) {
   const ojson ph = result.value("physical", ojson::object());
-  const bool full = result.value("gene_mask", static_cast<unsigned>(core::kAllGenes)) == core::kAllGenes;
+  const unsigned mask = result.value("gene_mask", static_cast<unsigned>(core::kAllGenes));
+  const bool full = mask == core::kAllGenes;
   Check field{not_checked("the reduced model's scale is not the field's"), ""};
-  Check dip{not_checked("the reduced model leaves the vertical axis uncalibrated"), ""};
+  Check dip{not_checked(mask == core::kYawVerticalGenes
+                            ? "the vertical axis was fitted to the model's inclination"
+                            : "the reduced model leaves the vertical axis uncalibrated"),
+            ""};
   if (full) {
     field = field_check(place, ph.value("measured_field_ut", ojson()));
     dip = dip_check(place, ph.value("dip_deg", ojson()));

@@ -8,6 +8,7 @@
 #include "ahrs/core/fitness.hpp"
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/core/refine.hpp"
+#include "ahrs/core/vertical.hpp"
 #include "ahrs/estimators/estimators.hpp"
 #include "ahrs/fastga/fastga.hpp"
 #include "ahrs/hostcal/dataset.hpp"
@@ -71,7 +72,7 @@ core::Status board_normalisation(const core::Dataset& data, const proto::CalStar
 std::unique_ptr<core::Dataset> make_dataset() { return std::make_unique<core::Dataset>(); }
 
 Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& info,
-                        const proto::CalResult& board) {
+                        const proto::CalResult& board, std::optional<float> sin_inclination) {
   Verification v;
   ojson& out = v.report;
   core::GaSettings settings = ga_settings_of(info.settings);
@@ -80,6 +81,7 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
   const core::Status ns = board_normalisation(data, info.settings, norm);
   core::GaResult host{};
   core::RefineResult refined{};
+  core::VerticalResult vertical{};
   const uint32_t refine_iterations = app::refine_iterations_of(info.settings);
   core::Status gs = ns;
   // The genes fitted: cal_start's mask, or (0) the one the coverage determines, chosen by the
@@ -92,10 +94,25 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
     // The on-device method "GA, then refinement": the board's refinement, the same code.
     if (refine_iterations > 0)
       gs = core::refine_ga_result(data, settings, refine_iterations, gs, host, refined);
+    // cal_start_vertical on the reduced model: the board's vertical fit, the same code.
+    if (sin_inclination && host_mask == core::kYawGenes && gs == core::Status::ok) {
+      core::VerticalSettings vs;
+      vs.sin_inclination = *sin_inclination;
+      vs.accel_tolerance = settings.accel_tolerance;
+      gs = core::fit_vertical(data, host.norm, host.genes, vs, vertical);
+      if (gs == core::Status::ok) gs = core::vertical_result(data, settings, vertical, host);
+      host_mask = core::kYawVerticalGenes;
+    }
   }
   out["replay"] = {{"status", core::status_text(gs)},
                    {"evaluator", fastga::path_name(settings)},
                    {"elapsed_ms", elapsed_ms(t0)}};
+  if (sin_inclination)
+    out["replay"]["vertical"] =
+        host_mask == core::kYawVerticalGenes
+            ? ojson{{"sin_inclination", *sin_inclination}, {"passes", vertical.passes},
+                    {"samples", vertical.samples}, {"dip_sine_rms", vertical.rms}}
+            : ojson("not fitted: the run's model fits the vertical axis");
   // The board's finish() reports mirror and degenerate solutions with their result (its gate
   // refuses them): the replay compares those too.
   const bool ran = gs == core::Status::ok || gs == core::Status::mirror_solution ||

@@ -2,6 +2,7 @@
 // thread and be unit-tested: the host replay of an on-device run (verify), and the host fits
 // of `calibrate --host`.
 #pragma once
+#include <optional>
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -41,8 +42,10 @@ struct Verification {
 // Replays the board's run on the host (daemon/fastga, the same code, settings and seed) and
 // compares the 9 genes, the normalisation and the final fitness bit for bit with the board's
 // result; also fits lm on the same data and says how far the board's fitness is from it.
+// sin_inclination: the run's cal_start_vertical (nullopt for cal_start).
 Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& info,
-                        const proto::CalResult& board);
+                        const proto::CalResult& board,
+                        std::optional<float> sin_inclination = std::nullopt);
 
 struct HostFit {
   std::string method;  // ga, lm, rls

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/vertical.hpp"
 #include "ahrs/hostcal/correction.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "errors.hpp"
@@ -127,6 +129,23 @@ void RunLog::finish(const std::string& status, const std::string& reason, ojson 
     spdlog::info("board {}: {} run {} ended: {}: {}", rec_.serial, rec_.kind, rec_.run_id, status, reason);
 }
 
+ojson run_json(const AppliedRun& a, const char* name) {
+  const std::string dir = a.row.value("dir", std::string());
+  if (dir.empty()) return nullptr;
+  std::ifstream in(dir + "/" + name);
+  if (!in) return nullptr;
+  ojson j = ojson::parse(in, nullptr, false);
+  return j.is_discarded() ? ojson(nullptr) : j;
+}
+
+std::optional<float> run_sin_inclination(const AppliedRun& a) {
+  const ojson settings = run_json(a, "settings.json");
+  if (!settings.is_object() || !settings.contains("vertical")) return std::nullopt;
+  const ojson& s = settings["vertical"]["sin_inclination"];
+  if (!s.is_number()) return std::nullopt;
+  return static_cast<float>(s.get<double>());  // written from the float: exact
+}
+
 asio::awaitable<AppliedRun> applied_run(Records& records, Board& b) {
   AppliedRun a;
   const link::Response r = co_await b.call_patiently(proto::CalGet{}, kPatience);
@@ -154,7 +173,10 @@ ojson board_json(const Board& b) {
 
 std::optional<double> result_dip_deg(const core::Genes& genes, const core::Normalisation& norm,
                                      const core::Dataset* data, uint16_t gene_mask) {
-  if (data == nullptr || gene_mask != core::kAllGenes) return std::nullopt;
+  // The reduced model leaves the vertical axis, so the dip, uncalibrated; with the vertical axis
+  // from the dip (cal_start_vertical) the dip is what it was fitted to, shown all the same.
+  if (data == nullptr || (gene_mask != core::kAllGenes && gene_mask != core::kYawVerticalGenes))
+    return std::nullopt;
   hostcal::GeneVector g{};
   for (int i = 0; i < 9; ++i) g[i] = genes.s[i];
   return hostcal::accelerometer_dip_deg(g, *data, norm, core::GaSettings{}.accel_tolerance);

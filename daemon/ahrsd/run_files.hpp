@@ -66,6 +66,14 @@ struct AppliedRun {
 };
 asio::awaitable<AppliedRun> applied_run(Records& records, Board& board);
 
+// A JSON file of the applied run's record (settings.json, result.json); null when the daemon has
+// no record of the run, or the file is missing or not JSON.
+ojson run_json(const AppliedRun& a, const char* name);
+
+// The sine of the inclination the run's cal_start_vertical carried (settings.json "vertical"),
+// for the replay; nullopt for a run started by cal_start.
+std::optional<float> run_sin_inclination(const AppliedRun& a);
+
 // board.json: what the board said about itself, its port and link state.
 ojson board_json(const Board& board);
 
@@ -77,8 +85,9 @@ ojson physical_json(const core::Genes& genes, const core::Normalisation& norm, d
                     const core::FitnessSummary& f, std::optional<double> dip_deg);
 
 // The dip the accelerometer sees through the fitted correction (hostcal::accelerometer_dip_deg),
-// when it means something: a full model (a reduced one leaves the vertical axis uncalibrated)
-// and a dataset with accelerometer readings near 1 g. nullopt otherwise, or without a dataset.
+// when it means something: a full model, or the reduced one with the vertical axis from the dip
+// (the reduced one alone leaves the vertical axis uncalibrated), and a dataset with accelerometer
+// readings near 1 g. nullopt otherwise, or without a dataset.
 std::optional<double> result_dip_deg(const core::Genes& genes, const core::Normalisation& norm,
                                      const core::Dataset* data, uint16_t gene_mask);
 

@@ -4,6 +4,7 @@
 // field strength and inclination check the result.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,46 @@ TEST(GatesE2E, AccelerometerTermOnTheDeviceVerifiesBitIdentical) {
 // field is weaker and the inclination some 80 deg less, both are refused by name (exit 7, the run
 // "implausible"), and the dip alone with the field's tolerance opened wide. Such a run verifies
 // IDENTICAL (the board computed what it reports) but cannot be stored.
+// A board that can only yaw (the emulator's manoeuvre within ±2° of level) at a known place: with
+// the reduced model, calibrate sends cal_start_vertical, the board fits the vertical axis from the
+// dip at the World Magnetic Model's inclination, and verify replays it bit for bit. Without the
+// place, the same run leaves the vertical axis, and the dip, degrees off.
+TEST(GatesE2E, AYawOnlyBoardAtAKnownPlaceGetsItsVerticalAxisFromTheDip) {
+  TempDir dir("gates-vertical");
+  EmuOptions o;
+  o.serial = "EMU-GATE-5";
+  o.speed = 40;
+  o.extra = {"--location", "52,0", "--date", "2026.0", "--envelope", "2"};
+  Emulator emu(dir, "board", o);
+  Daemon d(dir, {emu.link()});
+  const double inclination =
+      ahrs::wmm::Model::wmm2025().at(ahrs::wmm::parse_location("52,0"), 2026.0).inclination_deg;
+  const std::vector<std::string> cal{"--json", "calibrate", "--on-device", "--seed", "8",
+                                     "--genes", "yaw"};
+  std::vector<std::string> here = cal;
+  for (const char* a : {"--date", "2026.0", "--location", "52,0"}) here.push_back(a);
+  const CtlResult r = d.ctl(here);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const json res = r.doc()["result"];
+  EXPECT_EQ(res["gene_mask"], 0x00ff) << res;  // PROTOCOL.md: the reduced model and Δx2, k20, k21
+  EXPECT_NEAR(res["physical"]["dip_deg"].get<double>(), inclination, 0.5) << res["physical"];
+  EXPECT_EQ(res["location"]["plausible"], true) << res["location"];
+  const json settings =
+      json::parse(read_file(r.doc()["record"].get<std::string>() + "/settings.json"));
+  EXPECT_EQ(settings["vertical"]["request"], "cal_start_vertical") << settings;
+  const CtlResult ver = d.ctl({"--json", "verify"});
+  ASSERT_EQ(ver.code, 0) << ver.out << ver.err;
+  EXPECT_EQ(ver.doc()["identical"], true) << ver.out;
+  EXPECT_GT(ver.doc()["replay"]["vertical"]["passes"].get<int>(), 1) << ver.out;
+
+  const CtlResult plain = d.ctl(cal);
+  ASSERT_EQ(plain.code, 0) << plain.out << plain.err;
+  const json pres = plain.doc()["result"];
+  EXPECT_EQ(pres["gene_mask"], 0x003b) << pres;  // the reduced model alone
+  const json pdip = pres["board_result"]["dip_deg"];
+  EXPECT_GT(std::fabs(pdip.get<double>() - inclination), 2.0) << pres["board_result"];
+}
+
 TEST(GatesE2E, TheLocationChecksTheFieldAndTheDipAgainstTheWorldMagneticModel) {
   TempDir dir("gates-wmm");
   EmuOptions o;
