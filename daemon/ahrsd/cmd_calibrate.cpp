@@ -8,6 +8,7 @@
 
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/refine.hpp"
+#include "ahrs/core/vertical.hpp"
 #include "board.hpp"
 #include "commands.hpp"
 #include "daemon.hpp"
@@ -324,13 +325,18 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
 // the board fits the vertical axis from the dip at the World Magnetic Model's inclination there
 // (cal_start_vertical), when it can; the sine it is sent. nullopt: a plain cal_start (a model
 // that fits the vertical axis itself, no place, or a board without the capability or an
-// accelerometer; the reduced model's result then says its vertical axis is not calibrated).
+// accelerometer, an inclination beyond 89°; the reduced model's result then says its vertical
+// axis is not calibrated).
 std::optional<float> vertical_request(const Board& b, const proto::CalStart& start,
                                       const std::optional<PlaceCheck>& place) {
   if (!place || (start.gene_mask != core::kYawGenes && start.gene_mask != 0)) return std::nullopt;
   if ((b.info().capabilities & proto::capability::vertical_fit) == 0 || !(b.info().acc_scale > 0.0f))
     return std::nullopt;
-  return static_cast<float>(std::sin(place->field.inclination_deg * 3.14159265358979323846 / 180.0));
+  const auto s =
+      static_cast<float>(std::sin(place->field.inclination_deg * 3.14159265358979323846 / 180.0));
+  // Beyond 89° (near a magnetic pole) the board refuses it, and no heading is left to calibrate.
+  if (!(std::fabs(s) <= core::kMaxSinInclination)) return std::nullopt;
+  return s;
 }
 
 asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {

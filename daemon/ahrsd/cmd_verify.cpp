@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "ahrs/core/vertical.hpp"
 #include "board.hpp"
 #include "commands.hpp"
 #include "daemon.hpp"
@@ -139,6 +140,11 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   const core::Dataset& data = *fetched.data;
   const proto::DatasetInfo info = fetched.info;
   const std::optional<float> sin_inclination = run_sin_inclination(applied);
+  if (!sin_inclination && res.gene_mask == core::kYawVerticalGenes)
+    throw CommandError("failed", "board " + b->id() + ": run " + std::to_string(res.dataset_id) +
+                                     " fitted its vertical axis from an inclination this daemon "
+                                     "has no record of (settings.json 'vertical'): it cannot be "
+                                     "replayed");
   const auto job = [&data, &info, &res, sin_inclination]() {
     return verify_run(data, info, res, sin_inclination);
   };

@@ -100,8 +100,10 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
       vs.sin_inclination = *sin_inclination;
       vs.accel_tolerance = settings.accel_tolerance;
       gs = core::fit_vertical(data, host.norm, host.genes, vs, vertical);
-      if (gs == core::Status::ok) gs = core::vertical_result(data, settings, vertical, host);
-      host_mask = core::kYawVerticalGenes;
+      if (gs == core::Status::ok) {
+        gs = core::vertical_result(data, settings, vertical, host);
+        host_mask = core::kYawVerticalGenes;
+      }
     }
   }
   out["replay"] = {{"status", core::status_text(gs)},
@@ -112,7 +114,9 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
         host_mask == core::kYawVerticalGenes
             ? ojson{{"sin_inclination", *sin_inclination}, {"passes", vertical.passes},
                     {"samples", vertical.samples}, {"dip_sine_rms", vertical.rms}}
-            : ojson("not fitted: the run's model fits the vertical axis");
+            : ojson(host_mask == core::kYawGenes
+                        ? "not fitted: " + std::string(core::status_text(gs))
+                        : std::string("not fitted: the run's model fits the vertical axis"));
   // The board's finish() reports mirror and degenerate solutions with their result (its gate
   // refuses them): the replay compares those too.
   const bool ran = gs == core::Status::ok || gs == core::Status::mirror_solution ||

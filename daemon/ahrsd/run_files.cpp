@@ -140,10 +140,15 @@ ojson run_json(const AppliedRun& a, const char* name) {
 
 std::optional<float> run_sin_inclination(const AppliedRun& a) {
   const ojson settings = run_json(a, "settings.json");
-  if (!settings.is_object() || !settings.contains("vertical")) return std::nullopt;
-  const ojson& s = settings["vertical"]["sin_inclination"];
-  if (!s.is_number()) return std::nullopt;
-  return static_cast<float>(s.get<double>());  // written from the float: exact
+  if (!settings.is_object()) return std::nullopt;
+  const auto v = settings.find("vertical");
+  if (v == settings.end()) return std::nullopt;
+  const auto s = v->is_object() ? v->find("sin_inclination") : v->end();
+  if (!v->is_object() || s == v->end() || !s->is_number())
+    throw CommandError("failed", "run " + a.row.value("run_id", std::string("?")) +
+                                     ": settings.json's 'vertical' has no sin_inclination number: "
+                                     "the run cannot be replayed");
+  return static_cast<float>(s->get<double>());  // written from the float: exact
 }
 
 asio::awaitable<AppliedRun> applied_run(Records& records, Board& b) {

@@ -101,12 +101,23 @@ TEST(Vertical, RecoversTheVerticalGenesFromTheDip) {
   EXPECT_LT(r.passes, core::kVerticalPasses);  // converged before the last pass
 
   // From the horizontal genes alone the dip is off by degrees: the fit had something to find.
+  const core::Coeffs c0 = core::coeffs_of(horizontal());
+  double sse0 = 0.0;
+  for (uint32_t i = 0; i < data->count; ++i) {
+    const core::Vec3f x = core::corrected(c0, core::normalised(kNorm, 1.0f / kNorm.scale,
+                                                               data->samples[i]));
+    const float len = std::sqrt(core::norm2(x));
+    const double d = core::dip_cosine(x, len, core::gravity_direction(*data, i, 0.1f)) -
+                     settings().sin_inclination;
+    sse0 += d * d;
+  }
+  EXPECT_GT(std::sqrt(sse0 / data->count), 0.03);  // 0.039 in the sine: 5.5° of dip
+  // Out of passes before the step is negligible: the fit does not claim an answer.
   core::VerticalSettings one = settings();
   one.passes = 1;
   core::VerticalResult start;
-  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), one, start), core::Status::ok);
-  EXPECT_EQ(std::bit_cast<uint32_t>(start.genes.s[core::kDx2]), 0u);
-  EXPECT_GT(start.rms, 0.03f);  // 0.039 in the sine: 5.5° of dip
+  EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), one, start),
+            core::Status::degenerate_data);
 }
 
 TEST(Vertical, AgreesWithTheHostsDoublePrecisionTwin) {

@@ -117,6 +117,9 @@ void App::on(const proto::HeadingStream& m, const FrameHeader& h) {
 void App::on(const proto::CalStart& m, const FrameHeader& h) { start_calibration(m, h, nullptr); }
 
 void App::on(const proto::CalStartVertical& m, const FrameHeader& h) {
+  // The dip needs gravity: a board without an accelerometer does not take the request (its
+  // capability bit is clear), rather than collect and fit only to fail at the end.
+  if (!(sensor_info_.acc_scale > 0.0f)) return nack(h, ErrorCode::unknown_message);
   if (!in(m.sin_inclination, -ahrs::core::kMaxSinInclination, ahrs::core::kMaxSinInclination))
     return nack(h, ErrorCode::bad_value, payload_offset(m, &m.sin_inclination));
   // `start` is the payload's first field: cal_start's offsets are this message's too.

@@ -56,12 +56,33 @@ GateVerdict gate_on_device(const ahrs::core::GaResult& r, const ahrs::core::Data
 
 GateVerdict gate_vertical(const ahrs::core::GaResult& horizontal, const ahrs::core::GaResult& r,
                           const ahrs::core::Dataset& data, const ahrs::core::GaSettings& s) {
+  using ahrs::core::Gate;
   const GateVerdict v = gate_on_device(horizontal, data, s, ahrs::core::kYawGenes);
-  if (v.status != ErrorCode::ok || !all_finite(r.genes)) return v;
-  GateVerdict p = verdict_of(
-      ahrs::core::check_parameters(r.genes, ahrs::core::kYawVerticalGenes, board_gate_limits()));
-  p.figures = v.figures;
-  return p;
+  if (v.status != ErrorCode::ok) return v;
+  if (!all_finite(r.genes) || !(r.norm.scale > 0.0f)) {
+    GateVerdict failed;
+    failed.status = ErrorCode::fit_failed;
+    return failed;
+  }
+  // The whole correction: its genes' validity, gains and off-diagonal terms, and the dip spread
+  // (the dip is what the vertical fit made constant). Not the coverage (the determination cannot
+  // see the dip's evidence for the vertical genes), nor what the horizontal result was judged on
+  // above: the magnitude's residual and the field radius (after the vertical fit the magnitude
+  // also carries the vertical scale k22, which level data cannot fit), and the corrected samples'
+  // spread of directions (a board that only yaws sees the field on one cone around the vertical).
+  ahrs::core::GateVerdict c =
+      ahrs::core::check_parameters(r.genes, ahrs::core::kYawVerticalGenes, board_gate_limits());
+  const ahrs::core::GateVerdict all =
+      ahrs::core::check_gates(r.genes, ahrs::core::kYawVerticalGenes, data, r.norm,
+                              board_gate_limits(), s.dip_weight, s.accel_tolerance);
+  c.figures = all.figures;
+  c.figures.coverage = v.figures.coverage;
+  if ((all.reasons & ahrs::core::gate_bit(Gate::dip_spread)) != 0) {
+    if (c.ok) c.first = Gate::dip_spread;
+    c.ok = false;
+    c.reasons |= ahrs::core::gate_bit(Gate::dip_spread);
+  }
+  return verdict_of(c);
 }
 
 GateVerdict gate_upload(const CalibrationRecord& c) {

@@ -140,7 +140,8 @@ void VerticalRun::end_pass() {
     best_sse_ = sums.sse;
   }
   if (!finite(best_sse_)) return end(Status::not_finite);
-  if (passes_ >= settings_.passes) return end(Status::ok);
+  // Out of passes with a step still to take: the dip does not settle the vertical axis.
+  if (passes_ >= settings_.passes) return end(Status::degenerate_data);
   if (accepted) {
     float h[6];
     for (int k = 0; k < 6; ++k) h[k] = sums.h[k];

@@ -91,7 +91,7 @@ struct CalOutcome {
   ahrs::core::VerticalResult vertical{};  // the vertical fit (passes 0 when none ran)
   ahrs::core::GaResult horizontal{};      // with the vertical fit: the result before it
   uint16_t gene_mask = ahrs::core::kAllGenes;  // genes fitted (phase running and after)
-  uint64_t elapsed_us = 0;  // device time of the fit only (GaRun start to the refinement's end)
+  uint64_t elapsed_us = 0;  // device time of the fit only (GaRun start to the last step's end)
 };
 
 class CalJob {

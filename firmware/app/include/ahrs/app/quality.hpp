@@ -37,9 +37,10 @@ GateVerdict gate_on_device(const ahrs::core::GaResult& r, const ahrs::core::Data
 
 // A yaw-only run with the vertical axis fitted from the dip (cal_start_vertical): the reduced
 // model's gates on `horizontal`, the result before the vertical fit (the coverage and the
-// determination of what level data determine, the magnitude's residual), then the bounds and
-// validity of the whole correction `r`. The vertical genes' own evidence is the dip at the
-// inclination the host sent, which the determination's matrix does not model.
+// determination of what level data determine, the magnitude's residual, the field radius), then
+// the whole correction `r`: its genes' validity, gains, off-diagonal terms, and its dip spread. The vertical
+// genes' own evidence is the dip at the inclination the host sent, which the determination's
+// matrix does not model.
 GateVerdict gate_vertical(const ahrs::core::GaResult& horizontal, const ahrs::core::GaResult& r,
                           const ahrs::core::Dataset& data, const ahrs::core::GaSettings& s);
 

@@ -63,7 +63,8 @@ class VerticalRun {
   bool step(uint32_t max_samples);
 
   [[nodiscard]] bool done() const { return running_ && finished_; }
-  // degenerate_data: the normal equations are singular (e.g. a single heading); not_finite.
+  // degenerate_data: the normal equations are singular (e.g. a single heading), or the fit did
+  // not converge within its passes; not_finite.
   [[nodiscard]] Status finish(VerticalResult& out);
   void cancel() { running_ = false; }
 
