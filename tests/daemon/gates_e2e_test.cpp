@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,16 @@ TEST(GatesE2E, AYawOnlyBoardAtAKnownPlaceGetsItsVerticalAxisFromTheDip) {
   ASSERT_EQ(ver.code, 0) << ver.out << ver.err;
   EXPECT_EQ(ver.doc()["identical"], true) << ver.out;
   EXPECT_GT(ver.doc()["replay"]["vertical"]["passes"].get<int>(), 1) << ver.out;
+  // The board does not report the inclination back: without the record, no replay can be right.
+  json without = settings;
+  without.erase("vertical");
+  {
+    std::ofstream(r.doc()["record"].get<std::string>() + "/settings.json") << without.dump();
+  }
+  const CtlResult blind = d.ctl({"--json", "verify"});
+  EXPECT_NE(blind.code, 0) << blind.out;
+  EXPECT_NE(blind.err.find("from an inclination this daemon has no record of"), std::string::npos)
+      << blind.err;
 
   const CtlResult plain = d.ctl(cal);
   ASSERT_EQ(plain.code, 0) << plain.out << plain.err;

@@ -289,3 +289,16 @@ TEST(FirmwareVertical, AnInclinationOutOfRangeIsRefusedWithItsOffset) {
   EXPECT_EQ(n.offset, proto::payload_offset(m.start, &m.start.population));
   EXPECT_FALSE(b.app->job().active());
 }
+
+TEST(FirmwareVertical, ABoardWithoutAnAccelerometerDoesNotTakeTheRequest) {
+  Bench b([](uint64_t t) { return yaw_reading(t, Distortion{}); });
+  b.sensors.acc_scale = 0.0f;
+  b.reboot();
+  const proto::Info info = b.hello();
+  EXPECT_EQ(info.capabilities & proto::capability::vertical_fit, 0u);
+  proto::CalStartVertical m;
+  m.start = refined(512, 100, 20);
+  m.sin_inclination = 0.9f;
+  (void)expect_nack(b.request(m), ErrorCode::unknown_message);
+  EXPECT_FALSE(b.app->job().active());  // nothing collects only to fail at the end
+}

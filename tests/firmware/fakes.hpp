@@ -28,7 +28,7 @@ class ScriptedSensors : public ahrs::app::Sensors {
     ahrs::app::SensorInfo i{};
     std::strncpy(i.model, "fake-scripted", sizeof i.model - 1);
     i.mag_scale = 0.1f;
-    i.acc_scale = 1.0f / 4096.0f;
+    i.acc_scale = acc_scale;
     i.gyro_scale = 1.0f / 16.0f;
     i.mag_full_scale = 3276.7f;
     i.acc_full_scale = 8.0f;
@@ -43,6 +43,7 @@ class ScriptedSensors : public ahrs::app::Sensors {
     return true;
   }
   void set(Script s) { script_ = std::move(s); }
+  float acc_scale = 1.0f / 4096.0f;  // 0: a board without an accelerometer (takes effect at boot)
   uint64_t reads = 0;
   uint64_t last_read_us = 0;
   bool fail = false;  // every read fails (a sensor that stopped answering)
