@@ -12,6 +12,14 @@ add_test(NAME limited_rotation_quick
          COMMAND limited_rotation --quick --max-rms 30/lm+accel+nw=0.5 --max-rms 30/lm+accel+nc=0.5
                  --max-rms yaw/lm-reduced=1 --max-rms yaw/ga-reduced=1)
 set_tests_properties(limited_rotation_quick PROPERTIES TIMEOUT 120)
+# The board's vertical fit after the reduced model (core::fit_vertical) succeeds on every one of
+# the 10 yaw-only seeds (a fit that ends without converging fails its seed), within the level
+# RMS of bench/README (0.28° and 0.21°; the ±3° tilt figures are printed beside). Under a second.
+add_test(NAME limited_rotation_yaw_vertical
+         COMMAND limited_rotation --envelopes yaw --seeds 10
+                 --methods ga-reduced+vert,ga+lm-reduced+vert
+                 --max-rms yaw/ga-reduced+vert=0.35 --max-rms yaw/ga+lm-reduced+vert=0.3)
+set_tests_properties(limited_rotation_yaw_vertical PROPERTIES TIMEOUT 60)
 # The bound is enforced: an impossible one exits 1 naming the row, and so does a misspelt row.
 add_test(NAME limited_rotation_bound_enforced
          COMMAND sh -c "out=$($0 --envelopes yaw --seeds 1 --methods lm-reduced --max-rms yaw/lm-reduced=0.001 --max-rms yaw/lm-redcued=1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q 'yaw/lm-reduced=0.001: heading RMS' && echo \"$out\" | grep -q 'yaw/lm-redcued=1: no such row'"

@@ -64,6 +64,19 @@ TEST(YawVertical, RecoversTheVerticalGenesFromTheDip) {
                                 std::sqrt(x0[0] * x0[0] + x0[1] * x0[1] + x0[2] * x0[2])) / kRad;
   EXPECT_GT(std::fabs(dip0 - incl), 2.0);
 
+  // From a horizontal correction 0.6 of the truth (as a sphere fit of level data gives) a full
+  // Gauss-Newton step overshoots; the step halving still reaches the dip at the inclination.
+  Genes9 shortened = horizontal;
+  const double q = 0.6;
+  shortened[0] *= q;
+  shortened[1] *= q;
+  shortened[3] = 1.0 - q * (1.0 - shortened[3]);
+  shortened[5] = 1.0 - q * (1.0 - shortened[5]);
+  shortened[4] *= q;
+  const auto s = ahrs::est::fit_yaw_vertical(n, g, shortened, incl);
+  ASSERT_EQ(s.error, "");
+  EXPECT_LT(s.dip_rms_deg, 0.2);
+
   // Bad input is refused with a sentence.
   EXPECT_NE(ahrs::est::fit_yaw_vertical(n, {}, horizontal, incl).error, "");
   EXPECT_NE(ahrs::est::fit_yaw_vertical(n, g, horizontal, 90.0).error, "");

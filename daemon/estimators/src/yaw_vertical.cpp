@@ -46,11 +46,18 @@ YawVerticalFit fit_yaw_vertical(std::span<const Vec3d> normalised, std::span<con
     out.error = "fewer than 9 samples with an accelerometer reading near 1 g";
     return out;
   }
-  double sse = 0.0;
-  for (int it = 0; it < kMaxIterations; ++it) {
+  // Gauss-Newton with step halving (as the board's core::fit_vertical): a pass that lowers the
+  // misfit is accepted and gives the next step; one that does not halves the step from the
+  // accepted genes (the dip saturates towards the vertical, so a full step from a start far off
+  // overshoots).
+  Genes9 best = out.genes;
+  double best_sse = 0.0;
+  Eigen::Vector3d step = Eigen::Vector3d::Zero();
+  bool converged = false;
+  for (int it = 0; it < kMaxIterations && !converged; ++it) {
     Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
     Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
-    sse = 0.0;
+    double sse = 0.0;
     for (std::size_t i = 0; i < normalised.size(); ++i) {
       const Vec3d& g = gravity[i];
       if (g[0] == 0.0 && g[1] == 0.0 && g[2] == 0.0) continue;
@@ -60,17 +67,31 @@ YawVerticalFit fit_yaw_vertical(std::span<const Vec3d> normalised, std::span<con
       jtr += d * r;
       sse += r * r;
     }
-    // A small damping keeps k20, k21 defined when the headings do not cover the circle.
-    jtj.diagonal().array() += 1e-9 * (1.0 + jtj.diagonal().array());
-    const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
-    for (int k = 0; k < 3; ++k) out.genes[kFitted[k]] += step(k);
     out.iterations = it + 1;
-    if (!step.allFinite()) {
-      out.error = "the vertical fit diverged";
-      return out;
+    if (it == 0 || sse < best_sse) {
+      best = out.genes;
+      best_sse = sse;
+      // A small damping keeps k20, k21 defined when the headings do not cover the circle.
+      jtj.diagonal().array() += 1e-9 * (1.0 + jtj.diagonal().array());
+      step = jtj.ldlt().solve(-jtr);
+      if (!step.allFinite()) {
+        out.error = "the vertical fit diverged";
+        return out;
+      }
+    } else {
+      step *= 0.5;
     }
-    if (step.norm() < 1e-12) break;
+    converged = step.norm() < 1e-12;
+    out.genes = best;
+    if (!converged)
+      for (int k = 0; k < 3; ++k) out.genes[kFitted[k]] += step(k);
   }
+  out.genes = best;
+  if (!converged) {
+    out.error = "the vertical fit did not converge (the dip does not settle the vertical axis)";
+    return out;
+  }
+  const double sse = best_sse;
   // The dip's rms misfit, in degrees (c = sin dip, so δdip ≈ δc / cos I).
   out.dip_rms_deg = std::sqrt(sse / out.samples) / std::cos(std::asin(sin_i)) * 180.0 /
                     3.14159265358979323846;

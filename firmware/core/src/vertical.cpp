@@ -13,6 +13,9 @@ constexpr float kConverged = 1e-6f;
 // Relative damping of the normal equations' diagonal: keeps k20, k21 defined when the headings
 // do not cover the circle, without moving a well-posed answer.
 constexpr float kDamping = 1e-6f;
+// A relative decrease of the misfit this small is the float32 sums' rounding (kBlock-blocked
+// sums of a few thousand samples keep about 1e-6 of their total).
+constexpr float kSettled = 1e-5f;
 
 constexpr int kFitted[3] = {kDx2, kK20, kK21};
 
@@ -135,11 +138,15 @@ void VerticalRun::end_pass() {
   block_count_ = 0;
   next_sample_ = 0;
   const bool accepted = passes_ == 1 || sums.sse < best_sse_;
+  // A pass that lowers the misfit by less than float32 can resolve ends the fit there: the steps
+  // left are rounding.
+  const bool settled = accepted && passes_ > 1 && best_sse_ - sums.sse <= kSettled * best_sse_;
   if (accepted) {
     best_ = genes_;
     best_sse_ = sums.sse;
   }
   if (!finite(best_sse_)) return end(Status::not_finite);
+  if (settled) return end(Status::ok);
   // Out of passes with a step still to take: the dip does not settle the vertical axis.
   if (passes_ >= settings_.passes) return end(Status::degenerate_data);
   if (accepted) {
