@@ -250,3 +250,53 @@ TEST(CoreGates, Degenerate) {
   EXPECT_FALSE(v.ok);
   EXPECT_NE(v.reasons & core::gate_bit(Gate::degenerate), 0u);
 }
+
+// check_coverage is check_gates' coverage and field_radius gates alone (what the board judges
+// while it collects): the same figures and the same verdict on those two, passing or failing.
+TEST(CoreGates, CheckCoverageIsCheckGatesOnItsTwoGates) {
+  const uint32_t judged = core::gate_bit(Gate::coverage) | core::gate_bit(Gate::field_radius);
+  struct Case {
+    const char* what;
+    std::unique_ptr<core::Dataset> data;
+    uint16_t mask;
+    float dip_weight;
+    float mag_scale;
+  };
+  ahrs::test::TiltedBoard distorted;
+  Case cases[] = {
+      {"whole sphere", clean(180), core::kAllGenes, 0.0f, 0.05f},
+      {"whole sphere, 5 uT", clean(180), core::kAllGenes, 0.0f, 0.005f},
+      {"whole sphere, 250 uT", clean(180), core::kAllGenes, 0.0f, 0.25f},
+      {"level, nine genes", clean(0), core::kAllGenes, 0.0f, 0.05f},
+      {"level, yaw genes", clean(0), core::kYawGenes, 0.0f, 0.05f},
+      {"level, yaw genes, 5 uT", clean(0), core::kYawGenes, 0.0f, 0.005f},
+      {"30 degrees, accelerometer", distorted.manoeuvre(30, 2), core::kAllGenes, 4.0f, 0.05f},
+      {"30 degrees, magnitude only", distorted.manoeuvre(30, 2), core::kAllGenes, 0.0f, 0.05f},
+  };
+  int failing = 0, passing = 0;
+  for (Case& c : cases) {
+    c.data->mag_scale = c.mag_scale;
+    const core::Normalisation n = norm_of(*c.data);
+    const core::GateLimits lim;
+    const core::GateVerdict all =
+        core::check_gates(core::Genes{}, c.mask, *c.data, n, lim, c.dip_weight);
+    const core::GateVerdict two =
+        core::check_coverage(core::Genes{}, c.mask, *c.data, n, lim, c.dip_weight);
+    SCOPED_TRACE(c.what);
+    EXPECT_EQ(two.reasons, all.reasons & judged);
+    EXPECT_EQ(two.reasons & ~judged, 0u);
+    EXPECT_EQ(two.figures.field_radius, all.figures.field_radius);
+    EXPECT_EQ(two.figures.coverage.cells, all.figures.coverage.cells);
+    EXPECT_EQ(two.figures.coverage.share, all.figures.coverage.share);
+    EXPECT_EQ(two.figures.coverage.det.mask, all.figures.coverage.det.mask);
+    EXPECT_EQ(two.figures.coverage.det.determined, all.figures.coverage.det.determined);
+    for (int i = 0; i < core::kGeneCount; ++i)
+      EXPECT_EQ(two.figures.coverage.det.ratio[i], all.figures.coverage.det.ratio[i]) << i;
+    if ((all.reasons & core::gate_bit(Gate::coverage)) != 0) {
+      EXPECT_EQ(two.detail, all.detail);  // the first undetermined gene, coverage being first
+    }
+    (two.reasons != 0 ? failing : passing) += 1;
+  }
+  EXPECT_GT(failing, 2);  // both gates are made to fail, and to pass
+  EXPECT_GT(passing, 1);
+}

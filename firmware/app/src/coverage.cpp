@@ -23,8 +23,8 @@ float coverage_figure(const ahrs::core::QualityFigures& f, uint32_t reasons) {
 CoverageVerdict gate_coverage(const ahrs::core::Genes& g, uint16_t gene_mask,
                               const ahrs::core::Dataset& data, const ahrs::core::Normalisation& n,
                               const ahrs::core::GaSettings& s) {
-  const ahrs::core::GateVerdict v = ahrs::core::check_gates(g, gene_mask, data, n, board_gate_limits(),
-                                                            s.dip_weight, s.accel_tolerance);
+  const ahrs::core::GateVerdict v = ahrs::core::check_coverage(
+      g, gene_mask, data, n, board_gate_limits(), s.dip_weight, s.accel_tolerance);
   CoverageVerdict out;
   out.figure = coverage_figure(v.figures, v.reasons);
   const uint32_t judged = ahrs::core::gate_bit(ahrs::core::Gate::coverage) |

@@ -298,6 +298,57 @@ Determination determination(const Genes& g, const Dataset& data, const Normalisa
   return out;
 }
 
+namespace {
+
+// The coverage gate: the cells around the centre and the determination of every fitted gene.
+void coverage_gate(const Genes& g, uint16_t gene_mask, const Dataset& data, const Normalisation& n,
+                   const GateLimits& limits, float dip_weight, float accel_tolerance,
+                   GateVerdict& v) {
+  Coverage& c = v.figures.coverage;
+  c.cells = dataset_cells(data, n);
+  c.share = coverage_share(c.cells);
+  c.det = determination(g, data, n, gene_mask, limits.determination_max, dip_weight,
+                        accel_tolerance);
+  uint32_t detail = 0;
+  if (!covered(c, limits, detail)) fail(v, Gate::coverage, detail);
+}
+
+// Mean length of the corrected samples in input units (summed in dataset order, in float).
+float field_radius(const Coeffs& c, const Dataset& data, const Normalisation& n, float inv_scale) {
+  float sum_len = 0.0f;
+  for (uint32_t s = 0; s < data.count; ++s)
+    sum_len += __builtin_sqrtf(norm2(corrected(c, normalised(n, inv_scale, data.samples[s]))));
+  const float mean_len = data.count > 0 ? sum_len / static_cast<float>(data.count) : 0.0f;
+  return mean_len * n.scale * data.mag_scale;
+}
+
+// A reduced model leaves the vertical unknown: the sphere fit of a board that only yaws puts
+// the centre in the plane of its samples, so the corrected field is the horizontal field alone
+// (its radius may be below the minimum).
+void radius_gate(float radius, uint16_t gene_mask, const GateLimits& limits, GateVerdict& v) {
+  const bool full = full_model(gene_mask);
+  if (!(radius <= limits.radius_max && (radius >= limits.radius_min || !full)))
+    fail(v, Gate::field_radius);
+}
+
+}  // namespace
+
+GateVerdict check_coverage(const Genes& g, uint16_t gene_mask, const Dataset& data,
+                           const Normalisation& n, const GateLimits& limits, float dip_weight,
+                           float accel_tolerance) {
+  GateVerdict v;
+  for (float s : g.s)
+    if (!finite_f(s)) {
+      fail(v, Gate::degenerate);
+      return v;
+    }
+  coverage_gate(g, gene_mask, data, n, limits, dip_weight, accel_tolerance, v);
+  QualityFigures& f = v.figures;
+  f.field_radius = field_radius(coeffs_of(g), data, n, 1.0f / n.scale);
+  radius_gate(f.field_radius, gene_mask, limits, v);
+  return v;
+}
+
 GateVerdict check_parameters(const Genes& g, uint16_t gene_mask, const GateLimits& limits) {
   GateVerdict v;
   for (float s : g.s)
@@ -321,12 +372,7 @@ GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
       return v;
     }
   validity_gates(g, gene_mask, v);
-  f.coverage.cells = dataset_cells(data, n);
-  f.coverage.share = coverage_share(f.coverage.cells);
-  f.coverage.det = determination(g, data, n, gene_mask, limits.determination_max, dip_weight,
-                                 accel_tolerance);
-  uint32_t detail = 0;
-  if (!covered(f.coverage, limits, detail)) fail(v, Gate::coverage, detail);
+  coverage_gate(g, gene_mask, data, n, limits, dip_weight, accel_tolerance, v);
   // check_solution's result: its diagonal part is validity_gates' above (the same reasons, so
   // failing degenerate again changes nothing); what it adds is every sample corrected towards one
   // point, after coverage, since that collapse is what a fit on data that do not determine it
@@ -339,11 +385,7 @@ GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
   const FitnessSummary fs = dataset_fitness(g, data, n, dip_weight, accel_tolerance);
   const Coeffs c = coeffs_of(g);
   const float inv_scale = 1.0f / n.scale;
-  float sum_len = 0.0f;
-  for (uint32_t s = 0; s < data.count; ++s)
-    sum_len += __builtin_sqrtf(norm2(corrected(c, normalised(n, inv_scale, data.samples[s]))));
-  const float mean_len = data.count > 0 ? sum_len / static_cast<float>(data.count) : 0.0f;
-  f.field_radius = mean_len * n.scale * data.mag_scale;
+  f.field_radius = field_radius(c, data, n, inv_scale);
   f.rms = fs.rms;
   const bool smooth = axis_noise(c, data, n, inv_scale) <= limits.noise_smooth_max;
   if (smooth)
@@ -353,12 +395,9 @@ GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
     });
   f.residual_limit = noise_limit(limits.residual_max, limits.noise_factor * f.rms_noise,
                                  limits.residual_ceiling);
-  // A reduced model leaves the vertical unknown: the sphere fit of a board that only yaws puts
-  // the centre in the plane of its samples, so the corrected field is the horizontal field alone
-  // (its radius may be below the minimum) and its dip means nothing.
+  // A reduced model leaves the vertical unknown (radius_gate): its dip means nothing either.
   const bool full = full_model(gene_mask);
-  if (!(f.field_radius <= limits.radius_max && (f.field_radius >= limits.radius_min || !full)))
-    fail(v, Gate::field_radius);
+  radius_gate(f.field_radius, gene_mask, limits, v);
   if (!(f.rms <= f.residual_limit)) fail(v, Gate::residual);
   f.dip_count = fs.dip_count;
   if (fs.dip_count > 0 && full) {

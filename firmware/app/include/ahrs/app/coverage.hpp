@@ -4,9 +4,10 @@
 // The figure reported (cal_progress.coverage, cal_result.coverage) is the quality gates' own
 // measure (gate_coverage below): the run's normalisation of the samples so far, the cells around
 // its centre, the determination of every gene the run fits and the field radius, by the very
-// check_gates the result must pass. So the figure cannot read full while the gates would refuse
-// for coverage, nor for a board held still: its noise alone fills every cell around a sphere of
-// a few counts, which the field_radius gate refuses. Collection stops on coverage_target only
+// gates the result must pass (core::check_coverage: those two of check_gates alone). So the
+// figure cannot read full while the gates would refuse for coverage, nor for a board held still:
+// its noise alone fills every cell around a sphere of a few counts, which the field_radius gate
+// refuses. Collection stops on coverage_target only
 // when both gates would pass. Cost: O(n) in double per judgement (the sphere fit and up to three
 // determinations), at every 1 % of the collection.
 //
@@ -45,7 +46,7 @@ struct CoverageVerdict {
   bool passes = false;   // the coverage and field_radius gates pass
 };
 
-// The coverage and field_radius gates (check_gates with the board's limits and the run's
+// The coverage and field_radius gates (check_coverage with the board's limits and the run's
 // accelerometer term) on solution g fitting gene_mask: what can be judged of the samples before
 // the fit.
 CoverageVerdict gate_coverage(const ahrs::core::Genes& g, uint16_t gene_mask,

@@ -145,6 +145,14 @@ GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
                         const Normalisation& n, const GateLimits& limits, float dip_weight = 0.0f,
                         float accel_tolerance = 0.1f);
 
+// The coverage and field_radius gates alone, with check_gates' figures for them (coverage,
+// field_radius; the rest stay 0) and its reasons for them: what can be judged of samples before
+// the fit, at a third of check_gates' passes over the data, which the board judges at every 1 %
+// of a collection.
+GateVerdict check_coverage(const Genes& g, uint16_t gene_mask, const Dataset& data,
+                           const Normalisation& n, const GateLimits& limits,
+                           float dip_weight = 0.0f, float accel_tolerance = 0.1f);
+
 // The gates that need no dataset (a host upload the board checks): mirror, degenerate
 // (diagonal of I - K, genes outside the mask), gain_range, off_diagonal.
 GateVerdict check_parameters(const Genes& g, uint16_t gene_mask, const GateLimits& limits);
