@@ -27,6 +27,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -140,27 +141,40 @@ LoopMix inner_loop(const std::string& elf) {
   return best;
 }
 
+// What of a preset a row ran: all of it, or (--split) a refined preset's GA alone, or the
+// vertical preset without its vertical fit.
+enum class Part { whole, ga_only, no_vertical };
+
 struct Row {
   std::string preset;
-  bool ga_only = false;  // a refined preset run as its GA alone (--split)
+  Part part = Part::whole;
+  std::optional<float> sin_inclination;  // sent with cal_start_vertical
   proto::CalStart start;
   proto::CalResult result;
   uint64_t residuals = 0;
   std::string verify;  // "bit-identical", the first difference, or "-"
   uint32_t stack = 0;
+  uint32_t vertical_passes = 0;  // the host replay's (with --verify)
 };
 
 Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t generations,
-               uint32_t rate_hz, bool verify, double timeout_s, bool ga_only = false) {
+               uint32_t rate_hz, bool verify, double timeout_s, Part part = Part::whole) {
   Row row;
-  row.preset = ga_only ? preset + ":ga" : preset;
-  row.ga_only = ga_only;
+  row.preset = part == Part::ga_only       ? preset + ":ga"
+               : part == Part::no_vertical ? preset + ":no-vert"
+                                           : preset;
+  row.part = part;
   row.start = cal_start_preset(preset, generations);
-  if (ga_only) {  // the same GA, without the refinement after it
+  if (part == Part::ga_only) {  // the same GA, without the refinement after it
     row.start.method = proto::CalMethod::on_device_ga;
     row.start.refine_iterations = 0;
   }
-  QemuBoard board(paths, {"--seed", "1"});
+  const std::optional<float> sin_inclination = preset_sin_inclination(preset);
+  if (part != Part::no_vertical) row.sin_inclination = sin_inclination;
+  // The vertical preset's board only yaws, within ±2° (bench/limited_rotation's yaw-only wobble).
+  std::vector<std::string> args{"--seed", "1"};
+  if (sin_inclination) args.insert(args.end(), {"--envelope", "2"});
+  QemuBoard board(paths, args);
   BoardLink link(board.pty());
   link.reply_timeout_s = 0.5;  // QEMU shares the machine: allow late replies (retries are safe)
   link.max_retries = 10;
@@ -172,7 +186,7 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
   }
   std::fprintf(stderr, "onboard: %s: %u generations of %u x %u on the board...\n", preset.c_str(),
                row.start.generations, row.start.population, row.start.subset);
-  row.result = calibrate(link, row.start, timeout_s);
+  row.result = calibrate(link, row.start, row.sin_inclination, timeout_s);
   row.verify = "-";
   const Download d = download(link);
   if (d.crc != row.result.dataset_crc) throw std::runtime_error(preset + ": dataset CRC mismatch");
@@ -193,7 +207,9 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
     row.residuals = g_residuals;
   }
   if (verify) {
-    const std::string diff = compare(row.result, replay(d));
+    const Replay host = replay(d, row.sin_inclination);
+    row.vertical_passes = host.vertical.passes;
+    const std::string diff = compare(row.result, host);
     row.verify = diff.empty() ? "bit-identical" : "DIFFERS: " + diff;
   }
   board.stop();
@@ -202,12 +218,25 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
 }
 
 // --split: a refined preset's instructions less its GA's alone are the refinement's; a trial and
-// the pass at the GA's genes each visit every sample once.
+// the pass at the GA's genes each visit every sample once. The vertical preset's less the same
+// run without the vertical fit are the fit's; each of its passes visits every sample once.
 void print_split(const std::vector<Row>& rows) {
   for (std::size_t i = 0; i + 1 < rows.size(); ++i) {
     const Row& all = rows[i];
-    const Row& ga = rows[i + 1];
-    if (!ga.ga_only || all.ga_only) continue;
+    const Row& part = rows[i + 1];
+    if (all.part != Part::whole) continue;
+    if (part.part == Part::no_vertical) {
+      const double total = static_cast<double>(all.result.elapsed_us) * kInstructionsPerUs;
+      const double rest = static_cast<double>(part.result.elapsed_us) * kInstructionsPerUs;
+      const double visits = static_cast<double>(all.vertical_passes) * all.result.dataset_count;
+      std::printf("%s: GA and refinement %.4g + vertical fit %.4g instructions (%u passes; %.0f "
+                  "per sample visit)\n",
+                  all.preset.c_str(), rest, total - rest, all.vertical_passes,
+                  visits > 0 ? (total - rest) / visits : 0.0);
+      continue;
+    }
+    const Row& ga = part;
+    if (ga.part != Part::ga_only) continue;
     const double total = static_cast<double>(all.result.elapsed_us) * kInstructionsPerUs;
     const double ga_i = static_cast<double>(ga.result.elapsed_us) * kInstructionsPerUs;
     const double passes = 1.0 + all.result.refine_trials;
@@ -233,13 +262,15 @@ int main(int argc, char** argv) {
   QemuPaths paths{AHRS_RUN_QEMU, AHRS_FIRMWARE_ELF};
   cli.add_option("--presets", presets,
                  "presets to run: paper (7500 x 32 x 64), fast, small, refined (the default "
-                 "on-device method), refined+accel")
+                 "on-device method), refined+accel, refined+vert (a board that only yaws, "
+                 "within 2 degrees, with cal_start_vertical)")
       ->delimiter(',');
   cli.add_option("--generations", generations, "override every preset's generation count");
   cli.add_option("--rate", rate_hz, "sensor sample rate of the board during the run, Hz")
       ->check(CLI::Range(1, 1000));
   cli.add_flag("--split", split,
-               "also run each refined preset's GA alone, and print the refinement's share");
+               "also run each refined preset's GA alone (refined+vert: without its vertical fit), "
+               "and print the refinement's (the vertical fit's) share");
   cli.add_flag("--no-verify", no_verify, "skip the bit-identity check of the host replay");
   cli.add_option("--timeout", timeout_s, "wall-clock seconds allowed per run");
   cli.add_option("--machine", paths.machine, "QEMU board: mps2-an386 or netduinoplus2 (STM32F405)")
@@ -257,7 +288,8 @@ int main(int argc, char** argv) {
   char clock_column[16];
   std::snprintf(clock_column, sizeof clock_column, "s@%.0fMHz", kClockHz / 1e6);
   for (const auto& p : presets)
-    if (p != "paper" && p != "fast" && p != "small" && p != "refined" && p != "refined+accel") {
+    if (p != "paper" && p != "fast" && p != "small" && p != "refined" && p != "refined+accel" &&
+        p != "refined+vert") {
       std::fprintf(stderr, "ahrs-onboard-bench: --presets: unknown preset '%s'\n", p.c_str());
       return 2;
     }
@@ -268,8 +300,12 @@ int main(int argc, char** argv) {
     std::vector<Row> rows;
     for (const auto& p : presets) {
       rows.push_back(run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s));
-      if (split && rows.back().start.method == proto::CalMethod::on_device_ga_lm)
-        rows.push_back(run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s, true));
+      if (split && rows.back().sin_inclination)
+        rows.push_back(
+            run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s, Part::no_vertical));
+      else if (split && rows.back().start.method == proto::CalMethod::on_device_ga_lm)
+        rows.push_back(
+            run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s, Part::ga_only));
     }
 
     std::printf("Cortex-M4F image %s on %s\n", paths.elf.c_str(), paths.machine.c_str());

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
 #include "ahrs/app/run_settings.hpp"
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/fastga/fastga.hpp"
+#include "ahrs/physics/config.hpp"
 #include "ahrs/protocol/crc32c.hpp"
 
 namespace onboard {
@@ -25,7 +27,7 @@ proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) 
     m.preset = proto::Preset::custom;
     m.population = 16;
     m.subset = 32;
-  } else if (name == "refined" || name == "refined+accel") {
+  } else if (name == "refined" || name == "refined+accel" || name == "refined+vert") {
     m.preset = proto::Preset::custom;
     m.generations = core::kOnboardGenerations;
     m.method = proto::CalMethod::on_device_ga_lm;
@@ -34,8 +36,10 @@ proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) 
       m.use_accelerometer = true;
       m.accel_weight = 64.0f;
     }
+    if (name == "refined+vert") m.gene_mask = core::kYawGenes;
   } else {
-    throw LinkError("unknown preset '" + name + "' (paper, fast, small, refined, refined+accel)");
+    throw LinkError("unknown preset '" + name +
+                    "' (paper, fast, small, refined, refined+accel, refined+vert)");
   }
   if (generations > 0) {
     m.generations = generations;
@@ -45,11 +49,21 @@ proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) 
   return m;
 }
 
+std::optional<float> preset_sin_inclination(const std::string& name) {
+  if (name != "refined+vert") return std::nullopt;
+  constexpr float kDegToRad = 0.0174532925f;
+  return std::sin(ahrs::physics::EarthField{}.inclination_deg * kDegToRad);
+}
+
 // The board's own mapping (firmware/app run_settings.hpp), so the replay runs what the board ran.
 core::GaSettings ga_settings(const proto::CalStart& m) { return ahrs::app::ga_settings_of(m); }
 
-proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start, double timeout_s) {
-  const uint32_t id = link.command(start);
+proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start,
+                           std::optional<float> sin_inclination, double timeout_s) {
+  proto::CalStartVertical vertical;
+  vertical.start = start;
+  if (sin_inclination) vertical.sin_inclination = *sin_inclination;
+  const uint32_t id = sin_inclination ? link.command(vertical) : link.command(start);
   const auto t0 = std::chrono::steady_clock::now();
   for (;;) {
     const double left =
@@ -101,7 +115,7 @@ Download download(BoardLink& link) {
   return d;
 }
 
-Replay replay(const Download& d) {
+Replay replay(const Download& d, std::optional<float> sin_inclination) {
   const proto::CalStart& m = d.info.settings;
   Replay r;
   r.status = m.field_ut > 0.0f
@@ -113,6 +127,16 @@ Replay replay(const Download& d) {
   r.refine.genes = r.refine.start_genes = r.result.genes;
   if (const uint32_t n = ahrs::app::refine_iterations_of(m); n > 0)
     r.status = core::refine_ga_result(*d.data, s, n, r.status, r.result, r.refine);
+  r.gene_mask = s.gene_mask;
+  if (sin_inclination && s.gene_mask == core::kYawGenes && r.status == core::Status::ok) {
+    core::VerticalSettings vs;
+    vs.sin_inclination = *sin_inclination;
+    vs.accel_tolerance = s.accel_tolerance;
+    r.status = core::fit_vertical(*d.data, r.result.norm, r.result.genes, vs, r.vertical);
+    if (r.status == core::Status::ok)
+      r.status = core::vertical_result(*d.data, s, r.vertical, r.result);
+    if (r.status == core::Status::ok) r.gene_mask = core::kYawVerticalGenes;
+  }
   return r;
 }
 
@@ -134,9 +158,10 @@ std::string compare(const proto::CalResult& board, const Replay& host) {
   };
   for (int i = 0; i < 9; ++i) check(("gene " + std::to_string(i)).c_str(), board.genes[i],
                                     host.result.genes.s[i]);
+  // The result's normalisation: the vertical fit rescales it (core::vertical_result).
   for (int i = 0; i < 3; ++i) check(("centre " + std::to_string(i)).c_str(), board.centre[i],
-                                    host.norm.centre[i]);
-  check("scale", board.scale, host.norm.scale);
+                                    host.result.norm.centre[i]);
+  check("scale", board.scale, host.result.norm.scale);
   check("sse", board.sse, host.result.fitness.sse);
   check("rms", board.rms, host.result.fitness.rms);
   check("mean_abs", board.mean_abs, host.result.fitness.mean_abs);
@@ -147,6 +172,9 @@ std::string compare(const proto::CalResult& board, const Replay& host) {
   check("ga_objective", board.ga_objective, refined ? host.refine.start_objective : 0.0f);
   if (out.tellp() == 0 && board.refine_trials != host.refine.iterations)
     out << "refinement trials: board " << board.refine_trials << ", host " << host.refine.iterations;
+  if (out.tellp() == 0 && board.gene_mask != host.gene_mask)
+    out << "gene mask: board 0x" << std::hex << board.gene_mask << ", host 0x" << host.gene_mask
+        << std::dec;
   if (out.tellp() == 0 && board.generations != host.result.generations)
     out << "generations: board " << board.generations << ", host " << host.result.generations;
   if (out.tellp() == 0 && board.seed != host.result.seed)

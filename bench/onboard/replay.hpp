@@ -4,11 +4,13 @@
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/refine.hpp"
+#include "ahrs/core/vertical.hpp"
 #include "board_link.hpp"
 
 namespace onboard {
@@ -17,15 +19,23 @@ namespace onboard {
 // 64, 7500 generations), "fast" / "small" (fewer generations / a smaller population and
 // subset, same dataset), "refined" (the default on-device method: the GA with fewer generations,
 // then the board's refinement) and "refined+accel" (the same with the accelerometer term,
-// λ = 64). generations > 0 overrides the preset's count.
+// λ = 64), "refined+vert" (refined on the reduced model, sent as cal_start_vertical: a board
+// that only yaws, whose vertical axis the board fits from the field's known inclination).
+// generations > 0 overrides the preset's count.
 proto::CalStart cal_start_preset(const std::string& name, uint32_t generations = 0);
+
+// The sine of the inclination a preset sends with cal_start_vertical (the image's simulated
+// field, physics::EarthField{}), or nothing for a plain cal_start.
+std::optional<float> preset_sin_inclination(const std::string& name);
 
 // The GA settings the board runs for a cal_start (the mapping of firmware/app's commands.cpp;
 // archive_interval keeps the core's default, as on the board).
 ahrs::core::GaSettings ga_settings(const proto::CalStart& m);
 
-// Sends cal_start, then waits up to timeout_s (wall time) for the run's cal_result event.
-proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start, double timeout_s);
+// Sends cal_start (cal_start_vertical with sin_inclination), then waits up to timeout_s (wall
+// time) for the run's cal_result event.
+proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start,
+                           std::optional<float> sin_inclination, double timeout_s);
 
 struct Download {
   proto::DatasetInfo info;
@@ -41,14 +51,17 @@ struct Replay {
   ahrs::core::Normalisation norm{};
   ahrs::core::GaResult result{};
   ahrs::core::RefineResult refine{};  // the refinement (no trial for the GA alone)
+  ahrs::core::VerticalResult vertical{};  // the vertical fit (no pass without one)
+  uint16_t gene_mask = 0;                 // the genes the result fits
 };
 
-// The host replay: the normalisation the board computes (sphere fit, or field_ut), the GA and
-// the refinement when the run's method has one.
-Replay replay(const Download& d);
+// The host replay: the normalisation the board computes (sphere fit, or field_ut), the GA, the
+// refinement when the run's method has one, and the vertical fit of a cal_start_vertical run
+// (sin_inclination) on the reduced model.
+Replay replay(const Download& d, std::optional<float> sin_inclination = std::nullopt);
 
 // Empty when the board's result equals the replay bit for bit (genes, centre, scale, sse, rms,
-// mean_abs, generations, seed; the GA's genes, the refinement's objective at both ends and its
+// mean_abs, gene mask, generations, seed; the GA's genes, the refinement's objective at both ends and its
 // trials), else a description of the first difference.
 std::string compare(const proto::CalResult& board, const Replay& host);
 

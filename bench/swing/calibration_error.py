@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The heading error a calibration alone causes on the emulator, without measurement noise.
 
-  calibration_error.py TRUTH CALIBRATION [HEADING...]
+  calibration_error.py [--tilt DEG] TRUTH CALIBRATION [HEADING...]
 
 TRUTH: the emulator's --truth file (its distortion D = scale·(I + K)·X̂ + bias in µT, the field's
 inclination). CALIBRATION: `ahrsctl --json calibrate`'s output (its `physical` correction,
@@ -11,6 +11,12 @@ distorts it, corrected as the calibration corrects it, and its heading taken as 
 it (level: atan2(-B_y, B_x)). Prints one JSON object: per-heading error (reference - computed,
 degrees), its RMS and max |error|. The swing's measured error is this plus the noise of the
 readings it averages.
+
+--tilt DEG scores the calibration at tilt too, as a vehicle that only yaws meets it: at every
+pitch and roll of {-DEG, 0, +DEG} (nine attitudes) and every heading (default 0, 10, ..., 350),
+the field is rotated into the tilted board, distorted and corrected, then levelled with the known
+pitch and roll (a perfect accelerometer) before its heading is taken. A calibration that leaves
+the vertical axis wrong shows here, not level. "error" is then per attitude and heading.
 """
 import json
 import math
@@ -54,17 +60,85 @@ def errors(truth, phys, headings):
     return out
 
 
+def rot_x(a):  # level from body about x (roll)
+    c, s = math.cos(a), math.sin(a)
+    return [[1, 0, 0], [0, c, -s], [0, s, c]]
+
+
+def rot_y(a):  # level from body about y (pitch)
+    c, s = math.cos(a), math.sin(a)
+    return [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+
+
+def transpose(m):
+    return [[m[c][r] for c in range(3)] for r in range(3)]
+
+
+def errors_tilted(truth, phys, headings, tilt_deg):
+    dist = truth["distortion"]
+    kd, bd, scale = dist["K"], dist["bias"], dist["scale"]
+    incl = math.radians(truth["field"].get("inclination", 70.0))
+    a, hard = phys["soft_iron"], phys["hard_iron_ut"]
+    out = []
+    for pitch in (-tilt_deg, 0.0, tilt_deg):
+        for roll in (-tilt_deg, 0.0, tilt_deg):
+            ry, rx = rot_y(math.radians(pitch)), rot_x(math.radians(roll))
+            to_body = transpose([[sum(ry[r][k] * rx[k][c] for k in range(3)) for c in range(3)]
+                                 for r in range(3)])
+            for h in headings:
+                psi = math.radians(h)
+                level = [math.cos(incl) * math.cos(psi), -math.cos(incl) * math.sin(psi),
+                         math.sin(incl)]
+                x = matvec(to_body, level)
+                d = [scale * (x[r] + sum(kd[r][k] * x[k] for k in range(3))) + bd[r]
+                     for r in range(3)]
+                b = matvec(transpose(to_body), matvec(a, [d[r] - hard[r] for r in range(3)]))
+                got = math.degrees(math.atan2(-b[1], b[0]))
+                out.append((h - got + 180.0) % 360.0 - 180.0)
+    return out
+
+
 def main():
-    if len(sys.argv) < 3:
+    args = sys.argv[1:]
+    tilt = None
+    if args[:1] == ["--tilt"]:
+        if len(args) < 2:
+            sys.exit("calibration_error.py: --tilt needs degrees")
+        try:
+            tilt = float(args[1])
+        except ValueError:
+            sys.exit(f"calibration_error.py: --tilt {args[1]}: not a number of degrees")
+        if not 0.0 <= tilt <= 80.0:
+            sys.exit(f"calibration_error.py: --tilt {args[1]}: not within 0..80 degrees")
+        args = args[2:]
+    if len(args) < 2:
         sys.exit(__doc__)
-    truth = json.load(open(sys.argv[1]))
-    phys = find_physical(json.load(open(sys.argv[2])))
+    docs = []
+    for path in args[:2]:
+        try:
+            with open(path) as f:
+                docs.append(json.load(f))
+        except (OSError, ValueError) as e:
+            sys.exit(f"calibration_error.py: {path}: {e}")
+    truth = docs[0]
+    phys = find_physical(docs[1])
     if phys is None:
-        sys.exit(f"calibration_error.py: {sys.argv[2]}: no physical correction (hard_iron_ut, soft_iron)")
-    headings = [float(h) for h in sys.argv[3:]] or [350, 35, 80, 125, 170, 215, 260, 305]
-    e = errors(truth, phys, headings)
+        sys.exit(f"calibration_error.py: {args[1]}: no physical correction (hard_iron_ut, soft_iron)")
+    try:
+        headings = [float(h) for h in args[2:]]
+    except ValueError as e:
+        sys.exit(f"calibration_error.py: a heading is not a number: {e}")
+    if tilt is None:
+        headings = headings or [350, 35, 80, 125, 170, 215, 260, 305]
+        e = errors(truth, phys, headings)
+    else:
+        headings = headings or [10.0 * i for i in range(36)]
+        e = errors_tilted(truth, phys, headings, tilt)
     rms = math.sqrt(sum(v * v for v in e) / len(e))
-    print(json.dumps({"headings": headings, "error": e, "rms": rms, "max": max(abs(v) for v in e)}))
+    out = {"headings": headings, "error": e, "rms": rms, "max": max(abs(v) for v in e)}
+    if tilt is not None:
+        out["tilt_deg"] = tilt
+    print(json.dumps(out))
 
 
 if __name__ == "__main__":

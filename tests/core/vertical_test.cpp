@@ -206,6 +206,43 @@ TEST(Vertical, TheResultIsOfUnitMeanMagnitudeWithTheSameDirections) {
   }
 }
 
+// The sphere fit of level data puts the centre in the plane of the samples, so their raw
+// directions about it are a horizontal circle, while the corrected field's are the narrow cone
+// about the vertical that a level board must give (half-angle 90° - 66°). vertical_result must
+// not take that for every sample corrected to one point (check_solution's spread test): it did,
+// and the board called a good yaw-only run under QEMU (pitch and roll within ±3°) degenerate.
+TEST(Vertical, ALevelBoardsConeOfDirectionsIsNoCollapse) {
+  const auto data = yaw_data(2048, nullptr, 0.0);
+  core::Normalisation in_plane = kNorm;
+  double z = 0.0;
+  for (uint32_t i = 0; i < data->count; ++i) z += data->samples[i].mag[2];
+  in_plane.centre[2] = static_cast<float>(z / data->count);
+  // The horizontal start passes check_solution about that centre, as the GA's result must.
+  ASSERT_EQ(core::check_solution(horizontal(), *data, in_plane), core::Status::ok);
+  core::VerticalResult v;
+  ASSERT_EQ(core::fit_vertical(*data, in_plane, horizontal(), settings(), v), core::Status::ok);
+  core::GaResult io{};
+  io.genes = horizontal();
+  io.norm = in_plane;
+  EXPECT_EQ(core::vertical_result(*data, core::preset_paper(), v, io), core::Status::ok);
+  const float inv = 1.0f / io.norm.scale;
+  for (uint32_t i = 0; i < data->count; i += 97) {
+    const core::Vec3f x = core::correct(io.genes, core::normalised(io.norm, inv, data->samples[i]));
+    const core::Vec3f g = core::gravity_direction(*data, i, 0.1f);
+    const double len = std::sqrt(double{x.x} * x.x + double{x.y} * x.y + double{x.z} * x.z);
+    EXPECT_NEAR(std::asin((x.x * g.x + x.y * g.y + x.z * g.z) / len) / kRad, kInclination, 0.4)
+        << i;
+  }
+  // What it must still refuse: a diagonal of I - K near 0 (here from a k00 the fit was handed).
+  core::GaResult bad{};
+  bad.genes = horizontal();
+  bad.norm = in_plane;
+  core::VerticalResult singular = v;
+  singular.genes.s[core::kK00] = 0.99f;
+  EXPECT_EQ(core::vertical_result(*data, core::preset_paper(), singular, bad),
+            core::Status::degenerate_solution);
+}
+
 TEST(Vertical, RefusesWhatItCannotUse) {
   const auto data = yaw_data(512, nullptr, 0.0);
   core::VerticalResult r;

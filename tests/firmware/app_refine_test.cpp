@@ -120,6 +120,30 @@ proto::DatasetInfo download(Bench& b, ahrs::core::Dataset& data) {
   return info;
 }
 
+// The host's replay of a refined run from its downloaded dataset: the board's normalisation (the
+// sphere fit), its GA stepped in slices as the board steps it, then its refinement.
+struct HostReplay {
+  ahrs::core::GaSettings settings;
+  ahrs::core::GaResult result;
+  ahrs::core::RefineResult refine;
+};
+
+void replay_refined(const ahrs::core::Dataset& data, const proto::DatasetInfo& info,
+                    HostReplay& out) {
+  ahrs::core::Normalisation norm;
+  ASSERT_EQ(ahrs::core::normalise_sphere_fit(data, norm), ahrs::core::Status::ok);
+  out.settings = ahrs::app::ga_settings_of(info.settings, data, norm);
+  static ahrs::core::GaRun ga;  // large: not on the stack
+  ASSERT_EQ(ga.start(data, norm, out.settings), ahrs::core::Status::ok);
+  while (!ga.step(97)) {
+  }
+  const ahrs::core::Status gs = ga.finish(out.result);
+  ASSERT_EQ(ahrs::core::refine_ga_result(data, out.settings,
+                                         ahrs::app::refine_iterations_of(info.settings), gs,
+                                         out.result, out.refine),
+            ahrs::core::Status::ok);
+}
+
 }  // namespace
 
 TEST(FirmwareRefinement, ResultIsRefinedAndReplayedBitForBit) {
@@ -137,19 +161,10 @@ TEST(FirmwareRefinement, ResultIsRefinedAndReplayedBitForBit) {
   static ahrs::core::Dataset data;  // 48 KB: not on the stack
   const proto::DatasetInfo info = download(b, data);
   EXPECT_EQ(info.settings.method, proto::CalMethod::on_device_ga_lm);
-  ahrs::core::Normalisation norm;
-  ASSERT_EQ(ahrs::core::normalise_sphere_fit(data, norm), ahrs::core::Status::ok);
-  const ahrs::core::GaSettings s = ahrs::app::ga_settings_of(info.settings, data, norm);
-  static ahrs::core::GaRun ga;
-  ASSERT_EQ(ga.start(data, norm, s), ahrs::core::Status::ok);
-  while (!ga.step(97)) {
-  }
-  ahrs::core::GaResult host;
-  const ahrs::core::Status gs = ga.finish(host);
-  ahrs::core::RefineResult r;
-  ASSERT_EQ(ahrs::core::refine_ga_result(data, s, ahrs::app::refine_iterations_of(info.settings), gs,
-                                         host, r),
-            ahrs::core::Status::ok);
+  HostReplay replay;
+  ASSERT_NO_FATAL_FAILURE(replay_refined(data, info, replay));
+  const ahrs::core::GaResult& host = replay.result;
+  const ahrs::core::RefineResult& r = replay.refine;
   for (int i = 0; i < 9; ++i) {
     EXPECT_EQ(bits(host.genes.s[i]), bits(o.result.genes[i])) << "gene " << i;
     EXPECT_EQ(bits(r.start_genes.s[i]), bits(o.result.ga_genes[i])) << "GA gene " << i;
@@ -236,19 +251,11 @@ TEST(FirmwareVertical, AYawOnlyRunFitsTheVerticalAxisAndReplaysBitForBit) {
 
   static ahrs::core::Dataset data;  // 48 KB: not on the stack
   const proto::DatasetInfo di = download(b, data);
-  ahrs::core::Normalisation norm;
-  ASSERT_EQ(ahrs::core::normalise_sphere_fit(data, norm), ahrs::core::Status::ok);
-  const ahrs::core::GaSettings s = ahrs::app::ga_settings_of(di.settings, data, norm);
-  static ahrs::core::GaRun ga;
-  ASSERT_EQ(ga.start(data, norm, s), ahrs::core::Status::ok);
-  while (!ga.step(97)) {
-  }
-  ahrs::core::GaResult host;
-  const ahrs::core::Status gs = ga.finish(host);
-  ahrs::core::RefineResult r;
-  ASSERT_EQ(ahrs::core::refine_ga_result(data, s, ahrs::app::refine_iterations_of(di.settings), gs,
-                                         host, r),
-            ahrs::core::Status::ok);
+  HostReplay replay;
+  ASSERT_NO_FATAL_FAILURE(replay_refined(data, di, replay));
+  const ahrs::core::GaSettings& s = replay.settings;
+  ahrs::core::GaResult& host = replay.result;
+  const ahrs::core::RefineResult& r = replay.refine;
   ahrs::core::VerticalSettings vs;
   vs.sin_inclination = m.sin_inclination;
   vs.accel_tolerance = s.accel_tolerance;

@@ -23,6 +23,7 @@ TEST(BootArgs, DefaultsWhenOnlyTheProgramName) {
   EXPECT_STREQ(a.preset, "rouv");
   EXPECT_STREQ(a.serial, "MPS2-0001");
   EXPECT_EQ(a.boot_id, 0u);
+  EXPECT_EQ(a.envelope_deg, 180u);
   ASSERT_TRUE(parse_boot_args("", a, err, sizeof err)) << err;
 }
 
@@ -31,7 +32,7 @@ TEST(BootArgs, EveryKey) {
   char err[128];
   ASSERT_TRUE(parse_boot_args(
       "  ahrs-mps2 nv=/tmp/a,b.bin seed=18446744073709551615 preset=paper serial=QEMU-7 "
-      "boot=4294967295 ",
+      "boot=4294967295 envelope=3 ",
       a, err, sizeof err))
       << err;
   EXPECT_STREQ(a.nv, "/tmp/a,b.bin");
@@ -39,6 +40,9 @@ TEST(BootArgs, EveryKey) {
   EXPECT_STREQ(a.preset, "paper");
   EXPECT_STREQ(a.serial, "QEMU-7");
   EXPECT_EQ(a.boot_id, UINT32_MAX);
+  EXPECT_EQ(a.envelope_deg, 3u);
+  ASSERT_TRUE(parse_boot_args("x envelope=180", a, err, sizeof err)) << err;
+  EXPECT_EQ(a.envelope_deg, 180u);
 }
 
 // Each bad word is named in the one-line message.
@@ -54,6 +58,9 @@ TEST(BootArgs, BadWordsAreNamed) {
       {"x boot=4294967296", "boot argument 'boot=4294967296': not a non-zero"},
       {"x serial=1234567890123456789012345", "boot argument 'serial=1234567890123456789012345'"},
       {"x preset=", "boot argument 'preset=': empty"},
+      {"x envelope=0", "boot argument 'envelope=0': not whole degrees from 1 to 180"},
+      {"x envelope=181", "boot argument 'envelope=181': not whole degrees"},
+      {"x envelope=2.5", "boot argument 'envelope=2.5': not whole degrees"},
       {"x colour=red", "boot argument 'colour=red': unknown key"},
       {"x nv", "boot argument 'nv': expected key=value"},
   };

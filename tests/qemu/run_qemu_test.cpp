@@ -75,8 +75,9 @@ TEST(RunQemu, CreatesAnErasedNvFileLinksThePtyAndStopsCleanlyOnSigint) {
   const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   EXPECT_EQ(bytes, std::string(4096, '\xff'));
   // The image's console messages reach run-qemu's stderr.
-  EXPECT_TRUE(board.wait_for_message("ahrs-mps2: boot: preset rouv, seed 1, serial MPS2-0001, nv " +
-                                         nv.string(), 20.0))
+  EXPECT_TRUE(board.wait_for_message(
+      "ahrs-mps2: boot: preset rouv, seed 1, envelope 180, serial MPS2-0001, nv " + nv.string(),
+      20.0))
       << board.messages();
   EXPECT_EQ(board.stop(15.0, SIGINT), 0) << board.messages();
   EXPECT_FALSE(fs::exists(link) || fs::is_symlink(link));

@@ -9,18 +9,12 @@
 #include <string>
 
 #include "ahrs/swing/nmea_source.hpp"
+#include "sentences.hpp"
 
 using ahrs::swing::NmeaSource;
+using ahrs::swing::test::sentence;
 
 namespace {
-
-std::string sentence(const std::string& body) {
-  unsigned sum = 0;
-  for (char c : body) sum ^= static_cast<unsigned char>(c);
-  char buf[8];
-  std::snprintf(buf, sizeof buf, "*%02X", sum);
-  return "$" + body + buf + "\r\n";
-}
 
 struct NmeaSourceTest : ::testing::Test {
   boost::asio::io_context io;

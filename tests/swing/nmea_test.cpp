@@ -4,19 +4,11 @@
 #include <string>
 
 #include "ahrs/swing/nmea.hpp"
+#include "sentences.hpp"
 
 using namespace ahrs::swing;
 
-namespace {
-// Builds a sentence with its checksum, computed here independently of the parser.
-std::string with_checksum(const std::string& body) {
-  unsigned sum = 0;
-  for (char c : body) sum ^= static_cast<unsigned char>(c);
-  char buf[8];
-  std::snprintf(buf, sizeof buf, "*%02X", sum);
-  return "$" + body + buf;
-}
-}  // namespace
+using ahrs::swing::test::with_checksum;
 
 TEST(Nmea, ParsesHdmHdtHdgFromSeveralTalkers) {
   std::string why;

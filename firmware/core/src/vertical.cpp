@@ -207,7 +207,12 @@ Status vertical_result(const Dataset& data, const GaSettings& s, const VerticalR
   io.fitness = dip ? dataset_fitness_centred(io.genes, data, io.norm, s.dip_weight,
                                              s.accel_tolerance, io.dip_ref)
                    : dataset_fitness(io.genes, data, io.norm, 0.0f, s.accel_tolerance);
-  return check_solution(io.genes, data, io.norm);
+  for (float g : io.genes.s)
+    if (!finite(g)) return Status::not_finite;
+  const DiagonalCheck diag = check_diagonal(io.genes);
+  if (diag.mirror != kGeneCount) return Status::mirror_solution;
+  if (diag.degenerate != kGeneCount) return Status::degenerate_solution;
+  return Status::ok;
 }
 
 Status fit_vertical(const Dataset& data, const Normalisation& norm, const Genes& start,

@@ -87,8 +87,14 @@ bool parse_boot_args(const char* line, BootArgs& out, char* error, uint32_t erro
       if (!parse_u64(value, vlen, UINT32_MAX, v) || v == 0)
         return fail(error, error_cap, word, len, "not a non-zero decimal 32-bit number");
       out.boot_id = static_cast<uint32_t>(v);
+    } else if (key_is("envelope")) {
+      uint64_t v = 0;
+      if (!parse_u64(value, vlen, 180, v) || v == 0)
+        return fail(error, error_cap, word, len, "not whole degrees from 1 to 180");
+      out.envelope_deg = static_cast<uint32_t>(v);
     } else {
-      return fail(error, error_cap, word, len, "unknown key (nv, seed, preset, serial, boot)");
+      return fail(error, error_cap, word, len,
+                  "unknown key (nv, seed, preset, serial, boot, envelope)");
     }
   }
 }

@@ -74,6 +74,7 @@ int main() {
   static physics::PhysicsConfig config;
   const physics::ConfigError e = physics::physics_preset(args.preset, physics::EarthField{}, config);
   if (e != physics::ConfigError::ok) fail("preset: ", physics::config_error_text(e));
+  config.manoeuvre.envelope_deg = static_cast<float>(args.envelope_deg);  // 1..180: valid
 
   static stm32::SysTickClock clock;
   static stm32::Usart1 uart;
@@ -85,6 +86,7 @@ int main() {
 
   Line().text("clock: ").text(stm32::clock_fault_text(tree.fault)).emit();
   Line().text("boot: preset ").text(args.preset).text(", seed ").dec(args.seed)
+      .text(", envelope ").dec(args.envelope_deg)
       .text(", serial ").text(args.serial).text(", nv ")
       .text(args.nv[0] != '\0' ? args.nv : "(none)").emit();
 

@@ -104,8 +104,14 @@ class VerticalRun {
 // centre anywhere along the vertical), so the normalisation's scale is multiplied by the
 // corrected field's mean magnitude m over the dataset and Δx divided by it: the same directions,
 // of unit mean magnitude again, so the magnitude's residual and the gates keep their meaning.
-// Then the fitness over the whole dataset (with the dip statistics as refined_result) and
-// check_solution's verdict. `s` is the run's GA settings (its accelerometer term).
+// Then the fitness over the whole dataset (with the dip statistics as refined_result) and the
+// verdict of check_solution less its spread test: not_finite, mirror or degenerate from the
+// genes. The fit starts from a result that passed check_solution and changes only the z row of
+// the correction, so the x and y rows, whose collapse the spread test guards, passed it already;
+// and the test does not apply to the result: a level board's corrected field directions are meant
+// to be a narrow cone about the vertical (half-angle 90° less the inclination), while its raw
+// directions about a centre in the plane of its samples are a circle, which the test would call
+// every sample corrected to one point. `s` is the run's GA settings (its accelerometer term).
 [[nodiscard]] Status vertical_result(const Dataset& data, const GaSettings& s,
                                      const VerticalResult& v, GaResult& io);
 
