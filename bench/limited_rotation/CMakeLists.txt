@@ -14,11 +14,13 @@ add_test(NAME limited_rotation_quick
 set_tests_properties(limited_rotation_quick PROPERTIES TIMEOUT 120)
 # The board's vertical fit after the reduced model (core::fit_vertical) succeeds on every one of
 # the 10 yaw-only seeds (a fit that ends without converging fails its seed), within the level
-# RMS of bench/README (0.28° and 0.21°; the ±3° tilt figures are printed beside). Under a second.
+# RMS of bench/README (0.28° and 0.21°; the ±3° tilt figures are printed beside); and the host's
+# joint fit of every gene (est::fit_yaw_joint) within its 0.13°. Under a second.
 add_test(NAME limited_rotation_yaw_vertical
          COMMAND limited_rotation --envelopes yaw --seeds 10
-                 --methods ga-reduced+vert,ga+lm-reduced+vert
-                 --max-rms yaw/ga-reduced+vert=0.35 --max-rms yaw/ga+lm-reduced+vert=0.3)
+                 --methods ga-reduced+vert,ga+lm-reduced+vert,lm-joint+vert
+                 --max-rms yaw/ga-reduced+vert=0.35 --max-rms yaw/ga+lm-reduced+vert=0.3
+                 --max-rms yaw/lm-joint+vert=0.15)
 set_tests_properties(limited_rotation_yaw_vertical PROPERTIES TIMEOUT 60)
 # The bound is enforced: an impossible one exits 1 naming the row, and so does a misspelt row.
 add_test(NAME limited_rotation_bound_enforced

@@ -54,6 +54,7 @@ struct Options {
   // better than 4..32 for
   // every envelope and both GA and LM; beyond it ±15° gets worse again.
   double lambda = 64.0;
+  double joint_dip_weight = 9.0;  // lm-joint+vert: est::fit_yaw_joint's dip weight
   uint32_t generations = 7500;
   // ga+lm, ga+accel+lm: the default on-device method's generations and trial cap, unless set
   // (to measure accuracy against them).
@@ -272,6 +273,10 @@ int main(int argc, char** argv) {
   app.add_option("--lambda", opt.lambda, "weight of the accelerometer term")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
+  app.add_option("--joint-dip-weight", opt.joint_dip_weight,
+                 "lm-joint+vert: weight of the squared dip residuals against the magnitude's")
+      ->check(CLI::Range(0.001, 1e5))
+      ->capture_default_str();
   app.add_option("--generations", opt.generations, "GA generations (paper: 7500)")
       ->check(CLI::Range(1u, 1000000u))
       ->capture_default_str();
@@ -378,6 +383,9 @@ int main(int argc, char** argv) {
       names.push_back("lm-reduced+vert");
       names.push_back("ga-reduced+vert");
       names.push_back("ga+lm-reduced+vert");
+      // The yaw and the vertical genes fitted together on the magnitude and the dip, from the
+      // vertical fit's answer (host, est::fit_yaw_joint).
+      names.push_back("lm-joint+vert");
     }
     if (!opt.methods.empty())
       std::erase_if(names, [&](const std::string& m) {
@@ -437,6 +445,19 @@ int main(int argc, char** argv) {
           if (o.ok) {
             const est::YawVerticalFit v = est::fit_yaw_vertical(
                 sc.normalised, sc.gravity, o.genes, sc.settings.inclination_deg);
+            o.ok = v.error.empty();
+            o.error = v.error;
+            o.genes = v.genes;
+          }
+        }
+        if (m == "lm-joint+vert") {
+          o = run_lm(sc, 0.0, est::kYawGenes);
+          if (o.ok) {
+            est::YawVerticalFit v = est::fit_yaw_vertical(sc.normalised, sc.gravity, o.genes,
+                                                          sc.settings.inclination_deg);
+            if (v.error.empty())
+              v = est::fit_yaw_joint(sc.normalised, sc.gravity, v.genes,
+                                     sc.settings.inclination_deg, opt.joint_dip_weight);
             o.ok = v.error.empty();
             o.error = v.error;
             o.genes = v.genes;

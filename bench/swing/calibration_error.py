@@ -5,7 +5,8 @@
 
 TRUTH: the emulator's --truth file (its distortion D = scale·(I + K)·X̂ + bias in µT, the field's
 inclination). CALIBRATION: `ahrsctl --json calibrate`'s output (its `physical` correction,
-B = soft_iron·(D - hard_iron_ut)). For each heading (default: the swing's eight, 350, 35, ...,
+B = soft_iron·(D - hard_iron_ut)), or `magcal fit`'s of a recording in µT (corrected = D - K·D
+- bias). For each heading (default: the swing's eight, 350, 35, ...,
 305) the board is level, the true field is rotated to that heading, distorted as the emulator
 distorts it, corrected as the calibration corrects it, and its heading taken as the board takes
 it (level: atan2(-B_y, B_x)). Prints one JSON object: per-heading error (reference - computed,
@@ -38,6 +39,19 @@ def find_physical(cal):
             if p is not None:
                 return p
     return None
+
+
+def magcal_physical(doc):
+    """magcal fit's correction, corrected = D - K·D - bias (input units, µT), as soft_iron =
+    I - K and hard_iron_ut = (I - K)⁻¹·bias; None for anything else."""
+    if not (isinstance(doc, dict) and "K" in doc and "bias" in doc and doc.get("input_unit") == "uT"):
+        return None
+    k, b = doc["K"], doc["bias"]
+    a = [[(1.0 if r == c else 0.0) - k[r][c] for c in range(3)] for r in range(3)]
+    h = [0.0, 0.0, 0.0]
+    for r in range(3):  # I - K is lower triangular
+        h[r] = (b[r] - sum(a[r][c] * h[c] for c in range(r))) / a[r][r]
+    return {"soft_iron": a, "hard_iron_ut": h}
 
 
 def matvec(m, v):
@@ -121,7 +135,7 @@ def main():
         except (OSError, ValueError) as e:
             sys.exit(f"calibration_error.py: {path}: {e}")
     truth = docs[0]
-    phys = find_physical(docs[1])
+    phys = find_physical(docs[1]) or magcal_physical(docs[1])
     if phys is None:
         sys.exit(f"calibration_error.py: {args[1]}: no physical correction (hard_iron_ut, soft_iron)")
     try:

@@ -139,15 +139,22 @@ uint16_t fit_vertical(const LocationField& lf, std::span<const hostcal::Vec3d> n
                       std::span<const hostcal::Vec3d> gravity, hostcal::FitReport& rep,
                       uint16_t mask) {
   if (gravity.empty()) return mask;
-  const est::YawVerticalFit v =
+  // The vertical axis from the dip alone first, then every gene together (est::fit_yaw_joint:
+  // fitted apart, the horizontal genes are pulled by the vertical reading left uncorrected).
+  const est::YawVerticalFit first =
       est::fit_yaw_vertical(normalised, gravity, rep.genes, lf.field.inclination_deg);
+  if (!first.error.empty())
+    throw CalibrationFailed(rep.method + ": vertical axis from WMM's inclination: " + first.error);
+  const est::YawVerticalFit v =
+      est::fit_yaw_joint(normalised, gravity, first.genes, lf.field.inclination_deg);
   if (!v.error.empty())
-    throw CalibrationFailed(rep.method + ": vertical axis from WMM's inclination: " + v.error);
+    throw CalibrationFailed(rep.method + ": the yaw and vertical genes together: " + v.error);
   rep.genes = v.genes;
   rep.extra["model"] = "yaw+vertical";
   rep.extra["fixed"] = nlohmann::json::array();
   rep.extra["vertical"] = {
       {"from", "the dip at " + wmm::Model::wmm2025().name() + "'s inclination"},
+      {"fit", "joint: every gene on the magnitude and the dip (the dip's weight 9)"},
       {"inclination_deg", lf.field.inclination_deg},
       {"dip_rms_deg", v.dip_rms_deg},
       {"samples", v.samples},

@@ -1,9 +1,13 @@
 // fit_yaw_vertical: on noise-free level-ish data (full turns of heading, ±2° of pitch and roll)
 // with the horizontal genes known, the dip at a known inclination gives back the vertical hard
 // iron and the vertical axis's pick-up of the horizontal ones exactly; without it the corrected
-// field's dip is wrong by tens of degrees.
+// field's dip is wrong by tens of degrees. fit_yaw_joint: where the normalisation's centre is
+// off the plane of the samples and the z axis picks up the horizontal field, the magnitude
+// alone pulls the horizontal genes; fitted together with the vertical ones on the dip, all eight
+// come back.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -12,6 +16,9 @@
 namespace {
 
 using ahrs::est::Genes9;
+constexpr double kInclination = 66.0;
+// Δx0 Δx1 Δx2 k00 k10 k11 k20 k21 k22, the correction X = A·n - Δx with A = I - K.
+constexpr Genes9 kTruth{0.11, -0.07, 0.35, 0.05, 0.02, -0.04, 0.06, -0.03, 0.0};
 using ahrs::est::Vec3d;
 
 constexpr double kRad = 3.14159265358979323846 / 180.0;
@@ -24,6 +31,11 @@ Vec3d to_body(const Vec3d& v, double h, double p, double r) {
   const double x2 = cp * x1 - sp * z1, z2 = sp * x1 + cp * z1;
   return {x2, cr * y1 + sr * z2, -sr * y1 + cr * z2};
 }
+
+// Two turns of heading with ±2° of pitch and roll, noise-free; z_offset shifts every sample's
+// vertical reading (a normalisation centre off the plane of the samples, as the sphere fit of
+// level data leaves it).
+void yaw_samples(std::vector<Vec3d>& n, std::vector<Vec3d>& g, double z_offset);
 
 TEST(YawVertical, RecoversTheVerticalGenesFromTheDip) {
   const double incl = 66.0;
@@ -83,3 +95,51 @@ TEST(YawVertical, RecoversTheVerticalGenesFromTheDip) {
 }
 
 }  // namespace
+
+namespace {
+
+void yaw_samples(std::vector<Vec3d>& n, std::vector<Vec3d>& g, double z_offset) {
+  const Genes9& t = kTruth;
+  const double a[3][3] = {{1 - t[3], 0, 0}, {-t[4], 1 - t[5], 0}, {-t[6], -t[7], 1 - t[8]}};
+  const Vec3d field{std::cos(kInclination * kRad), 0.0, std::sin(kInclination * kRad)};
+  for (int i = 0; i < 720; ++i) {
+    const double h = i * 1.0 * kRad, p = 2.0 * std::sin(i * 0.13) * kRad,
+                 r = 2.0 * std::cos(i * 0.29) * kRad;
+    const Vec3d x = to_body(field, h, p, r);
+    const Vec3d y{x[0] + t[0], x[1] + t[1], x[2] + t[2]};
+    Vec3d v{};
+    v[0] = y[0] / a[0][0];
+    v[1] = (y[1] - a[1][0] * v[0]) / a[1][1];
+    v[2] = (y[2] - a[2][0] * v[0] - a[2][1] * v[1]) / a[2][2] + z_offset;
+    n.push_back(v);
+    g.push_back(to_body({0.0, 0.0, 1.0}, h, p, r));
+  }
+}
+
+}  // namespace
+
+TEST(YawJoint, FittedTogetherTheHorizontalGenesAreNotPulledByTheVerticalReading) {
+  std::vector<Vec3d> n, g;
+  yaw_samples(n, g, -0.6);
+  Genes9 truth = kTruth;
+  truth[2] -= 0.6;  // the offset is the vertical hard iron's in these units
+  ahrs::est::LmOptions o;
+  o.gene_mask = ahrs::est::kYawGenes;
+  const ahrs::est::Fit level = ahrs::est::fit_lm(n, o);
+  ASSERT_TRUE(level.ok()) << level.error;
+  const auto apart = ahrs::est::fit_yaw_vertical(n, g, level.genes, kInclination);
+  ASSERT_EQ(apart.error, "");
+  const auto together = ahrs::est::fit_yaw_joint(n, g, apart.genes, kInclination);
+  ASSERT_EQ(together.error, "");
+  double apart_worst = 0.0;
+  for (int j = 0; j < 8; ++j) {
+    EXPECT_NEAR(together.genes[j], truth[j], 1e-6) << "gene " << j;
+    apart_worst = std::max(apart_worst, std::fabs(apart.genes[j] - truth[j]));
+  }
+  EXPECT_EQ(together.genes[8], 0.0);
+  EXPECT_LT(together.dip_rms_deg, 1e-5);
+  EXPECT_GT(apart_worst, 1e-3);  // fitted one after the other they were pulled
+  EXPECT_NE(ahrs::est::fit_yaw_joint(n, {}, apart.genes, kInclination).error, "");
+  EXPECT_NE(ahrs::est::fit_yaw_joint(n, g, apart.genes, 89.5).error, "");
+  EXPECT_NE(ahrs::est::fit_yaw_joint(n, g, apart.genes, kInclination, 0.0).error, "");
+}

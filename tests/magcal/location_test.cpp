@@ -97,9 +97,43 @@ TEST(MagcalLocation, BadLocationOrDateIsAUsageError) {
   EXPECT_EQ(run_magcal({"fit", "--date", "2026.0", csv}).code, 2);  // --date needs --location
 }
 
+// RMS heading error of magcal's correction (corrected = D - K·D - bias) on the paper's board as
+// `magcal simulate` makes it (D = F·(1.2·x + 0.5) per axis), at pitch and roll in {-3, 0, 3}°
+// and every 10° of heading: the field at WMM's inclination turned into the board, distorted,
+// corrected, and levelled again with the known attitude before its heading is taken.
+double tilt_heading_rms(const nlohmann::json& j) {
+  constexpr double kRad = 3.14159265358979323846 / 180.0;
+  const double f = here().f_nt * 1e-3, inc = here().inclination_deg * kRad;
+  double sum = 0.0;
+  int n = 0;
+  for (double pitch : {-3.0, 0.0, 3.0})
+    for (double roll : {-3.0, 0.0, 3.0})
+      for (int h = 0; h < 360; h += 10) {
+        const double cp = std::cos(pitch * kRad), sp = std::sin(pitch * kRad);
+        const double cr = std::cos(roll * kRad), sr = std::sin(roll * kRad);
+        const double l[3] = {std::cos(inc) * std::cos(h * kRad), -std::cos(inc) * std::sin(h * kRad),
+                             std::sin(inc)};
+        // body = Rx(roll)ᵀ·Ry(pitch)ᵀ·level; level = Ry(pitch)·Rx(roll)·body.
+        const double y1[3] = {cp * l[0] - sp * l[2], l[1], sp * l[0] + cp * l[2]};
+        const double x[3] = {y1[0], cr * y1[1] + sr * y1[2], -sr * y1[1] + cr * y1[2]};
+        double d[3], c[3];
+        for (int a = 0; a < 3; ++a) d[a] = f * (1.2 * x[a] + 0.5);
+        for (int a = 0; a < 3; ++a) {
+          c[a] = d[a] - j.at("bias")[a].get<double>();
+          for (int b = 0; b < 3; ++b) c[a] -= j.at("K")[a][b].get<double>() * d[b];
+        }
+        const double z1[3] = {c[0], cr * c[1] - sr * c[2], sr * c[1] + cr * c[2]};
+        const double lv[3] = {cp * z1[0] + sp * z1[2], z1[1], -sp * z1[0] + cp * z1[2]};
+        const double e = std::remainder(h - std::atan2(-lv[1], lv[0]) / kRad, 360.0);
+        sum += e * e;
+        ++n;
+      }
+  return std::sqrt(sum / n);
+}
+
 // A vehicle that can only yaw: with --location the vertical axis comes from the dip at WMM's
-// inclination, so its hard iron is calibrated (the paper's is the same on every axis) instead of
-// reported as null.
+// inclination, fitted together with the horizontal genes, so the heading holds at a tilt the
+// calibration never saw; without it the vertical genes are reported as null.
 TEST(MagcalLocation, YawOnlyGetsItsVerticalAxisFromTheInclination) {
   const std::string path = (scratch() / "yaw.csv").string();
   ASSERT_EQ(run_magcal({"simulate", "--preset", "paper", "--envelope", "2", "--seed", "4",
@@ -117,13 +151,17 @@ TEST(MagcalLocation, YawOnlyGetsItsVerticalAxisFromTheInclination) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("model"), "yaw+vertical");
+  EXPECT_EQ(j.at("vertical").at("fit").get<std::string>().rfind("joint", 0), 0u) << j["vertical"];
   EXPECT_LT(j.at("vertical").at("dip_rms_deg").get<double>(), 2.0);
-  const auto& b = j.at("bias");
-  ASSERT_TRUE(b[2].is_number());
-  EXPECT_NEAR(b[2].get<double>(), b[0].get<double>(), 0.02) << b;
+  ASSERT_TRUE(j.at("bias")[2].is_number());
+  // (k22 stays 0, so on level data Δx2 also carries the vertical scale: the vertical bias need
+  // not be the paper's 0.5 F; the heading at tilt is what shows the vertical axis calibrated,
+  // 0.19° here.)
+  EXPECT_LT(tilt_heading_rms(j), 0.5) << j;
   const auto plain = run_magcal(without);
   ASSERT_EQ(plain.code, 0) << plain.err;
-  EXPECT_TRUE(nlohmann::json::parse(plain.out).at("bias")[2].is_null());
+  const auto p = nlohmann::json::parse(plain.out);
+  EXPECT_TRUE(p.at("bias")[2].is_null());
 }
 
 }  // namespace

@@ -26,4 +26,18 @@ struct YawVerticalFit {
 YawVerticalFit fit_yaw_vertical(std::span<const Vec3d> normalised, std::span<const Vec3d> gravity,
                                 const Genes9& horizontal, double inclination_deg);
 
+// The horizontal and the vertical genes of the same vehicle fitted together, from `start`
+// (fit_yaw_vertical's answer): Gauss-Newton with step halving over Δx0, Δx1, Δx2, k00, k10,
+// k11, k20, k21 (k22 stays 0) on the magnitude residuals 1 - |X_i| of every sample and
+// dip_weight·(c_i - sin I)² of those with a gravity direction. Fitted one after the other, the
+// horizontal genes come from the magnitude with the vertical reading uncorrected, which on a
+// sensor whose z axis picks up the horizontal field (k20, k21) and at a few degrees of tilt
+// pulls them; fitted together the vertical reading is corrected while they are fitted. The
+// default weight 9 (the dip residual three times the magnitude's) is the best of 0.09, 1, 9 and
+// 100 on bench/limited_rotation's yaw-only data and on the rouv emulator's (bench/README, "The
+// World Magnetic Model and a vehicle that can only yaw"). dip_rms_deg is the dip's, as
+// fit_yaw_vertical's.
+YawVerticalFit fit_yaw_joint(std::span<const Vec3d> normalised, std::span<const Vec3d> gravity,
+                             const Genes9& start, double inclination_deg, double dip_weight = 9.0);
+
 }  // namespace ahrs::est
