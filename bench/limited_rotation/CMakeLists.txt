@@ -12,14 +12,15 @@ add_test(NAME limited_rotation_quick
          COMMAND limited_rotation --quick --max-rms 30/lm+accel+nw=0.5 --max-rms 30/lm+accel+nc=0.5
                  --max-rms yaw/lm-reduced=1 --max-rms yaw/ga-reduced=1)
 set_tests_properties(limited_rotation_quick PROPERTIES TIMEOUT 120)
-# The board's vertical fit after the reduced model (core::fit_vertical) succeeds on every one of
-# the 10 yaw-only seeds (a fit that ends without converging fails its seed), within the level
-# RMS of bench/README (0.28° and 0.21°; the ±3° tilt figures are printed beside); and the host's
-# joint fit of every gene (est::fit_yaw_joint) within its 0.13°. Under a second.
+# The board's vertical fit after the reduced model (core::fit_vertical, its joint stage fitting
+# every gene but k22 on the magnitude and the dip) succeeds on every one of the 10 yaw-only seeds
+# (a fit that ends without converging fails its seed), after the paper's GA and after the default
+# on-device method alike, within the host's joint fit's 0.13° level RMS (est::fit_yaw_joint; all
+# three 0.125°, the ±3° tilt figures, 0.196°, printed beside). Under a second.
 add_test(NAME limited_rotation_yaw_vertical
          COMMAND limited_rotation --envelopes yaw --seeds 10
                  --methods ga-reduced+vert,ga+lm-reduced+vert,lm-joint+vert
-                 --max-rms yaw/ga-reduced+vert=0.35 --max-rms yaw/ga+lm-reduced+vert=0.3
+                 --max-rms yaw/ga-reduced+vert=0.15 --max-rms yaw/ga+lm-reduced+vert=0.15
                  --max-rms yaw/lm-joint+vert=0.15)
 set_tests_properties(limited_rotation_yaw_vertical PROPERTIES TIMEOUT 60)
 # The bound is enforced: an impossible one exits 1 naming the row, and so does a misspelt row.

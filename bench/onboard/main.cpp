@@ -154,7 +154,8 @@ struct Row {
   uint64_t residuals = 0;
   std::string verify;  // "bit-identical", the first difference, or "-"
   uint32_t stack = 0;
-  uint32_t vertical_passes = 0;  // the host replay's (with --verify)
+  uint32_t vertical_passes = 0;  // the host replay's (with --verify), both stages
+  uint32_t joint_passes = 0;     // of which the joint stage's
 };
 
 Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t generations,
@@ -209,6 +210,7 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
   if (verify) {
     const Replay host = replay(d, row.sin_inclination);
     row.vertical_passes = host.vertical.passes;
+    row.joint_passes = host.vertical.joint_passes;
     const std::string diff = compare(row.result, host);
     row.verify = diff.empty() ? "bit-identical" : "DIFFERS: " + diff;
   }
@@ -229,9 +231,9 @@ void print_split(const std::vector<Row>& rows) {
       const double total = static_cast<double>(all.result.elapsed_us) * kInstructionsPerUs;
       const double rest = static_cast<double>(part.result.elapsed_us) * kInstructionsPerUs;
       const double visits = static_cast<double>(all.vertical_passes) * all.result.dataset_count;
-      std::printf("%s: GA and refinement %.4g + vertical fit %.4g instructions (%u passes; %.0f "
-                  "per sample visit)\n",
-                  all.preset.c_str(), rest, total - rest, all.vertical_passes,
+      std::printf("%s: GA and refinement %.4g + vertical fit %.4g instructions (%u passes, %u of "
+                  "them joint; %.0f per sample visit)\n",
+                  all.preset.c_str(), rest, total - rest, all.vertical_passes, all.joint_passes,
                   visits > 0 ? (total - rest) / visits : 0.0);
       continue;
     }

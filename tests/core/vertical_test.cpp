@@ -1,8 +1,9 @@
 // core::fit_vertical, the board's float32 fit of the vertical axis of a vehicle that can only
 // yaw: on level-ish int16 data (full turns of heading, ±2° of pitch and roll) with the horizontal
-// genes known, the dip at a known inclination gives back Δx2, k20, k21; it agrees with the host's
-// double-precision twin (est::fit_yaw_vertical) on noisy data; sliced as the board runs it, it
-// gives the one-call result bit for bit; settings it cannot use are refused.
+// genes known, the dip at a known inclination gives back Δx2, k20, k21 (stage 1), and the joint
+// stage all eight genes from a horizontal start that is off; both agree with the host's
+// double-precision twins (est::fit_yaw_vertical, est::fit_yaw_joint) on noisy data; sliced as the
+// board runs it, it gives the one-call result bit for bit; settings it cannot use are refused.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -85,11 +86,36 @@ core::VerticalSettings settings() {
   return s;
 }
 
+// Stage 1 alone: the vertical genes from the dip, the horizontal ones kept.
+core::VerticalSettings stage1() {
+  core::VerticalSettings s = settings();
+  s.joint_weight = 0.0f;
+  return s;
+}
+
+// The dataset as the host's estimators take it: normalised readings, gravity directions (zero
+// where the accelerometer is off 1 g by more than the tolerance 0.1).
+void host_view(const core::Dataset& data, std::vector<est::Vec3d>& n, std::vector<est::Vec3d>& g) {
+  for (uint32_t i = 0; i < data.count; ++i) {
+    const core::RawSample& s = data.samples[i];
+    est::Vec3d v{}, a{};
+    for (int k = 0; k < 3; ++k) {
+      v[k] = (s.mag[k] - static_cast<double>(kNorm.centre[k])) / kNorm.scale;
+      a[k] = s.acc[k] * static_cast<double>(kAccScale);
+    }
+    const double len = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    for (double& c : a) c = std::fabs(len - 1.0) <= 0.1 ? c / len : 0.0;
+    n.push_back(v);
+    g.push_back(a);
+  }
+}
+
 TEST(Vertical, RecoversTheVerticalGenesFromTheDip) {
   const auto data = yaw_data(2048, nullptr, 0.0);
   core::VerticalResult r;
-  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), settings(), r), core::Status::ok);
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), stage1(), r), core::Status::ok);
   EXPECT_EQ(r.samples, 2048u);
+  EXPECT_EQ(r.joint_passes, 0u);
   // int16 counts at 1500 per unit: a reading is quantised to 3e-4 of the field (1e-5 measured).
   EXPECT_NEAR(r.genes.s[core::kDx2], kTruth[2], 1e-4);
   EXPECT_NEAR(r.genes.s[core::kK20], kTruth[6], 1e-4);
@@ -113,34 +139,23 @@ TEST(Vertical, RecoversTheVerticalGenesFromTheDip) {
   }
   EXPECT_GT(std::sqrt(sse0 / data->count), 0.03);  // 0.039 in the sine: 5.5° of dip
   // Out of passes before the step is negligible: the fit does not claim an answer.
-  core::VerticalSettings one = settings();
+  core::VerticalSettings one = stage1();
   one.passes = 1;
   core::VerticalResult start;
   EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), one, start),
             core::Status::degenerate_data);
 }
 
-TEST(Vertical, AgreesWithTheHostsDoublePrecisionTwin) {
+TEST(Vertical, AgreesWithTheHostsDoublePrecisionTwins) {
   core::Pcg32 rng(7, 1);
   const auto data = yaw_data(4096, &rng, 0.016);
-  core::VerticalResult r;
-  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), settings(), r), core::Status::ok);
-
   std::vector<est::Vec3d> n, g;
-  for (uint32_t i = 0; i < data->count; ++i) {
-    const core::RawSample& s = data->samples[i];
-    est::Vec3d v{}, a{};
-    for (int k = 0; k < 3; ++k) {
-      v[k] = (s.mag[k] - static_cast<double>(kNorm.centre[k])) / kNorm.scale;
-      a[k] = s.acc[k] * static_cast<double>(kAccScale);
-    }
-    const double len = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-    for (double& c : a) c = std::fabs(len - 1.0) <= 0.1 ? c / len : 0.0;
-    n.push_back(v);
-    g.push_back(a);
-  }
+  host_view(*data, n, g);
   est::Genes9 h{};
   for (int j = 0; j < 9; ++j) h[j] = horizontal().s[j];
+
+  core::VerticalResult r;
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), stage1(), r), core::Status::ok);
   const est::YawVerticalFit twin = est::fit_yaw_vertical(n, g, h, kInclination);
   ASSERT_EQ(twin.error, "");
   EXPECT_EQ(static_cast<int>(r.samples), twin.samples);
@@ -148,6 +163,17 @@ TEST(Vertical, AgreesWithTheHostsDoublePrecisionTwin) {
     EXPECT_NEAR(r.genes.s[j], twin.genes[j], 1e-5) << core::kGeneNames[j];
   // Noise of 0.016 of the field still leaves the truth within a hundredth (0.0045 measured).
   EXPECT_NEAR(r.genes.s[core::kDx2], kTruth[2], 1e-2);
+
+  // Both stages against the host's two fits one after the other.
+  core::VerticalResult both;
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), settings(), both), core::Status::ok);
+  const est::YawVerticalFit joint = est::fit_yaw_joint(n, g, twin.genes, kInclination);
+  ASSERT_EQ(joint.error, "");
+  EXPECT_GT(both.joint_passes, 1u);
+  EXPECT_EQ(both.passes, r.passes + both.joint_passes);
+  for (int j = 0; j < 8; ++j)
+    EXPECT_NEAR(both.genes.s[j], joint.genes[j], 1e-5) << core::kGeneNames[j];
+  EXPECT_EQ(both.genes.s[core::kK22], 0.0f);
 }
 
 TEST(Vertical, SlicedAsOnTheBoardIsTheOneCallBitForBit) {
@@ -184,7 +210,7 @@ TEST(Vertical, TheResultIsOfUnitMeanMagnitudeWithTheSameDirections) {
   for (int j : {core::kK00, core::kK11}) shortened.s[j] = 1.0f - q * (1.0f - shortened.s[j]);
   shortened.s[core::kK10] *= q;
   core::VerticalResult v;
-  ASSERT_EQ(core::fit_vertical(*data, kNorm, shortened, settings(), v), core::Status::ok);
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, shortened, stage1(), v), core::Status::ok);
   core::GaResult io{};
   io.genes = shortened;
   io.norm = kNorm;
@@ -204,6 +230,27 @@ TEST(Vertical, TheResultIsOfUnitMeanMagnitudeWithTheSameDirections) {
     EXPECT_NEAR(std::asin((x.x * g.x + x.y * g.y + x.z * g.z) / len) / kRad, kInclination, 0.4)
         << i;
   }
+}
+
+// The same short horizontal start, both stages: the magnitude, fitted with the dip, gives the
+// horizontal genes back as well, and every gene but k22 is the truth's. Stage 1 alone cannot:
+// it keeps the horizontal genes it was given.
+TEST(Vertical, TheJointStageFitsTheHorizontalGenesWithTheVertical) {
+  const auto data = yaw_data(2048, nullptr, 0.0);
+  core::Genes shortened = horizontal();
+  const float q = 0.6f;
+  shortened.s[core::kDx0] *= q;
+  shortened.s[core::kDx1] *= q;
+  for (int j : {core::kK00, core::kK11}) shortened.s[j] = 1.0f - q * (1.0f - shortened.s[j]);
+  shortened.s[core::kK10] *= q;
+  core::VerticalResult v;
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, shortened, settings(), v), core::Status::ok);
+  EXPECT_LT(v.joint_passes, core::kVerticalPasses);
+  for (int j = 0; j < 8; ++j) EXPECT_NEAR(v.genes.s[j], kTruth[j], 2e-4) << core::kGeneNames[j];
+  EXPECT_LT(v.rms, 2e-4f);
+  core::VerticalResult alone;
+  ASSERT_EQ(core::fit_vertical(*data, kNorm, shortened, stage1(), alone), core::Status::ok);
+  EXPECT_GT(std::fabs(alone.genes.s[core::kDx0] - kTruth[0]), 0.04);
 }
 
 // The sphere fit of level data puts the centre in the plane of the samples, so their raw
@@ -241,6 +288,16 @@ TEST(Vertical, ALevelBoardsConeOfDirectionsIsNoCollapse) {
   singular.genes.s[core::kK00] = 0.99f;
   EXPECT_EQ(core::vertical_result(*data, core::preset_paper(), singular, bad),
             core::Status::degenerate_solution);
+  // And the horizontal rows collapsed, which the joint stage could make of them (it fits them
+  // too): every sample's x and y corrected near one point, each diagonal of I - K still 0.1.
+  core::GaResult collapsed{};
+  collapsed.genes = horizontal();
+  collapsed.norm = in_plane;
+  core::VerticalResult shrunk = v;
+  shrunk.genes.s[core::kK00] = shrunk.genes.s[core::kK11] = 0.9f;
+  shrunk.genes.s[core::kDx0] = 3.0f;
+  EXPECT_EQ(core::vertical_result(*data, core::preset_paper(), shrunk, collapsed),
+            core::Status::degenerate_solution);
 }
 
 TEST(Vertical, RefusesWhatItCannotUse) {
@@ -253,6 +310,11 @@ TEST(Vertical, RefusesWhatItCannotUse) {
   EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), s, r), core::Status::invalid_settings);
   s = settings();
   s.passes = 0;
+  EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), s, r), core::Status::invalid_settings);
+  s = settings();
+  s.joint_weight = -1.0f;
+  EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), s, r), core::Status::invalid_settings);
+  s.joint_weight = std::nanf("");
   EXPECT_EQ(core::fit_vertical(*data, kNorm, horizontal(), s, r), core::Status::invalid_settings);
   // Without an accelerometer there is no dip to fit.
   data->acc_scale = 0.0f;

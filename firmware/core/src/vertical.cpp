@@ -17,7 +17,8 @@ constexpr float kDamping = 1e-6f;
 // sums of a few thousand samples keep about 1e-6 of their total).
 constexpr float kSettled = 1e-5f;
 
-constexpr int kFitted[3] = {kDx2, kK20, kK21};
+constexpr int kVertical[3] = {kDx2, kK20, kK21};
+constexpr int kJoint[kJointGeneCount] = {kDx0, kDx1, kDx2, kK00, kK10, kK11, kK20, kK21};
 
 float abs_of(float v) { return v < 0.0f ? -v : v; }
 
@@ -25,22 +26,86 @@ void add(float* into, const float* from, int n) {
   for (int k = 0; k < n; ++k) into[k] += from[k];
 }
 
-// Solves H·x = -b for the symmetric 3×3 H (lower triangle 00, 10, 11, 20, 21, 22) by LDLᵀ.
-// False when a pivot is not positive (singular or indefinite) or anything is not finite.
-bool solve3(const float h[6], const float b[3], float x[3]) {
-  const float d0 = h[0];
-  if (!(d0 > 0.0f)) return false;
-  const float l10 = h[1] / d0, l20 = h[3] / d0;
-  const float d1 = h[2] - l10 * l10 * d0;
-  if (!(d1 > 0.0f)) return false;
-  const float l21 = (h[4] - l20 * l10 * d0) / d1;
-  const float d2 = h[5] - l20 * l20 * d0 - l21 * l21 * d1;
-  if (!(d2 > 0.0f)) return false;
-  const float y0 = -b[0], y1 = -b[1] - l10 * y0, y2 = -b[2] - l20 * y0 - l21 * y1;
-  x[2] = y2 / d2;
-  x[1] = y1 / d1 - l21 * x[2];
-  x[0] = y0 / d0 - l10 * x[1] - l20 * x[2];
-  return finite(x[0]) && finite(x[1]) && finite(x[2]);
+// Index of (i, j), j <= i, in a lower triangle stored row by row.
+constexpr int tri(int i, int j) { return i * (i + 1) / 2 + j; }
+
+// ∂X/∂gene: the component of X = (I - K)·n - Δx a gene moves, and by how much (-1 for a Δx,
+// minus a component of n for a k).
+struct Partial {
+  int axis;
+  float value;
+};
+Partial partial(int gene, Vec3f n) {
+  switch (gene) {
+    case kDx0: return {0, -1.0f};
+    case kDx1: return {1, -1.0f};
+    case kDx2: return {2, -1.0f};
+    case kK00: return {0, -n.x};
+    case kK10: return {1, -n.x};
+    case kK11: return {1, -n.y};
+    case kK20: return {2, -n.x};
+    default: return {2, -n.y};  // kK21
+  }
+}
+
+// Solves H·x = -b for the symmetric n×n H (lower triangle, row by row) by LDLᵀ. False when a
+// pivot is not positive (singular or indefinite) or anything is not finite.
+bool solve(const float* h, const float* b, int n, float* x) {
+  float l[kJointGeneCount * (kJointGeneCount + 1) / 2];
+  float d[kJointGeneCount];
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      float s = h[tri(i, j)];
+      for (int k = 0; k < j; ++k) s -= l[tri(i, k)] * l[tri(j, k)] * d[k];
+      if (j < i) {
+        l[tri(i, j)] = s / d[j];
+      } else {
+        if (!(s > 0.0f)) return false;
+        d[i] = s;
+      }
+    }
+  }
+  float y[kJointGeneCount];
+  for (int i = 0; i < n; ++i) {
+    y[i] = -b[i];
+    for (int k = 0; k < i; ++k) y[i] -= l[tri(i, k)] * y[k];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    x[i] = y[i] / d[i];
+    for (int k = i + 1; k < n; ++k) x[i] -= l[tri(k, i)] * x[k];
+    if (!finite(x[i])) return false;
+  }
+  return true;
+}
+
+// One sample's residuals at the current genes: the dip's r (weight w; 0 without a gravity
+// direction) and the magnitude's m (the joint stage's; 0 in stage 1), with their derivatives by
+// the components of X.
+struct Residuals {
+  float r, w, m;
+  float dc[3], dm[3];
+};
+
+// The sample's rows of the normal equations over the stage's genes G, known when compiled so
+// that the rows' axes and the triangle's indices are constants (the joint stage's pass costs a
+// third of what a loop over a runtime gene list did on the Cortex-M4F).
+template <int N, const int (&G)[N], class S>
+void add_rows(const Residuals& e, Vec3f n, S& into) {
+  float dr[N], dm[N];
+  for (int k = 0; k < N; ++k) {
+    const Partial p = partial(G[k], n);
+    dr[k] = e.dc[p.axis] * p.value;
+    dm[k] = e.dm[p.axis] * p.value;
+  }
+  for (int k = 0; k < N; ++k) {
+    const float wr = e.w * dr[k];
+    for (int j = 0; j <= k; ++j) {
+      float& h = into.h[tri(k, j)];
+      h = __builtin_fmaf(wr, dr[j], __builtin_fmaf(dm[k], dm[j], h));
+    }
+    into.b[k] = __builtin_fmaf(wr, e.r, __builtin_fmaf(dm[k], e.m, into.b[k]));
+  }
+  into.sse = __builtin_fmaf(e.w * e.r, e.r, __builtin_fmaf(e.m, e.m, into.sse));
 }
 
 }  // namespace
@@ -50,6 +115,8 @@ Status validate(const VerticalSettings& s) {
     return Status::invalid_settings;
   if (s.passes < 1 || s.passes > 100) return Status::invalid_settings;
   if (!finite(s.accel_tolerance) || s.accel_tolerance < 0.0f) return Status::invalid_settings;
+  if (!finite(s.joint_weight) || s.joint_weight < 0.0f || s.joint_weight > 1e6f)
+    return Status::invalid_settings;
   return Status::ok;
 }
 
@@ -69,14 +136,19 @@ Status VerticalRun::start(const Dataset& data, const Normalisation& norm, const 
   inv_scale_ = 1.0f / norm.scale;
   settings_ = s;
   genes_ = start;
-  for (int j : kFitted) genes_.s[j] = 0.0f;
+  for (int j : kVertical) genes_.s[j] = 0.0f;
   genes_.s[kK22] = 0.0f;
   coeffs_ = coeffs_of(genes_);
+  fitted_ = kVertical;
+  count_ = 3;
+  joint_ = false;
   pass_ = Sums{};
   block_ = Sums{};
   block_count_ = 0;
   next_sample_ = 0;
   passes_ = 0;
+  stage_passes_ = 0;
+  joint_passes_ = 0;
   rms_ = 0.0f;
   status_ = Status::ok;
   finished_ = false;
@@ -84,26 +156,44 @@ Status VerticalRun::start(const Dataset& data, const Normalisation& norm, const 
   return Status::ok;
 }
 
-// One sample into the sums at genes_: r = ĝ·X/|X| - sin I and ∇r = -q·(1, n_x, n_y), where
-// q = ∂c/∂X_z = (g_z - c·X_z/|X|)/|X| (X_z = ... - k20·n_x - k21·n_y - Δx2).
+// One sample into the stage's sums at genes_. The dip residual r = c - sin I, c = ĝ·X/|X|, has
+// ∂c/∂X_a = (g_a - c·X_a/|X|)/|X|; the magnitude residual m = 1 - |X| (the joint stage's) has
+// ∂m/∂X_a = -X_a/|X|; each gene moves one component of X (partial()). The joint stage's
+// objective is Σ m² + w·Σ r², stage 1's Σ r² over the samples with a gravity direction.
 void VerticalRun::visit(uint32_t i, Sums& into) const {
   const Vec3f g = gravity_direction(*data_, i, settings_.accel_tolerance);
-  if (g.x == 0.0f && g.y == 0.0f && g.z == 0.0f) return;
+  const bool dip = g.x != 0.0f || g.y != 0.0f || g.z != 0.0f;
+  if (!dip && !joint_) return;
   const Vec3f n = normalised(norm_, inv_scale_, data_->samples[i]);
   const Vec3f x = corrected(coeffs_, n);
   const float len = __builtin_sqrtf(norm2(x));
-  const float c = dip_cosine(x, len, g);
-  const float r = c - settings_.sin_inclination;
-  const float q = (g.z - c * x.z / (len + 1e-30f)) / (len + 1e-30f);
-  const float d[3] = {-q, -q * n.x, -q * n.y};
-  into.h[0] = __builtin_fmaf(d[0], d[0], into.h[0]);
-  into.h[1] = __builtin_fmaf(d[1], d[0], into.h[1]);
-  into.h[2] = __builtin_fmaf(d[1], d[1], into.h[2]);
-  into.h[3] = __builtin_fmaf(d[2], d[0], into.h[3]);
-  into.h[4] = __builtin_fmaf(d[2], d[1], into.h[4]);
-  into.h[5] = __builtin_fmaf(d[2], d[2], into.h[5]);
-  for (int k = 0; k < 3; ++k) into.b[k] = __builtin_fmaf(r, d[k], into.b[k]);
-  into.sse = __builtin_fmaf(r, r, into.sse);
+  const float inv = 1.0f / (len + 1e-30f);
+  const float xs[3] = {x.x, x.y, x.z};
+  const float gs[3] = {g.x, g.y, g.z};
+  Residuals e{};
+  if (dip) {
+    const float c = dip_cosine(x, len, g);
+    e.r = c - settings_.sin_inclination;
+    e.w = joint_ ? settings_.joint_weight : 1.0f;
+    for (int a = 0; a < 3; ++a) e.dc[a] = (gs[a] - c * xs[a] * inv) * inv;
+    into.dip_sse = __builtin_fmaf(e.r, e.r, into.dip_sse);
+  }
+  if (joint_) {
+    e.m = 1.0f - len;
+    for (int a = 0; a < 3; ++a) e.dm[a] = -xs[a] * inv;
+    add_rows<kJointGeneCount, kJoint>(e, n, into);
+  } else {
+    add_rows<3, kVertical>(e, n, into);
+  }
+}
+
+void VerticalRun::add_block() {
+  add(pass_.h, block_.h, tri(count_, 0));
+  add(pass_.b, block_.b, count_);
+  pass_.sse += block_.sse;
+  pass_.dip_sse += block_.dip_sse;
+  block_ = Sums{};
+  block_count_ = 0;
 }
 
 bool VerticalRun::step(uint32_t max_samples) {
@@ -111,59 +201,64 @@ bool VerticalRun::step(uint32_t max_samples) {
   if (max_samples < kBlock) max_samples = kBlock;
   for (uint32_t done = 0; done < max_samples && next_sample_ < data_->count; ++done) {
     visit(next_sample_++, block_);
-    if (++block_count_ == kBlock) {
-      add(pass_.h, block_.h, 6);
-      add(pass_.b, block_.b, 3);
-      pass_.sse += block_.sse;
-      block_ = Sums{};
-      block_count_ = 0;
-    }
+    if (++block_count_ == kBlock) add_block();
   }
   if (next_sample_ == data_->count) end_pass();
   return finished_;
 }
 
-// A pass ended at genes_. Gauss-Newton with step halving: a pass that lowered the misfit is
-// accepted and its normal equations give the next step; one that did not halves the step from
-// the accepted genes (the dip saturates towards the vertical, so a full step from a start far
-// off can overshoot). It ends at a negligible step or after the last pass, at the accepted genes.
+// A pass ended at genes_. Gauss-Newton with step halving: a pass that lowered the stage's
+// objective is accepted and its normal equations give the next step; one that did not halves the
+// step from the accepted genes (the dip saturates towards the vertical, so a full step from a
+// start far off can overshoot). A stage ends at a negligible step or at a decrease float32
+// cannot resolve, at the accepted genes; stage 1 then hands over to the joint stage.
 void VerticalRun::end_pass() {
-  add(pass_.h, block_.h, 6);
-  add(pass_.b, block_.b, 3);
-  pass_.sse += block_.sse;
+  add_block();
   ++passes_;
+  ++stage_passes_;
+  if (joint_) ++joint_passes_;
   const Sums sums = pass_;
   pass_ = Sums{};
-  block_ = Sums{};
-  block_count_ = 0;
   next_sample_ = 0;
-  const bool accepted = passes_ == 1 || sums.sse < best_sse_;
-  // A pass that lowers the misfit by less than float32 can resolve ends the fit there: the steps
-  // left are rounding.
-  const bool settled = accepted && passes_ > 1 && best_sse_ - sums.sse <= kSettled * best_sse_;
+  const bool accepted = stage_passes_ == 1 || sums.sse < best_sse_;
+  const bool settled =
+      accepted && stage_passes_ > 1 && best_sse_ - sums.sse <= kSettled * best_sse_;
   if (accepted) {
     best_ = genes_;
     best_sse_ = sums.sse;
+    best_dip_sse_ = sums.dip_sse;
   }
   if (!finite(best_sse_)) return end(Status::not_finite);
-  if (settled) return end(Status::ok);
+  if (settled) return end_stage();
   // Out of passes with a step still to take: the dip does not settle the vertical axis.
-  if (passes_ >= settings_.passes) return end(Status::degenerate_data);
+  if (stage_passes_ >= settings_.passes) return end(Status::degenerate_data);
   if (accepted) {
-    float h[6];
-    for (int k = 0; k < 6; ++k) h[k] = sums.h[k];
-    h[0] = __builtin_fmaf(kDamping, h[0], h[0]);
-    h[2] = __builtin_fmaf(kDamping, h[2], h[2]);
-    h[5] = __builtin_fmaf(kDamping, h[5], h[5]);
-    if (!solve3(h, sums.b, step_)) return end(Status::degenerate_data);
+    float h[kTriangle8];
+    for (int k = 0; k < tri(count_, 0); ++k) h[k] = sums.h[k];
+    for (int k = 0; k < count_; ++k) {
+      float& diag = h[tri(k, k)];
+      diag = __builtin_fmaf(kDamping, diag, diag);
+    }
+    if (!solve(h, sums.b, count_, step_)) return end(Status::degenerate_data);
   } else {
-    for (float& d : step_) d = 0.5f * d;
+    for (int k = 0; k < count_; ++k) step_[k] = 0.5f * step_[k];
   }
-  if (abs_of(step_[0]) < kConverged && abs_of(step_[1]) < kConverged &&
-      abs_of(step_[2]) < kConverged)
-    return end(Status::ok);
+  bool small = true;
+  for (int k = 0; k < count_; ++k) small = small && abs_of(step_[k]) < kConverged;
+  if (small) return end_stage();
   genes_ = best_;
-  for (int k = 0; k < 3; ++k) genes_.s[kFitted[k]] += step_[k];
+  for (int k = 0; k < count_; ++k) genes_.s[fitted_[k]] += step_[k];
+  coeffs_ = coeffs_of(genes_);
+}
+
+// Stage 1 converged: the joint stage from its answer (unless its weight is 0), or done.
+void VerticalRun::end_stage() {
+  if (joint_ || !(settings_.joint_weight > 0.0f)) return end(Status::ok);
+  joint_ = true;
+  fitted_ = kJoint;
+  count_ = kJointGeneCount;
+  stage_passes_ = 0;
+  genes_ = best_;
   coeffs_ = coeffs_of(genes_);
 }
 
@@ -171,7 +266,7 @@ void VerticalRun::end_pass() {
 void VerticalRun::end(Status st) {
   status_ = st;
   genes_ = best_;
-  rms_ = __builtin_sqrtf(best_sse_ / static_cast<float>(samples_));
+  rms_ = __builtin_sqrtf(best_dip_sse_ / static_cast<float>(samples_));
   finished_ = true;
 }
 
@@ -180,6 +275,7 @@ Status VerticalRun::finish(VerticalResult& out) {
   running_ = false;
   out.genes = genes_;
   out.passes = passes_;
+  out.joint_passes = joint_passes_;
   out.samples = samples_;
   out.rms = rms_;
   return status_;
@@ -212,7 +308,11 @@ Status vertical_result(const Dataset& data, const GaSettings& s, const VerticalR
   const DiagonalCheck diag = check_diagonal(io.genes);
   if (diag.mirror != kGeneCount) return Status::mirror_solution;
   if (diag.degenerate != kGeneCount) return Status::degenerate_solution;
-  return Status::ok;
+  // The joint stage moves the x and y rows too: the test the GA's result passed, on them, with
+  // the z row the identity's as in the reduced model the GA fitted.
+  Genes horizontal = io.genes;
+  for (int j : kVertical) horizontal.s[j] = 0.0f;
+  return check_solution(horizontal, data, io.norm);
 }
 
 Status fit_vertical(const Dataset& data, const Normalisation& norm, const Genes& start,

@@ -5,11 +5,18 @@
 // axes (k20, k21) leave the magnitude alone. They do change the dip, the angle between the
 // corrected field and gravity, and with the inclination I known (the World Magnetic Model's at
 // the place, sent by the host: the board needs no model of its own) every sample gives
-//   r = ĝ·X/|X| - sin I,   X the corrected field, ĝ the accelerometer's gravity direction,
-// and Gauss-Newton on Σ r² over the samples with a gravity direction fits Δx2, k20, k21 from the
-// GA's horizontal answer. k22 stays 0: on level data the vertical scale and Δx2 are one unknown,
-// and Δx2 alone fixes the level field. The host's double-precision twin, a reference for this
-// one, is daemon/estimators yaw_vertical.cpp.
+//   r = ĝ·X/|X| - sin I,   X the corrected field, ĝ the accelerometer's gravity direction.
+// Two Gauss-Newton stages, from the GA's horizontal answer:
+//  1. Σ r² over the samples with a gravity direction fits Δx2, k20, k21 alone;
+//  2. from there, Σ (1 - |X|)² over every sample plus joint_weight·Σ r² fits the eight genes
+//     together (all but k22). Fitted one after the other, the horizontal genes come from the
+//     magnitude with the vertical reading uncorrected, which on a sensor whose z axis picks up the
+//     horizontal field and at a few degrees of tilt pulls them by a degree of heading; fitted
+//     together the vertical reading is corrected while they are fitted (bench/README.md, "The
+//     World Magnetic Model and a vehicle that can only yaw").
+// k22 stays 0: on level data the vertical scale and Δx2 are one unknown, and Δx2 alone fixes the
+// level field. The host's double-precision twins, references for this one, are
+// daemon/estimators yaw_vertical.cpp (fit_yaw_vertical, fit_yaw_joint).
 //
 // As the refinement (refine.hpp): a fixed order of operations, no libm but sqrtf, blocked sums,
 // no heap; step() visits a bounded number of samples, so the board keeps answering between
@@ -33,20 +40,28 @@ inline constexpr uint16_t kYawVerticalGenes = kYawGenes | kVerticalGenes;
 // sin 89°: beyond it the horizontal field, and with it the heading, is gone.
 inline constexpr float kMaxSinInclination = 0.99984770f;
 inline constexpr uint32_t kVerticalPasses = 16;
+// The dip's weight in the joint stage: the dip residual three times the magnitude's, the best of
+// 0.09, 1, 9 and 100 on the yaw-only benches (as est::fit_yaw_joint's default).
+inline constexpr float kJointDipWeight = 9.0f;
+// Genes the joint stage fits, at most: the vertical fit's model.
+inline constexpr int kJointGeneCount = 8;
 
 struct VerticalSettings {
   float sin_inclination = 0.0f;  // of the field at the place, positive below the horizontal
   float accel_tolerance = 0.1f;  // as GaSettings: the samples whose gravity is known
-  uint32_t passes = kVerticalPasses;  // over the dataset at most
+  uint32_t passes = kVerticalPasses;  // over the dataset at most, in each stage
+  float joint_weight = kJointDipWeight;  // the dip's weight in stage 2; 0: stage 1 alone
 };
 
 // invalid_settings: |sin_inclination| above kMaxSinInclination or not finite, passes 0 or more
-// than 100, a negative or non-finite tolerance.
+// than 100, a negative or non-finite tolerance, joint_weight negative, not finite or above 1e6.
 [[nodiscard]] Status validate(const VerticalSettings& s);
 
 struct VerticalResult {
-  Genes genes{};          // the start's horizontal genes with Δx2, k20, k21 fitted, k22 = 0
-  uint32_t passes = 0;    // passes made
+  Genes genes{};          // all but k22 fitted (stage 1's Δx2, k20, k21 alone when
+                          // joint_weight is 0, the start's horizontal genes kept); k22 = 0
+  uint32_t passes = 0;    // passes made, both stages
+  uint32_t joint_passes = 0;  // of which in the joint stage
   uint32_t samples = 0;   // samples with a gravity direction
   float rms = 0.0f;       // sqrt(Σ r² / samples) at genes: the dip's sine misfit
 };
@@ -63,19 +78,23 @@ class VerticalRun {
   bool step(uint32_t max_samples);
 
   [[nodiscard]] bool done() const { return running_ && finished_; }
-  // degenerate_data: the normal equations are singular (e.g. a single heading), or the fit did
+  // degenerate_data: the normal equations are singular (e.g. a single heading), or a stage did
   // not converge within its passes; not_finite.
   [[nodiscard]] Status finish(VerticalResult& out);
   void cancel() { running_ = false; }
 
  private:
+  static constexpr int kTriangle8 = kJointGeneCount * (kJointGeneCount + 1) / 2;
   struct Sums {
-    float h[6];  // Σ ∇r∇rᵀ, lower triangle: 00, 10, 11, 20, 21, 22
-    float b[3];  // Σ r∇r
-    float sse;   // Σ r²
+    float h[kTriangle8];     // Σ ∇ρ∇ρᵀ over the stage's genes, lower triangle row by row
+    float b[kJointGeneCount];  // Σ ρ∇ρ
+    float sse;               // Σ ρ²: the stage's objective
+    float dip_sse;           // Σ r², the dip's part unweighted
   };
   void visit(uint32_t i, Sums& into) const;
+  void add_block();
   void end_pass();
+  void end_stage();
   void end(Status st);
 
   const Dataset* data_ = nullptr;
@@ -85,16 +104,22 @@ class VerticalRun {
   bool running_ = false;
   bool finished_ = false;
   Status status_ = Status::ok;
+  const int* fitted_ = nullptr;  // the stage's genes
+  int count_ = 0;                // how many: 3, then 8
+  bool joint_ = false;           // stage 2
   Genes genes_{};    // where the pass in progress evaluates
   Coeffs coeffs_{};  // of genes_
-  Genes best_{};     // the accepted genes: the lowest misfit so far
+  Genes best_{};     // the accepted genes: the lowest objective so far in the stage
   float best_sse_ = 0.0f;
-  float step_[3] = {};
+  float best_dip_sse_ = 0.0f;
+  float step_[kJointGeneCount] = {};
   Sums pass_{};
   Sums block_{};
   uint32_t block_count_ = 0;
   uint32_t next_sample_ = 0;
-  uint32_t passes_ = 0;
+  uint32_t passes_ = 0;        // in all
+  uint32_t stage_passes_ = 0;  // in this stage
+  uint32_t joint_passes_ = 0;
   uint32_t samples_ = 0;
   float rms_ = 0.0f;
 };
@@ -105,13 +130,14 @@ class VerticalRun {
 // corrected field's mean magnitude m over the dataset and Δx divided by it: the same directions,
 // of unit mean magnitude again, so the magnitude's residual and the gates keep their meaning.
 // Then the fitness over the whole dataset (with the dip statistics as refined_result) and the
-// verdict of check_solution less its spread test: not_finite, mirror or degenerate from the
-// genes. The fit starts from a result that passed check_solution and changes only the z row of
-// the correction, so the x and y rows, whose collapse the spread test guards, passed it already;
-// and the test does not apply to the result: a level board's corrected field directions are meant
-// to be a narrow cone about the vertical (half-angle 90° less the inclination), while its raw
-// directions about a centre in the plane of its samples are a circle, which the test would call
-// every sample corrected to one point. `s` is the run's GA settings (its accelerometer term).
+// verdict: not_finite, mirror or degenerate from the genes (check_diagonal), and check_solution's
+// test that the corrected samples do not collapse towards one direction on the x and y rows
+// alone, with the z row the identity's, as on the reduced-model result the GA gave (the joint
+// stage moves those rows too). Not on the whole correction: a level board's corrected field
+// directions are meant to be a narrow cone about the vertical (half-angle 90° less the
+// inclination), while its raw directions about a centre in the plane of its samples are a circle,
+// which the test would call every sample corrected to one point. `s` is the run's GA settings
+// (its accelerometer term).
 [[nodiscard]] Status vertical_result(const Dataset& data, const GaSettings& s,
                                      const VerticalResult& v, GaResult& io);
 
