@@ -44,6 +44,10 @@ double held_heading(Client& c, float heading, float pitch, float roll) {
   t.pitch_deg = pitch;
   t.roll_deg = roll;
   c.command(t);
+  // The samples queued before the ack are from before the command: at --speed 40 a host that
+  // lags 0.3 s behind (a loaded machine) holds 12 s of them, so timing the slew from the first
+  // of those averaged headings taken mid-slew (16° RMS, 46° max, seen under a full ctest run).
+  c.clear_events();
   proto::HeadingSample h;
   EXPECT_TRUE(c.wait_event(h, 5.0));
   const uint64_t t0 = h.device_time_us;
