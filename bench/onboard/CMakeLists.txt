@@ -6,7 +6,8 @@ find_package(CLI11 REQUIRED)
 
 add_library(ahrs_onboard STATIC qemu_process.cpp board_link.cpp replay.cpp)
 target_include_directories(ahrs_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ahrs_onboard PUBLIC ahrs_protocol ahrs_app ahrs_core ahrs_fastga ahrs_physics)
+target_link_libraries(ahrs_onboard PUBLIC ahrs_protocol ahrs_app ahrs_core ahrs_fastga ahrs_replay
+                                           ahrs_physics)
 target_compile_definitions(ahrs_onboard PUBLIC AHRS_RUN_QEMU="${AHRS_RUN_QEMU}"
                                                AHRS_FIRMWARE_ELF="${AHRS_FIRMWARE_ELF}"
                                                AHRS_STM32_FIRMWARE_ELF="${AHRS_STM32_FIRMWARE_ELF}")

@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "ahrs/app/run_settings.hpp"
-#include "ahrs/core/normalise.hpp"
 #include "ahrs/fastga/fastga.hpp"
 #include "ahrs/physics/config.hpp"
 #include "ahrs/protocol/crc32c.hpp"
@@ -116,28 +115,7 @@ Download download(BoardLink& link) {
 }
 
 Replay replay(const Download& d, std::optional<float> sin_inclination) {
-  const proto::CalStart& m = d.info.settings;
-  Replay r;
-  r.status = m.field_ut > 0.0f
-                 ? core::normalise_with_field(*d.data, m.field_ut / d.info.mag_scale, r.norm)
-                 : core::normalise_sphere_fit(*d.data, r.norm);
-  if (r.status != core::Status::ok) return r;
-  const core::GaSettings s = ahrs::app::ga_settings_of(m, *d.data, r.norm);
-  r.status = ahrs::fastga::run_ga(*d.data, r.norm, s, r.result);
-  r.refine.genes = r.refine.start_genes = r.result.genes;
-  if (const uint32_t n = ahrs::app::refine_iterations_of(m); n > 0)
-    r.status = core::refine_ga_result(*d.data, s, n, r.status, r.result, r.refine);
-  r.gene_mask = s.gene_mask;
-  if (sin_inclination && s.gene_mask == core::kYawGenes && r.status == core::Status::ok) {
-    core::VerticalSettings vs;
-    vs.sin_inclination = *sin_inclination;
-    vs.accel_tolerance = s.accel_tolerance;
-    r.status = core::fit_vertical(*d.data, r.result.norm, r.result.genes, vs, r.vertical);
-    if (r.status == core::Status::ok)
-      r.status = core::vertical_result(*d.data, s, r.vertical, r.result);
-    if (r.status == core::Status::ok) r.gene_mask = core::kYawVerticalGenes;
-  }
-  return r;
+  return ahrs::fastga::replay_run(*d.data, d.info.settings, sin_inclination);
 }
 
 namespace {

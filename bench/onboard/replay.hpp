@@ -11,6 +11,7 @@
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/refine.hpp"
 #include "ahrs/core/vertical.hpp"
+#include "ahrs/fastga/replay.hpp"
 #include "board_link.hpp"
 
 namespace onboard {
@@ -46,18 +47,10 @@ struct Download {
 // dataset_info and every sample, 20 per dataset_read.
 Download download(BoardLink& link);
 
-struct Replay {
-  ahrs::core::Status status = ahrs::core::Status::ok;
-  ahrs::core::Normalisation norm{};
-  ahrs::core::GaResult result{};
-  ahrs::core::RefineResult refine{};  // the refinement (no trial for the GA alone)
-  ahrs::core::VerticalResult vertical{};  // the vertical fit (no pass without one)
-  uint16_t gene_mask = 0;                 // the genes the result fits
-};
-
-// The host replay: the normalisation the board computes (sphere fit, or field_ut), the GA, the
-// refinement when the run's method has one, and the vertical fit of a cal_start_vertical run
-// (sin_inclination) on the reduced model.
+// The host replay (the project's one, ahrs/fastga/replay.hpp): the normalisation the board
+// computes (sphere fit, or field_ut), the GA, the refinement when the run's method has one, and
+// the vertical fit of a cal_start_vertical run (sin_inclination) on the reduced model.
+using Replay = ahrs::fastga::ReplayedRun;
 Replay replay(const Download& d, std::optional<float> sin_inclination = std::nullopt);
 
 // Empty when the board's result equals the replay bit for bit (genes, centre, scale, sse, rms,

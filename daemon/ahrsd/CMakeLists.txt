@@ -11,7 +11,7 @@ add_library(ahrsd_core STATIC
   cmd_verify.cpp cmd_swing.cpp daemon.cpp gates.cpp json_msg.cpp logging.cpp options.cpp
   plausibility.cpp records.cpp replay.cpp request.cpp run_files.cpp stable_port.cpp)
 target_include_directories(ahrsd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ahrsd_core PUBLIC ahrs_link ahrs_hostcal ahrs_fastga ahrs_estimators
+target_link_libraries(ahrsd_core PUBLIC ahrs_link ahrs_hostcal ahrs_fastga ahrs_replay ahrs_estimators
                       ahrs_swing ahrs_wmm ahrs_app ahrs_core ahrs_protocol spdlog::spdlog nlohmann_json::nlohmann_json
                       SQLite::SQLite3 CLI11::CLI11)
 # GCC 12 warns about Asio's coroutine frames, whose operator new and delete do match (a known

@@ -11,6 +11,7 @@
 #include "ahrs/core/vertical.hpp"
 #include "ahrs/estimators/estimators.hpp"
 #include "ahrs/fastga/fastga.hpp"
+#include "ahrs/fastga/replay.hpp"
 #include "ahrs/hostcal/dataset.hpp"
 
 namespace ahrs::ahrsd {
@@ -62,58 +63,30 @@ proto::CalStart cal_start_of(const core::GaSettings& g, proto::CalStart m) {
   return m;
 }
 
-core::Status board_normalisation(const core::Dataset& data, const proto::CalStart& settings,
-                                 core::Normalisation& out) {
-  if (settings.field_ut > 0.0f)
-    return core::normalise_with_field(data, settings.field_ut / data.mag_scale, out);
-  return core::normalise_sphere_fit(data, out);
-}
-
 std::unique_ptr<core::Dataset> make_dataset() { return std::make_unique<core::Dataset>(); }
 
 Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& info,
                         const proto::CalResult& board, std::optional<float> sin_inclination) {
   Verification v;
   ojson& out = v.report;
-  core::GaSettings settings = ga_settings_of(info.settings);
-  core::Normalisation norm{};
   const auto t0 = std::chrono::steady_clock::now();
-  const core::Status ns = board_normalisation(data, info.settings, norm);
-  core::GaResult host{};
-  core::RefineResult refined{};
-  core::VerticalResult vertical{};
-  const uint32_t refine_iterations = app::refine_iterations_of(info.settings);
-  core::Status gs = ns;
-  // The genes fitted: cal_start's mask, or (0) the one the coverage determines, chosen by the
-  // board's own code on the same dataset and normalisation.
-  uint16_t host_mask = info.settings.gene_mask == 0 ? core::kAllGenes : info.settings.gene_mask;
-  if (ns == core::Status::ok) {
-    host_mask = app::resolve_gene_mask(settings, info.settings.gene_mask, data, norm);
-    gs = fastga::run_ga(data, norm, settings, host);
-    refined.genes = host.genes;
-    // The on-device method "GA, then refinement": the board's refinement, the same code.
-    if (refine_iterations > 0)
-      gs = core::refine_ga_result(data, settings, refine_iterations, gs, host, refined);
-    // cal_start_vertical on the reduced model: the board's vertical fit, the same code.
-    if (sin_inclination && host_mask == core::kYawGenes && gs == core::Status::ok) {
-      core::VerticalSettings vs;
-      vs.sin_inclination = *sin_inclination;
-      vs.accel_tolerance = settings.accel_tolerance;
-      gs = core::fit_vertical(data, host.norm, host.genes, vs, vertical);
-      if (gs == core::Status::ok) {
-        gs = core::vertical_result(data, settings, vertical, host);
-        host_mask = core::kYawVerticalGenes;
-      }
-    }
-  }
+  // The board's run again, with the board's own code on the same dataset (fastga/replay.hpp).
+  const fastga::ReplayedRun run = fastga::replay_run(data, info.settings, sin_inclination);
+  const core::GaSettings& settings = run.settings;
+  const core::GaResult& host = run.result;
+  const core::RefineResult& refined = run.refine;
+  const uint32_t refine_iterations = run.refine_iterations;
+  const uint16_t host_mask = run.gene_mask;
+  const core::Status gs = run.status;
   out["replay"] = {{"status", core::status_text(gs)},
                    {"evaluator", fastga::path_name(settings)},
                    {"elapsed_ms", elapsed_ms(t0)}};
   if (sin_inclination)
     out["replay"]["vertical"] =
-        host_mask == core::kYawVerticalGenes
-            ? ojson{{"sin_inclination", *sin_inclination}, {"passes", vertical.passes},
-                    {"samples", vertical.samples}, {"dip_sine_rms", vertical.rms}}
+        run.vertical_fitted()
+            ? ojson{{"sin_inclination", *sin_inclination}, {"passes", run.vertical.passes},
+                    {"joint_passes", run.vertical.joint_passes},
+                    {"samples", run.vertical.samples}, {"dip_sine_rms", run.vertical.rms}}
             : ojson(host_mask == core::kYawGenes
                         ? "not fitted: " + std::string(core::status_text(gs))
                         : std::string("not fitted: the run's model fits the vertical axis"));

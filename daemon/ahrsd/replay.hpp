@@ -11,6 +11,7 @@
 #include "ahrs/app/run_settings.hpp"
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
+#include "ahrs/fastga/replay.hpp"
 #include "ahrs/protocol/protocol.hpp"
 
 namespace ahrs::ahrsd {
@@ -25,11 +26,8 @@ using ahrs::app::ga_settings_of;
 // The GA fields of a cal_start from GA settings (the rest of `base` is kept).
 proto::CalStart cal_start_of(const core::GaSettings& g, proto::CalStart base);
 
-// The normalisation exactly as the board computes it for this run: the sphere fit, or the
-// field strength field_ut / mag_scale (in float, as on the board).
-[[nodiscard]] core::Status board_normalisation(const core::Dataset& data,
-                                               const proto::CalStart& settings,
-                                               core::Normalisation& out);
+// The normalisation exactly as the board computes it for this run (fastga/replay.hpp).
+using ahrs::fastga::board_normalisation;
 
 // The dataset as received, in core form (heap: 48 KB).
 std::unique_ptr<core::Dataset> make_dataset();

@@ -10,3 +10,8 @@ target_compile_options(ahrs_fastga PRIVATE -fno-math-errno)
 set_source_files_properties(src/evaluator_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 set_source_files_properties(src/evaluator_avx512.cpp src/engine_avx512.cpp
   PROPERTIES COMPILE_OPTIONS "-mavx512f")
+
+# The board's run replayed on the host (replay.hpp): the GA above with the board's own settings
+# mapping, refinement and vertical fit (firmware/app and core), for ahrsd, the benches and tests.
+add_library(ahrs_replay STATIC src/replay.cpp)
+target_link_libraries(ahrs_replay PUBLIC ahrs_fastga ahrs_app ahrs_core ahrs_protocol)

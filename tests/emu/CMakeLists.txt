@@ -11,15 +11,15 @@ endif()
 
 # End to end: ahrs-emu started as a child process on a temporary --link path.
 find_package(nlohmann_json REQUIRED)
-ahrs_test(emu_e2e_test SOURCES e2e_test.cpp e2e_support.cpp emu_client.cpp LIBS ahrs_protocol ahrs_app ahrs_core
-          nlohmann_json::nlohmann_json)
+ahrs_test(emu_e2e_test SOURCES e2e_test.cpp e2e_support.cpp emu_client.cpp
+          LIBS ahrs_protocol ahrs_app ahrs_core ahrs_replay nlohmann_json::nlohmann_json)
 add_dependencies(emu_e2e_test ahrs-emu)
 # Coverage gate, accelerometer term and reduced model end to end.
 ahrs_test(emu_coverage_e2e_test SOURCES coverage_e2e_test.cpp e2e_support.cpp emu_client.cpp
-          LIBS ahrs_protocol ahrs_app ahrs_core nlohmann_json::nlohmann_json)
+          LIBS ahrs_protocol ahrs_app ahrs_core ahrs_replay nlohmann_json::nlohmann_json)
 add_dependencies(emu_coverage_e2e_test ahrs-emu)
 # The board and the programs against the documents: info example, progress interval, live
 # coverage, --version.
 ahrs_test(emu_document_test SOURCES board_document_test.cpp e2e_support.cpp emu_client.cpp
-          LIBS ahrs_protocol ahrs_app ahrs_core nlohmann_json::nlohmann_json)
+          LIBS ahrs_protocol ahrs_app ahrs_core ahrs_replay nlohmann_json::nlohmann_json)
 add_dependencies(emu_document_test ahrs-emu)

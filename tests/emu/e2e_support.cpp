@@ -85,21 +85,7 @@ void download(Client& c, Download& d) {
   d.crc = crc;
 }
 
-Replay replay(const Download& d) {
-  const proto::CalStart& m = d.info.settings;
-  Replay r{};
-  EXPECT_EQ(m.field_ut, 0.0f) << "replay implemented for the sphere fit only";
-  r.status = core::normalise_sphere_fit(d.data, r.norm);
-  if (r.status != core::Status::ok) return r;
-  core::GaRun run;
-  // The board's own mapping, gene_mask 0 resolved on the dataset as the board does.
-  r.status = run.start(d.data, r.norm, ahrs::app::ga_settings_of(m, d.data, r.norm));
-  if (r.status != core::Status::ok) return r;
-  while (!run.step(100)) {
-  }
-  r.status = run.finish(r.result);
-  return r;
-}
+Replay replay(const Download& d) { return ahrs::fastga::replay_run(d.data, d.info.settings); }
 
 double direction_error_rms(const nlohmann::json& truth, const proto::CalResult& r) {
   const auto& d = truth["distortion"];

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ahrs/core/ga.hpp"
+#include "ahrs/fastga/replay.hpp"
 #include "emu_client.hpp"
 
 namespace emu_test {
@@ -41,12 +42,9 @@ struct Download {
 // Reports failures through gtest assertions (check HasFatalFailure after it).
 void download(Client& c, Download& d);
 
-// The host replay of the board's run: same core code, settings, seed and samples.
-struct Replay {
-  core::Normalisation norm;
-  core::GaResult result;
-  core::Status status;
-};
+// The host replay of the board's run (the project's one, ahrs/fastga/replay.hpp): same code,
+// settings, seed and samples.
+using Replay = ahrs::fastga::ReplayedRun;
 Replay replay(const Download& d);
 
 // RMS angle (degrees) between the true field direction and the board's calibration applied to
