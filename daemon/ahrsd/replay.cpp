@@ -24,17 +24,24 @@ std::string hex(float v) {
   return buf;
 }
 
-// One compared value: board and host side by side, with their bits.
-ojson compare(const char* name, float board, float host, bool& identical, ojson& differences) {
-  const bool same = std::bit_cast<uint32_t>(board) == std::bit_cast<uint32_t>(host);
-  if (!same) {
+// The values compared so far, board and host side by side with their bits, and the names of
+// those that differ.
+struct Comparison {
+  bool identical = true;
+  ojson differences = ojson::array();
+
+  void differ(const char* what) {
     identical = false;
-    differences.push_back(name);
+    differences.push_back(what);
   }
-  return ojson{{"name", name},          {"board", static_cast<double>(board)},
-               {"host", static_cast<double>(host)}, {"board_bits", hex(board)},
-               {"host_bits", hex(host)}, {"identical", same}};
-}
+  ojson operator()(const char* name, float board, float host) {
+    const bool same = std::bit_cast<uint32_t>(board) == std::bit_cast<uint32_t>(host);
+    if (!same) differ(name);
+    return ojson{{"name", name},          {"board", static_cast<double>(board)},
+                 {"host", static_cast<double>(host)}, {"board_bits", hex(board)},
+                 {"host_bits", hex(host)}, {"identical", same}};
+  }
+};
 
 double elapsed_ms(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -65,6 +72,100 @@ proto::CalStart cal_start_of(const core::GaSettings& g, proto::CalStart m) {
 
 std::unique_ptr<core::Dataset> make_dataset() { return std::make_unique<core::Dataset>(); }
 
+namespace {
+
+// What the replay did: its status, the GA path, its time, and the vertical fit of a
+// cal_start_vertical run.
+ojson replay_summary(const fastga::ReplayedRun& run, std::optional<float> sin_inclination,
+                     double ms) {
+  ojson out = {{"status", core::status_text(run.status)},
+               {"evaluator", fastga::path_name(run.settings)},
+               {"elapsed_ms", ms}};
+  if (!sin_inclination) return out;
+  if (run.vertical_fitted())
+    out["vertical"] = {{"sin_inclination", *sin_inclination}, {"passes", run.vertical.passes},
+                       {"joint_passes", run.vertical.joint_passes},
+                       {"samples", run.vertical.samples}, {"dip_sine_rms", run.vertical.rms}};
+  else
+    out["vertical"] = run.gene_mask == core::kYawGenes
+                          ? "not fitted: " + std::string(core::status_text(run.status))
+                          : std::string("not fitted: the run's model fits the vertical axis");
+  return out;
+}
+
+// The genes, the normalisation and the fitness, board against host.
+void compare_result(const proto::CalResult& board, const core::GaResult& host, Comparison& c,
+                    ojson& out) {
+  ojson genes = ojson::array();
+  for (int i = 0; i < core::kGeneCount; ++i)
+    genes.push_back(c(core::kGeneNames[i], board.genes[i], host.genes.s[i]));
+  ojson normalisation = ojson::array();
+  const char* centre_names[3] = {"centre_x", "centre_y", "centre_z"};
+  for (int i = 0; i < 3; ++i)
+    normalisation.push_back(c(centre_names[i], board.centre[i], host.norm.centre[i]));
+  normalisation.push_back(c("scale", board.scale, host.norm.scale));
+  ojson fitness = ojson::array();
+  fitness.push_back(c("sse", board.sse, host.fitness.sse));
+  fitness.push_back(c("rms", board.rms, host.fitness.rms));
+  fitness.push_back(c("mean_abs", board.mean_abs, host.fitness.mean_abs));
+  out["genes"] = genes;
+  out["normalisation"] = normalisation;
+  out["fitness"] = fitness;
+}
+
+// The refinement: the GA's genes before it, its objective at both ends, the trials made.
+ojson compare_refinement(const proto::CalResult& board, const fastga::ReplayedRun& run,
+                         proto::CalMethod method, Comparison& c) {
+  const bool on = run.refine_iterations > 0;
+  const core::RefineResult& refined = run.refine;
+  ojson ga_genes = ojson::array();
+  for (int i = 0; i < core::kGeneCount; ++i) {
+    const std::string name = std::string("ga_") + core::kGeneNames[i];
+    ga_genes.push_back(c(name.c_str(), board.ga_genes[i],
+                         on ? refined.start_genes.s[i] : run.result.genes.s[i]));
+  }
+  ojson out = ojson::object();
+  out["method"] = on ? "on_device_ga_lm" : "on_device_ga";
+  out["ga_genes"] = ga_genes;
+  out["objective"] = c("objective", board.objective, on ? refined.objective : 0.0f);
+  out["ga_objective"] =
+      c("ga_objective", board.ga_objective, on ? refined.start_objective : 0.0f);
+  out["trials"] = {{"board", board.refine_trials}, {"host", refined.iterations}};
+  out["accepted"] = refined.accepted;
+  if (board.refine_trials != refined.iterations || board.method != method) c.differ("refinement");
+  return out;
+}
+
+// The reference optimum on the same data: how far the board's result is from lm's.
+ojson reference_of(const core::Dataset& data, const core::Normalisation& norm,
+                   const proto::CalResult& board) {
+  const auto t1 = std::chrono::steady_clock::now();
+  const auto samples = hostcal::normalised_samples(data, norm);
+  const est::Fit lm = est::fit_lm(samples, est::LmOptions{});
+  ojson ref{{"method", "lm"}, {"elapsed_ms", elapsed_ms(t1)}};
+  if (!lm.ok()) {
+    ref["error"] = lm.error;
+    return ref;
+  }
+  const double board_sse = static_cast<double>(board.sse);
+  double max_gene_diff = 0.0;
+  for (int i = 0; i < core::kGeneCount; ++i) {
+    const double d = std::abs(static_cast<double>(board.genes[i]) - lm.genes[i]);
+    if (d > max_gene_diff) max_gene_diff = d;
+  }
+  ref["sse"] = lm.sse;
+  ref["rms"] = lm.rms;
+  ref["solution"] = lm.genes;
+  ref["board_sse"] = board_sse;
+  ref["sse_ratio"] = lm.sse > 0.0 ? ojson(board_sse / lm.sse) : ojson(nullptr);
+  ref["sse_excess_percent"] =
+      lm.sse > 0.0 ? ojson((board_sse / lm.sse - 1.0) * 100.0) : ojson(nullptr);
+  ref["max_gene_difference"] = max_gene_diff;
+  return ref;
+}
+
+}  // namespace
+
 Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& info,
                         const proto::CalResult& board, std::optional<float> sin_inclination) {
   Verification v;
@@ -72,121 +173,34 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
   const auto t0 = std::chrono::steady_clock::now();
   // The board's run again, with the board's own code on the same dataset (fastga/replay.hpp).
   const fastga::ReplayedRun run = fastga::replay_run(data, info.settings, sin_inclination);
-  const core::GaSettings& settings = run.settings;
-  const core::GaResult& host = run.result;
-  const core::RefineResult& refined = run.refine;
-  const uint32_t refine_iterations = run.refine_iterations;
-  const uint16_t host_mask = run.gene_mask;
-  const core::Status gs = run.status;
-  out["replay"] = {{"status", core::status_text(gs)},
-                   {"evaluator", fastga::path_name(settings)},
-                   {"elapsed_ms", elapsed_ms(t0)}};
-  if (sin_inclination)
-    out["replay"]["vertical"] =
-        run.vertical_fitted()
-            ? ojson{{"sin_inclination", *sin_inclination}, {"passes", run.vertical.passes},
-                    {"joint_passes", run.vertical.joint_passes},
-                    {"samples", run.vertical.samples}, {"dip_sine_rms", run.vertical.rms}}
-            : ojson(host_mask == core::kYawGenes
-                        ? "not fitted: " + std::string(core::status_text(gs))
-                        : std::string("not fitted: the run's model fits the vertical axis"));
+  out["replay"] = replay_summary(run, sin_inclination, elapsed_ms(t0));
   // The board's finish() reports mirror and degenerate solutions with their result (its gate
   // refuses them): the replay compares those too.
-  const bool ran = gs == core::Status::ok || gs == core::Status::mirror_solution ||
-                   gs == core::Status::degenerate_solution;
-  if (!ran) {
+  const core::Status gs = run.status;
+  if (gs != core::Status::ok && gs != core::Status::mirror_solution &&
+      gs != core::Status::degenerate_solution) {
     out["identical"] = false;
     out["differences"] = ojson::array({"replay"});
     out["error"] = std::string("the host replay could not run: ") + core::status_text(gs);
     return v;
   }
-  bool identical = true;
-  ojson differences = ojson::array();
-  ojson genes = ojson::array();
-  for (int i = 0; i < core::kGeneCount; ++i)
-    genes.push_back(compare(core::kGeneNames[i], board.genes[i], host.genes.s[i], identical, differences));
-  ojson normalisation = ojson::array();
-  const char* centre_names[3] = {"centre_x", "centre_y", "centre_z"};
-  for (int i = 0; i < 3; ++i)
-    normalisation.push_back(
-        compare(centre_names[i], board.centre[i], host.norm.centre[i], identical, differences));
-  normalisation.push_back(compare("scale", board.scale, host.norm.scale, identical, differences));
-  ojson fitness = ojson::array();
-  fitness.push_back(compare("sse", board.sse, host.fitness.sse, identical, differences));
-  fitness.push_back(compare("rms", board.rms, host.fitness.rms, identical, differences));
-  fitness.push_back(
-      compare("mean_abs", board.mean_abs, host.fitness.mean_abs, identical, differences));
-  if (board.generations != host.generations || board.seed != host.seed) {
-    identical = false;
-    differences.push_back("settings");
-  }
-  if (board.gene_mask != host_mask) {
-    identical = false;
-    differences.push_back("gene_mask");
-  }
-  // The refinement: the GA's genes before it, its objective at both ends, the trials made.
-  ojson refinement = ojson::object();
-  {
-    ojson ga_genes = ojson::array();
-    for (int i = 0; i < core::kGeneCount; ++i) {
-      const std::string name = std::string("ga_") + core::kGeneNames[i];
-      ga_genes.push_back(compare(name.c_str(), board.ga_genes[i],
-                                 refine_iterations > 0 ? refined.start_genes.s[i] : host.genes.s[i],
-                                 identical, differences));
-    }
-    const bool on = refine_iterations > 0;
-    refinement["method"] = on ? "on_device_ga_lm" : "on_device_ga";
-    refinement["ga_genes"] = ga_genes;
-    refinement["objective"] = compare("objective", board.objective, on ? refined.objective : 0.0f,
-                                      identical, differences);
-    refinement["ga_objective"] =
-        compare("ga_objective", board.ga_objective, on ? refined.start_objective : 0.0f, identical,
-                differences);
-    refinement["trials"] = {{"board", board.refine_trials}, {"host", refined.iterations}};
-    refinement["accepted"] = refined.accepted;
-    if (board.refine_trials != refined.iterations ||
-        board.method != info.settings.method) {
-      identical = false;
-      differences.push_back("refinement");
-    }
-  }
-  v.identical = identical;
-  out["identical"] = identical;
-  out["differences"] = differences;
-  out["genes"] = genes;
-  out["normalisation"] = normalisation;
-  out["fitness"] = fitness;
-  out["refinement"] = refinement;
+  const core::GaResult& host = run.result;
+  Comparison c;
+  ojson compared = ojson::object();
+  compare_result(board, host, c, compared);
+  if (board.generations != host.generations || board.seed != host.seed) c.differ("settings");
+  if (board.gene_mask != run.gene_mask) c.differ("gene_mask");
+  compared["refinement"] = compare_refinement(board, run, info.settings.method, c);
+  v.identical = c.identical;
+  out["identical"] = c.identical;
+  out["differences"] = c.differences;
+  for (auto& [key, value] : compared.items()) out[key] = value;
   out["generations"] = {{"board", board.generations}, {"host", host.generations}};
   out["seed"] = {{"board", board.seed}, {"host", host.seed}};
-  out["gene_mask"] = {{"board", board.gene_mask}, {"host", host_mask}};
-  out["accelerometer_term"] = {{"used", settings.dip_weight > 0.0f},
-                               {"weight", static_cast<double>(settings.dip_weight)}};
-
-  // The reference optimum on the same data: how far the board's GA is from it.
-  const auto t1 = std::chrono::steady_clock::now();
-  const auto samples = hostcal::normalised_samples(data, host.norm);
-  const est::Fit lm = est::fit_lm(samples, est::LmOptions{});
-  ojson ref{{"method", "lm"}, {"elapsed_ms", elapsed_ms(t1)}};
-  if (lm.ok()) {
-    const double board_sse = static_cast<double>(board.sse);
-    double max_gene_diff = 0.0;
-    for (int i = 0; i < core::kGeneCount; ++i) {
-      const double d = std::abs(static_cast<double>(board.genes[i]) - lm.genes[i]);
-      if (d > max_gene_diff) max_gene_diff = d;
-    }
-    ref["sse"] = lm.sse;
-    ref["rms"] = lm.rms;
-    ref["solution"] = lm.genes;
-    ref["board_sse"] = board_sse;
-    ref["sse_ratio"] = lm.sse > 0.0 ? ojson(board_sse / lm.sse) : ojson(nullptr);
-    ref["sse_excess_percent"] =
-        lm.sse > 0.0 ? ojson((board_sse / lm.sse - 1.0) * 100.0) : ojson(nullptr);
-    ref["max_gene_difference"] = max_gene_diff;
-  } else {
-    ref["error"] = lm.error;
-  }
-  out["reference"] = ref;
+  out["gene_mask"] = {{"board", board.gene_mask}, {"host", run.gene_mask}};
+  out["accelerometer_term"] = {{"used", run.settings.dip_weight > 0.0f},
+                               {"weight", static_cast<double>(run.settings.dip_weight)}};
+  out["reference"] = reference_of(data, host.norm, board);
   return v;
 }
 

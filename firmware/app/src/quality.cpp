@@ -24,7 +24,7 @@ GateVerdict verdict_of(const ahrs::core::GateVerdict& c) {
 
 bool all_finite(const ahrs::core::Genes& g) {
   for (float v : g.s)
-    if (!(v == v && v <= 3.4e38f && v >= -3.4e38f)) return false;
+    if (!ahrs::core::finite(v)) return false;
   return true;
 }
 

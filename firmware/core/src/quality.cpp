@@ -92,8 +92,6 @@ bool invert_spd(double a[kGeneCount][kGeneCount], int k) {
   return true;
 }
 
-bool finite_f(float v) { return v == v && v <= 3.4e38f && v >= -3.4e38f; }
-
 void fail(GateVerdict& v, Gate g, uint32_t detail = 0) {
   if (v.ok) {
     v.ok = false;
@@ -290,7 +288,7 @@ Determination determination(const Genes& g, const Dataset& data, const Normalisa
     if (inverted && a[p][p] > 0.0) {
       const double rel = count * a[p][p] / kVariance[i];  // (standard error ratio)²
       const float r = __builtin_sqrtf(static_cast<float>(rel));
-      if (finite_f(r) && r < kSingularRatio) ratio = r;
+      if (finite(r) && r < kSingularRatio) ratio = r;
     }
     out.ratio[i] = ratio;
     if (ratio <= limit) out.determined = static_cast<uint16_t>(out.determined | (1u << i));
@@ -338,7 +336,7 @@ GateVerdict check_coverage(const Genes& g, uint16_t gene_mask, const Dataset& da
                            float accel_tolerance) {
   GateVerdict v;
   for (float s : g.s)
-    if (!finite_f(s)) {
+    if (!finite(s)) {
       fail(v, Gate::degenerate);
       return v;
     }
@@ -352,7 +350,7 @@ GateVerdict check_coverage(const Genes& g, uint16_t gene_mask, const Dataset& da
 GateVerdict check_parameters(const Genes& g, uint16_t gene_mask, const GateLimits& limits) {
   GateVerdict v;
   for (float s : g.s)
-    if (!finite_f(s)) {
+    if (!finite(s)) {
       fail(v, Gate::degenerate);
       return v;
     }
@@ -367,7 +365,7 @@ GateVerdict check_gates(const Genes& g, uint16_t gene_mask, const Dataset& data,
   GateVerdict v;
   QualityFigures& f = v.figures;
   for (float s : g.s)
-    if (!finite_f(s)) {
+    if (!finite(s)) {
       fail(v, Gate::degenerate);
       return v;
     }
