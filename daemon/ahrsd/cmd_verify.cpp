@@ -96,6 +96,94 @@ ojson verify_host_run(CommandContext& ctx, Board& b, const AppliedRun& a) {
   return report;
 }
 
+// The result of the run whose calibration the board applies, as the board reports it; refused
+// when the board's last run is another one or ended before the GA produced a result.
+asio::awaitable<proto::CalResult> applied_result(Board& b, const AppliedRun& applied) {
+  const link::Response r = co_await b.call_patiently(proto::CalResultGet{}, kPatience);
+  if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::no_dataset)
+    throw CommandError("no_dataset", "board " + b.id() + " has no calibration run to verify");
+  require_reply(b, "cal_result_get", r);
+  proto::CalResult res;
+  std::string why;
+  if (!r.decode(res, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  if (res.dataset_id != applied.state.params.dataset_id)
+    throw CommandError("failed", "board " + b.id() + " applies the calibration of its run " +
+                                     std::to_string(applied.state.params.dataset_id) +
+                                     ", but its dataset is of run " + std::to_string(res.dataset_id) +
+                                     " (" + enum_name(res.status) +
+                                     "): the applied run cannot be replayed any more");
+  if (!(res.scale > 0.0f))
+    throw CommandError("failed", "board " + b.id() + ": run " + std::to_string(res.dataset_id) +
+                                     " ended with " + enum_name(res.status) +
+                                     " before the GA produced a result: nothing to verify");
+  co_return res;
+}
+
+// What the board applies is, bit for bit, the result it reported (genes, centre, scale).
+bool applied_matches(const proto::CalParams& ap, const proto::CalResult& res) {
+  auto same = [](float x, float y) { return std::bit_cast<uint32_t>(x) == std::bit_cast<uint32_t>(y); };
+  bool ok = same(ap.scale, res.scale);
+  for (int i = 0; i < 9; ++i) ok = ok && same(ap.genes[i], res.genes[i]);
+  for (int i = 0; i < 3; ++i) ok = ok && same(ap.centre[i], res.centre[i]);
+  return ok;
+}
+
+// The record of the run: the one this daemon wrote when it started the run, or for a run it
+// did not follow (another host started it, or the daemon restarted) a new one, with everything
+// needed to replay it again.
+RunRecord record_of(Records& records, Board& b, const proto::DatasetInfo& info,
+                    const proto::CalResult& res, const core::Dataset& data) {
+  const std::string serial = b.info().serial;
+  if (std::optional<RunRecord> rec = records.find(serial, b.info().boot_id, res.dataset_id, "on_device"))
+    return *rec;
+  RunRecord rec = records.begin_run(serial, "verify");
+  records.write_json(rec, "board.json", board_json(b));
+  records.write_json(rec, "settings.json", to_json(info.settings));
+  records.write_text(rec, "dataset.csv", dataset_csv(data));
+  const char* method = res.method == proto::CalMethod::on_device_ga_lm ? "ga+lm" : "ga";
+  records.write_json(rec, "result.json", {{"method", method}, {"board_result", to_json(res)}});
+  RunUpdate u;
+  u.dataset_id = res.dataset_id;
+  u.boot_id = b.info().boot_id;
+  u.seed = static_cast<int64_t>(res.seed);
+  u.method = method;
+  u.status = enum_name(res.status);
+  u.finished = true;
+  records.update(rec, u);
+  records.write_json(rec, "run.json", {{"run_id", rec.run_id}, {"kind", "verify"},
+                                       {"board", serial}, {"port", b.port()},
+                                       {"dataset_id", res.dataset_id}, {"status", enum_name(res.status)}});
+  return rec;
+}
+
+// The replay's report completed with the downloaded dataset against the result, and the applied
+// parameters against the result: identical only when all three agree.
+ojson on_device_report(const Verification& v, const FetchedDataset& fetched,
+                       const proto::CalResult& res, const proto::CalParams& applied) {
+  const proto::DatasetInfo& info = fetched.info;
+  // The dataset the board reported with its result must be the one downloaded.
+  const bool dataset_ok = info.crc == res.dataset_crc && info.count == res.dataset_count;
+  ojson report = v.report;
+  report["dataset"] = {{"dataset_id", info.dataset_id},
+                       {"count", info.count},
+                       {"crc", hex32(info.crc)},
+                       {"result_crc", hex32(res.dataset_crc)},
+                       {"crc_checked", true},
+                       {"matches_result", dataset_ok},
+                       {"requests", fetched.requests}};
+  const bool applied_same = applied_matches(applied, res);
+  report["applied_matches_result"] = applied_same;
+  report["kind"] = "on_device";
+  report["replayed"] = true;
+  const bool identical = v.identical && dataset_ok && applied_same;
+  if (!dataset_ok) report["differences"].push_back("dataset");
+  if (!applied_same) report["differences"].push_back("applied_parameters");
+  report["identical"] = identical;
+  report["board_status"] = enum_name(res.status);
+  report["verified_utc"] = utc_now();
+  return report;
+}
+
 asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   ctx.allow({});
   auto b = ctx.online_board(true);
@@ -111,23 +199,7 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
                  report.value("identical", false) ? "identical" : "DIFFERENT");
     co_return report;
   }
-  const link::Response r = co_await b->call_patiently(proto::CalResultGet{}, kPatience);
-  if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::no_dataset)
-    throw CommandError("no_dataset", "board " + b->id() + " has no calibration run to verify");
-  require_reply(*b, "cal_result_get", r);
-  proto::CalResult res;
-  std::string why;
-  if (!r.decode(res, &why)) throw CommandError("internal", "board " + b->id() + ": " + why);
-  if (res.dataset_id != applied.state.params.dataset_id)
-    throw CommandError("failed", "board " + b->id() + " applies the calibration of its run " +
-                                     std::to_string(applied.state.params.dataset_id) +
-                                     ", but its dataset is of run " + std::to_string(res.dataset_id) +
-                                     " (" + enum_name(res.status) +
-                                     "): the applied run cannot be replayed any more");
-  if (!(res.scale > 0.0f))
-    throw CommandError("failed", "board " + b->id() + ": run " + std::to_string(res.dataset_id) +
-                                     " ended with " + enum_name(res.status) +
-                                     " before the GA produced a result: nothing to verify");
+  const proto::CalResult res = co_await applied_result(*b, applied);
 
   ctx.event("progress", {{"phase", "download"}, {"samples", 0}, {"samples_target", res.dataset_count}});
   // Named, not a temporary: GCC 12 mishandles non-trivial temporaries in co_await expressions.
@@ -148,68 +220,20 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   const auto job = [&data, &info, &res, sin_inclination]() {
     return verify_run(data, info, res, sin_inclination);
   };
-  Verification v = co_await ctx.daemon.compute<Verification>(job);
-
-  // The dataset the board reported with its result must be the one downloaded.
-  const bool dataset_ok = info.crc == res.dataset_crc && info.count == res.dataset_count;
-  ojson report = v.report;
-  report["dataset"] = {{"dataset_id", info.dataset_id},
-                       {"count", info.count},
-                       {"crc", hex32(info.crc)},
-                       {"result_crc", hex32(res.dataset_crc)},
-                       {"crc_checked", true},
-                       {"matches_result", dataset_ok},
-                       {"requests", fetched.requests}};
-  // What the board applies must be the result it reported (and replayed).
-  bool applied_same = true;
-  const proto::CalParams& ap = applied.state.params;
-  for (int i = 0; i < 9; ++i)
-    applied_same = applied_same && std::bit_cast<uint32_t>(ap.genes[i]) == std::bit_cast<uint32_t>(res.genes[i]);
-  for (int i = 0; i < 3; ++i)
-    applied_same = applied_same && std::bit_cast<uint32_t>(ap.centre[i]) == std::bit_cast<uint32_t>(res.centre[i]);
-  applied_same = applied_same && std::bit_cast<uint32_t>(ap.scale) == std::bit_cast<uint32_t>(res.scale);
-  report["applied_matches_result"] = applied_same;
-  report["kind"] = "on_device";
-  report["replayed"] = true;
-  const bool identical = v.identical && dataset_ok && applied_same;
-  if (!dataset_ok) report["differences"].push_back("dataset");
-  if (!applied_same) report["differences"].push_back("applied_parameters");
-  report["identical"] = identical;
-  report["board_status"] = enum_name(res.status);
-  report["verified_utc"] = utc_now();
+  const Verification v = co_await ctx.daemon.compute<Verification>(job);
+  const ojson report = on_device_report(v, fetched, res, applied.state.params);
+  const bool identical = report["identical"].get<bool>();
 
   Records& records = ctx.daemon.records();
-  const std::string serial = b->info().serial;
-  std::optional<RunRecord> rec = records.find(serial, b->info().boot_id, res.dataset_id, "on_device");
-  if (!rec) {
-    // A run this daemon did not follow (another host started it, or the daemon restarted):
-    // recorded on its own, with everything needed to replay it again.
-    rec = records.begin_run(serial, "verify");
-    records.write_json(*rec, "board.json", board_json(*b));
-    records.write_json(*rec, "settings.json", to_json(info.settings));
-    records.write_text(*rec, "dataset.csv", dataset_csv(data));
-    const char* method = res.method == proto::CalMethod::on_device_ga_lm ? "ga+lm" : "ga";
-    records.write_json(*rec, "result.json", {{"method", method}, {"board_result", to_json(res)}});
-    RunUpdate u;
-    u.dataset_id = res.dataset_id;
-    u.boot_id = b->info().boot_id;
-    u.seed = static_cast<int64_t>(res.seed);
-    u.method = method;
-    u.status = enum_name(res.status);
-    u.finished = true;
-    records.update(*rec, u);
-    records.write_json(*rec, "run.json", {{"run_id", rec->run_id}, {"kind", "verify"},
-                                          {"board", serial}, {"port", b->port()},
-                                          {"dataset_id", res.dataset_id}, {"status", enum_name(res.status)}});
-  }
-  records.write_json(*rec, "verification.json", report);
+  const RunRecord rec = record_of(records, *b, info, res, data);
+  records.write_json(rec, "verification.json", report);
   RunUpdate u;
   u.verified = identical ? "identical" : "different";
-  records.update(*rec, u);
+  records.update(rec, u);
 
-  spdlog::info("board {}: verify on-device run {} (board run {}): {}", b->id(), rec->run_id,
+  spdlog::info("board {}: verify on-device run {} (board run {}): {}", b->id(), rec.run_id,
                res.dataset_id, identical ? "identical" : "DIFFERENT");
-  ojson out{{"board", b->id()}, {"run_id", rec->run_id}, {"record", rec->dir},
+  ojson out{{"board", b->id()}, {"run_id", rec.run_id}, {"record", rec.dir},
             {"dataset_id", res.dataset_id}, {"identical", identical}};
   for (auto& [k, val] : report.items())
     if (!out.contains(k)) out[k] = val;
