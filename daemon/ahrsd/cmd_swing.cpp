@@ -35,19 +35,6 @@ std::string deg_text(double d) {
   return buf;
 }
 
-// A swing waiting at a prompt, for swing_continue to find by its board.
-struct PromptWait {
-  std::string token;
-  bool waiting = false;
-  bool continued = false;
-  size_t index = 0;
-  double target = 0;
-};
-std::map<std::string, std::weak_ptr<PromptWait>>& prompts() {
-  static std::map<std::string, std::weak_ptr<PromptWait>> m;
-  return m;
-}
-
 struct Params {
   std::vector<swing::Reference> table;
   double settle_s, timeout_s, max_rate, max_spread;
@@ -174,7 +161,7 @@ class Swing {
 
   bool turntable = false;
   std::shared_ptr<swing::NmeaSource> nmea;
-  std::shared_ptr<PromptWait> prompt;
+  std::shared_ptr<SwingPrompt> prompt;
   std::shared_ptr<Mailbox<proto::HeadingSample>> headings;
   bool all_calibrated = true;
 
@@ -198,7 +185,7 @@ class Swing {
     prompt->index = i;
     prompt->target = ref.heading_deg;
     struct Done {
-      PromptWait& w;
+      SwingPrompt& w;
       ~Done() { w.waiting = false; }
     } done{*prompt};
     const std::string where = ref.label.empty() ? "" : " (" + ref.label + ")";
@@ -423,9 +410,9 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
     if (!sw.nmea) throw CommandError("failed", error);
   }
   const swing::NmeaStopper stop_nmea{sw.nmea};
-  sw.prompt = std::make_shared<PromptWait>();
+  sw.prompt = std::make_shared<SwingPrompt>();
   sw.prompt->token = b->id() + "-" + std::to_string(Clock::now().time_since_epoch().count() % 1000000007);
-  prompts()[b->id()] = sw.prompt;
+  ctx.daemon.swing_prompts()[b->id()] = sw.prompt;
 
   const Board::HeadingOptions magnetic{};  // one heading per sensor sample
   const auto subscribed = co_await b->subscribe_heading(magnetic);
@@ -453,7 +440,7 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
   } catch (...) {
     error = std::current_exception();
   }
-  prompts().erase(b->id());
+  ctx.daemon.swing_prompts().erase(b->id());
   if (sw.turntable) {
     // Back to the calibration manoeuvre, as the turntable found it.
     proto::Turntable t;
@@ -468,8 +455,9 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
 asio::awaitable<ojson> cmd_swing_continue(CommandContext& ctx) {
   ctx.allow({"token"});
   auto b = ctx.board();
-  auto it = prompts().find(b->id());
-  std::shared_ptr<PromptWait> w = it == prompts().end() ? nullptr : it->second.lock();
+  auto& prompts = ctx.daemon.swing_prompts();
+  auto it = prompts.find(b->id());
+  std::shared_ptr<SwingPrompt> w = it == prompts.end() ? nullptr : it->second.lock();
   if (!w) throw CommandError("failed", "board " + b->id() + ": no swing is running");
   if (ctx.has("token") && ctx.get_string("token", "") != w->token)
     throw CommandError("failed", "board " + b->id() + ": swing_continue: token does not match the running swing");

@@ -12,6 +12,7 @@
 #include <boost/asio/thread_pool.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <exception>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,6 +25,15 @@
 namespace ahrs::ahrsd {
 
 class ControlServer;
+
+// A swing waiting at a prompt, for swing_continue to find by its board (cmd_swing.cpp).
+struct SwingPrompt {
+  std::string token;
+  bool waiting = false;
+  bool continued = false;
+  size_t index = 0;
+  double target = 0;
+};
 
 class Daemon final : public BoardSink {
  public:
@@ -47,6 +57,8 @@ class Daemon final : public BoardSink {
   asio::io_context& io() { return io_; }
   const DaemonOptions& options() const { return options_; }
   Records& records() { return *records_; }
+  // The swings running, by board id: the one a swing_continue answers.
+  std::map<std::string, std::weak_ptr<SwingPrompt>>& swing_prompts() { return swing_prompts_; }
 
   const std::vector<std::shared_ptr<Board>>& boards() const { return boards_; }
   // The board named by id (serial or port), or the only board when id is empty; a retired
@@ -95,6 +107,7 @@ class Daemon final : public BoardSink {
   void share_with_socket_group();
 
   asio::io_context& io_;
+  std::map<std::string, std::weak_ptr<SwingPrompt>> swing_prompts_;
   DaemonOptions options_;
   std::unique_ptr<Records> records_;
   std::unique_ptr<ControlServer> control_;
