@@ -9,6 +9,7 @@
 
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/model.hpp"
+#include "ahrs/core/refine.hpp"
 #include "commands.hpp"
 #include "location.hpp"
 #include "progress.hpp"
@@ -374,11 +375,12 @@ void add_calibrate_commands(CLI::App& app, Registry& r) {
                 "on the host: paper")
       ->check(CLI::IsMember({"refined", "paper"}));
   c->add_option("--refine", o->refine, "on the device, preset refined: refinement trials at most "
-                                       "(default 20)")->check(CLI::Range(1, 100));
+                                       "(default 20)")->check(CLI::Range(1u, core::kMaxRefineIterations));
   c->add_option("--seed", o->seed, "GA seed (default: random, recorded)");
   c->add_option("--generations", o->generations, "GA generations (paper: 7500)")
       ->check(CLI::Range(1u, core::kMaxGenerations));
-  c->add_option("--samples", o->samples, "dataset size (default 4096)")->check(CLI::Range(9, 4096));
+  c->add_option("--samples", o->samples, "dataset size (default 4096)")
+      ->check(CLI::Range(static_cast<uint32_t>(core::kGeneCount), core::kDatasetCapacity));
   c->add_option("--divider", o->divider, "keep one sensor sample in this many")->check(CLI::Range(1, 65535));
   c->add_option("--population", o->population, "GA population (paper: 32)")
       ->check(CLI::Range(core::kMinPopulation, core::kMaxPopulation));
