@@ -4,7 +4,10 @@
 // simulator's 4096 samples (inclination 70°, the paper's distortion and noise, an accelerometer;
 // firmware/sim vehicle_sim.hpp) through magcal's path (scenario.hpp), then
 //   ga          the paper's GA and fitness (daemon/fastga: bit-identical to the board's, faster)
-//   ga+accel    the same GA with the accelerometer term, weight λ (GaSettings::dip_weight)
+//   ga+accel    the same GA with the accelerometer term, weight λ (GaSettings::dip_weight), in
+//               its noise-weighted form as the board's GA alone runs it (ga+accel+plain, named
+//               in --methods: the plain form; ga+accel+nw+lm: the weighted GA before the
+//               refinement)
 //   ga+lm, ga+accel+lm  the default on-device method: the GA with core::kOnboardGenerations,
 //               then the board's refinement (core/refine.hpp; with the accelerometer term it
 //               minimises the noise-weighted form), as the board runs it
@@ -91,12 +94,13 @@ struct Outcome {
 };
 
 Outcome run_ga(const bench::Scenario& sc, uint64_t seed, float lambda, uint16_t mask,
-               uint32_t generations, uint32_t refine = 0) {
+               uint32_t generations, uint32_t refine = 0, bool noise_weighted = false) {
   core::GaSettings s = core::preset_paper();
   s.seed = seed;
   s.generations = generations;
   s.dip_weight = lambda;
   s.gene_mask = mask;
+  s.noise_weighted = noise_weighted;
   if (refine > 0) s.final_scoring = core::FinalScoring::elite;  // as the board (run_settings.cpp)
   core::GaResult r{};
   Outcome o;
@@ -370,7 +374,9 @@ int main(int argc, char** argv) {
                                    "lm+accel+nw"};
     // The noise-aware lm with one term corrected, or with the true σ: diagnostics, run only
     // when --methods names them.
-    for (const char* m : {"lm+accel+nc-mag", "lm+accel+nc-dip", "lm+accel+nc-true"})
+    // The GA alone on the plain accelerometer term, and the weighted form before the refinement.
+    for (const char* m : {"lm+accel+nc-mag", "lm+accel+nc-dip", "lm+accel+nc-true",
+                          "ga+accel+plain", "ga+accel+nw+lm"})
       if (std::find(opt.methods.begin(), opt.methods.end(), m) != opt.methods.end())
         names.push_back(m);
     if (yaw) {
@@ -411,16 +417,21 @@ int main(int argc, char** argv) {
       for (const std::string& m : names) {
         Outcome o;
         if (m == "ga") o = run_ga(sc, seed, 0.0f, est::kAllGenes, opt.generations);
-        if (m == "ga+accel") o = run_ga(sc, seed, lambda, est::kAllGenes, opt.generations);
+        // As the board maps cal_start (run_settings.cpp): the GA alone on the weighted form.
+        if (m == "ga+accel") o = run_ga(sc, seed, lambda, est::kAllGenes, opt.generations, 0, true);
         if (m == "ga+lm")
           o = run_ga(sc, seed, 0.0f, est::kAllGenes, opt.onboard_generations,
                      opt.refine_iterations);
         if (m == "ga+accel+lm")
           o = run_ga(sc, seed, lambda, est::kAllGenes, opt.onboard_generations,
                      opt.refine_iterations);
+        if (m == "ga+accel+plain") o = run_ga(sc, seed, lambda, est::kAllGenes, opt.generations);
+        if (m == "ga+accel+nw+lm")
+          o = run_ga(sc, seed, lambda, est::kAllGenes, opt.onboard_generations,
+                     opt.refine_iterations, true);
         if (m == "ga-reduced") o = run_ga(sc, seed, 0.0f, est::kYawGenes, opt.generations);
         if (m == "ga-reduced+accel")
-          o = run_ga(sc, seed, lambda, est::kYawGenes, opt.generations);
+          o = run_ga(sc, seed, lambda, est::kYawGenes, opt.generations, 0, true);
         if (m == "ga-reduced+vert")
           o = with_vertical(sc, run_ga(sc, seed, 0.0f, est::kYawGenes, opt.generations));
         if (m == "ga+lm-reduced+vert")

@@ -44,6 +44,9 @@ core::GaSettings ga_request(CommandContext& ctx, uint32_t samples,
   g.elite = static_cast<uint32_t>(ctx.get_uint("elite", g.elite, 0, core::kMaxElite));
   // The accelerometer term (the dip's constancy) with this weight; 0: the paper's fitness.
   g.dip_weight = static_cast<float>(ctx.get_number("accel_weight", 0.0, 0.0, 100.0));
+  // A host GA on its noise-weighted form, as the board's GA alone (an on-device run's settings
+  // are the board's mapping of cal_start, which this flag does not enter).
+  g.noise_weighted = true;
   if (g.subset > samples)
     throw CommandError("bad_parameter", "calibrate: subset " + std::to_string(g.subset) +
                                             " is larger than samples " + std::to_string(samples));

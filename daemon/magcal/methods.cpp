@@ -110,6 +110,7 @@ MethodResult fit_ga(const MethodInput& in) {
   if (o.misalignment_bound) s.bounds.misalignment = *o.misalignment_bound;
   if (o.bias_bound) s.bounds.bias = *o.bias_bound;
   s.dip_weight = in.dip_weight;
+  s.noise_weighted = true;  // the term's noise-weighted form, as the board's GA alone
   s.accel_tolerance = o.accel_tolerance;
   if (!set_gene_mask(s, in.gene_mask)) {
     r.error = "this build's GA has no reduced model (GaSettings::gene_mask); use --method lm";

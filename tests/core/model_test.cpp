@@ -108,7 +108,9 @@ TEST(Model, EvaluatorSumsInSampleOrderAndContinuesFromTheGivenValue) {
     evaluate_population_scalar(pop, 3, x, gravity, 4, chunked);
     evaluate_population_scalar(pop, 3, x + 4, gravity ? gravity + 4 : nullptr, 6, chunked);
     for (int i = 0; i < 3; ++i) {
-      EXPECT_EQ(std::memcmp(&whole[i], &chunked[i], sizeof(Accum)), 0);  // bit-identical
+      const float in_one[] = {whole[i].sse, whole[i].s1, whole[i].s2, whole[i].t0};
+      const float in_two[] = {chunked[i].sse, chunked[i].s1, chunked[i].s2, chunked[i].t0};
+      EXPECT_EQ(std::memcmp(in_one, in_two, sizeof in_one), 0);  // bit-identical
       float sse = 0, s1 = 0, s2 = 0;
       const Coeffs c = coeffs_of(pop[i]);
       for (int k = 0; k < 10; ++k) {

@@ -127,6 +127,53 @@ TEST(Refine, ReachesTheHostNoiseWeightedLmOptimumWithTheAccelerometerTerm) {
   }
 }
 
+// The GA's noise-weighted accelerometer term (GaSettings::noise_weighted) is the refinement's
+// objective: over the whole dataset the GA's weighted fitness equals RefineRun::objective at the
+// same genes to the float sums' rounding, and the GA alone then ends nearer the noise-weighted
+// lm optimum, and points better, than the GA on the plain term, whose minimum is pulled towards
+// a smaller A.
+TEST(Refine, TheWeightedGaMinimisesTheRefinementsObjective) {
+  const ahrs::test::TiltedBoard board;
+  const auto d = board.manoeuvre(30.0, 5);
+  core::Normalisation n{};
+  ASSERT_EQ(core::normalise_sphere_fit(*d, n), core::Status::ok);
+  core::GaSettings plain = core::preset_paper();
+  plain.generations = 1500;
+  plain.dip_weight = 64.0f;
+  core::GaSettings weighted = plain;
+  weighted.noise_weighted = true;
+  float ref = 0;
+  const core::GaResult gw = run_ga(*d, n, weighted, &ref);
+  const core::GaResult gp = run_ga(*d, n, plain);
+  core::RefineSettings rs;
+  rs.dip_weight = weighted.dip_weight;
+  rs.accel_tolerance = weighted.accel_tolerance;
+  rs.dip_ref = ref;
+  for (const core::Genes& g : {gw.genes, gp.genes, core::Genes{}}) {
+    const float ga_form = core::dataset_fitness_centred(g, *d, n, weighted.dip_weight,
+                                                        weighted.accel_tolerance, ref, true)
+                              .total;
+    const float refine_form = core::RefineRun::objective(g, *d, n, rs);
+    EXPECT_NEAR(ga_form, refine_form, 1e-4 * refine_form);
+  }
+  EXPECT_EQ(gw.fitness.total, core::dataset_fitness_centred(gw.genes, *d, n, weighted.dip_weight,
+                                                            weighted.accel_tolerance, ref, true)
+                                  .total);
+  const Host h = host_samples(*d, n, weighted.accel_tolerance);
+  est::LmOptions o;
+  o.gravity = h.gravity;
+  o.dip_weight = weighted.dip_weight;
+  o.noise_weighted = true;
+  const est::Fit lm = est::fit_lm(h.samples, o);
+  ASSERT_TRUE(lm.ok()) << lm.error;
+  const double hw = board.heading_rms(gw.genes, n, 30.0), hp = board.heading_rms(gp.genes, n, 30.0);
+  std::printf("+-30 deg: GA weighted %.2e from noise-weighted lm, heading %.3f deg; plain %.2e, "
+              "%.3f deg\n",
+              max_difference(gw.genes, lm.genes), hw, max_difference(gp.genes, lm.genes), hp);
+  EXPECT_LT(max_difference(gw.genes, lm.genes), max_difference(gp.genes, lm.genes));
+  EXPECT_LT(hw, hp);
+}
+
 // The default on-device method: kOnboardGenerations of GA (its end scoring the elite alone), then
 // the refinement. From the GA's answer Gauss-Newton converges in two or three steps; a pass is
 // about 500-1000 instructions per sample on the board, so every trial more is a cost.

@@ -52,6 +52,14 @@ std::vector<Case> cases() {
   dip_odd.dip_weight = 3.0f;
   dip_odd.accel_tolerance = 0.05f;
   out.push_back({"dip-odd", dip_odd});
+  // The noise-weighted form of the term (the default on-device method's GA).
+  core::GaSettings weighted = dip;
+  weighted.noise_weighted = true;
+  weighted.seed = 19;
+  out.push_back({"dip-weighted", weighted});
+  core::GaSettings weighted_odd = dip_odd;
+  weighted_odd.noise_weighted = true;
+  out.push_back({"dip-odd-weighted", weighted_odd});
   // For the engine (daemon/fastga engine.hpp, at most 32 bred): an odd population whose last
   // child is bred and dropped, an odd elite, a subset that is the whole dataset, no mutation,
   // always and never crossover, a reduced gene mask, the accelerometer term on all of these.
@@ -181,13 +189,22 @@ TEST(FastGa, EvaluatorsAgreeBitForBitOnRandomPopulations) {
       f = core::Vec3f{2 * rng.symmetric(), 2 * rng.symmetric(), 2 * rng.symmetric()};
     const uint32_t np = 1 + rng.below(64);
     const core::Vec3f* gravity = round % 3 == 0 ? nullptr : grav.data();
-    std::vector<core::Accum> ref(np, core::Accum{0.5f, 0.25f, 0.125f, 0.7f});
+    core::Accum start{0.5f, 0.25f, 0.125f, 0.7f};
+    start.t0 = 0.0625f;
+    start.weighted = round % 4 >= 2;  // the noise-weighted form, with gravity and without
+    std::vector<core::Accum> ref(np, start);
     core::evaluate_population_scalar(pop.data(), np, feats.data(), gravity, 300, ref.data());
     for (const auto& e : fastga::available_evaluators()) {
-      std::vector<core::Accum> got(np, core::Accum{0.5f, 0.25f, 0.125f, 0.7f});
+      std::vector<core::Accum> got(np, start);
       e.function(pop.data(), np, feats.data(), gravity, 300, got.data());
-      EXPECT_EQ(std::memcmp(got.data(), ref.data(), np * sizeof(core::Accum)), 0)
-          << e.name << " population " << np << (gravity ? " with gravity" : "");
+      for (uint32_t i = 0; i < np; ++i) {
+        const core::Accum &a = got[i], &b = ref[i];
+        const float ga[] = {a.sse, a.s1, a.s2, a.ref, a.t0}, gb[] = {b.sse, b.s1, b.s2, b.ref, b.t0};
+        EXPECT_EQ(std::memcmp(ga, gb, sizeof ga), 0)
+            << e.name << " population " << np << " individual " << i
+            << (gravity ? " with gravity" : "") << (start.weighted ? " weighted" : "");
+        EXPECT_EQ(a.weighted, b.weighted);
+      }
     }
   }
 }

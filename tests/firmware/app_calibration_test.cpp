@@ -365,6 +365,7 @@ TEST(FirmwareCalibration, AccelerometerTermAndCoverageChosenModelReplayBitForBit
   ASSERT_EQ(ahrs::core::normalise_sphere_fit(data, norm), ahrs::core::Status::ok);
   ahrs::core::GaSettings g = ga_from(d.info.settings);
   g.dip_weight = 4.0f;
+  g.noise_weighted = true;  // the GA alone (method 0) minimises the term's weighted form
   g.gene_mask = r.result.gene_mask;
   static ahrs::core::GaRun ga;
   ASSERT_EQ(ga.start(data, norm, g), ahrs::core::Status::ok);
@@ -376,6 +377,14 @@ TEST(FirmwareCalibration, AccelerometerTermAndCoverageChosenModelReplayBitForBit
   EXPECT_EQ(bits(host.fitness.sse), bits(r.result.sse));
   // Without the term the fit differs: the board really used it.
   g.dip_weight = 0.0f;
+  ASSERT_EQ(ga.start(data, norm, g), ahrs::core::Status::ok);
+  while (!ga.step(97)) {
+  }
+  ASSERT_EQ(ga.finish(host), ahrs::core::Status::ok);
+  EXPECT_NE(bits(host.genes.s[0]), bits(r.result.genes[0]));
+  // Nor with the plain form of the term: the board used the weighted one.
+  g.dip_weight = 4.0f;
+  g.noise_weighted = false;
   ASSERT_EQ(ga.start(data, norm, g), ahrs::core::Status::ok);
   while (!ga.step(97)) {
   }

@@ -67,6 +67,9 @@ class Engine : public core::GaRun {
   void store_rows();  // rows_ -> pop_
   void draw_picks();
   void evaluate_rows();
+  void evaluate_rows_weighted(const V* a00, const V* a10, const V* a11, const V* a20,
+                              const V* a21, const V* a22, const V* nb0, const V* nb1,
+                              const V* nb2);
   void rank_rows();
   void breed_rows();
   void archive_best();
@@ -216,6 +219,9 @@ void Engine::evaluate_rows() {
     }
     #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) _mm512_store_ps(&fit_[16 * h], sse[h]);
+  } else if (settings_.noise_weighted) {
+    evaluate_rows_weighted(a00, a10, a11, a20, a21, a22, nb0, nb1, nb2);
+    return;
   } else {
     const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
     const V tiny = _mm512_set1_ps(1e-30f);
@@ -248,6 +254,68 @@ void Engine::evaluate_rows() {
       const V spread = _mm512_sub_ps(s2[h], _mm512_div_ps(_mm512_mul_ps(s1[h], s1[h]), ng));
       _mm512_store_ps(&fit_[16 * h], term ? _mm512_fmadd_ps(w, spread, sse[h]) : sse[h]);
     }
+  }
+  for (uint32_t i = 0; i < settings_.population; ++i) fitness_[i] = fit_[i];
+}
+
+// evaluate_rows with the accelerometer term's noise-weighted form: core::add_weighted and
+// core::combined_fitness lane by lane, as lanes.hpp.
+void Engine::evaluate_rows_weighted(const V* a00, const V* a10, const V* a11, const V* a20,
+                                    const V* a21, const V* a22, const V* nb0, const V* nb1,
+                                    const V* nb2) {
+  const V one = _mm512_set1_ps(1.0f);
+  const V tiny = _mm512_set1_ps(1e-30f);
+  const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
+  V sse[2], s1[2], s2[2], t0[2];
+  for (int h = 0; h < 2; ++h) sse[h] = s1[h] = s2[h] = t0[h] = _mm512_setzero_ps();
+  auto at_norm2 = [&](int h, V vx, V vy, V vz) {  // core::at_norm2
+    const V p0 = _mm512_fmadd_ps(a20[h], vz, _mm512_fmadd_ps(a10[h], vy, _mm512_mul_ps(a00[h], vx)));
+    const V p1 = _mm512_fmadd_ps(a21[h], vz, _mm512_mul_ps(a11[h], vy));
+    const V p2 = _mm512_mul_ps(a22[h], vz);
+    return _mm512_fmadd_ps(p2, p2, _mm512_fmadd_ps(p1, p1, _mm512_mul_ps(p0, p0)));
+  };
+  const uint32_t n = settings_.subset;
+  const bool all = n == data_->count;
+  for (uint32_t s = 0; s < n; ++s) {
+    const uint32_t idx = all ? s : picked_[s];
+    const core::Vec3f& x = table_[idx];
+    const core::Vec3f& g = gravity_table_[idx];
+    const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
+    const V gx = _mm512_set1_ps(g.x), gy = _mm512_set1_ps(g.y), gz = _mm512_set1_ps(g.z);
+    const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
+    #pragma GCC unroll 2
+    for (int h = 0; h < 2; ++h) {
+      const V cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
+      const V cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
+      const V cz = _mm512_fmadd_ps(a22[h], dz,
+                                   _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
+      const V len = sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+      const V inv = _mm512_div_ps(one, _mm512_add_ps(len, tiny));
+      const V ux = _mm512_mul_ps(cx, inv), uy = _mm512_mul_ps(cy, inv), uz = _mm512_mul_ps(cz, inv);
+      const V r = _mm512_sub_ps(one, len);
+      sse[h] = _mm512_fmadd_ps(r, _mm512_div_ps(r, at_norm2(h, ux, uy, uz)), sse[h]);
+      const V dot = _mm512_fmadd_ps(gz, cz, _mm512_fmadd_ps(gy, cy, _mm512_mul_ps(gx, cx)));
+      const V cos = _mm512_div_ps(dot, _mm512_add_ps(len, tiny));
+      const V d = _mm512_fmadd_ps(neg_ref, gg, cos);
+      const V nc = neg_v(cos);
+      const V wx = _mm512_mul_ps(_mm512_fmadd_ps(nc, ux, gx), inv);
+      const V wy = _mm512_mul_ps(_mm512_fmadd_ps(nc, uy, gy), inv);
+      const V wz = _mm512_mul_ps(_mm512_fmadd_ps(nc, uz, gz), inv);
+      const V iv = _mm512_div_ps(gg, _mm512_add_ps(at_norm2(h, wx, wy, wz), tiny));
+      s1[h] = _mm512_fmadd_ps(d, iv, s1[h]);
+      s2[h] = _mm512_fmadd_ps(d, _mm512_mul_ps(d, iv), s2[h]);
+      t0[h] = _mm512_add_ps(t0[h], iv);
+    }
+  }
+  // core::combined_fitness, weighted: sse where the term is off or a lane's t0 is not positive.
+  const bool term = settings_.dip_weight > 0.0f && subset_gravity_ > 0;
+  const V w = _mm512_set1_ps(settings_.dip_weight * __builtin_fmaf(-dip_ref_, dip_ref_, 1.0f));
+  #pragma GCC unroll 2
+  for (int h = 0; h < 2; ++h) {
+    const V spread = _mm512_sub_ps(s2[h], _mm512_div_ps(_mm512_mul_ps(s1[h], s1[h]), t0[h]));
+    const __mmask16 on = _mm512_cmp_ps_mask(t0[h], _mm512_setzero_ps(), _CMP_GT_OQ);
+    const V f = _mm512_mask_blend_ps(on, sse[h], _mm512_fmadd_ps(w, spread, sse[h]));
+    _mm512_store_ps(&fit_[16 * h], term ? f : sse[h]);
   }
   for (uint32_t i = 0; i < settings_.population; ++i) fitness_[i] = fit_[i];
 }

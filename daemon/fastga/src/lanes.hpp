@@ -47,7 +47,44 @@ void evaluate_lanes(const core::Genes* pop, uint32_t np, const core::Vec3f* x,
     V sse = Ops::load(sums[0]), s1 = Ops::load(sums[1]), s2 = Ops::load(sums[2]);
     const V neg_ref = Ops::neg(Ops::load(sums[3]));
     const V tiny = Ops::broadcast(1e-30f);
-    for (uint32_t s = 0; s < nx; ++s) {
+    // The weighted form (the same for the whole population): core::add_weighted.
+    const bool weighted = acc[i].weighted;
+    float t0_lanes[N];
+    for (int l = 0; l < N; ++l) t0_lanes[l] = acc[i + l].t0;
+    V t0 = Ops::load(t0_lanes);
+    auto at_norm2 = [&](V vx, V vy, V vz) {  // core::at_norm2
+      const V p0 = Ops::fma(a20, vz, Ops::fma(a10, vy, Ops::mul(a00, vx)));
+      const V p1 = Ops::fma(a21, vz, Ops::mul(a11, vy));
+      const V p2 = Ops::mul(a22, vz);
+      return Ops::fma(p2, p2, Ops::fma(p1, p1, Ops::mul(p0, p0)));
+    };
+    for (uint32_t s = 0; weighted && s < nx; ++s) {
+      const V dx = Ops::broadcast(x[s].x), dy = Ops::broadcast(x[s].y),
+              dz = Ops::broadcast(x[s].z);
+      const V cx = Ops::fma(a00, dx, nb0);
+      const V cy = Ops::fma(a11, dy, Ops::fma(a10, dx, nb1));
+      const V cz = Ops::fma(a22, dz, Ops::fma(a21, dy, Ops::fma(a20, dx, nb2)));
+      const V len = Ops::sqrt(Ops::fma(cz, cz, Ops::fma(cy, cy, Ops::mul(cx, cx))));
+      const V inv = Ops::div(one, Ops::add(len, tiny));
+      const V ux = Ops::mul(cx, inv), uy = Ops::mul(cy, inv), uz = Ops::mul(cz, inv);
+      const V r = Ops::sub(one, len);
+      sse = Ops::fma(r, Ops::div(r, at_norm2(ux, uy, uz)), sse);
+      if (g == nullptr) continue;
+      const V gx = Ops::broadcast(g[s].x), gy = Ops::broadcast(g[s].y),
+              gz = Ops::broadcast(g[s].z);
+      const V dot = Ops::fma(gz, cz, Ops::fma(gy, cy, Ops::mul(gx, cx)));
+      const V cos = Ops::div(dot, Ops::add(len, tiny));
+      const V gg = Ops::fma(gz, gz, Ops::fma(gy, gy, Ops::mul(gx, gx)));
+      const V d = Ops::fma(neg_ref, gg, cos);
+      const V nc = Ops::neg(cos);
+      const V wx = Ops::mul(Ops::fma(nc, ux, gx), inv), wy = Ops::mul(Ops::fma(nc, uy, gy), inv),
+              wz = Ops::mul(Ops::fma(nc, uz, gz), inv);
+      const V iv = Ops::div(gg, Ops::add(at_norm2(wx, wy, wz), tiny));
+      s1 = Ops::fma(d, iv, s1);
+      s2 = Ops::fma(d, Ops::mul(d, iv), s2);
+      t0 = Ops::add(t0, iv);
+    }
+    for (uint32_t s = 0; !weighted && s < nx; ++s) {
       // core::corrected and core::residual, lane by lane.
       const V dx = Ops::broadcast(x[s].x), dy = Ops::broadcast(x[s].y),
               dz = Ops::broadcast(x[s].z);
@@ -73,8 +110,13 @@ void evaluate_lanes(const core::Genes* pop, uint32_t np, const core::Vec3f* x,
     Ops::store(sums[0], sse);
     Ops::store(sums[1], s1);
     Ops::store(sums[2], s2);
-    for (int l = 0; l < N; ++l)
-      acc[i + l] = core::Accum{sums[0][l], sums[1][l], sums[2][l], sums[3][l]};
+    Ops::store(t0_lanes, t0);
+    for (int l = 0; l < N; ++l) {
+      acc[i + l].sse = sums[0][l];
+      acc[i + l].s1 = sums[1][l];
+      acc[i + l].s2 = sums[2][l];
+      acc[i + l].t0 = t0_lanes[l];
+    }
   }
   if (i < np) core::evaluate_population_scalar(pop + i, np - i, x, g, nx, acc + i);
 }

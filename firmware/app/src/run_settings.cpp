@@ -36,9 +36,15 @@ ahrs::core::GaSettings ga_settings_of(const proto::CalStart& m) {
   s.seed = m.seed;
   s.dip_weight = m.use_accelerometer ? m.accel_weight : 0.0f;
   s.gene_mask = m.gene_mask == 0 ? ahrs::core::kAllGenes : m.gene_mask;
-  // The refinement takes the GA's best to the optimum: the GA's end scores only its elite.
+  // The refinement takes the GA's best to the optimum: the GA's end scores only its elite. The
+  // GA alone minimises the accelerometer term's noise-weighted form (half to a quarter of the
+  // plain term's heading error at ±30° and ±15°); before the refinement it does not pay: the
+  // refinement ends at the same optimum from either, and on the Cortex-M4F the weighted GA costs
+  // 8.6e6 instructions more, over the 5e7 of the default method (bench/README.md).
   if (m.method == proto::CalMethod::on_device_ga_lm)
     s.final_scoring = ahrs::core::FinalScoring::elite;
+  else
+    s.noise_weighted = true;
   return s;
 }
 

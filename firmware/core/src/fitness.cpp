@@ -10,11 +10,18 @@ void evaluate_population_scalar(const Genes* population, uint32_t count_populati
     // Cortex-M4F too: nine of its 32 single-precision registers).
     const Coeffs c = coeffs_of(population[i]);
     Accum a = acc[i];
-    if (gravity == nullptr) {
+    if (gravity == nullptr && !a.weighted) {
       for (const Vec3f* p = field; p != field + count_samples; ++p) {
         // Field by field: copying the struct whole makes GCC bounce it through the stack.
         const float r = residual(c, Vec3f{p->x, p->y, p->z});
         a.sse = __builtin_fmaf(r, r, a.sse);
+      }
+    } else if (a.weighted) {
+      for (uint32_t s = 0; s < count_samples; ++s) {
+        const Vec3f x = corrected(c, Vec3f{field[s].x, field[s].y, field[s].z});
+        const float len = __builtin_sqrtf(norm2(x));
+        const Vec3f g = gravity ? Vec3f{gravity[s].x, gravity[s].y, gravity[s].z} : Vec3f{0, 0, 0};
+        add_weighted(c, x, len, g, gravity != nullptr, a);
       }
     } else {
       for (uint32_t s = 0; s < count_samples; ++s) {
@@ -80,11 +87,13 @@ FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normal
 
 FitnessSummary dataset_fitness_centred(const Genes& g, const Dataset& data,
                                        const Normalisation& norm, float dip_weight,
-                                       float accel_tolerance, float dip_ref) {
+                                       float accel_tolerance, float dip_ref, bool weighted) {
   const Coeffs c = coeffs_of(g);
   const float inv_scale = 1.0f / norm.scale;
   const bool dip = accel_tolerance > 0.0f && data.acc_scale > 0.0f;
   Accum a{0.0f, 0.0f, 0.0f, dip_ref};
+  Accum wa{0.0f, 0.0f, 0.0f, dip_ref};  // the weighted form's sums, for `total`
+  wa.weighted = true;
   float sum_abs = 0.0f;
   uint32_t n_gravity = 0;
   for (uint32_t s = 0; s < data.count; ++s) {
@@ -94,13 +103,14 @@ FitnessSummary dataset_fitness_centred(const Genes& g, const Dataset& data,
     const float r = 1.0f - len;
     a.sse = __builtin_fmaf(r, r, a.sse);
     sum_abs = sum_abs + (r < 0.0f ? -r : r);
+    const Vec3f gdir = dip ? gravity_direction(data, s, accel_tolerance) : Vec3f{0, 0, 0};
     if (dip) {
-      const Vec3f gdir = gravity_direction(data, s, accel_tolerance);
       const float d = centred_dip(dip_cosine(x, len, gdir), gdir, a.ref);
       a.s1 = a.s1 + d;
       a.s2 = __builtin_fmaf(d, d, a.s2);
       n_gravity += (gdir.x != 0.0f || gdir.y != 0.0f || gdir.z != 0.0f) ? 1u : 0u;
     }
+    if (weighted) add_weighted(c, x, len, gdir, dip, wa);
   }
   FitnessSummary out{};
   out.count = data.count;
@@ -110,7 +120,7 @@ FitnessSummary dataset_fitness_centred(const Genes& g, const Dataset& data,
   out.rms = __builtin_sqrtf(a.sse / n);
   out.mean_abs = sum_abs / n;
   out.dip_count = n_gravity;
-  out.total = combined_fitness(a, n_gravity, dip_weight);
+  out.total = combined_fitness(weighted ? wa : a, n_gravity, dip_weight);
   if (n_gravity > 0) {
     const float ng = static_cast<float>(n_gravity);
     out.dip_mean = a.ref + a.s1 / ng;

@@ -232,9 +232,17 @@ void GaRun::draw_subset() {
 }
 
 
+// An individual's sums before its first sample: centred on the run's dip reference, in the
+// accelerometer term's noise-weighted form when the settings ask for it.
+Accum GaRun::fresh_accum() const {
+  Accum a{0.0f, 0.0f, 0.0f, dip_ref_};
+  a.weighted = dip_ && settings_.noise_weighted;
+  return a;
+}
+
 void GaRun::evaluate() {
   const uint32_t p = settings_.population;
-  for (uint32_t i = 0; i < p; ++i) acc_[i] = Accum{0.0f, 0.0f, 0.0f, dip_ref_};
+  for (uint32_t i = 0; i < p; ++i) acc_[i] = fresh_accum();
   evaluator_(pop_, p, samples_, dip_ ? gravity_ : nullptr, settings_.subset, acc_);
   for (uint32_t i = 0; i < p; ++i)
     fitness_[i] = combined_fitness(acc_[i], subset_gravity_, settings_.dip_weight);
@@ -372,7 +380,7 @@ void GaRun::breed() {
 // subset buffer; the evaluator continues each sum, so the result equals one sequential pass
 // (dataset_fitness). Overwrites samples_ and gravity_. count <= kMaxPopulation.
 void GaRun::full_fitness(const Genes* pop, uint32_t count, float* fitness) {
-  for (uint32_t i = 0; i < count; ++i) acc_[i] = Accum{0.0f, 0.0f, 0.0f, dip_ref_};
+  for (uint32_t i = 0; i < count; ++i) acc_[i] = fresh_accum();
   for (uint32_t first = 0; first < data_->count; first += kMaxSubset) {
     uint32_t n = data_->count - first;
     if (n > kMaxSubset) n = kMaxSubset;
@@ -454,7 +462,8 @@ Status GaRun::finish(GaResult& out) {
   // Dip statistics are reported whenever the data have an accelerometer (the quality gates use
   // them), whether or not the GA minimised them.
   out.fitness = dip_ ? dataset_fitness_centred(out.genes, *data_, norm_, settings_.dip_weight,
-                                               settings_.accel_tolerance, dip_ref_)
+                                               settings_.accel_tolerance, dip_ref_,
+                                               settings_.noise_weighted)
                      : dataset_fitness(out.genes, *data_, norm_, 0.0f, settings_.accel_tolerance);
   out.generations = generation_;
   out.seed = settings_.seed;

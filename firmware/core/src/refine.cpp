@@ -281,7 +281,7 @@ Status refined_result(const Dataset& data, const GaSettings& s, const RefineResu
   io.genes = r.genes;
   const bool dip = s.dip_weight > 0.0f && data.acc_scale > 0.0f;
   io.fitness = dip ? dataset_fitness_centred(r.genes, data, io.norm, s.dip_weight,
-                                             s.accel_tolerance, io.dip_ref)
+                                             s.accel_tolerance, io.dip_ref, s.noise_weighted)
                    : dataset_fitness(r.genes, data, io.norm, 0.0f, s.accel_tolerance);
   return check_solution(r.genes, data, io.norm);
 }

@@ -301,7 +301,7 @@ Status vertical_result(const Dataset& data, const GaSettings& s, const VerticalR
   io.norm.scale = io.norm.scale * m;
   const bool dip = s.dip_weight > 0.0f && data.acc_scale > 0.0f;
   io.fitness = dip ? dataset_fitness_centred(io.genes, data, io.norm, s.dip_weight,
-                                             s.accel_tolerance, io.dip_ref)
+                                             s.accel_tolerance, io.dip_ref, s.noise_weighted)
                    : dataset_fitness(io.genes, data, io.norm, 0.0f, s.accel_tolerance);
   for (float g : io.genes.s)
     if (!finite(g)) return Status::not_finite;

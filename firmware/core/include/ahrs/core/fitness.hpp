@@ -18,6 +18,13 @@
 //   c = (ĝ · X) / |X|,   ĝ the unit gravity direction, X the corrected field,
 // is added:  F = Σ r² + λ·(Σ c² - (Σ c)²/n_g)  over the n_g samples that have a gravity
 // direction (ĝ = 0 marks a sample taken while the board moved; it adds nothing to Σ c, Σ c²).
+//
+// Its noise-weighted form (Accum::weighted; the refinement's objective, refine.hpp), each
+// residual divided by its own noise variance up to the common σ², P = AAᵀ, u = X/|X|, c = ĝ·u,
+// w = (ĝ - c·u)/|X|:
+//   F_w = Σ r²/|Aᵀu|² + λ·(1 - ref²)·(Σ d²/v - (Σ d/v)²/Σ 1/v),   v = |Aᵀw|², d = c - ref,
+// whose minimum has no O(σ²) pull towards a smaller A (bench/README.md). 1/v enters as |ĝ|²/v,
+// 0 for a sample without a gravity direction, so no sample needs a branch.
 #pragma once
 #include <cstdint>
 
@@ -80,11 +87,48 @@ struct Accum {
   float s1;   // Σ d         s1 = s1 + d          (accelerometer term only)
   float s2;   // Σ d²        s2 = fma(d, d, s2)   (accelerometer term only)
   float ref = 0.0f;  // the reference of d = centred_dip(c, g, ref); set by the caller, unchanged
+  float t0 = 0.0f;  // Σ 1/v (the weighted form only)
+  // The noise-weighted form: sse is Σ r²/q, s1 Σ d/v, s2 Σ d²/v and t0 Σ 1/v; set by the caller,
+  // unchanged, the same for every individual of a call.
+  bool weighted = false;
 };
 
-// The fitness from the sums: sse + weight·(s2 - s1²/n_gravity); just sse without the term.
+// |Aᵀv|² for the lower-triangular A = I - K: a noise variance of the weighted form.
+inline float at_norm2(const Coeffs& c, Vec3f v) {
+  const float p0 = __builtin_fmaf(c.a20, v.z, __builtin_fmaf(c.a10, v.y, c.a00 * v.x));
+  const float p1 = __builtin_fmaf(c.a21, v.z, c.a11 * v.y);
+  const float p2 = c.a22 * v.z;
+  return __builtin_fmaf(p2, p2, __builtin_fmaf(p1, p1, p0 * p0));
+}
+
+// One sample into the weighted sums: x the corrected field, len its length, g the gravity
+// direction (0: none). The order of operations every evaluator repeats lane by lane.
+inline void add_weighted(const Coeffs& c, Vec3f x, float len, Vec3f g, bool dip, Accum& a) {
+  const float inv = 1.0f / (len + 1e-30f);
+  const Vec3f u{x.x * inv, x.y * inv, x.z * inv};
+  const float r = 1.0f - len;
+  a.sse = __builtin_fmaf(r, r / at_norm2(c, u), a.sse);
+  if (!dip) return;
+  const float cos = dip_cosine(x, len, g);
+  const float gg = __builtin_fmaf(g.z, g.z, __builtin_fmaf(g.y, g.y, g.x * g.x));
+  const float d = __builtin_fmaf(-a.ref, gg, cos);
+  const Vec3f w{__builtin_fmaf(-cos, u.x, g.x) * inv, __builtin_fmaf(-cos, u.y, g.y) * inv,
+                __builtin_fmaf(-cos, u.z, g.z) * inv};
+  const float iv = gg / (at_norm2(c, w) + 1e-30f);
+  a.s1 = __builtin_fmaf(d, iv, a.s1);
+  a.s2 = __builtin_fmaf(d, d * iv, a.s2);
+  a.t0 = a.t0 + iv;
+}
+
+// The fitness from the sums: sse + weight·(s2 - s1²/n_gravity); just sse without the term. The
+// weighted form: sse + weight·(1 - ref²)·(s2 - s1²/t0).
 inline float combined_fitness(const Accum& a, uint32_t n_gravity, float weight) {
   if (!(weight > 0.0f) || n_gravity == 0) return a.sse;
+  if (a.weighted) {
+    if (!(a.t0 > 0.0f)) return a.sse;
+    const float spread = a.s2 - (a.s1 * a.s1) / a.t0;
+    return __builtin_fmaf(weight * __builtin_fmaf(-a.ref, a.ref, 1.0f), spread, a.sse);
+  }
   const float spread = a.s2 - (a.s1 * a.s1) / static_cast<float>(n_gravity);
   return __builtin_fmaf(weight, spread, a.sse);
 }
@@ -127,7 +171,7 @@ struct FitnessSummary {
   float dip_mean;
   float dip_spread;
   uint32_t dip_count;
-  float total;  // sse + weight·(Σc² - (Σc)²/n_g): what the GA minimised
+  float total;  // sse + weight·(Σc² - (Σc)²/n_g), or the weighted form: what the GA minimised
 };
 
 // Magnitude term only (and dip statistics if tolerance > 0 and the dataset has an accelerometer;
@@ -137,8 +181,10 @@ FitnessSummary dataset_fitness(const Genes& g, const Dataset& data, const Normal
                                float dip_weight = 0.0f, float accel_tolerance = 0.0f);
 
 // The same with the dip sums centred on dip_ref (Accum::ref): the GA's own whole-dataset sums.
+// weighted: `total` is the noise-weighted form's (the rest is the same).
 FitnessSummary dataset_fitness_centred(const Genes& g, const Dataset& data,
                                        const Normalisation& norm, float dip_weight,
-                                       float accel_tolerance, float dip_ref);
+                                       float accel_tolerance, float dip_ref,
+                                       bool weighted = false);
 
 }  // namespace ahrs::core

@@ -100,6 +100,9 @@ struct GaSettings {
   // from 1 g the accelerometer's magnitude may be for a sample to count as still.
   float dip_weight = 0.0f;
   float accel_tolerance = 0.1f;
+  // With the accelerometer term: its noise-weighted form (fitness.hpp), the refinement's
+  // objective, so that the refinement starts from the GA's answer to its own question.
+  bool noise_weighted = false;
   // Bit i set: gene i (model.hpp order) is fitted; the others stay 0. Not 0.
   uint16_t gene_mask = kAllGenes;
   uint64_t seed = 1;
@@ -189,6 +192,7 @@ class GaRun {
   // derives from GaRun and runs the same state through its own vectorised generation loop,
   // bit-identical to step(). Nothing is virtual, so the board pays nothing for it.
   void draw_subset();
+  Accum fresh_accum() const;
   void evaluate();
   void full_fitness(const Genes* pop, uint32_t count, float* fitness);
   bool uses_dip() const { return dip_; }
