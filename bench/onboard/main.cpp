@@ -265,7 +265,8 @@ int main(int argc, char** argv) {
   cli.add_option("--presets", presets,
                  "presets to run: paper (7500 x 32 x 64), fast, small, refined (the default "
                  "on-device method), refined+accel, refined+vert (a board that only yaws, "
-                 "within 2 degrees, with cal_start_vertical)")
+                 "within 2 degrees, with cal_start_vertical), paper+accel (the GA alone on the "
+                 "accelerometer term's noise-weighted form)")
       ->delimiter(',');
   cli.add_option("--generations", generations, "override every preset's generation count");
   cli.add_option("--rate", rate_hz, "sensor sample rate of the board during the run, Hz")
@@ -291,7 +292,7 @@ int main(int argc, char** argv) {
   std::snprintf(clock_column, sizeof clock_column, "s@%.0fMHz", kClockHz / 1e6);
   for (const auto& p : presets)
     if (p != "paper" && p != "fast" && p != "small" && p != "refined" && p != "refined+accel" &&
-        p != "refined+vert") {
+        p != "refined+vert" && p != "paper+accel") {
       std::fprintf(stderr, "ahrs-onboard-bench: --presets: unknown preset '%s'\n", p.c_str());
       return 2;
     }

@@ -19,6 +19,9 @@ proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) 
   proto::CalStart m;  // the defaults are the paper's Table 1
   m.preset = proto::Preset::paper;
   if (name == "paper") {
+  } else if (name == "paper+accel") {  // method 0 with the term: its noise-weighted form
+    m.use_accelerometer = true;
+    m.accel_weight = 64.0f;
   } else if (name == "fast") {
     m.preset = proto::Preset::custom;
     m.generations = 1500;
@@ -38,7 +41,7 @@ proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) 
     if (name == "refined+vert") m.gene_mask = core::kYawGenes;
   } else {
     throw LinkError("unknown preset '" + name +
-                    "' (paper, fast, small, refined, refined+accel, refined+vert)");
+                    "' (paper, fast, small, refined, refined+accel, refined+vert, paper+accel)");
   }
   if (generations > 0) {
     m.generations = generations;

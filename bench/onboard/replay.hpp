@@ -21,7 +21,9 @@ namespace onboard {
 // subset, same dataset), "refined" (the default on-device method: the GA with fewer generations,
 // then the board's refinement) and "refined+accel" (the same with the accelerometer term,
 // λ = 64), "refined+vert" (refined on the reduced model, sent as cal_start_vertical: a board
-// that only yaws, whose vertical axis the board fits from the field's known inclination).
+// that only yaws, whose vertical axis the board fits from the field's known inclination),
+// "paper+accel" (the paper's GA alone with the accelerometer term, λ = 64: its noise-weighted
+// form).
 // generations > 0 overrides the preset's count.
 proto::CalStart cal_start_preset(const std::string& name, uint32_t generations = 0);
 
