@@ -35,7 +35,6 @@
 
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/fastga/fastga.hpp"
-#include "board_link.hpp"
 #include "qemu_process.hpp"
 #include "replay.hpp"
 
@@ -176,10 +175,8 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
   std::vector<std::string> args{"--seed", "1"};
   if (sin_inclination) args.insert(args.end(), {"--envelope", "2"});
   QemuBoard board(paths, args);
-  BoardLink link(board.pty());
-  link.reply_timeout_s = 0.5;  // QEMU shares the machine: allow late replies (retries are safe)
-  link.max_retries = 10;
-  link.hello();
+  Client link(qemu_link_options(board.pty()));
+  link.connect();
   if (rate_hz != 100) {
     proto::SetSampleRate r;
     r.rate_hz = static_cast<uint16_t>(rate_hz);
@@ -251,10 +248,7 @@ void print_split(const std::vector<Row>& rows) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App cli{"On-board cost of the GA: the Cortex-M4F image under QEMU (-icount shift=3)"};
+struct Options {
   std::vector<std::string> presets{"paper", "fast", "small", "refined", "refined+accel"};
   uint32_t generations = 0;
   uint32_t rate_hz = 100;
@@ -262,85 +256,103 @@ int main(int argc, char** argv) {
   bool split = false;
   double timeout_s = 1800;
   QemuPaths paths{AHRS_RUN_QEMU, AHRS_FIRMWARE_ELF};
-  cli.add_option("--presets", presets,
+  std::string elf;
+};
+
+void add_options(CLI::App& cli, Options& o) {
+  cli.add_option("--presets", o.presets,
                  "presets to run: paper (7500 x 32 x 64), fast, small, refined (the default "
                  "on-device method), refined+accel, refined+vert (a board that only yaws, "
                  "within 2 degrees, with cal_start_vertical), paper+accel (the GA alone on the "
                  "accelerometer term's noise-weighted form)")
-      ->delimiter(',');
-  cli.add_option("--generations", generations, "override every preset's generation count");
-  cli.add_option("--rate", rate_hz, "sensor sample rate of the board during the run, Hz")
+      ->delimiter(',')
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(kPresetNames),
+                                                     std::end(kPresetNames))));
+  cli.add_option("--generations", o.generations, "override every preset's generation count");
+  cli.add_option("--rate", o.rate_hz, "sensor sample rate of the board during the run, Hz")
       ->check(CLI::Range(1, 1000));
-  cli.add_flag("--split", split,
+  cli.add_flag("--split", o.split,
                "also run each refined preset's GA alone (refined+vert: without its vertical fit), "
                "and print the refinement's (the vertical fit's) share");
-  cli.add_flag("--no-verify", no_verify, "skip the bit-identity check of the host replay");
-  cli.add_option("--timeout", timeout_s, "wall-clock seconds allowed per run");
-  cli.add_option("--machine", paths.machine, "QEMU board: mps2-an386 or netduinoplus2 (STM32F405)")
+  cli.add_flag("--no-verify", o.no_verify, "skip the bit-identity check of the host replay");
+  cli.add_option("--timeout", o.timeout_s, "wall-clock seconds allowed per run");
+  cli.add_option("--machine", o.paths.machine,
+                 "QEMU board: mps2-an386 or netduinoplus2 (STM32F405)")
       ->check(CLI::IsMember({"mps2-an386", "netduinoplus2"}));
-  std::string elf;
-  cli.add_option("--elf", elf, "firmware image (default: the machine's image of the build)")
+  cli.add_option("--elf", o.elf, "firmware image (default: the machine's image of the build)")
       ->check(CLI::ExistingFile);
-  cli.add_option("--run-qemu", paths.run_qemu, "scripts/run-qemu")->check(CLI::ExistingFile);
-  CLI11_PARSE(cli, argc, argv);
-  if (!elf.empty())
-    paths.elf = elf;
-  else if (paths.machine == "netduinoplus2")
-    paths.elf = AHRS_STM32_FIRMWARE_ELF;
-  const double kClockHz = clock_hz(paths.machine);
+  cli.add_option("--run-qemu", o.paths.run_qemu, "scripts/run-qemu")->check(CLI::ExistingFile);
+}
+
+// Each preset once, and with --split its GA alone (or without its vertical fit) as well.
+std::vector<Row> run_all(const Options& o) {
+  std::vector<Row> rows;
+  const bool verify = !o.no_verify;
+  for (const auto& p : o.presets) {
+    rows.push_back(run_preset(o.paths, p, o.generations, o.rate_hz, verify, o.timeout_s));
+    if (o.split && rows.back().sin_inclination)
+      rows.push_back(run_preset(o.paths, p, o.generations, o.rate_hz, verify, o.timeout_s,
+                                Part::no_vertical));
+    else if (o.split && rows.back().start.method == proto::CalMethod::on_device_ga_lm)
+      rows.push_back(run_preset(o.paths, p, o.generations, o.rate_hz, verify, o.timeout_s,
+                                Part::ga_only));
+  }
+  return rows;
+}
+
+void print_table(const Options& o, const LoopMix& loop, const std::vector<Row>& rows) {
+  const double clock = clock_hz(o.paths.machine);
   char clock_column[16];
-  std::snprintf(clock_column, sizeof clock_column, "s@%.0fMHz", kClockHz / 1e6);
-  for (const auto& p : presets)
-    if (p != "paper" && p != "fast" && p != "small" && p != "refined" && p != "refined+accel" &&
-        p != "refined+vert" && p != "paper+accel") {
-      std::fprintf(stderr, "ahrs-onboard-bench: --presets: unknown preset '%s'\n", p.c_str());
-      return 2;
-    }
+  std::snprintf(clock_column, sizeof clock_column, "s@%.0fMHz", clock / 1e6);
+  const double loop_n = static_cast<double>(loop.mnemonics.size());
+  std::printf("Cortex-M4F image %s on %s\n", o.paths.elf.c_str(), o.paths.machine.c_str());
+  std::printf("inner loop (one residual): %zu instructions, %.0f cycles (%.2f per instruction):",
+              loop.mnemonics.size(), loop.cycles, loop.cycles / loop_n);
+  std::map<std::string, int> count;
+  for (const auto& m : loop.mnemonics) ++count[m];
+  for (const auto& [m, n] : count) std::printf(" %s×%d", m.c_str(), n);
+  std::printf("\nsample rate during the GA: %u Hz\n\n", o.rate_hz);
+  std::printf("%-13s %-13s %10s %12s %14s %9s %8s %10s %12s %9s %7s %6s  %s\n", "preset",
+              "gen×pop×sub", "residuals", "fit µs", "instructions", "instr/res", "loop %",
+              "other/gen", "est. cycles", clock_column, "stack", "trials", "host replay");
+  for (const Row& r : rows) {
+    const double instr = static_cast<double>(r.result.elapsed_us) * kInstructionsPerUs;
+    const double res = static_cast<double>(r.residuals);
+    const double in_loop = res * loop_n;
+    const double other = instr > in_loop ? instr - in_loop : 0.0;
+    const double cycles = res * loop.cycles + other * kOtherCpi;
+    char shape[32];
+    std::snprintf(shape, sizeof shape, "%u×%u×%u", r.start.generations, r.start.population,
+                  r.start.subset);
+    std::printf("%-13s %-13s %10.4g %12llu %14.4g %9.1f %7.1f%% %10.0f %12.4g %9.2f %7u %6u  %s\n",
+                r.preset.c_str(), shape, res, static_cast<unsigned long long>(r.result.elapsed_us),
+                instr, instr / res, 100.0 * in_loop / instr, other / r.start.generations, cycles,
+                cycles / clock, r.stack, static_cast<unsigned>(r.result.refine_trials),
+                r.verify.c_str());
+  }
+  std::printf("\ninstructions = GA µs × 125 (exact with -icount shift=3, ±125); loop %% = "
+              "residuals × %zu / instructions; other/gen = the rest (GA bookkeeping, App) per "
+              "generation;\ncycles = residuals × %.0f + other instructions × %.1f; stack = "
+              "high-water mark in bytes; trials = refinement trials (its passes are in "
+              "\"other\");\ntargets: paper preset <= 5e8 instructions, refined <= 5e7\n",
+              loop.mnemonics.size(), loop.cycles, kOtherCpi);
+}
 
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"On-board cost of the GA: the Cortex-M4F image under QEMU (-icount shift=3)"};
+  Options o;
+  add_options(cli, o);
+  CLI11_PARSE(cli, argc, argv);
+  if (!o.elf.empty())
+    o.paths.elf = o.elf;
+  else if (o.paths.machine == "netduinoplus2")
+    o.paths.elf = AHRS_STM32_FIRMWARE_ELF;
   try {
-    const LoopMix loop = inner_loop(paths.elf);
-    const double loop_n = static_cast<double>(loop.mnemonics.size());
-    std::vector<Row> rows;
-    for (const auto& p : presets) {
-      rows.push_back(run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s));
-      if (split && rows.back().sin_inclination)
-        rows.push_back(
-            run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s, Part::no_vertical));
-      else if (split && rows.back().start.method == proto::CalMethod::on_device_ga_lm)
-        rows.push_back(
-            run_preset(paths, p, generations, rate_hz, !no_verify, timeout_s, Part::ga_only));
-    }
-
-    std::printf("Cortex-M4F image %s on %s\n", paths.elf.c_str(), paths.machine.c_str());
-    std::printf("inner loop (one residual): %zu instructions, %.0f cycles (%.2f per instruction):",
-                loop.mnemonics.size(), loop.cycles, loop.cycles / loop_n);
-    std::map<std::string, int> count;
-    for (const auto& m : loop.mnemonics) ++count[m];
-    for (const auto& [m, n] : count) std::printf(" %s×%d", m.c_str(), n);
-    std::printf("\nsample rate during the GA: %u Hz\n\n", rate_hz);
-    std::printf("%-13s %-13s %10s %12s %14s %9s %8s %10s %12s %9s %7s %6s  %s\n", "preset",
-                "gen×pop×sub", "residuals", "fit µs", "instructions", "instr/res", "loop %",
-                "other/gen", "est. cycles", clock_column, "stack", "trials", "host replay");
-    for (const Row& r : rows) {
-      const double instr = static_cast<double>(r.result.elapsed_us) * kInstructionsPerUs;
-      const double res = static_cast<double>(r.residuals);
-      const double in_loop = res * loop_n;
-      const double other = instr > in_loop ? instr - in_loop : 0.0;
-      const double cycles = res * loop.cycles + other * kOtherCpi;
-      char shape[32];
-      std::snprintf(shape, sizeof shape, "%u×%u×%u", r.start.generations, r.start.population,
-                    r.start.subset);
-      std::printf("%-13s %-13s %10.4g %12llu %14.4g %9.1f %7.1f%% %10.0f %12.4g %9.2f %7u %6u  %s\n",
-                  r.preset.c_str(), shape, res, static_cast<unsigned long long>(r.result.elapsed_us),
-                  instr, instr / res, 100.0 * in_loop / instr, other / r.start.generations,
-                  cycles, cycles / kClockHz, r.stack, static_cast<unsigned>(r.result.refine_trials),
-                  r.verify.c_str());
-    }
-    std::printf("\ninstructions = GA µs × 125 (exact with -icount shift=3, ±125); loop %% = "
-                "residuals × %zu / instructions; other/gen = the rest (GA bookkeeping, App) per "
-                "generation;\ncycles = residuals × %.0f + other instructions × %.1f; stack = "
-                "high-water mark in bytes; trials = refinement trials (its passes are in \"other\");\ntargets: paper preset <= 5e8 instructions, refined <= 5e7\n",
-                loop.mnemonics.size(), loop.cycles, kOtherCpi);
+    const LoopMix loop = inner_loop(o.paths.elf);
+    const std::vector<Row> rows = run_all(o);
+    print_table(o, loop, rows);
     print_split(rows);
     for (const Row& r : rows)
       if (r.verify.rfind("DIFFERS", 0) == 0) return 1;

@@ -5,15 +5,31 @@
 #include <cmath>
 #include <cstring>
 #include <sstream>
+#include <stdexcept>
 
 #include "ahrs/app/run_settings.hpp"
+#include "ahrs/fastga/download.hpp"
 #include "ahrs/fastga/fastga.hpp"
 #include "ahrs/physics/config.hpp"
-#include "ahrs/protocol/crc32c.hpp"
 
 namespace onboard {
 
 namespace core = ahrs::core;
+
+ahrs::link::LinkOptions qemu_link_options(const std::string& pty) {
+  ahrs::link::LinkOptions o;
+  o.path = pty;
+  o.reply_timeout = std::chrono::milliseconds(500);
+  o.min_reply_timeout = std::chrono::milliseconds(100);
+  o.retries = 10;
+  return o;
+}
+
+std::string preset_list() {
+  std::string out;
+  for (const char* n : kPresetNames) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out;
+}
 
 proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) {
   proto::CalStart m;  // the defaults are the paper's Table 1
@@ -40,8 +56,7 @@ proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) 
     }
     if (name == "refined+vert") m.gene_mask = core::kYawGenes;
   } else {
-    throw LinkError("unknown preset '" + name +
-                    "' (paper, fast, small, refined, refined+accel, refined+vert, paper+accel)");
+    throw std::invalid_argument("unknown preset '" + name + "' (" + preset_list() + ")");
   }
   if (generations > 0) {
     m.generations = generations;
@@ -60,7 +75,7 @@ std::optional<float> preset_sin_inclination(const std::string& name) {
 // The board's own mapping (firmware/app run_settings.hpp), so the replay runs what the board ran.
 core::GaSettings ga_settings(const proto::CalStart& m) { return ahrs::app::ga_settings_of(m); }
 
-proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start,
+proto::CalResult calibrate(Client& link, const proto::CalStart& start,
                            std::optional<float> sin_inclination, double timeout_s) {
   proto::CalStartVertical vertical;
   vertical.start = start;
@@ -89,31 +104,21 @@ proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start,
   }
 }
 
-Download download(BoardLink& link) {
+Download download(Client& link) {
   Download d;
   d.info = link.get<proto::DatasetInfoGet, proto::DatasetInfo>(proto::DatasetInfoGet{});
-  if (d.info.count > core::kDatasetCapacity)
-    throw LinkError("dataset_info: count " + std::to_string(d.info.count) + " above capacity");
-  d.data->count = d.info.count;
-  d.data->mag_scale = d.info.mag_scale;
-  d.data->acc_scale = d.info.acc_scale;
-  uint32_t crc = 0;
-  for (uint32_t off = 0; off < d.info.count; off += proto::kMaxChunkSamples) {
-    proto::DatasetRead rq;
-    rq.dataset_id = d.info.dataset_id;
-    rq.offset = off;
-    rq.count = static_cast<uint8_t>(std::min<uint32_t>(proto::kMaxChunkSamples, d.info.count - off));
-    const auto ch = link.get<proto::DatasetRead, proto::DatasetChunk>(rq);
-    if (ch.offset != off || ch.count != rq.count || ch.dataset_id != rq.dataset_id)
-      throw LinkError("dataset_chunk at " + std::to_string(off) + ": not the chunk asked for");
-    for (uint32_t i = 0; i < ch.count; ++i) {
-      core::RawSample& s = d.data->samples[off + i];
-      std::memcpy(s.mag, ch.samples[i].mag, sizeof s.mag);
-      std::memcpy(s.acc, ch.samples[i].acc, sizeof s.acc);
-      crc = proto::crc32c_sample(crc, s.mag, s.acc);
-    }
+  ahrs::fastga::DatasetDownload dl;
+  auto check = [&](ahrs::fastga::DownloadError e) {
+    if (e != ahrs::fastga::DownloadError::none) throw LinkError(dl.text());
+  };
+  check(dl.begin(d.info));
+  while (!dl.complete()) {
+    const proto::DatasetRead rq = dl.next();
+    check(dl.accept(rq, link.get<proto::DatasetRead, proto::DatasetChunk>(rq)));
   }
-  d.crc = crc;
+  check(dl.finish());
+  d.crc = dl.crc();
+  d.data = dl.take();
   return d;
 }
 

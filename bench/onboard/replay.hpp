@@ -12,9 +12,25 @@
 #include "ahrs/core/refine.hpp"
 #include "ahrs/core/vertical.hpp"
 #include "ahrs/fastga/replay.hpp"
-#include "board_link.hpp"
+#include "ahrs/link/blocking_client.hpp"
 
 namespace onboard {
+
+namespace proto = ahrs::protocol;
+using ahrs::link::LinkError;
+// The board over its pty: the daemon's link, waited for (ahrs/link/blocking_client.hpp).
+using Client = ahrs::link::BlockingClient;
+
+// The link's options for an image under QEMU, which shares the machine with the build and the
+// host replay: a reply may come late, so a request gets more time and more attempts than
+// PROTOCOL.md section 8's defaults (a resend is safe: the board answers it from its reply cache).
+ahrs::link::LinkOptions qemu_link_options(const std::string& pty);
+
+// Every preset's name, in the order --help lists them.
+inline constexpr const char* kPresetNames[] = {"paper",   "fast",          "small",       "refined",
+                                               "refined+accel", "refined+vert", "paper+accel"};
+// "paper, fast, ..." for messages.
+std::string preset_list();
 
 // cal_start for a preset: "paper" (Table 1 of the paper: 4096 samples, population 32, subset
 // 64, 7500 generations), "fast" / "small" (fewer generations / a smaller population and
@@ -37,7 +53,7 @@ ahrs::core::GaSettings ga_settings(const proto::CalStart& m);
 
 // Sends cal_start (cal_start_vertical with sin_inclination), then waits up to timeout_s (wall
 // time) for the run's cal_result event.
-proto::CalResult calibrate(BoardLink& link, const proto::CalStart& start,
+proto::CalResult calibrate(Client& link, const proto::CalStart& start,
                            std::optional<float> sin_inclination, double timeout_s);
 
 struct Download {
@@ -46,8 +62,9 @@ struct Download {
   uint32_t crc = 0;  // computed here over the samples received
 };
 
-// dataset_info and every sample, 20 per dataset_read.
-Download download(BoardLink& link);
+// dataset_info and every sample, 20 per dataset_read (ahrs/fastga/download.hpp: each chunk
+// checked, and the CRC-32C against dataset_info's).
+Download download(Client& link);
 
 // The host replay (the project's one, ahrs/fastga/replay.hpp): the normalisation the board
 // computes (sphere fit, or field_ut), the GA, the refinement when the run's method has one, and

@@ -11,7 +11,8 @@ set_source_files_properties(src/evaluator_avx2.cpp PROPERTIES COMPILE_OPTIONS "-
 set_source_files_properties(src/evaluator_avx512.cpp src/engine_avx512.cpp
   PROPERTIES COMPILE_OPTIONS "-mavx512f")
 
-# The board's run replayed on the host (replay.hpp): the GA above with the board's own settings
-# mapping, refinement and vertical fit (firmware/app and core), for ahrsd, the benches and tests.
-add_library(ahrs_replay STATIC src/replay.cpp)
+# A board's dataset read back (download.hpp) and its run replayed on the host (replay.hpp): the
+# GA above with the board's own settings mapping, refinement and vertical fit (firmware/app and
+# core), for ahrsd, the benches and tests.
+add_library(ahrs_replay STATIC src/replay.cpp src/download.cpp)
 target_link_libraries(ahrs_replay PUBLIC ahrs_fastga ahrs_app ahrs_core ahrs_protocol)

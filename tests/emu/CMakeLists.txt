@@ -9,17 +9,17 @@ if(AHRS_SANITIZE)
   target_compile_options(emu_physics_test PRIVATE -fno-sanitize=vptr)
 endif()
 
-# End to end: ahrs-emu started as a child process on a temporary --link path.
+# End to end: ahrs-emu started as a child process on a temporary --link path, driven through the
+# daemon's board link (emu_client), one library for the three tests below.
 find_package(nlohmann_json REQUIRED)
-ahrs_test(emu_e2e_test SOURCES e2e_test.cpp e2e_support.cpp emu_client.cpp
-          LIBS ahrs_protocol ahrs_app ahrs_core ahrs_replay nlohmann_json::nlohmann_json)
-add_dependencies(emu_e2e_test ahrs-emu)
+add_library(ahrs_emu_e2e STATIC e2e_support.cpp emu_client.cpp)
+target_link_libraries(ahrs_emu_e2e PUBLIC ahrs_link ahrs_protocol ahrs_app ahrs_core ahrs_replay
+                                          nlohmann_json::nlohmann_json GTest::gtest)
+target_compile_definitions(ahrs_emu_e2e PRIVATE AHRS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(ahrs_emu_e2e ahrs-emu)
+ahrs_test(emu_e2e_test SOURCES e2e_test.cpp LIBS ahrs_emu_e2e)
 # Coverage gate, accelerometer term and reduced model end to end.
-ahrs_test(emu_coverage_e2e_test SOURCES coverage_e2e_test.cpp e2e_support.cpp emu_client.cpp
-          LIBS ahrs_protocol ahrs_app ahrs_core ahrs_replay nlohmann_json::nlohmann_json)
-add_dependencies(emu_coverage_e2e_test ahrs-emu)
+ahrs_test(emu_coverage_e2e_test SOURCES coverage_e2e_test.cpp LIBS ahrs_emu_e2e)
 # The board and the programs against the documents: info example, progress interval, live
 # coverage, --version.
-ahrs_test(emu_document_test SOURCES board_document_test.cpp e2e_support.cpp emu_client.cpp
-          LIBS ahrs_protocol ahrs_app ahrs_core ahrs_replay nlohmann_json::nlohmann_json)
-add_dependencies(emu_document_test ahrs-emu)
+ahrs_test(emu_document_test SOURCES board_document_test.cpp LIBS ahrs_emu_e2e)

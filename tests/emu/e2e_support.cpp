@@ -15,6 +15,8 @@
 #include <fstream>
 #include <thread>
 
+#include "ahrs/fastga/download.hpp"
+
 namespace emu_test {
 
 namespace fs = std::filesystem;
@@ -60,29 +62,18 @@ proto::CalResult wait_result(Client& c, uint32_t dataset_id, double timeout_s) {
 void download(Client& c, Download& d) {
   proto::Nack n;
   ASSERT_TRUE(c.call(proto::DatasetInfoGet{}, d.info, n)) << proto::error_code_text(n.code);
-  d.data.count = d.info.count;
-  d.data.mag_scale = d.info.mag_scale;
-  d.data.acc_scale = d.info.acc_scale;
-  uint32_t crc = 0;
-  for (uint32_t off = 0; off < d.info.count; off += proto::kMaxChunkSamples) {
-    proto::DatasetRead rq;
-    rq.dataset_id = d.info.dataset_id;
-    rq.offset = off;
-    rq.count = static_cast<uint8_t>(std::min<uint32_t>(proto::kMaxChunkSamples, d.info.count - off));
+  ahrs::fastga::DatasetDownload dl;
+  ASSERT_EQ(dl.begin(d.info), ahrs::fastga::DownloadError::none) << dl.text();
+  while (!dl.complete()) {
+    const proto::DatasetRead rq = dl.next();
     proto::DatasetChunk ch;
-    ASSERT_TRUE(c.call(rq, ch, n)) << "dataset_read " << off << ": " << proto::error_code_text(n.code);
-    ASSERT_EQ(ch.offset, off);
-    ASSERT_EQ(ch.count, rq.count);
-    for (uint32_t i = 0; i < ch.count; ++i) {
-      core::RawSample& s = d.data.samples[off + i];
-      for (int k = 0; k < 3; ++k) {
-        s.mag[k] = ch.samples[i].mag[k];
-        s.acc[k] = ch.samples[i].acc[k];
-      }
-      crc = proto::crc32c_sample(crc, s.mag, s.acc);
-    }
+    ASSERT_TRUE(c.call(rq, ch, n)) << "dataset_read " << rq.offset << ": "
+                                   << proto::error_code_text(n.code);
+    ASSERT_EQ(dl.accept(rq, ch), ahrs::fastga::DownloadError::none) << dl.text();
   }
-  d.crc = crc;
+  ASSERT_EQ(dl.finish(), ahrs::fastga::DownloadError::none) << dl.text();
+  d.crc = dl.crc();
+  d.data = dl.data();
 }
 
 Replay replay(const Download& d) { return ahrs::fastga::replay_run(d.data, d.info.settings); }

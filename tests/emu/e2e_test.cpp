@@ -320,26 +320,21 @@ TEST(EmuE2E, HangUpFaultClosesThePortAndComesBackOnTheLink) {
   EmuProcess emu({"--link", dir / "board", "--speed", "5", "--fault", "hangup=1s:500ms"});
   Client c(dir / "board");
   const proto::Info before = c.hello();
-  const std::string first = fs::read_symlink(dir / "board").string();
   proto::PingReply p;
   proto::Nack n;
   ASSERT_TRUE(c.call(proto::Ping{}, p, n));
   for (int i = 0; i < 300 && !c.hung_up(); ++i) c.pump(0.01);
   ASSERT_TRUE(c.hung_up()) << "no hang-up seen";
-  // The link returns, pointing at a new pty; the board did not reboot.
-  std::string now;
-  for (int i = 0; i < 300; ++i) {
-    std::error_code ec;
-    now = fs::read_symlink(dir / "board", ec).string();
-    if (!ec && now != first && fs::exists(now)) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_NE(now, first);
+  // The link returns on a new pty, which the host finds through the --link path (the host's
+  // link closed its end at the hang-up, so the new pty may reuse the old one's number); the
+  // board did not reboot.
   c.reopen();
   const proto::Info after = c.hello();
   EXPECT_EQ(after.boot_id, before.boot_id);
   ASSERT_TRUE(c.call(proto::Ping{}, p, n));
+  EXPECT_TRUE(fs::exists(fs::read_symlink(dir / "board")));
   EXPECT_EQ(emu.stop(SIGTERM), 0);
+  EXPECT_NE(emu.stderr_text().find("hang-ups 1;"), std::string::npos) << emu.stderr_text();
 }
 
 proto::CalParams params(float dx0) {
@@ -368,8 +363,8 @@ TEST(EmuE2E, PowerLossDuringAStoreKeepsThePreviousCalibration) {
     proto::Nack n;
     ASSERT_TRUE(c.call(proto::CalStore{}, stored, n));  // store 1
     c.command(proto::CalSet{params(0.02f)});
-    // Store 2: the power fails half-way, the board never answers.
-    c.retries = 0;
+    // Store 2: the power fails half-way, the board never answers (the link's resends reach
+    // nobody: the emulator has exited).
     c.recover_offline = false;
     EXPECT_THROW(c.call(proto::CalStore{}, stored, n), ClientError);
     EXPECT_EQ(emu.wait(10.0), 3);

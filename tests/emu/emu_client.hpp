@@ -1,7 +1,8 @@
-// A small host for the end-to-end tests: ahrs-emu as a child process, and a protocol client on
-// the pty that follows PROTOCOL.md section 8 (200 ms reply timeout from the last byte sent,
-// up to 3 retries with identical bytes and a 0x00 before each; after that the board is offline:
-// hello with a new session, then the request again as a new one).
+// A small host for the end-to-end tests: ahrs-emu as a child process, and the tests' protocol
+// client on its pty: the daemon's own board link (ahrs/link/blocking_client.hpp, PROTOCOL.md
+// section 8: sessions, retries with identical bytes, the offline judgement), with the calls the
+// tests are written in. A request the link gives up on is sent once more after the board is
+// back (a new session), as a host that recovers does.
 #pragma once
 #include <sys/types.h>
 
@@ -12,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "ahrs/link/blocking_client.hpp"
 #include "ahrs/protocol/protocol.hpp"
 
 namespace emu_test {
@@ -56,29 +58,23 @@ class EmuProcess {
   bool exited_ = false;
 };
 
-struct Received {
-  proto::FrameHeader header;
-  std::vector<uint8_t> payload;
-  proto::Frame frame() const;
-};
+using Received = ahrs::link::Event;
 
 struct ClientStats {
   uint32_t requests = 0;
   uint32_t retries = 0;     // resends after a timeout
-  uint32_t offline = 0;     // requests that needed a new session after 4 attempts
+  uint32_t offline = 0;     // requests sent again after the board was judged offline
   uint32_t stale = 0;       // replies dropped: not for the outstanding request
   uint32_t event_gaps = 0;  // lost events (gaps in the event seq)
 };
 
 class Client {
  public:
-  // Opens the slave (or the --link path) in raw mode.
+  // Opens the slave (or the --link path) and starts opening a session.
   explicit Client(const std::string& path);
-  ~Client();
-  Client(const Client&) = delete;
-  Client& operator=(const Client&) = delete;
 
-  // Opens a new session (random id). Throws when the board does not answer.
+  // Waits for the session (up to 20 s) and returns the board's info. Throws when the board does
+  // not answer.
   proto::Info hello();
 
   // Sends req and waits for its reply; true with reply filled, false with nack filled. Throws
@@ -93,46 +89,32 @@ class Client {
   template <class E>
   bool wait_event(E& out, double timeout_s);
   // Next event of any type within timeout_s; false on timeout.
-  bool next_event(Received& out, double timeout_s);
+  bool next_event(Received& out, double timeout_s) { return link_.next_event(out, timeout_s); }
   // Drops every queued event.
-  void clear_events() { events_.clear(); }
+  void clear_events() { link_.take_events(); }
 
-  // Reads what the board sent for up to timeout_s (events are queued).
-  void pump(double timeout_s);
-  // True once reads fail: the port went away (emulator hang-up or exit).
-  bool hung_up() const { return hung_up_; }
-  // Closes and opens the path again (after a hang-up).
+  // Runs the link for timeout_s (events are queued).
+  void pump(double timeout_s) { link_.pump(timeout_s); }
+  // True once the port went away (emulator hang-up or exit) since the client opened it or
+  // reopen() was called; the link opens the path again by itself.
+  bool hung_up() const { return link_.stats().port_losses > losses_; }
+  // Waits until the link has the port open again with a session (after a hang-up).
   void reopen();
 
-  const ClientStats& stats() const { return stats_; }
-  const proto::DecoderCounters& decoder() const { return decoder_.counters(); }
-  uint32_t session() const { return session_; }
+  ClientStats stats() const;
+  const proto::DecoderCounters& decoder() const { return link_.stats().decoder; }
+  uint32_t session() const { return link_.link().session(); }
 
-  double reply_timeout_s = 0.2;
-  int retries = 3;
-  bool recover_offline = true;  // false: give up after the retries (e.g. the board is gone)
+  bool recover_offline = true;  // false: give up when the link does (e.g. the board is gone)
 
  private:
-  // Sends the encoded request and waits for the reply to seq (type check by the caller).
-  bool exchange(const proto::EncodedFrame& req, proto::MsgType type, uint32_t seq,
-                Received& reply);
-  bool exchange_with_recovery(const std::function<proto::Status(uint32_t, uint32_t,
-                                                                proto::EncodedFrame&)>& encode,
-                              proto::MsgType type, Received& reply);
-  void send(const uint8_t* p, size_t n);
-  void open_port();
+  // Waits for the board to be back after the link gave up on a request (counted in offline);
+  // false when that is not to be tried. Throws when the board does not come back.
+  bool recovered(const char* name, const ahrs::link::Response& r);
 
-  std::string path_;
-  int fd_ = -1;
-  bool hung_up_ = false;
-  proto::FrameDecoder decoder_;
-  uint32_t session_ = 0;
-  uint32_t seq_ = 0;
-  bool have_event_seq_ = false;
-  uint32_t event_seq_ = 0;
-  std::deque<Received> events_;
-  std::deque<Received> replies_;
-  ClientStats stats_{};
+  ahrs::link::BlockingClient link_;
+  uint64_t losses_ = 0;
+  uint32_t offline_ = 0;
 };
 
 }  // namespace emu_test

@@ -1,30 +1,25 @@
 // Templates of emu_client.hpp.
 #pragma once
 #include <chrono>
-#include <functional>
 #include <string>
 
 namespace emu_test {
 
 template <class Req, class Rep>
 bool Client::call(const Req& req, Rep& reply, proto::Nack& nack) {
-  Received r;
-  const auto encode = [&](uint32_t session, uint32_t seq, proto::EncodedFrame& out) {
-    return proto::encode_request(req, session, seq, out);
-  };
-  if (!exchange_with_recovery(encode, Req::kType, r))
-    throw ClientError(std::string(Req::kName) + ": no reply, even after a new session");
-  const proto::Frame f = r.frame();
-  if (proto::frame_is<proto::Nack>(f.header)) {
-    if (proto::decode_message(f, nack) != proto::Status::ok)
-      throw ClientError(std::string(Req::kName) + ": undecodable nack");
-    return false;
+  for (int round = 0;; ++round) {
+    const ahrs::link::Response r = link_.request(req);
+    if (r.outcome == ahrs::link::Outcome::nack) {
+      nack = r.nack;
+      return false;
+    }
+    if (r.outcome == ahrs::link::Outcome::reply) {
+      std::string why;
+      if (!r.decode(reply, &why)) throw ClientError(std::string(Req::kName) + ": " + why);
+      return true;
+    }
+    if (round > 0 || !recovered(Req::kName, r)) throw ClientError(std::string(Req::kName) + ": " + r.error);
   }
-  proto::DecodeError err;
-  if (proto::decode_message(f, reply, &err) != proto::Status::ok)
-    throw ClientError(std::string(Req::kName) + ": reply does not decode as " + Rep::kName +
-                      " (field " + err.field + ")");
-  return true;
 }
 
 template <class Req>
@@ -42,32 +37,12 @@ template <class E>
 bool Client::wait_event(E& out, double timeout_s) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   for (;;) {
-    while (!events_.empty()) {
-      Received r = std::move(events_.front());
-      events_.pop_front();
-      const proto::Frame f = r.frame();
-      if (proto::frame_is<E>(f.header) && proto::decode_message(f, out) == proto::Status::ok)
-        return true;
-    }
     const double left =
         std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
-    if (left <= 0.0) return false;
-    pump(left < 0.05 ? left : 0.05);
-  }
-}
-
-inline bool Client::next_event(Received& out, double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  for (;;) {
-    if (!events_.empty()) {
-      out = std::move(events_.front());
-      events_.pop_front();
+    Received r;
+    if (left <= 0.0 || !next_event(r, left)) return false;
+    if (proto::frame_is<E>(r.header) && proto::decode_message(r.frame(), out) == proto::Status::ok)
       return true;
-    }
-    const double left =
-        std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
-    if (left <= 0.0) return false;
-    pump(left < 0.05 ? left : 0.05);
   }
 }
 
