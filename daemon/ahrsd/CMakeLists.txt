@@ -8,7 +8,7 @@ find_package(CLI11 REQUIRED)
 # Everything but main(), as a library so tests/daemon can test its parts.
 add_library(ahrsd_core STATIC
   board.cpp control.cpp commands.cpp cmd_board.cpp cmd_stream.cpp cmd_calibrate.cpp
-  cmd_verify.cpp cmd_swing.cpp daemon.cpp gates.cpp json_msg.cpp logging.cpp options.cpp
+  cmd_calibrate_host.cpp cmd_verify.cpp cmd_swing.cpp daemon.cpp gates.cpp json_msg.cpp logging.cpp options.cpp
   plausibility.cpp records.cpp replay.cpp request.cpp run_files.cpp stable_port.cpp)
 target_include_directories(ahrsd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ahrsd_core PUBLIC ahrs_link ahrs_hostcal ahrs_fastga ahrs_replay ahrs_estimators

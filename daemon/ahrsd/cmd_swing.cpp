@@ -319,6 +319,7 @@ asio::awaitable<std::optional<RunRecord>> calibration_record(CommandContext& ctx
 }
 
 asio::awaitable<ojson> run_swing(CommandContext& ctx, Board& b, Swing& sw, const Params& p) {
+  const std::string started = utc_now();
   std::vector<swing::Row> rows;
   ojson extra = ojson::array(), row_json = ojson::array();
   for (size_t i = 0; i < p.table.size(); ++i) {
@@ -364,7 +365,8 @@ asio::awaitable<ojson> run_swing(CommandContext& ctx, Board& b, Swing& sw, const
   // a copy too.
   Records& records = ctx.daemon.records();
   const std::optional<RunRecord> cal = co_await calibration_record(ctx, b);
-  RunRecord rec = records.begin_run(b.info().serial, "swing");
+  RunLog log(records, records.begin_run(b.info().serial, "swing"), b, started);
+  const RunRecord& rec = log.rec();
   out["run_id"] = rec.run_id;
   out["record"] = rec.dir;
   out["calibration_run"] = cal ? ojson(cal->run_id) : ojson(nullptr);
@@ -374,14 +376,9 @@ asio::awaitable<ojson> run_swing(CommandContext& ctx, Board& b, Swing& sw, const
   records.write_text(rec, "swing.csv", csv);
   if (cal) records.write_json(*cal, "swing-" + rec.run_id + ".json", out);
   RunUpdate u;
-  u.status = s.pass ? "pass" : "fail";
   u.method = sw.nmea ? "nmea" : "table";
   if (cal) u.linked_run = cal->run_id;
-  u.finished = true;
-  records.update(rec, u);
-  records.write_json(rec, "run.json", {{"run_id", rec.run_id}, {"kind", "swing"}, {"board", b.info().serial},
-                                       {"port", b.port()}, {"status", *u.status},
-                                       {"calibration_run", out["calibration_run"]}});
+  log.finish(s.pass ? "pass" : "fail", "", {{"calibration_run", out["calibration_run"]}}, u);
   // The table as in the record's swing.csv, for a client that wants its own copy (the daemon
   // writes nowhere but its data directory: ahrsctl swing --out writes with the user's rights).
   out["swing_csv"] = csv;

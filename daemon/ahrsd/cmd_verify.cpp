@@ -136,7 +136,8 @@ RunRecord record_of(Records& records, Board& b, const proto::DatasetInfo& info,
   const std::string serial = b.info().serial;
   if (std::optional<RunRecord> rec = records.find(serial, b.info().boot_id, res.dataset_id, "on_device"))
     return *rec;
-  RunRecord rec = records.begin_run(serial, "verify");
+  RunLog log(records, records.begin_run(serial, "verify"), b);
+  const RunRecord& rec = log.rec();
   records.write_json(rec, "board.json", board_json(b));
   records.write_json(rec, "settings.json", to_json(info.settings));
   records.write_text(rec, "dataset.csv", dataset_csv(data));
@@ -147,12 +148,7 @@ RunRecord record_of(Records& records, Board& b, const proto::DatasetInfo& info,
   u.boot_id = b.info().boot_id;
   u.seed = static_cast<int64_t>(res.seed);
   u.method = method;
-  u.status = enum_name(res.status);
-  u.finished = true;
-  records.update(rec, u);
-  records.write_json(rec, "run.json", {{"run_id", rec.run_id}, {"kind", "verify"},
-                                       {"board", serial}, {"port", b.port()},
-                                       {"dataset_id", res.dataset_id}, {"status", enum_name(res.status)}});
+  log.finish(enum_name(res.status), "", {{"dataset_id", res.dataset_id}}, u);
   return rec;
 }
 

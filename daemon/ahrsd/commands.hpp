@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "ahrs/core/ga.hpp"
 #include "ahrs/link/board_link.hpp"
 #include "errors.hpp"
 
@@ -75,6 +76,13 @@ const CommandTable& command_table();
 void register_board_commands(CommandTable& t);      // cmd_board.cpp
 void register_stream_commands(CommandTable& t);     // cmd_stream.cpp
 void register_calibrate_commands(CommandTable& t);  // cmd_calibrate.cpp
+// calibrate with mode host (cmd_calibrate_host.cpp), for cmd_calibrate.cpp's calibrate.
+asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx);
+// The GA settings of a calibrate request: the paper's preset with `generations`, then the
+// options given (seed, generations, population, subset, elite, accel_weight), checked against
+// `samples`; CommandError bad_parameter names the one out of range (cmd_calibrate.cpp).
+core::GaSettings ga_request(CommandContext& ctx, uint32_t samples,
+                            uint32_t generations = core::preset_paper().generations);
 void register_verify_commands(CommandTable& t);     // cmd_verify.cpp
 void register_swing_commands(CommandTable& t);      // cmd_swing.cpp
 

@@ -8,6 +8,7 @@
 
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/vertical.hpp"
+#include "ahrs/fastga/download.hpp"
 #include "ahrs/hostcal/correction.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "errors.hpp"
@@ -37,6 +38,20 @@ uint32_t best_chunk(const link::BoardLink& l) {
 }
 }
 
+namespace {
+// The control API's code for a download step that failed (CONTROL.md's error table).
+const char* download_code(fastga::DownloadError e) {
+  switch (e) {
+    case fastga::DownloadError::wrong_run:
+      return "no_dataset";
+    case fastga::DownloadError::crc_mismatch:
+      return "dataset_corrupt";
+    default:
+      return "internal";
+  }
+}
+}  // namespace
+
 asio::awaitable<FetchedDataset> fetch_dataset(
     Board& b, std::optional<uint32_t> expect_id,
     const std::function<void(uint32_t, uint32_t)>& progress) {
@@ -47,63 +62,40 @@ asio::awaitable<FetchedDataset> fetch_dataset(
   if (!r.ok()) throw CommandError("board_offline", "board " + b.id() + ": dataset_info: " + r.error);
   std::string why;
   if (!r.decode(out.info, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
-  const proto::DatasetInfo& info = out.info;
-  if (expect_id && info.dataset_id != *expect_id)
-    throw CommandError("no_dataset", "board " + b.id() + ": its dataset is of run " +
-                                         std::to_string(info.dataset_id) + ", not of run " +
-                                         std::to_string(*expect_id));
-  if (info.count > core::kDatasetCapacity)
-    throw CommandError("internal", "board " + b.id() + ": dataset of " +
-                                       std::to_string(info.count) + " samples is above capacity");
-  out.data = std::make_unique<core::Dataset>();
-  core::Dataset& d = *out.data;
-  d.count = info.count;
-  d.mag_scale = info.mag_scale;
-  d.acc_scale = info.acc_scale;
-  uint32_t offset = 0;
-  while (offset < info.count) {
-    const uint32_t chunk = best_chunk(b.link());
-    proto::DatasetRead req;
-    req.dataset_id = info.dataset_id;
-    req.offset = offset;
-    req.count = static_cast<uint8_t>(std::min<uint32_t>(chunk, info.count - offset));
+  fastga::DatasetDownload dl;
+  auto check = [&](fastga::DownloadError e) {
+    if (e != fastga::DownloadError::none)
+      throw CommandError(download_code(e), "board " + b.id() + ": " + dl.text());
+  };
+  check(dl.begin(out.info, expect_id));
+  while (!dl.complete()) {
+    const proto::DatasetRead req = dl.next(best_chunk(b.link()));
     const link::Response c = co_await b.call_patiently(req, kPatience);
     ++out.requests;
     if (c.outcome == link::Outcome::nack && c.nack.code == proto::ErrorCode::no_dataset)
       throw CommandError("no_dataset", "board " + b.id() + ": a new run replaced dataset " +
-                                           std::to_string(info.dataset_id) + " during the download");
+                                           std::to_string(req.dataset_id) + " during the download");
     if (!c.ok())
       throw CommandError(c.outcome == link::Outcome::nack ? "nack" : "board_offline",
-                         "board " + b.id() + ": dataset_read at sample " + std::to_string(offset) +
-                             ": " + c.error);
+                         "board " + b.id() + ": dataset_read at sample " +
+                             std::to_string(req.offset) + ": " + c.error);
     proto::DatasetChunk ch;
-    if (!c.decode(ch, &why) || ch.dataset_id != req.dataset_id || ch.offset != req.offset ||
-        ch.count != req.count)
+    if (!c.decode(ch, &why))
       throw CommandError("internal", "board " + b.id() + ": bad dataset_chunk at sample " +
-                                         std::to_string(offset) + (why.empty() ? "" : ": " + why));
-    for (uint32_t i = 0; i < ch.count; ++i) {
-      for (int k = 0; k < 3; ++k) {
-        d.samples[offset + i].mag[k] = ch.samples[i].mag[k];
-        d.samples[offset + i].acc[k] = ch.samples[i].acc[k];
-      }
-    }
-    offset += ch.count;
-    if (progress) progress(offset, info.count);
+                                         std::to_string(req.offset) + ": " + why);
+    check(dl.accept(req, ch));
+    if (progress) progress(dl.received(), out.info.count);
   }
-  uint32_t crc = 0;
-  for (uint32_t i = 0; i < d.count; ++i) crc = proto::crc32c_sample(crc, d.samples[i].mag, d.samples[i].acc);
-  if (crc != info.crc) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "CRC-32C 0x%08x of the samples read, the board says 0x%08x",
-                  crc, info.crc);
-    throw CommandError("dataset_corrupt", "board " + b.id() + ": dataset " +
-                                              std::to_string(info.dataset_id) + ": " + buf);
-  }
+  check(dl.finish());
+  out.data = dl.take();
   co_return out;
 }
 
-RunLog::RunLog(Records& records, RunRecord rec, const Board& board)
-    : records_(records), rec_(std::move(rec)), board_(board), started_(utc_now()) {}
+RunLog::RunLog(Records& records, RunRecord rec, const Board& board, std::string started_utc)
+    : records_(records),
+      rec_(std::move(rec)),
+      board_(board),
+      started_(started_utc.empty() ? utc_now() : std::move(started_utc)) {}
 
 void RunLog::write(const std::string& status, ojson more) {
   ojson o{{"run_id", rec_.run_id}, {"kind", rec_.kind},          {"board", rec_.serial},
@@ -112,10 +104,10 @@ void RunLog::write(const std::string& status, ojson more) {
   records_.write_json(rec_, "run.json", o);
 }
 
-void RunLog::finish(const std::string& status, const std::string& reason, ojson more) {
+void RunLog::finish(const std::string& status, const std::string& reason, ojson more,
+                    RunUpdate u) {
   if (finished_) return;
   finished_ = true;
-  RunUpdate u;
   u.status = status;
   if (!reason.empty()) u.reason = reason;
   u.finished = true;

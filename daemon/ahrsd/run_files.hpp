@@ -32,20 +32,24 @@ asio::awaitable<FetchedDataset> fetch_dataset(
     Board& board, std::optional<uint32_t> expect_id,
     const std::function<void(uint32_t read, uint32_t total)>& progress);
 
-// A calibration run's record from its start to its end. Every way a run ends (a result, a gate,
-// the link lost, a reboot, a cancel) goes through finish(): run.json and the index get the final
-// status and its reason, so no run that ended is left "running". Only a daemon that stops while
+// A run's record (calibration, swing, verification of a run the daemon did not follow) from its
+// start to its end. Every way a run ends (a result, a gate, the link lost, a reboot, a cancel)
+// goes through finish(): run.json and the index get the final status and its reason, so no run
+// that ended is left "running". Only a daemon that stops while
 // the board goes on leaves it "running" (the run did not end; verify fetches it later), until
 // the next start ends it "interrupted" (Records::close_unfinished).
 class RunLog {
  public:
-  RunLog(Records& records, RunRecord rec, const Board& board);
+  // started_utc: when the run began (a swing is recorded at its end); now by default.
+  RunLog(Records& records, RunRecord rec, const Board& board, std::string started_utc = {});
   const RunRecord& rec() const { return rec_; }
   const std::string& started() const { return started_; }
   // run.json now (status "running" at the start, with `more`).
   void write(const std::string& status, ojson more = ojson::object());
-  // The end, once (later calls do nothing): status, reason (empty for a success), more fields.
-  void finish(const std::string& status, const std::string& reason, ojson more = ojson::object());
+  // The end, once (later calls do nothing): status, reason (empty for a success), more fields
+  // for run.json, and `index`'s other fields for the index row (method, dataset, linked run).
+  void finish(const std::string& status, const std::string& reason, ojson more = ojson::object(),
+              RunUpdate index = {});
   bool finished() const { return finished_; }
 
  private:
