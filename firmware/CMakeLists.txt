@@ -4,8 +4,8 @@ add_subdirectory(core)
 add_subdirectory(hal)
 # Host-only: sim (the paper's data generator, for magcal simulate and the tests: it uses libm
 # freely and no board runs it) and ports/emu; ports/mps2 and ports/stm32f405 exist only in the
-# cross build.
-set(parts physics app)
+# cross build; ports/common's portable library in both.
+set(parts physics app ports/common)
 if(CMAKE_CROSSCOMPILING)
   list(APPEND parts ports/mps2 ports/stm32f405)
 else()

@@ -12,18 +12,22 @@ function(ahrs_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-# daemon_e2e_test(name SOURCES... LIBS...): an ahrs_test on tests/daemon's harness, with the real
-# ahrs-emu, ahrsd and ahrsctl (their paths in AHRS_EMU_BIN, AHRSD_BIN and AHRSCTL_BIN) built first.
+# tests/daemon's harness (temporary directories, processes, the real ahrs-emu, ahrsd and ahrsctl:
+# their paths in AHRS_EMU_BIN, AHRSD_BIN and AHRSCTL_BIN, built first), for the emulator's and
+# tests/qemu's end-to-end tests.
 find_package(nlohmann_json REQUIRED)
+add_library(ahrs_e2e_harness STATIC daemon/harness.cpp)
+target_include_directories(ahrs_e2e_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/daemon)
+target_link_libraries(ahrs_e2e_harness PUBLIC nlohmann_json::nlohmann_json GTest::gtest)
+target_compile_definitions(ahrs_e2e_harness PUBLIC
+  AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
+  AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
+add_dependencies(ahrs_e2e_harness ahrs-emu ahrsd ahrsctl)
+
+# daemon_e2e_test(name SOURCES... LIBS...): an ahrs_test on that harness.
 function(daemon_e2e_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
-  ahrs_test(${name} SOURCES ${T_SOURCES} ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp
-            LIBS ${T_LIBS} nlohmann_json::nlohmann_json)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
-  target_compile_definitions(${name} PRIVATE
-    AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-    AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
-  add_dependencies(${name} ahrs-emu ahrsd ahrsctl)
+  ahrs_test(${name} SOURCES ${T_SOURCES} LIBS ${T_LIBS} ahrs_e2e_harness)
 endfunction()
 
 # Board side: core, protocol, firmware (the App on an in-memory board), emulator, QEMU images;

@@ -5,9 +5,7 @@ include(${PROJECT_SOURCE_DIR}/bench/onboard/firmware_image.cmake)
 
 # Portable pieces of the Cortex-M ports (firmware/ports/common: boot arguments, interrupt/main-loop
 # ring), on the host.
-ahrs_test(qemu_port_test SOURCES port_test.cpp ${PROJECT_SOURCE_DIR}/firmware/ports/common/boot_args.cpp
-          LIBS)
-target_include_directories(qemu_port_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/ports/common)
+ahrs_test(qemu_port_test SOURCES port_test.cpp LIBS ahrs_port_common)
 
 if(NOT AHRS_FIRMWARE_ELF STREQUAL "")
   # scripts/run-qemu itself: bad options refused, a clean stop (seconds each).
@@ -19,18 +17,11 @@ if(NOT AHRS_FIRMWARE_ELF STREQUAL "")
   # ahrsd + ahrsctl on the QEMU boards, with the daemon tests' harness, once per machine. Not
   # through ahrs_test: these cases get their own label and a timeout that fits them (each takes
   # well under a minute; a hang fails at 240 s instead of 600).
-  find_package(nlohmann_json REQUIRED)
   function(qemu_e2e_test name)
-    add_executable(${name} daemon_e2e_test.cpp qemu_harness.cpp
-                   ${PROJECT_SOURCE_DIR}/tests/daemon/harness.cpp)
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
-    target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json
-                          GTest::gtest GTest::gtest_main)
+    add_executable(${name} daemon_e2e_test.cpp qemu_harness.cpp)
+    target_link_libraries(${name} PRIVATE ahrs_e2e_harness GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE ${ARGN}
-      AHRS_RUN_QEMU="${AHRS_RUN_QEMU}" AHRS_FIRMWARE_ELF="${AHRS_FIRMWARE_ELF}"
-      AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
-      AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")
-    add_dependencies(${name} ahrs-emu ahrsd ahrsctl)
+      AHRS_RUN_QEMU="${AHRS_RUN_QEMU}" AHRS_FIRMWARE_ELF="${AHRS_FIRMWARE_ELF}")
     if(AHRS_FIRMWARE_TARGET)
       add_dependencies(${name} ${AHRS_FIRMWARE_TARGET})
     endif()

@@ -11,10 +11,11 @@ set(ld_script ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
 set(common ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 add_executable(firmware.elf startup.cpp main.cpp uart.cpp clock.cpp ${common}/startup.cpp
                ${common}/semihost.cpp ${common}/console.cpp ${common}/nv_semihost.cpp
-               ${common}/stack.cpp ${common}/boot_args.cpp)
+               ${common}/stack.cpp)
 target_include_directories(firmware.elf PRIVATE ${common})
 set_target_properties(firmware.elf PROPERTIES SUFFIX "" LINK_DEPENDS ${ld_script})
-target_link_libraries(firmware.elf PRIVATE ahrs_app ahrs_physics ahrs_core ahrs_protocol m)
+target_link_libraries(firmware.elf PRIVATE ahrs_port_common ahrs_app ahrs_physics ahrs_core
+                                           ahrs_protocol m)
 ahrs_portable(firmware.elf)
 target_compile_options(firmware.elf PRIVATE -fno-math-errno)
 target_link_options(firmware.elf PRIVATE -T${ld_script} -nostartfiles

@@ -49,6 +49,6 @@ function(stm32_image name)
 endfunction()
 
 stm32_image(firmware-qemu SOURCES main_qemu.cpp hooks_semihost.cpp ${common}/semihost.cpp
-            ${common}/nv_semihost.cpp ${common}/boot_args.cpp LIBS ahrs_physics)
+            ${common}/nv_semihost.cpp LIBS ahrs_physics ahrs_port_common)
 stm32_image(firmware SOURCES main_board.cpp hooks_board.cpp board_bus.cpp board_sensors.cpp
             lis3mdl.cpp mpu6000.cpp)
