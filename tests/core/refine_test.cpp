@@ -34,6 +34,16 @@ Host host_samples(const core::Dataset& d, const core::Normalisation& n, float to
   return h;
 }
 
+// The host's lm on the board's noise-weighted accelerometer term: the optimum the refinement
+// and the weighted GA are measured against.
+est::Fit noise_weighted_lm(const Host& h, float dip_weight) {
+  est::LmOptions o;
+  o.gravity = h.gravity;
+  o.dip_weight = dip_weight;
+  o.noise_weighted = true;
+  return est::fit_lm(h.samples, o);
+}
+
 double max_difference(const core::Genes& g, const est::Genes9& h) {
   double worst = 0;
   for (int i = 0; i < core::kGeneCount; ++i)
@@ -111,11 +121,7 @@ TEST(Refine, ReachesTheHostNoiseWeightedLmOptimumWithTheAccelerometerTerm) {
     rs.dip_ref = ref;
     const core::RefineResult r = refine(*d, n, ga.genes, rs);
     const Host h = host_samples(*d, n, gs.accel_tolerance);
-    est::LmOptions o;
-    o.gravity = h.gravity;
-    o.dip_weight = gs.dip_weight;
-    o.noise_weighted = true;
-    const est::Fit lm = est::fit_lm(h.samples, o);
+    const est::Fit lm = noise_weighted_lm(h, gs.dip_weight);
     ASSERT_TRUE(lm.ok()) << lm.error;
     const double after = max_difference(r.genes, lm.genes);
     std::printf("+-%.0f deg: GA %.2e from noise-weighted lm, refined %.2e (%u trials); heading "
@@ -160,11 +166,7 @@ TEST(Refine, TheWeightedGaMinimisesTheRefinementsObjective) {
                                                             weighted.accel_tolerance, ref, true)
                                   .total);
   const Host h = host_samples(*d, n, weighted.accel_tolerance);
-  est::LmOptions o;
-  o.gravity = h.gravity;
-  o.dip_weight = weighted.dip_weight;
-  o.noise_weighted = true;
-  const est::Fit lm = est::fit_lm(h.samples, o);
+  const est::Fit lm = noise_weighted_lm(h, weighted.dip_weight);
   ASSERT_TRUE(lm.ok()) << lm.error;
   const double hw = board.heading_rms(gw.genes, n, 30.0), hp = board.heading_rms(gp.genes, n, 30.0);
   std::printf("+-30 deg: GA weighted %.2e from noise-weighted lm, heading %.3f deg; plain %.2e, "

@@ -194,6 +194,18 @@ TEST(Vertical, SlicedAsOnTheBoardIsTheOneCallBitForBit) {
   EXPECT_EQ(sliced.passes, whole.passes);
 }
 
+// The horizontal start a sphere fit of level data leaves: the truth's horizontal correction
+// scaled by kShort, A and Δx together (the tests below say why it comes out that short).
+constexpr float kShort = 0.6f;
+core::Genes shortened_start() {
+  core::Genes g = horizontal();
+  g.s[core::kDx0] *= kShort;
+  g.s[core::kDx1] *= kShort;
+  for (int j : {core::kK00, core::kK11}) g.s[j] = 1.0f - kShort * (1.0f - g.s[j]);
+  g.s[core::kK10] *= kShort;
+  return g;
+}
+
 // As after a sphere fit of level data: the GA's horizontal correction is too short (here 0.6 of
 // the truth, A and Δx scaled together) because the vertical reading it leaves alone made up the
 // magnitude. The vertical fit follows the dip, so the corrected field comes out 0.6 of the truth
@@ -203,12 +215,8 @@ TEST(Vertical, SlicedAsOnTheBoardIsTheOneCallBitForBit) {
 // samples, measured; a full step from this start overshoots, which the step halving catches.)
 TEST(Vertical, TheResultIsOfUnitMeanMagnitudeWithTheSameDirections) {
   const auto data = yaw_data(2048, nullptr, 0.0);
-  core::Genes shortened = horizontal();
-  const float q = 0.6f;
-  shortened.s[core::kDx0] *= q;
-  shortened.s[core::kDx1] *= q;
-  for (int j : {core::kK00, core::kK11}) shortened.s[j] = 1.0f - q * (1.0f - shortened.s[j]);
-  shortened.s[core::kK10] *= q;
+  const float q = kShort;
+  const core::Genes shortened = shortened_start();
   core::VerticalResult v;
   ASSERT_EQ(core::fit_vertical(*data, kNorm, shortened, stage1(), v), core::Status::ok);
   core::GaResult io{};
@@ -237,12 +245,7 @@ TEST(Vertical, TheResultIsOfUnitMeanMagnitudeWithTheSameDirections) {
 // it keeps the horizontal genes it was given.
 TEST(Vertical, TheJointStageFitsTheHorizontalGenesWithTheVertical) {
   const auto data = yaw_data(2048, nullptr, 0.0);
-  core::Genes shortened = horizontal();
-  const float q = 0.6f;
-  shortened.s[core::kDx0] *= q;
-  shortened.s[core::kDx1] *= q;
-  for (int j : {core::kK00, core::kK11}) shortened.s[j] = 1.0f - q * (1.0f - shortened.s[j]);
-  shortened.s[core::kK10] *= q;
+  const core::Genes shortened = shortened_start();
   core::VerticalResult v;
   ASSERT_EQ(core::fit_vertical(*data, kNorm, shortened, settings(), v), core::Status::ok);
   EXPECT_LT(v.joint_passes, core::kVerticalPasses);

@@ -13,110 +13,144 @@ namespace ahrs::fastga::detail {
 
 // Ops supplies: V (vector of N floats), broadcast(float), fma(a, b, c) = a·b + c fused, mul,
 // add, sub, div, neg (sign flip), sqrt, load/store of N floats.
+
+// N individuals' correction, lane l for individual i + l: core::coeffs_of, lane by lane.
+template <typename Ops>
+struct LaneCoeffs {
+  using V = typename Ops::V;
+  V a00, a10, a11, a20, a21, a22, nb0, nb1, nb2;
+
+  static LaneCoeffs of(const core::Genes* pop) {
+    using core::kDx0, core::kDx1, core::kDx2, core::kK00, core::kK10, core::kK11, core::kK20,
+        core::kK21, core::kK22;
+    float lanes[core::kGeneCount][Ops::N];
+    for (int j = 0; j < core::kGeneCount; ++j)
+      for (int l = 0; l < Ops::N; ++l) lanes[j][l] = pop[l].s[j];
+    auto gene = [&](int j) { return Ops::load(lanes[j]); };
+    const V one = Ops::broadcast(1.0f);
+    return {Ops::sub(one, gene(kK00)), Ops::neg(gene(kK10)), Ops::sub(one, gene(kK11)),
+            Ops::neg(gene(kK20)),      Ops::neg(gene(kK21)), Ops::sub(one, gene(kK22)),
+            Ops::neg(gene(kDx0)),      Ops::neg(gene(kDx1)), Ops::neg(gene(kDx2))};
+  }
+  // core::corrected of one sample, and its length.
+  void correct(const core::Vec3f& s, V& cx, V& cy, V& cz, V& len) const {
+    const V dx = Ops::broadcast(s.x), dy = Ops::broadcast(s.y), dz = Ops::broadcast(s.z);
+    cx = Ops::fma(a00, dx, nb0);
+    cy = Ops::fma(a11, dy, Ops::fma(a10, dx, nb1));
+    cz = Ops::fma(a22, dz, Ops::fma(a21, dy, Ops::fma(a20, dx, nb2)));
+    len = Ops::sqrt(Ops::fma(cz, cz, Ops::fma(cy, cy, Ops::mul(cx, cx))));
+  }
+  // core::at_norm2.
+  V at_norm2(V vx, V vy, V vz) const {
+    const V p0 = Ops::fma(a20, vz, Ops::fma(a10, vy, Ops::mul(a00, vx)));
+    const V p1 = Ops::fma(a21, vz, Ops::mul(a11, vy));
+    const V p2 = Ops::mul(a22, vz);
+    return Ops::fma(p2, p2, Ops::fma(p1, p1, Ops::mul(p0, p0)));
+  }
+};
+
+// N individuals' sums (core::Accum), lane by lane.
+template <typename Ops>
+struct LaneSums {
+  using V = typename Ops::V;
+  V sse, s1, s2, t0, neg_ref;
+
+  static LaneSums load(const core::Accum* acc) {
+    float f[5][Ops::N];
+    for (int l = 0; l < Ops::N; ++l) {
+      f[0][l] = acc[l].sse;
+      f[1][l] = acc[l].s1;
+      f[2][l] = acc[l].s2;
+      f[3][l] = acc[l].t0;
+      f[4][l] = acc[l].ref;
+    }
+    return {Ops::load(f[0]), Ops::load(f[1]), Ops::load(f[2]), Ops::load(f[3]),
+            Ops::neg(Ops::load(f[4]))};
+  }
+  void store(core::Accum* acc) const {
+    float f[4][Ops::N];
+    Ops::store(f[0], sse);
+    Ops::store(f[1], s1);
+    Ops::store(f[2], s2);
+    Ops::store(f[3], t0);
+    for (int l = 0; l < Ops::N; ++l) {
+      acc[l].sse = f[0][l];
+      acc[l].s1 = f[1][l];
+      acc[l].s2 = f[2][l];
+      acc[l].t0 = f[3][l];
+    }
+  }
+};
+
+// The samples into the plain sums: core::residual and core::centred_dip.
+template <typename Ops>
+void add_plain_lanes(const LaneCoeffs<Ops>& c, const core::Vec3f* x, const core::Vec3f* g,
+                     uint32_t nx, LaneSums<Ops>& a) {
+  using V = typename Ops::V;
+  const V one = Ops::broadcast(1.0f);
+  const V tiny = Ops::broadcast(1e-30f);
+  for (uint32_t s = 0; s < nx; ++s) {
+    V cx, cy, cz, len;
+    c.correct(x[s], cx, cy, cz, len);
+    const V r = Ops::sub(one, len);
+    a.sse = Ops::fma(r, r, a.sse);
+    if (g == nullptr) continue;
+    // core::dip_cosine.
+    const V gx = Ops::broadcast(g[s].x), gy = Ops::broadcast(g[s].y), gz = Ops::broadcast(g[s].z);
+    const V dot = Ops::fma(gz, cz, Ops::fma(gy, cy, Ops::mul(gx, cx)));
+    const V cos = Ops::div(dot, Ops::add(len, tiny));
+    // core::centred_dip.
+    const V gg = Ops::fma(gz, gz, Ops::fma(gy, gy, Ops::mul(gx, gx)));
+    const V d = Ops::fma(a.neg_ref, gg, cos);
+    a.s1 = Ops::add(a.s1, d);
+    a.s2 = Ops::fma(d, d, a.s2);
+  }
+}
+
+// The samples into the noise-weighted sums: core::add_weighted.
+template <typename Ops>
+void add_weighted_lanes(const LaneCoeffs<Ops>& c, const core::Vec3f* x, const core::Vec3f* g,
+                        uint32_t nx, LaneSums<Ops>& a) {
+  using V = typename Ops::V;
+  const V one = Ops::broadcast(1.0f);
+  const V tiny = Ops::broadcast(1e-30f);
+  for (uint32_t s = 0; s < nx; ++s) {
+    V cx, cy, cz, len;
+    c.correct(x[s], cx, cy, cz, len);
+    const V inv = Ops::div(one, Ops::add(len, tiny));
+    const V ux = Ops::mul(cx, inv), uy = Ops::mul(cy, inv), uz = Ops::mul(cz, inv);
+    const V r = Ops::sub(one, len);
+    a.sse = Ops::fma(r, Ops::div(r, c.at_norm2(ux, uy, uz)), a.sse);
+    if (g == nullptr) continue;
+    const V gx = Ops::broadcast(g[s].x), gy = Ops::broadcast(g[s].y), gz = Ops::broadcast(g[s].z);
+    const V dot = Ops::fma(gz, cz, Ops::fma(gy, cy, Ops::mul(gx, cx)));
+    const V cos = Ops::div(dot, Ops::add(len, tiny));
+    const V gg = Ops::fma(gz, gz, Ops::fma(gy, gy, Ops::mul(gx, gx)));
+    const V d = Ops::fma(a.neg_ref, gg, cos);
+    const V nc = Ops::neg(cos);
+    const V wx = Ops::mul(Ops::fma(nc, ux, gx), inv), wy = Ops::mul(Ops::fma(nc, uy, gy), inv),
+            wz = Ops::mul(Ops::fma(nc, uz, gz), inv);
+    const V iv = Ops::div(gg, Ops::add(c.at_norm2(wx, wy, wz), tiny));
+    a.s1 = Ops::fma(d, iv, a.s1);
+    a.s2 = Ops::fma(d, Ops::mul(d, iv), a.s2);
+    a.t0 = Ops::add(a.t0, iv);
+  }
+}
+
 template <typename Ops>
 void evaluate_lanes(const core::Genes* pop, uint32_t np, const core::Vec3f* x,
                     const core::Vec3f* g, uint32_t nx, core::Accum* acc) {
-  using V = typename Ops::V;
   constexpr int N = Ops::N;
-  using core::kDx0, core::kDx1, core::kDx2, core::kK00, core::kK10, core::kK11, core::kK20,
-      core::kK21, core::kK22;
   uint32_t i = 0;
   for (; i + N <= np; i += N) {
-    // core::coeffs_of, lane by lane.
-    float lanes[core::kGeneCount][N];
-    for (int j = 0; j < core::kGeneCount; ++j)
-      for (int l = 0; l < N; ++l) lanes[j][l] = pop[i + l].s[j];
-    auto gene = [&](int j) { return Ops::load(lanes[j]); };
-    const V one = Ops::broadcast(1.0f);
-    const V a00 = Ops::sub(one, gene(kK00));
-    const V a10 = Ops::neg(gene(kK10));
-    const V a11 = Ops::sub(one, gene(kK11));
-    const V a20 = Ops::neg(gene(kK20));
-    const V a21 = Ops::neg(gene(kK21));
-    const V a22 = Ops::sub(one, gene(kK22));
-    const V nb0 = Ops::neg(gene(kDx0));
-    const V nb1 = Ops::neg(gene(kDx1));
-    const V nb2 = Ops::neg(gene(kDx2));
-    float sums[4][N];
-    for (int l = 0; l < N; ++l) {
-      sums[0][l] = acc[i + l].sse;
-      sums[1][l] = acc[i + l].s1;
-      sums[2][l] = acc[i + l].s2;
-      sums[3][l] = acc[i + l].ref;
-    }
-    V sse = Ops::load(sums[0]), s1 = Ops::load(sums[1]), s2 = Ops::load(sums[2]);
-    const V neg_ref = Ops::neg(Ops::load(sums[3]));
-    const V tiny = Ops::broadcast(1e-30f);
-    // The weighted form (the same for the whole population): core::add_weighted.
-    const bool weighted = acc[i].weighted;
-    float t0_lanes[N];
-    for (int l = 0; l < N; ++l) t0_lanes[l] = acc[i + l].t0;
-    V t0 = Ops::load(t0_lanes);
-    auto at_norm2 = [&](V vx, V vy, V vz) {  // core::at_norm2
-      const V p0 = Ops::fma(a20, vz, Ops::fma(a10, vy, Ops::mul(a00, vx)));
-      const V p1 = Ops::fma(a21, vz, Ops::mul(a11, vy));
-      const V p2 = Ops::mul(a22, vz);
-      return Ops::fma(p2, p2, Ops::fma(p1, p1, Ops::mul(p0, p0)));
-    };
-    for (uint32_t s = 0; weighted && s < nx; ++s) {
-      const V dx = Ops::broadcast(x[s].x), dy = Ops::broadcast(x[s].y),
-              dz = Ops::broadcast(x[s].z);
-      const V cx = Ops::fma(a00, dx, nb0);
-      const V cy = Ops::fma(a11, dy, Ops::fma(a10, dx, nb1));
-      const V cz = Ops::fma(a22, dz, Ops::fma(a21, dy, Ops::fma(a20, dx, nb2)));
-      const V len = Ops::sqrt(Ops::fma(cz, cz, Ops::fma(cy, cy, Ops::mul(cx, cx))));
-      const V inv = Ops::div(one, Ops::add(len, tiny));
-      const V ux = Ops::mul(cx, inv), uy = Ops::mul(cy, inv), uz = Ops::mul(cz, inv);
-      const V r = Ops::sub(one, len);
-      sse = Ops::fma(r, Ops::div(r, at_norm2(ux, uy, uz)), sse);
-      if (g == nullptr) continue;
-      const V gx = Ops::broadcast(g[s].x), gy = Ops::broadcast(g[s].y),
-              gz = Ops::broadcast(g[s].z);
-      const V dot = Ops::fma(gz, cz, Ops::fma(gy, cy, Ops::mul(gx, cx)));
-      const V cos = Ops::div(dot, Ops::add(len, tiny));
-      const V gg = Ops::fma(gz, gz, Ops::fma(gy, gy, Ops::mul(gx, gx)));
-      const V d = Ops::fma(neg_ref, gg, cos);
-      const V nc = Ops::neg(cos);
-      const V wx = Ops::mul(Ops::fma(nc, ux, gx), inv), wy = Ops::mul(Ops::fma(nc, uy, gy), inv),
-              wz = Ops::mul(Ops::fma(nc, uz, gz), inv);
-      const V iv = Ops::div(gg, Ops::add(at_norm2(wx, wy, wz), tiny));
-      s1 = Ops::fma(d, iv, s1);
-      s2 = Ops::fma(d, Ops::mul(d, iv), s2);
-      t0 = Ops::add(t0, iv);
-    }
-    for (uint32_t s = 0; !weighted && s < nx; ++s) {
-      // core::corrected and core::residual, lane by lane.
-      const V dx = Ops::broadcast(x[s].x), dy = Ops::broadcast(x[s].y),
-              dz = Ops::broadcast(x[s].z);
-      const V cx = Ops::fma(a00, dx, nb0);
-      const V cy = Ops::fma(a11, dy, Ops::fma(a10, dx, nb1));
-      const V cz = Ops::fma(a22, dz, Ops::fma(a21, dy, Ops::fma(a20, dx, nb2)));
-      const V len = Ops::sqrt(Ops::fma(cz, cz, Ops::fma(cy, cy, Ops::mul(cx, cx))));
-      const V r = Ops::sub(one, len);
-      sse = Ops::fma(r, r, sse);
-      if (g != nullptr) {
-        // core::dip_cosine.
-        const V gx = Ops::broadcast(g[s].x), gy = Ops::broadcast(g[s].y),
-                gz = Ops::broadcast(g[s].z);
-        const V dot = Ops::fma(gz, cz, Ops::fma(gy, cy, Ops::mul(gx, cx)));
-        const V cos = Ops::div(dot, Ops::add(len, tiny));
-        // core::centred_dip.
-        const V gg = Ops::fma(gz, gz, Ops::fma(gy, gy, Ops::mul(gx, gx)));
-        const V c = Ops::fma(neg_ref, gg, cos);
-        s1 = Ops::add(s1, c);
-        s2 = Ops::fma(c, c, s2);
-      }
-    }
-    Ops::store(sums[0], sse);
-    Ops::store(sums[1], s1);
-    Ops::store(sums[2], s2);
-    Ops::store(t0_lanes, t0);
-    for (int l = 0; l < N; ++l) {
-      acc[i + l].sse = sums[0][l];
-      acc[i + l].s1 = sums[1][l];
-      acc[i + l].s2 = sums[2][l];
-      acc[i + l].t0 = t0_lanes[l];
-    }
+    const LaneCoeffs<Ops> c = LaneCoeffs<Ops>::of(pop + i);
+    LaneSums<Ops> a = LaneSums<Ops>::load(acc + i);
+    // The weighted form is the same for the whole population.
+    if (acc[i].weighted)
+      add_weighted_lanes(c, x, g, nx, a);
+    else
+      add_plain_lanes(c, x, g, nx, a);
+    a.store(acc + i);
   }
   if (i < np) core::evaluate_population_scalar(pop + i, np - i, x, g, nx, acc + i);
 }

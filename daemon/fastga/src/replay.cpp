@@ -19,7 +19,6 @@ ReplayedRun replay_run(const core::Dataset& data, const protocol::CalStart& star
   r.settings = app::ga_settings_of(start);
   r.refine_iterations = app::refine_iterations_of(start);
   r.gene_mask = start.gene_mask == 0 ? core::kAllGenes : start.gene_mask;
-  r.vertical_asked = sin_inclination.has_value();
   r.status = board_normalisation(data, start, r.norm);
   if (r.status != core::Status::ok) return r;
   r.gene_mask = app::resolve_gene_mask(r.settings, start.gene_mask, data, r.norm);

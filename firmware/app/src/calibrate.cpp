@@ -30,7 +30,7 @@ proto::CalPhase wire_phase(CalPhase p) {
 
 // The wire refuses NaN and infinity: a diverged fit must still be reported (as fit_failed),
 // so its non-finite numbers are sent as 0.
-float finite_or_zero(float v) { return v == v && v <= 3.4e38f && v >= -3.4e38f ? v : 0.0f; }
+float finite_or_zero(float v) { return core::finite(v) ? v : 0.0f; }
 
 void sanitise(proto::CalResult& r) {
   bool all_finite = true;

@@ -28,7 +28,6 @@ struct ReplayedRun {
   core::VerticalResult vertical{};  // no pass without the vertical fit
   uint32_t refine_iterations = 0;   // the method's trials at most; 0: the GA alone
   uint16_t gene_mask = 0;           // the genes the result fits
-  bool vertical_asked = false;      // a cal_start_vertical run
   // The vertical fit ran to its end (its result may still be a mirror or degenerate one).
   [[nodiscard]] bool vertical_fitted() const { return gene_mask == core::kYawVerticalGenes; }
 };

@@ -102,7 +102,9 @@ inline float at_norm2(const Coeffs& c, Vec3f v) {
 }
 
 // One sample into the weighted sums: x the corrected field, len its length, g the gravity
-// direction (0: none). The order of operations every evaluator repeats lane by lane.
+// direction (0: none). The order of operations every evaluator repeats lane by lane. dip is the
+// caller's "the dataset has an accelerometer" and only saves work: a g of 0 adds 0 to the dip
+// sums either way, so the sums do not depend on it.
 inline void add_weighted(const Coeffs& c, Vec3f x, float len, Vec3f g, bool dip, Accum& a) {
   const float inv = 1.0f / (len + 1e-30f);
   const Vec3f u{x.x * inv, x.y * inv, x.z * inv};
