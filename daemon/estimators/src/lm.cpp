@@ -244,60 +244,39 @@ Run iterate(const Problem& prob, const Genes9& start, const std::vector<int>& id
   return out;
 }
 
-
-}  // namespace
-
-Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
-  Fit fit;
-  if (options.max_iterations < 1 || !(options.tolerance >= 0.0) ||
-      !std::isfinite(options.tolerance)) {
-    fit.error = "max_iterations must be at least 1 and the tolerance finite and >= 0";
-    return fit;
-  }
-  if (options.gene_mask == 0 || (options.gene_mask & ~kAllGenes) != 0) {
-    fit.error = "gene mask " + std::to_string(options.gene_mask) +
-                " must select at least one of the nine genes and no other bit";
-    return fit;
-  }
-  if (options.noise_aware && options.noise_weighted) {
-    fit.error = "noise_aware and noise_weighted are two answers to the same bias: choose one";
-    return fit;
-  }
-  if (!(options.noise_sigma >= 0.0) || !std::isfinite(options.noise_sigma)) {
-    fit.error = "noise_sigma must be finite and >= 0 (0: estimated)";
-    return fit;
-  }
-  if (!(options.dip_weight >= 0.0) || !std::isfinite(options.dip_weight)) {
-    fit.error = "the accelerometer weight must be finite and >= 0";
-    return fit;
-  }
-  const std::vector<int> idx = fitted_indices(options.gene_mask);
-  const std::size_t p = idx.size();
-  if (auto e = detail::check_samples(samples, p); !e.empty()) {
-    fit.error = e;
-    return fit;
-  }
-  if (!options.gravity.empty() && options.gravity.size() != samples.size()) {
-    fit.error = "gravity has " + std::to_string(options.gravity.size()) +
-                " entries for " + std::to_string(samples.size()) + " samples";
-    return fit;
-  }
+// The first reason the samples and gravity cannot be fitted with p genes, or "".
+std::string bad_input(std::span<const Vec3d> samples, const LmOptions& options, std::size_t p) {
+  if (auto e = detail::check_samples(samples, p); !e.empty()) return e;
+  if (!options.gravity.empty() && options.gravity.size() != samples.size())
+    return "gravity has " + std::to_string(options.gravity.size()) + " entries for " +
+           std::to_string(samples.size()) + " samples";
   for (std::size_t i = 0; i < options.gravity.size(); ++i)
     for (int j = 0; j < 3; ++j)
-      if (!std::isfinite(options.gravity[i][j])) {
-        fit.error = "gravity of sample " + std::to_string(i) + " axis " + std::to_string(j) +
-                    " is not finite";
-        return fit;
-      }
-  Problem prob{samples, options.gravity, options.dip_weight, options.gene_mask};
-  prob.correct_magnitude = options.correct_magnitude;
-  prob.correct_dip = options.correct_dip;
-  nlohmann::json fitted = nlohmann::json::array(), fixed = nlohmann::json::array();
-  for (int i = 0; i < core::kGeneCount; ++i)
-    (options.gene_mask & (1u << i) ? fitted : fixed).push_back(kGeneNames[i]);
-  fit.extra["fitted"] = fitted;
-  fit.extra["fixed"] = fixed;
+      if (!std::isfinite(options.gravity[i][j]))
+        return "gravity of sample " + std::to_string(i) + " axis " + std::to_string(j) +
+               " is not finite";
+  return "";
+}
 
+// The first option out of its range, or "".
+std::string bad_options(const LmOptions& options) {
+  if (options.max_iterations < 1 || !(options.tolerance >= 0.0) ||
+      !std::isfinite(options.tolerance))
+    return "max_iterations must be at least 1 and the tolerance finite and >= 0";
+  if (options.gene_mask == 0 || (options.gene_mask & ~kAllGenes) != 0)
+    return "gene mask " + std::to_string(options.gene_mask) +
+           " must select at least one of the nine genes and no other bit";
+  if (options.noise_aware && options.noise_weighted)
+    return "noise_aware and noise_weighted are two answers to the same bias: choose one";
+  if (!(options.noise_sigma >= 0.0) || !std::isfinite(options.noise_sigma))
+    return "noise_sigma must be finite and >= 0 (0: estimated)";
+  if (!(options.dip_weight >= 0.0) || !std::isfinite(options.dip_weight))
+    return "the accelerometer weight must be finite and >= 0";
+  return "";
+}
+
+// The descent's start (fixed genes 0), recorded in fit.extra with where it came from.
+Genes9 choose_start(std::span<const Vec3d> samples, const LmOptions& options, Fit& fit) {
   Genes9 start{};
   if (options.start) {
     start = *options.start;
@@ -318,114 +297,112 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   }
   for (int i = 0; i < 9; ++i)
     if (!(options.gene_mask & (1u << i))) start[i] = 0.0;
-  for (double v : start)
-    if (!std::isfinite(v)) {
-      fit.error = "the start is not finite";
-      return fit;
-    }
-  fit.extra["start_genes"] = start;
+  return start;
+}
 
-  Run run = iterate(prob, start, idx, options);
-  fit.iterations = run.iterations;
-  if (options.noise_aware && run.termination != nullptr && run.collapsed < 0) {
-    // From the plain minimum, twice: σ² estimated at the plain fit is biased by the same O(σ²)
-    // as the genes, so it is estimated once more at the corrected fit (a further round moves σ
-    // by less than 1e-4 of itself on bench/limited_rotation).
-    const bool given = options.noise_sigma > 0.0;
-    for (int round = 0; round < (given ? 1 : 2); ++round) {
-      prob.noise_var = given ? options.noise_sigma * options.noise_sigma
-                             : estimate_noise_var(to_genes(run.theta), samples, p);
-      run = iterate(prob, to_genes(run.theta), idx, options);
-      fit.iterations += run.iterations;
-      if (run.termination == nullptr || run.collapsed >= 0) break;
-    }
-    fit.extra["noise_sigma"] = std::sqrt(prob.noise_var);
-    fit.extra["noise_sigma_source"] = given ? "given" : "estimated";
-    fit.extra["noise_correction"] = -run.ne.q;
-  }
-  if (options.noise_weighted && run.termination != nullptr && run.collapsed < 0) {
-    prob.weighted = true;
-    double sum = 0;
-    std::size_t count = 0;
-    for (std::size_t i = 0; i < samples.size() && prob.dip(); ++i) {
-      if (!has_direction(options.gravity[i])) continue;
-      const Vec3d& n = samples[i];
-      const Vec3d& g = options.gravity[i];
-      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-      if (!(len > 0.0)) continue;
-      sum += (g[0] * n[0] + g[1] * n[1] + g[2] * n[2]) / len;
-      ++count;
-    }
-    prob.ref = count > 0 ? sum / static_cast<double>(count) : 0.0;
-    prob.dip_scale = 1.0 - prob.ref * prob.ref;
+// The noise-aware descents from the plain minimum (LmOptions::noise_aware).
+void descend_noise_aware(Problem& prob, Run& run, const std::vector<int>& idx,
+                         std::span<const Vec3d> samples, const LmOptions& options, Fit& fit) {
+  const std::size_t p = idx.size();
+  // From the plain minimum, twice: σ² estimated at the plain fit is biased by the same O(σ²)
+  // as the genes, so it is estimated once more at the corrected fit (a further round moves σ
+  // by less than 1e-4 of itself on bench/limited_rotation).
+  const bool given = options.noise_sigma > 0.0;
+  for (int round = 0; round < (given ? 1 : 2); ++round) {
+    prob.noise_var = given ? options.noise_sigma * options.noise_sigma
+                           : estimate_noise_var(to_genes(run.theta), samples, p);
     run = iterate(prob, to_genes(run.theta), idx, options);
     fit.iterations += run.iterations;
-    fit.extra["noise_weighted_total"] = run.ne.f;
-    // Not used by the fit; reported so that a user can compare it with the sensor's own noise (the
-    // correction assumes white isotropic noise, bench/README, "The accelerometer term on a vehicle
-    // that cannot tumble").
-    fit.extra["noise_sigma"] = std::sqrt(estimate_noise_var(to_genes(run.theta), samples, p));
-    fit.extra["noise_sigma_source"] = "estimated (not used by the noise-weighted fit)";
+    if (run.termination == nullptr || run.collapsed >= 0) break;
   }
-  const Vec9& theta = run.theta;
-  const Normal& ne = run.ne;
-  const Eigen::MatrixXd& h = run.h;
-  const double mu = run.mu;
-  const char* const termination = run.termination;
-  const int collapsed = run.collapsed;
-  const double last_decrease = run.last_decrease;
-  fit.genes = to_genes(theta);
-  fit.extra["mu"] = mu;
-  if (prob.dip()) {
-    fit.extra["dip_weight"] = options.dip_weight;
-    fit.extra["dip_count"] = ne.n_gravity;
-    fit.extra["total"] = ne.f - ne.q;
-    if (ne.n_gravity > 0) {
-      const double ng = static_cast<double>(ne.n_gravity);
-      fit.extra["dip_mean"] = ne.s1 / ng;
-      fit.extra["dip_spread"] = std::sqrt(std::max(0.0, (ne.s2 - ne.s1 * ne.s1 / ng) / ng));
-    }
+  fit.extra["noise_sigma"] = std::sqrt(prob.noise_var);
+  fit.extra["noise_sigma_source"] = given ? "given" : "estimated";
+  fit.extra["noise_correction"] = -run.ne.q;
+}
+
+// The mean cosine of the raw samples' angle to gravity: the noise-weighted dip term's
+// reference, fixed for the descent.
+double raw_dip_reference(const Problem& prob, std::span<const Vec3d> samples,
+                         const LmOptions& options) {
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < samples.size() && prob.dip(); ++i) {
+    if (!has_direction(options.gravity[i])) continue;
+    const Vec3d& n = samples[i];
+    const Vec3d& g = options.gravity[i];
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0.0)) continue;
+    sum += (g[0] * n[0] + g[1] * n[1] + g[2] * n[2]) / len;
+    ++count;
   }
-  if (collapsed >= 0) {
+  return count > 0 ? sum / static_cast<double>(count) : 0.0;
+}
+
+// The noise-weighted descent from the plain minimum (LmOptions::noise_weighted).
+void descend_noise_weighted(Problem& prob, Run& run, const std::vector<int>& idx,
+                            std::span<const Vec3d> samples, const LmOptions& options, Fit& fit) {
+  prob.weighted = true;
+  prob.ref = raw_dip_reference(prob, samples, options);
+  prob.dip_scale = 1.0 - prob.ref * prob.ref;
+  run = iterate(prob, to_genes(run.theta), idx, options);
+  fit.iterations += run.iterations;
+  fit.extra["noise_weighted_total"] = run.ne.f;
+  // Not used by the fit; reported so that a user can compare it with the sensor's own noise (the
+  // correction assumes white isotropic noise, bench/README, "The accelerometer term on a vehicle
+  // that cannot tumble").
+  fit.extra["noise_sigma"] = std::sqrt(estimate_noise_var(to_genes(run.theta), samples, idx.size()));
+  fit.extra["noise_sigma_source"] = "estimated (not used by the noise-weighted fit)";
+}
+
+// The accelerometer term at the end: its weight, total and the dip's mean and spread.
+void report_dip(const Problem& prob, const Normal& ne, const LmOptions& options, Fit& fit) {
+  if (!prob.dip()) return;
+  fit.extra["dip_weight"] = options.dip_weight;
+  fit.extra["dip_count"] = ne.n_gravity;
+  fit.extra["total"] = ne.f - ne.q;
+  if (ne.n_gravity > 0) {
+    const double ng = static_cast<double>(ne.n_gravity);
+    fit.extra["dip_mean"] = ne.s1 / ng;
+    fit.extra["dip_spread"] = std::sqrt(std::max(0.0, (ne.s2 - ne.s1 * ne.s1 / ng) / ng));
+  }
+}
+
+// Why a descent that stopped without converging failed, or "" when it converged.
+std::string unconverged_error(const Run& run, const Problem& prob, int iterations) {
+  if (run.collapsed >= 0) {
     static const char* const names[9] = {"", "", "", "1 - k00", "", "1 - k11", "", "", "1 - k22"};
-    fit.error = std::string("degenerate solution: ") + names[collapsed] + " fell to " +
-                detail::num(1.0 - theta[collapsed]) +
-                " (F decreases towards I - K singular, every sample corrected to one point)";
-    detail::summarise(fit, samples);
-    return fit;
+    return std::string("degenerate solution: ") + names[run.collapsed] + " fell to " +
+           detail::num(1.0 - run.theta[run.collapsed]) +
+           " (F decreases towards I - K singular, every sample corrected to one point)";
   }
-  if (termination == nullptr) {
+  if (run.termination == nullptr)
     // On data that hardly determine some genes (e.g. yaw-only with all nine), F + Q can be too
     // flat for the Gauss-Newton matrix of F alone to lead; say which fit it was.
-    fit.error = std::string(prob.weighted            ? "the noise-weighted fit "
-                            : prob.noise_var > 0.0 ? "the noise-aware fit "
-                                                   : "") +
-                "did not converge in " + std::to_string(fit.iterations) +
-                " iterations (last relative decrease of F " + detail::num(last_decrease) + ")";
-    detail::summarise(fit, samples);
-    return fit;
-  }
-  fit.extra["termination"] = termination;
-  detail::summarise(fit, samples);
-  if (auto e = check_genes(fit.genes, samples); !e.empty()) {
-    fit.error = e;
-    return fit;
-  }
-  // Every fitted gene must be determined by the data: JᵀJ of the fitted genes at the optimum
-  // must have full rank. Planar data or a narrow band leave directions in which F does not
-  // change.
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(h);
+    return std::string(prob.weighted            ? "the noise-weighted fit "
+                       : prob.noise_var > 0.0 ? "the noise-aware fit "
+                                              : "") +
+           "did not converge in " + std::to_string(iterations) +
+           " iterations (last relative decrease of F " + detail::num(run.last_decrease) + ")";
+  return "";
+}
+
+// Every fitted gene must be determined by the data: JᵀJ of the fitted genes at the optimum must
+// have full rank (planar data or a narrow band leave directions in which F does not change).
+// When it has, the standard errors into fit.extra; else the reason.
+std::string check_determined(const Run& run, const Problem& prob,
+                                   const std::vector<int>& idx, std::size_t n_samples, Fit& fit) {
+  const std::size_t p = idx.size();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(run.h);
   const Eigen::VectorXd ev = eig.eigenvalues();
   const auto last = static_cast<Eigen::Index>(p) - 1;
-  if (!(ev[0] > 1e-12 * ev[last])) {
-    fit.error = "degenerate solution: the samples do not determine all " + std::to_string(p) +
-                " fitted parameters (JᵀJ condition " + detail::num(ev[0] / ev[last]) +
-                "); cover more of the sphere" + (p == 9 ? " or fit a reduced model" : "");
-    return fit;
-  }
+  if (!(ev[0] > 1e-12 * ev[last]))
+    return "degenerate solution: the samples do not determine all " + std::to_string(p) +
+           " fitted parameters (JᵀJ condition " + detail::num(ev[0] / ev[last]) +
+           "); cover more of the sphere" + (p == 9 ? " or fit a reduced model" : "");
   // Standard errors from the Gauss-Newton covariance σ²(JᵀJ)⁻¹, σ² = F/(n - p) (noise-weighted:
   // F_w and its own JᵀJ, whose residuals are in units of σ).
-  const double dof = static_cast<double>(samples.size()) - static_cast<double>(p);
+  const Normal& ne = run.ne;
+  const double dof = static_cast<double>(n_samples) - static_cast<double>(p);
   const Eigen::MatrixXd cov = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() *
                               eig.eigenvectors().transpose() *
                               (dof > 0 ? (prob.weighted ? ne.f : ne.f - ne.q) / dof : 0.0);
@@ -436,6 +413,62 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
     se[static_cast<std::size_t>(idx[a])] = std::sqrt(std::max(cov(k, k), 0.0));
   }
   fit.extra["std_error"] = se;
+  return "";
+}
+
+}  // namespace
+
+Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
+  Fit fit;
+  if (auto e = bad_options(options); !e.empty()) {
+    fit.error = e;
+    return fit;
+  }
+  const std::vector<int> idx = fitted_indices(options.gene_mask);
+  if (auto e = bad_input(samples, options, idx.size()); !e.empty()) {
+    fit.error = e;
+    return fit;
+  }
+  Problem prob{samples, options.gravity, options.dip_weight, options.gene_mask};
+  prob.correct_magnitude = options.correct_magnitude;
+  prob.correct_dip = options.correct_dip;
+  nlohmann::json fitted = nlohmann::json::array(), fixed = nlohmann::json::array();
+  for (int i = 0; i < core::kGeneCount; ++i)
+    (options.gene_mask & (1u << i) ? fitted : fixed).push_back(kGeneNames[i]);
+  fit.extra["fitted"] = fitted;
+  fit.extra["fixed"] = fixed;
+
+  const Genes9 start = choose_start(samples, options, fit);
+  for (double v : start)
+    if (!std::isfinite(v)) {
+      fit.error = "the start is not finite";
+      return fit;
+    }
+  fit.extra["start_genes"] = start;
+
+  Run run = iterate(prob, start, idx, options);
+  fit.iterations = run.iterations;
+  const auto converged = [&] { return run.termination != nullptr && run.collapsed < 0; };
+  if (options.noise_aware && converged())
+    descend_noise_aware(prob, run, idx, samples, options, fit);
+  if (options.noise_weighted && converged())
+    descend_noise_weighted(prob, run, idx, samples, options, fit);
+  fit.genes = to_genes(run.theta);
+  fit.extra["mu"] = run.mu;
+  report_dip(prob, run.ne, options, fit);
+  if (auto e = unconverged_error(run, prob, fit.iterations); !e.empty()) {
+    fit.error = e;
+    detail::summarise(fit, samples);
+    return fit;
+  }
+  fit.extra["termination"] = run.termination;
+  detail::summarise(fit, samples);
+  if (auto e = check_genes(fit.genes, samples); !e.empty()) {
+    fit.error = e;
+    return fit;
+  }
+  if (auto e = check_determined(run, prob, idx, samples.size(), fit); !e.empty())
+    fit.error = e;
   return fit;
 }
 
