@@ -66,10 +66,15 @@ class Engine : public core::GaRun {
   void load_rows();   // pop_ -> rows_
   void store_rows();  // rows_ -> pop_
   void draw_picks();
+  // The rows' correction per 16-lane half: A = I - K by its lower triangle, and -ΔX.
+  struct Correction {
+    V a00[2], a10[2], a11[2], a20[2], a21[2], a22[2], nb0[2], nb1[2], nb2[2];
+  };
+  // Inlined into the sample loops, which keep the coefficients in registers.
+  [[gnu::always_inline]] static inline V corrected(const Correction& corr, int h, V dx, V dy,
+                                                   V dz, V& cx, V& cy, V& cz);
   void evaluate_rows();
-  void evaluate_rows_weighted(const V* a00, const V* a10, const V* a11, const V* a20,
-                              const V* a21, const V* a22, const V* nb0, const V* nb1,
-                              const V* nb2);
+  void evaluate_rows_weighted(const Correction& corr);
   void rank_rows();
   void breed_rows();
   void archive_best();
@@ -173,36 +178,38 @@ void Engine::draw_picks() {
   subset_gravity_ = count;
 }
 
+// core::corrected and the length of the result (core::residual's square root), half h.
+inline V Engine::corrected(const Correction& corr, int h, V dx, V dy, V dz, V& cx, V& cy, V& cz) {
+  cx = _mm512_fmadd_ps(corr.a00[h], dx, corr.nb0[h]);
+  cy = _mm512_fmadd_ps(corr.a11[h], dy, _mm512_fmadd_ps(corr.a10[h], dx, corr.nb1[h]));
+  cz = _mm512_fmadd_ps(
+      corr.a22[h], dz,
+      _mm512_fmadd_ps(corr.a21[h], dy, _mm512_fmadd_ps(corr.a20[h], dx, corr.nb2[h])));
+  return sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+}
+
 // core::evaluate_population_scalar and core::combined_fitness for all 32 lanes at once, the
 // samples in subset order; each lane's sequence of operations is the scalar one (lanes.hpp).
 void Engine::evaluate_rows() {
   using core::kDx0, core::kDx1, core::kDx2, core::kK00, core::kK10, core::kK11, core::kK20,
       core::kK21, core::kK22;
   const V one = _mm512_set1_ps(1.0f);
-  V a00[2], a10[2], a11[2], a20[2], a21[2], a22[2], nb0[2], nb1[2], nb2[2];
+  Correction corr;
   V sse[2], s1[2], s2[2];
   #pragma GCC unroll 2
   for (int h = 0; h < 2; ++h) {
     auto gene = [&](int j) { return _mm512_load_ps(&rows_[j][16 * h]); };
-    a00[h] = _mm512_sub_ps(one, gene(kK00));
-    a10[h] = neg_v(gene(kK10));
-    a11[h] = _mm512_sub_ps(one, gene(kK11));
-    a20[h] = neg_v(gene(kK20));
-    a21[h] = neg_v(gene(kK21));
-    a22[h] = _mm512_sub_ps(one, gene(kK22));
-    nb0[h] = neg_v(gene(kDx0));
-    nb1[h] = neg_v(gene(kDx1));
-    nb2[h] = neg_v(gene(kDx2));
+    corr.a00[h] = _mm512_sub_ps(one, gene(kK00));
+    corr.a10[h] = neg_v(gene(kK10));
+    corr.a11[h] = _mm512_sub_ps(one, gene(kK11));
+    corr.a20[h] = neg_v(gene(kK20));
+    corr.a21[h] = neg_v(gene(kK21));
+    corr.a22[h] = _mm512_sub_ps(one, gene(kK22));
+    corr.nb0[h] = neg_v(gene(kDx0));
+    corr.nb1[h] = neg_v(gene(kDx1));
+    corr.nb2[h] = neg_v(gene(kDx2));
     sse[h] = s1[h] = s2[h] = _mm512_setzero_ps();
   }
-  // core::corrected and the length of the result (core::residual's square root), half h.
-  auto corrected = [&](int h, V dx, V dy, V dz, V& cx, V& cy, V& cz) {
-    cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
-    cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
-    cz = _mm512_fmadd_ps(a22[h], dz,
-                         _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
-    return sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
-  };
   const uint32_t n = settings_.subset;
   const bool all = n == data_->count;  // then picked_ is not drawn: the subset is the dataset
   if (!dip_) {
@@ -212,7 +219,7 @@ void Engine::evaluate_rows() {
       #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
         V cx, cy, cz;
-        const V len = corrected(h, dx, dy, dz, cx, cy, cz);
+        const V len = corrected(corr, h, dx, dy, dz, cx, cy, cz);
         const V r = _mm512_sub_ps(one, len);
         sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
       }
@@ -220,7 +227,7 @@ void Engine::evaluate_rows() {
     #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) _mm512_store_ps(&fit_[16 * h], sse[h]);
   } else if (settings_.noise_weighted) {
-    evaluate_rows_weighted(a00, a10, a11, a20, a21, a22, nb0, nb1, nb2);
+    evaluate_rows_weighted(corr);
     return;
   } else {
     const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
@@ -235,7 +242,7 @@ void Engine::evaluate_rows() {
       #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
         V cx, cy, cz;
-        const V len = corrected(h, dx, dy, dz, cx, cy, cz);
+        const V len = corrected(corr, h, dx, dy, dz, cx, cy, cz);
         const V r = _mm512_sub_ps(one, len);
         sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
         const V dot = _mm512_fmadd_ps(gz, cz, _mm512_fmadd_ps(gy, cy, _mm512_mul_ps(gx, cx)));
@@ -260,18 +267,17 @@ void Engine::evaluate_rows() {
 
 // evaluate_rows with the accelerometer term's noise-weighted form: core::add_weighted and
 // core::combined_fitness lane by lane, as lanes.hpp.
-void Engine::evaluate_rows_weighted(const V* a00, const V* a10, const V* a11, const V* a20,
-                                    const V* a21, const V* a22, const V* nb0, const V* nb1,
-                                    const V* nb2) {
+void Engine::evaluate_rows_weighted(const Correction& corr) {
   const V one = _mm512_set1_ps(1.0f);
   const V tiny = _mm512_set1_ps(1e-30f);
   const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
   V sse[2], s1[2], s2[2], t0[2];
   for (int h = 0; h < 2; ++h) sse[h] = s1[h] = s2[h] = t0[h] = _mm512_setzero_ps();
   auto at_norm2 = [&](int h, V vx, V vy, V vz) {  // core::at_norm2
-    const V p0 = _mm512_fmadd_ps(a20[h], vz, _mm512_fmadd_ps(a10[h], vy, _mm512_mul_ps(a00[h], vx)));
-    const V p1 = _mm512_fmadd_ps(a21[h], vz, _mm512_mul_ps(a11[h], vy));
-    const V p2 = _mm512_mul_ps(a22[h], vz);
+    const V p0 = _mm512_fmadd_ps(corr.a20[h], vz,
+                                 _mm512_fmadd_ps(corr.a10[h], vy, _mm512_mul_ps(corr.a00[h], vx)));
+    const V p1 = _mm512_fmadd_ps(corr.a21[h], vz, _mm512_mul_ps(corr.a11[h], vy));
+    const V p2 = _mm512_mul_ps(corr.a22[h], vz);
     return _mm512_fmadd_ps(p2, p2, _mm512_fmadd_ps(p1, p1, _mm512_mul_ps(p0, p0)));
   };
   const uint32_t n = settings_.subset;
@@ -285,11 +291,8 @@ void Engine::evaluate_rows_weighted(const V* a00, const V* a10, const V* a11, co
     const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
     #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) {
-      const V cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
-      const V cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
-      const V cz = _mm512_fmadd_ps(a22[h], dz,
-                                   _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
-      const V len = sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+      V cx, cy, cz;
+      const V len = corrected(corr, h, dx, dy, dz, cx, cy, cz);
       const V inv = _mm512_div_ps(one, _mm512_add_ps(len, tiny));
       const V ux = _mm512_mul_ps(cx, inv), uy = _mm512_mul_ps(cy, inv), uz = _mm512_mul_ps(cz, inv);
       const V r = _mm512_sub_ps(one, len);
