@@ -76,6 +76,12 @@ class Engine : public core::GaRun {
   void evaluate_rows();
   void evaluate_rows_weighted(const Correction& corr);
   void rank_rows();
+  // breed_rows' steps, inlined so that it compiles as the one function it was written as.
+  [[gnu::always_inline]] inline float cumulate_weights();
+  [[gnu::always_inline]] inline uint32_t walk_draws(float h);
+  [[gnu::always_inline]] inline void spread_draws(uint32_t mutations);
+  [[gnu::always_inline]] inline void pick_parents(float total_weight, VI own[2]);
+  [[gnu::always_inline]] inline void breed_children(const VI own[2]);
   void breed_rows();
   void archive_best();
 
@@ -363,10 +369,9 @@ void Engine::archive_best() {
   if (pending_count_ == core::kArchiveBatch) score_pending();
 }
 
-// GaRun::breed in two passes: first every random draw in GaRun's order (pick, crossover draw,
-// then the two children's mutations, pair after pair), none of which depends on the fitness;
-// then the parents from the roulette and all children at once.
-void Engine::breed_rows() {
+// GaRun::breed's roulette weights: the running sum of each fitness below the worst, entries
+// past the population holding the total, which it returns.
+inline float Engine::cumulate_weights() {
   const uint32_t p = settings_.population;
   const float worst = fitness_[worst_];
   float cum = 0.0f;
@@ -375,26 +380,21 @@ void Engine::breed_rows() {
     weight_[i] = cum;
   }
   for (uint32_t i = p; i < core::kMaxPopulation; ++i) weight_[i] = cum;
-  if (nan_ || !(cum > 0.0f) || !(cum <= 3.4e38f)) {
-    // GaRun's other branches (equal fitness, NaN, overflow) consume the stream differently.
-    store_rows();
-    breed();
-    load_rows();
-    return;
-  }
-  const float h = core::mutation_step(settings_.h0, a_, generation_ + 1);
-  const bool mutation = settings_.mutation_probability > 0.0f;
-  for (uint32_t j = 0; j <= core::kGeneCount; ++j) mutated_[j] = 0;
-  for (uint32_t n = 0; n < settings_.elite; ++n) elite_parent_[n] = order_[n];
+  return cum;
+}
 
-  // The draws. GaRun::breed takes, pair after pair, a roulette number and a crossover draw,
-  // then the two children's mutations, each a symmetric() and a gap draw: every one of those is
-  // two numbers, so the stream is a sequence of two-number tokens. Which kind a token is follows
-  // from the gap arithmetic alone: a mutation while the next mutated slot (fitted gene of a
-  // child, in breeding order) lies inside the pairs begun, else the next pair. Walked token by
-  // token with selects, the generation has one unpredictable branch (its end) instead of one
-  // per child. Only a gap of 64 or more draws further numbers (GaRun::draw_gap), rarely.
+// The draws. GaRun::breed takes, pair after pair, a roulette number and a crossover draw,
+// then the two children's mutations, each a symmetric() and a gap draw: every one of those is
+// two numbers, so the stream is a sequence of two-number tokens. Which kind a token is follows
+// from the gap arithmetic alone: a mutation while the next mutated slot (fitted gene of a
+// child, in breeding order) lies inside the pairs begun, else the next pair. Walked token by
+// token with selects, the generation has one unpredictable branch (its end) instead of one
+// per child. Only a gap of 64 or more draws further numbers (GaRun::draw_gap), rarely.
+// Records the pairs' picks and cuts and the mutations (slot and delta, step h); returns how
+// many mutations.
+inline uint32_t Engine::walk_draws(float h) {
   static_assert(65536 % (core::kGeneCount - 1) == 0, "the cut's below16 never rejects");
+  const bool mutation = settings_.mutation_probability > 0.0f;
   const uint32_t span = 2 * fitted_count_;  // mutation slots per pair
   const uint32_t cdf_last = gap_cdf_[core::kGapTable - 1];
   core::Pcg32 rng = rng_;
@@ -444,7 +444,13 @@ void Engine::breed_rows() {
   }
   rng_ = rng;
   if (mutation) until_mutation_ = t - end;
-  for (uint32_t k = 0; k < m; ++k) {
+  return m;
+}
+
+// The walk's records spread into the lanes: each mutation's delta and bit, each pair's two
+// roulette numbers and its cut.
+inline void Engine::spread_draws(uint32_t mutations) {
+  for (uint32_t k = 0; k < mutations; ++k) {
     const uint32_t slot = mutation_slot_[k];
     delta_[slot_gene_[slot]][slot_lane_[slot]] = mutation_delta_[k];
     mutated_[slot_gene_[slot]] |= 1u << slot_lane_[slot];
@@ -455,18 +461,20 @@ void Engine::breed_rows() {
     r16_[n + 1] = pick_[k] >> 16;
     cut_[n] = cut_[n + 1] = pair_cut_[k];
   }
+}
+
+// The parents: GaRun::spin for every child lane (the first i with r < weight_[i], counted),
+// the elite's own parent elsewhere.
+inline void Engine::pick_parents(float total_weight, VI own[2]) {
   const uint32_t first_child = settings_.elite;
   const uint32_t lanes = first_child + 2 * pairs_;  // an odd population's dropped child included
-
-  // The parents: GaRun::spin for every child lane (the first i with r < weight_[i], counted),
-  // the elite's own parent elsewhere.
-  const V total = _mm512_set1_ps(cum);
+  const V total = _mm512_set1_ps(total_weight);
   const V w_lo = _mm512_loadu_ps(weight_), w_hi = _mm512_loadu_ps(weight_ + 16);
-  VI own[2];
   #pragma GCC unroll 2
   for (int hf = 0; hf < 2; ++hf) {
     const V r = _mm512_mul_ps(
-        _mm512_mul_ps(_mm512_mask_cvtepi32_ps(_mm512_setzero_ps(), kAll, _mm512_load_si512(&r16_[16 * hf])),
+        _mm512_mul_ps(_mm512_mask_cvtepi32_ps(_mm512_setzero_ps(), kAll,
+                                              _mm512_load_si512(&r16_[16 * hf])),
                       _mm512_set1_ps(0x1.0p-16f)),
         total);
     // GaRun's branch-free binary search (first_above), 16 lanes at a time: entries past the
@@ -487,14 +495,17 @@ void Engine::breed_rows() {
                                      _mm512_load_si512(&elite_parent_[16 * hf]), parent);
     own[hf] = parent;
   }
+}
+
+// The children, gene by gene: before the cut from the lane's own parent, from the partner's
+// after it; then the mutations, clamped as GaRun::mutate clamps.
+inline void Engine::breed_children(const VI own[2]) {
   VI other[2], cut[2];
   #pragma GCC unroll 2
   for (int hf = 0; hf < 2; ++hf) {
     other[hf] = _mm512_permutex2var_epi32(own[0], _mm512_load_si512(&partner_[16 * hf]), own[1]);
     cut[hf] = _mm512_load_si512(&cut_[16 * hf]);
   }
-  // The children, gene by gene: before the cut from the lane's own parent, from the partner's
-  // after it; then the mutations, clamped as GaRun::mutate clamps.
   for (int j = 0; j < core::kGeneCount; ++j) {
     const V row_lo = _mm512_load_ps(rows_[j]), row_hi = _mm512_load_ps(rows_[j] + 16);
     const V b = _mm512_set1_ps(bound_[j]);
@@ -512,6 +523,27 @@ void Engine::breed_rows() {
     }
   }
   std::memcpy(rows_, bred_, sizeof rows_);
+}
+
+// GaRun::breed in two passes: first every random draw in GaRun's order (pick, crossover draw,
+// then the two children's mutations, pair after pair), none of which depends on the fitness;
+// then the parents from the roulette and all children at once.
+void Engine::breed_rows() {
+  const float cum = cumulate_weights();
+  if (nan_ || !(cum > 0.0f) || !(cum <= 3.4e38f)) {
+    // GaRun's other branches (equal fitness, NaN, overflow) consume the stream differently.
+    store_rows();
+    breed();
+    load_rows();
+    return;
+  }
+  const float h = core::mutation_step(settings_.h0, a_, generation_ + 1);
+  for (uint32_t j = 0; j <= core::kGeneCount; ++j) mutated_[j] = 0;
+  for (uint32_t n = 0; n < settings_.elite; ++n) elite_parent_[n] = order_[n];
+  spread_draws(walk_draws(h));
+  VI own[2];
+  pick_parents(cum, own);
+  breed_children(own);
 }
 
 core::Status Engine::run(const core::Dataset& data, const core::Normalisation& norm,
