@@ -208,41 +208,34 @@ uint32_t dataset_cells(const Dataset& data, const Normalisation& n) {
   return cells;
 }
 
-Determination determination(const Genes& g, const Dataset& data, const Normalisation& n,
-                            uint16_t mask, float limit, float dip_weight, float accel_tolerance) {
-  Determination out;
-  out.mask = static_cast<uint16_t>(mask & kAllGenes);
-  if (data.count == 0 || !(n.scale > 0.0f)) {
-    for (int i = 0; i < kGeneCount; ++i)
-      if ((out.mask & (1u << i)) != 0) out.ratio[i] = kUndetermined;
-    return out;
+namespace {
+
+// The mean dip cosine of the corrected samples with a gravity direction, the c̄ at which
+// determination() linearises the dip. Linearised as at the solution the fit aims for, |X| = 1
+// and the dip cosine c = ĝ·X/|X| the same c̄ for every sample: then ∂c/∂X = ĝ - c̄·u. Taken at
+// the measured c instead, a dataset that is still distorted (g = 0, before the fit) would seem
+// to determine genes through the distortion itself, which the fit removes (a board that only
+// yaws would seem to determine Δx2). So a first pass finds c̄.
+double dip_mean_of(const Coeffs& c, const Dataset& data, const Normalisation& n, float inv_scale,
+                   float accel_tolerance) {
+  double sum = 0.0;
+  uint32_t count = 0;
+  for (uint32_t s = 0; s < data.count; ++s) {
+    const Vec3f gd = gravity_direction(data, s, accel_tolerance);
+    if (gd.x == 0.0f && gd.y == 0.0f && gd.z == 0.0f) continue;
+    const Vec3f x = corrected(c, normalised(n, inv_scale, data.samples[s]));
+    const float len = __builtin_sqrtf(norm2(x));
+    if (!(len > 0.0f)) continue;
+    sum += static_cast<double>(dip_cosine(x, len, gd));
+    ++count;
   }
-  const bool dip = dip_weight > 0.0f && data.acc_scale > 0.0f;
-  const Coeffs c = coeffs_of(g);
-  const float inv_scale = 1.0f / n.scale;
-  // Linearised as at the solution the fit aims for, |X| = 1 and the dip cosine c = ĝ·X/|X| the
-  // same c̄ for every sample: then ∂c/∂X = ĝ - c̄·u. Taken at the measured c instead, a dataset
-  // that is still distorted (g = 0, before the fit) would seem to determine genes through the
-  // distortion itself, which the fit removes (a board that only yaws would seem to determine
-  // Δx2). So a first pass finds c̄.
-  double dip_mean = 0.0;
-  if (dip) {
-    double sum = 0.0;
-    uint32_t count = 0;
-    for (uint32_t s = 0; s < data.count; ++s) {
-      const Vec3f gd = gravity_direction(data, s, accel_tolerance);
-      if (gd.x == 0.0f && gd.y == 0.0f && gd.z == 0.0f) continue;
-      const Vec3f x = corrected(c, normalised(n, inv_scale, data.samples[s]));
-      const float len = __builtin_sqrtf(norm2(x));
-      if (!(len > 0.0f)) continue;
-      sum += static_cast<double>(dip_cosine(x, len, gd));
-      ++count;
-    }
-    if (count > 0) dip_mean = sum / static_cast<double>(count);
-  }
-  OuterSum mag;  // magnitude rows
-  OuterSum dips;  // dip rows, and their sum for the removal of their mean
-  const float cbar = static_cast<float>(dip_mean);
+  return count > 0 ? sum / static_cast<double>(count) : 0.0;
+}
+
+// The Jacobian rows' outer sums: the magnitude's of every sample, and with `dip` the dip's of
+// the samples with a gravity direction, linearised at cbar.
+void add_rows(const Coeffs& c, const Dataset& data, const Normalisation& n, float inv_scale,
+              bool dip, float cbar, float accel_tolerance, OuterSum& mag, OuterSum& dips) {
   for (uint32_t s = 0; s < data.count; ++s) {
     const Vec3f d = normalised(n, inv_scale, data.samples[s]);
     const Vec3f x = corrected(c, d);
@@ -261,13 +254,13 @@ Determination determination(const Genes& g, const Dataset& data, const Normalisa
   }
   mag.flush();
   dips.flush();
+}
+
+// The masked sub-matrix of the k genes idx: magnitude + λ·(dip rows about their mean), plus
+// the ridge.
+void masked_normal(const OuterSum& mag, const OuterSum& dips, float dip_weight,
+                   const int idx[kGeneCount], int k, double a[kGeneCount][kGeneCount]) {
   const uint32_t n_dip = dips.count;
-  // The masked sub-matrix: magnitude + λ·(dip rows about their mean), plus the ridge.
-  int idx[kGeneCount];
-  int k = 0;
-  for (int i = 0; i < kGeneCount; ++i)
-    if ((out.mask & (1u << i)) != 0) idx[k++] = i;
-  double a[kGeneCount][kGeneCount] = {};
   for (int p = 0; p < k; ++p) {
     for (int q = 0; q <= p; ++q) {
       const int i = idx[p], j = idx[q];
@@ -280,8 +273,13 @@ Determination determination(const Genes& g, const Dataset& data, const Normalisa
     }
   }
   for (int p = 0; p < k; ++p) a[p][p] += kRidge * abs_d(a[p][p]) + 1e-300;
-  const bool inverted = invert_spd(a, k);
-  const double count = static_cast<double>(data.count);
+}
+
+// Each fitted gene's ratio from the inverted sub-matrix a (kUndetermined where it did not
+// invert or the ratio is not finite), and which of them are within `limit`.
+void set_ratios(const double a[kGeneCount][kGeneCount], bool inverted, const int idx[kGeneCount],
+                int k, uint32_t samples, float limit, Determination& out) {
+  const double count = static_cast<double>(samples);
   for (int p = 0; p < k; ++p) {
     const int i = idx[p];
     float ratio = kUndetermined;
@@ -293,6 +291,34 @@ Determination determination(const Genes& g, const Dataset& data, const Normalisa
     out.ratio[i] = ratio;
     if (ratio <= limit) out.determined = static_cast<uint16_t>(out.determined | (1u << i));
   }
+}
+
+}  // namespace
+
+Determination determination(const Genes& g, const Dataset& data, const Normalisation& n,
+                            uint16_t mask, float limit, float dip_weight, float accel_tolerance) {
+  Determination out;
+  out.mask = static_cast<uint16_t>(mask & kAllGenes);
+  if (data.count == 0 || !(n.scale > 0.0f)) {
+    for (int i = 0; i < kGeneCount; ++i)
+      if ((out.mask & (1u << i)) != 0) out.ratio[i] = kUndetermined;
+    return out;
+  }
+  const bool dip = dip_weight > 0.0f && data.acc_scale > 0.0f;
+  const Coeffs c = coeffs_of(g);
+  const float inv_scale = 1.0f / n.scale;
+  const double dip_mean = dip ? dip_mean_of(c, data, n, inv_scale, accel_tolerance) : 0.0;
+  OuterSum mag;  // magnitude rows
+  OuterSum dips;  // dip rows, and their sum for the removal of their mean
+  add_rows(c, data, n, inv_scale, dip, static_cast<float>(dip_mean), accel_tolerance, mag, dips);
+  int idx[kGeneCount];
+  int k = 0;
+  for (int i = 0; i < kGeneCount; ++i)
+    if ((out.mask & (1u << i)) != 0) idx[k++] = i;
+  double a[kGeneCount][kGeneCount] = {};
+  masked_normal(mag, dips, dip_weight, idx, k, a);
+  const bool inverted = invert_spd(a, k);
+  set_ratios(a, inverted, idx, k, data.count, limit, out);
   return out;
 }
 
