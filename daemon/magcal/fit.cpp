@@ -17,26 +17,30 @@
 
 namespace ahrs::magcal {
 
-CLI::App* add_fit(CLI::App& app, FitOptions& o) {
-  CLI::App* c = app.add_subcommand("fit", "Calibrate a CSV recording; print one JSON result");
-  c->footer(
-      "Reads CSV whose header (the first line naming mx, my, mz; earlier lines are skipped) "
-      "names the magnetometer columns; '-' reads standard input. Prints one JSON object: the "
-      "correction corrected = D - K*D - bias in input units, the genes in normalised units, "
-      "the normalisation and the fitness. Recordings longer than 4096 samples are subsampled "
-      "evenly (samples floor(k*n/4096)); values that are not integer counts are quantised to "
-      "int16 with unit max|value|/30000.\n"
-      "With columns ax, ay, az the accelerometer term (the constancy of the dip) is added to "
-      "the fitness of ga and lm (--accel-weight, --no-accel); samples whose |a| is not within "
-      "1 g +- --accel-tolerance are left out of it. With the term, lm also corrects the bias "
-      "that magnetometer noise gives the fit on a vehicle that cannot tumble (--lm-noise, "
-      "--plain-lm). --model yaw fits dx0, dx1, k00, k10, k11 "
-      "only (a vehicle that can only yaw); auto picks full or yaw from the coverage. Genes not "
-      "fitted are listed under \"fixed\" and reported as null, never as calibrated values. "
-      "Every result passes the core's quality gates (coverage, gains, misalignment, residual, "
-      "dip spread, and with --radius-range the field radius) or nothing is written.\n"
-      "Exit codes: 0 success, 1 bad input, 2 usage, 3 calibration failed (mirror or degenerate "
-      "solution, or an lm descent that did not converge), 4 refused by a quality gate.");
+namespace {
+
+// add_fit's footer: the input, the output, the accelerometer term, the model and the exit codes.
+constexpr const char* kFitFooter =
+    "Reads CSV whose header (the first line naming mx, my, mz; earlier lines are skipped) "
+    "names the magnetometer columns; '-' reads standard input. Prints one JSON object: the "
+    "correction corrected = D - K*D - bias in input units, the genes in normalised units, "
+    "the normalisation and the fitness. Recordings longer than 4096 samples are subsampled "
+    "evenly (samples floor(k*n/4096)); values that are not integer counts are quantised to "
+    "int16 with unit max|value|/30000.\n"
+    "With columns ax, ay, az the accelerometer term (the constancy of the dip) is added to "
+    "the fitness of ga and lm (--accel-weight, --no-accel); samples whose |a| is not within "
+    "1 g +- --accel-tolerance are left out of it. With the term, lm also corrects the bias "
+    "that magnetometer noise gives the fit on a vehicle that cannot tumble (--lm-noise, "
+    "--plain-lm). --model yaw fits dx0, dx1, k00, k10, k11 "
+    "only (a vehicle that can only yaw); auto picks full or yaw from the coverage. Genes not "
+    "fitted are listed under \"fixed\" and reported as null, never as calibrated values. "
+    "Every result passes the core's quality gates (coverage, gains, misalignment, residual, "
+    "dip spread, and with --radius-range the field radius) or nothing is written.\n"
+    "Exit codes: 0 success, 1 bad input, 2 usage, 3 calibration failed (mirror or degenerate "
+    "solution, or an lm descent that did not converge), 4 refused by a quality gate.";
+
+// The method and the GA's settings.
+void add_method_options(CLI::App* c, FitOptions& o) {
   c->add_option("--method", o.method, "calibration method: " + method_names())
       ->capture_default_str();
   c->add_option("--preset", o.preset, "GA settings preset: paper (Table 1)")
@@ -61,9 +65,10 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
       ->check(CLI::Range(0.01f, 1.0f));
   c->add_option("--bias-bound", o.bias_bound, "GA bound on |bias|, normalised units")
       ->check(CLI::Range(0.01f, 100.0f));
-  c->add_option("--field", o.field,
-                "field strength in input units for the normalisation scale (default: sphere fit)")
-      ->check(CLI::PositiveNumber);
+}
+
+// The accelerometer term, the lm noise correction and the model fitted.
+void add_accel_options(CLI::App* c, FitOptions& o) {
   c->add_option("--accel-weight", o.accel_weight,
                 "weight of the accelerometer term (used when the CSV has ax, ay, az)")
       ->check(CLI::Range(0.0f, 10000.0f))
@@ -89,6 +94,10 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
                 "the coverage)")
       ->check(CLI::IsMember({"full", "yaw", "auto"}))
       ->capture_default_str();
+}
+
+// The quality gates' limits.
+void add_gate_options(CLI::App* c, FitOptions& o) {
   c->add_option("--radius-range", o.radius_range,
                 "field-radius gate MIN,MAX in input units (e.g. 15,100 for uT); off by default")
       ->delimiter(',');
@@ -107,6 +116,19 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
                 "consecutive samples (0: the fixed limits alone)")
       ->check(CLI::Range(0.0f, 10.0f))
       ->capture_default_str();
+}
+
+}  // namespace
+
+CLI::App* add_fit(CLI::App& app, FitOptions& o) {
+  CLI::App* c = app.add_subcommand("fit", "Calibrate a CSV recording; print one JSON result");
+  c->footer(kFitFooter);
+  add_method_options(c, o);
+  c->add_option("--field", o.field,
+                "field strength in input units for the normalisation scale (default: sphere fit)")
+      ->check(CLI::PositiveNumber);
+  add_accel_options(c, o);
+  add_gate_options(c, o);
   c->add_option("--out", o.out, "write the JSON result here (atomically) instead of stdout");
   add_location_options(c, o);
   add_export_options(c, o.exporting);
