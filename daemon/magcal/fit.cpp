@@ -136,6 +136,112 @@ CLI::App* add_fit(CLI::App& app, FitOptions& o) {
   return c;
 }
 
+namespace {
+
+// Per sample the core's gravity direction (fitness.hpp) in double for lm; empty without the
+// accelerometer term.
+std::vector<hostcal::Vec3d> gravity_of(const hostcal::Recording& rec, const core::Dataset& data,
+                                       const FitOptions& o, bool accel) {
+  std::vector<hostcal::Vec3d> gravity;
+  if (!accel) return gravity;
+  std::vector<core::Vec3f> g(data.count);
+  if (core::dataset_gravity(data, o.accel_tolerance, g.data()) == 0)
+    throw hostcal::UserError(hostcal::sample_lines(rec) +
+                             fmt::format(": no sample has an accelerometer reading within "
+                                         "1 g +- {:g} g (columns ax, ay, az must be in g); "
+                                         "use --no-accel",
+                                         o.accel_tolerance));
+  for (const core::Vec3f& v : g) gravity.push_back({v.x, v.y, v.z});
+  return gravity;
+}
+
+// --model auto: the genes the coverage determines (with the accelerometer term of `weight`).
+uint16_t auto_mask(const core::Dataset& data, const core::Normalisation& norm,
+                   const FitOptions& o, float weight) {
+  const core::GateLimits l = gate_limits(o);
+  const uint16_t mask = core::choose_gene_mask(data, norm, l, weight, o.accel_tolerance);
+  // choose_gene_mask falls back to all nine when nothing is determined. The reduced model is
+  // fitted without the term (below), so when the full one is not determined with the term,
+  // judge the reduced one without it.
+  if (mask != core::kAllGenes || !(weight > 0.0f)) return mask;
+  const core::Determination d = core::determination(
+      core::Genes{}, data, norm, core::kAllGenes, l.determination_max, weight, o.accel_tolerance);
+  const bool full_ok = d.determined == core::kAllGenes &&
+                       core::coverage_share(core::dataset_cells(data, norm)) >=
+                           l.coverage_min_full;
+  if (!full_ok && core::choose_gene_mask(data, norm, l, 0.0f, o.accel_tolerance) ==
+                      core::kYawGenes)
+    return core::kYawGenes;
+  return mask;
+}
+
+uint16_t model_mask(const core::Dataset& data, const core::Normalisation& norm,
+                    const FitOptions& o, float weight) {
+  if (o.model == "yaw") return core::kYawGenes;
+  if (o.model == "auto") return auto_mask(data, norm, o, weight);
+  return core::kAllGenes;
+}
+
+// The fit of the model chosen, and when --model auto chose the full one and it turned out not
+// determined, of the reduced one instead.
+struct ModelFit {
+  hostcal::FitReport report;
+  uint16_t mask = core::kAllGenes;
+  std::string not_full;  // why the full model was given up, or empty
+};
+
+template <class FitModel>
+ModelFit fit_with_fallback(const FitOptions& o, uint16_t mask, const FitModel& fit_model) {
+  // The coverage estimate before the fit (at the identity, with the accelerometer term's heavy
+  // weight) can pass a full model that the data do not determine: the solution's own coverage
+  // then refuses it, or the fit runs off along an undetermined direction (a degenerate or
+  // mirrored solution, a descent that does not converge). Either way the full model is not
+  // determined, and auto fits the reduced one, saying why.
+  ModelFit out;
+  out.mask = mask;
+  const bool may_reduce = o.model == "auto" && mask == core::kAllGenes;
+  try {
+    out.report = fit_model(mask);
+  } catch (const GateFailed& e) {
+    if (!may_reduce || e.gate != core::Gate::coverage) throw;
+    out.not_full = e.what();
+  } catch (const CalibrationFailed& e) {
+    if (!may_reduce) throw;
+    out.not_full = e.what();
+  }
+  if (!out.not_full.empty()) {
+    out.mask = core::kYawGenes;
+    out.report = fit_model(out.mask);
+  }
+  return out;
+}
+
+// Why the model is what it is, and what became of the accelerometer term and the input unit.
+void explain_model(hostcal::FitReport& rep, const ModelFit& f, const FitOptions& o, bool accel,
+                   const hostcal::Recording& rec) {
+  const bool reduced = f.mask != core::kAllGenes;
+  if (o.model == "auto")
+    rep.extra["model_choice"] =
+        f.not_full.empty()
+            ? std::string(reduced ? "yaw: the coverage determines only it"
+                                  : "full: the coverage determines all nine genes")
+            : "yaw: the full model is not determined by these data (" + f.not_full + ")";
+  if (accel && reduced)
+    rep.extra["accel_term"] = "not used: the reduced model fixes the vertical genes the dip needs";
+  if (!rec.mag_unit.empty()) rep.extra["input_unit"] = rec.mag_unit;  // from the preamble
+}
+
+void write_output(const FitOptions& o, const std::string& text) {
+  if (!o.out.empty()) {
+    hostcal::write_file_atomic(o.out, text);
+  } else {
+    std::cout << text << std::flush;
+    if (!std::cout) throw hostcal::UserError("<stdout>: cannot write");
+  }
+}
+
+}  // namespace
+
 void run_fit(const FitOptions& o) {
   const Method* method = find_method(o.method);
   if (method == nullptr)
@@ -150,40 +256,9 @@ void run_fit(const FitOptions& o) {
   if (o.radius_range && !(o.radius_range->first >= 0.0f &&
                           o.radius_range->first < o.radius_range->second))
     throw UsageError("fit: --radius-range: MIN must be >= 0 and below MAX");
-  // The accelerometer term: the core's gravity directions (fitness.hpp), in double for lm.
   const bool accel = rec.has_acc && !o.no_accel && o.accel_weight > 0.0f;
-  std::vector<hostcal::Vec3d> gravity;
-  if (accel) {
-    std::vector<core::Vec3f> g(data->count);
-    if (core::dataset_gravity(*data, o.accel_tolerance, g.data()) == 0)
-      throw hostcal::UserError(hostcal::sample_lines(rec) +
-                               fmt::format(": no sample has an accelerometer reading within "
-                                           "1 g +- {:g} g (columns ax, ay, az must be in g); "
-                                           "use --no-accel",
-                                           o.accel_tolerance));
-    for (const core::Vec3f& v : g) gravity.push_back({v.x, v.y, v.z});
-  }
-  float weight = accel ? o.accel_weight : 0.0f;
-  uint16_t mask = core::kAllGenes;
-  if (o.model == "yaw") mask = core::kYawGenes;
-  if (o.model == "auto") {
-    const core::GateLimits l = gate_limits(o);
-    mask = core::choose_gene_mask(*data, norm, l, weight, o.accel_tolerance);
-    // choose_gene_mask falls back to all nine when nothing is determined. The reduced model is
-    // fitted without the term (below), so when the full one is not determined with the term,
-    // judge the reduced one without it.
-    if (mask == core::kAllGenes && weight > 0.0f) {
-      const core::Determination d = core::determination(
-          core::Genes{}, *data, norm, core::kAllGenes, l.determination_max, weight,
-          o.accel_tolerance);
-      const bool full_ok = d.determined == core::kAllGenes &&
-                           core::coverage_share(core::dataset_cells(*data, norm)) >=
-                               l.coverage_min_full;
-      if (!full_ok && core::choose_gene_mask(*data, norm, l, 0.0f, o.accel_tolerance) ==
-                          core::kYawGenes)
-        mask = core::kYawGenes;
-    }
-  }
+  const std::vector<hostcal::Vec3d> gravity = gravity_of(rec, *data, o, accel);
+  const float weight = accel ? o.accel_weight : 0.0f;
   // With the vertical genes fixed the dip cannot be made constant (the sphere fit's vertical
   // scale is arbitrary on level data), so the term fights the magnitude: bench/limited_rotation
   // measured 0.21° heading RMS for lm-reduced without it and 0.35° with it. Not used there.
@@ -193,51 +268,18 @@ void run_fit(const FitOptions& o) {
                          red ? std::span<const hostcal::Vec3d>{} : std::span(gravity)};
     return run_method(*method, in, info, rec.source);
   };
-  // The coverage estimate before the fit (at the identity, with the accelerometer term's heavy
-  // weight) can pass a full model that the data do not determine: the solution's own coverage
-  // then refuses it, or the fit runs off along an undetermined direction (a degenerate or
-  // mirrored solution, a descent that does not converge). Either way the full model is not
-  // determined, and auto fits the reduced one, saying why.
-  std::string not_full;
-  hostcal::FitReport report;
-  const bool may_reduce = o.model == "auto" && mask == core::kAllGenes;
-  try {
-    report = fit_model(mask);
-  } catch (const GateFailed& e) {
-    if (!may_reduce || e.gate != core::Gate::coverage) throw;
-    not_full = e.what();
-  } catch (const CalibrationFailed& e) {
-    if (!may_reduce) throw;
-    not_full = e.what();
-  }
-  if (!not_full.empty()) {
-    mask = core::kYawGenes;
-    report = fit_model(mask);
-  }
-  const bool reduced = mask != core::kAllGenes;
-  hostcal::FitReport rep = report;
-  if (o.model == "auto")
-    rep.extra["model_choice"] =
-        not_full.empty() ? std::string(reduced ? "yaw: the coverage determines only it"
-                                               : "full: the coverage determines all nine genes")
-                         : "yaw: the full model is not determined by these data (" + not_full +
-                               ")";
-  if (accel && reduced)
-    rep.extra["accel_term"] = "not used: the reduced model fixes the vertical genes the dip needs";
-  if (!rec.mag_unit.empty()) rep.extra["input_unit"] = rec.mag_unit;  // from the preamble
+  const ModelFit f = fit_with_fallback(o, model_mask(*data, norm, o, weight), fit_model);
+  const uint16_t mask = f.mask;
+  hostcal::FitReport rep = f.report;
+  explain_model(rep, f, o, accel, rec);
   // A yaw-only vehicle at a known place: the vertical axis from the dip (location.hpp).
-  const uint16_t calibrated = place && reduced ? fit_vertical(*place, normalised, gravity, rep, mask)
-                                               : mask;
+  const uint16_t calibrated =
+      place && mask != core::kAllGenes ? fit_vertical(*place, normalised, gravity, rep, mask)
+                                       : mask;
   nlohmann::ordered_json result = hostcal::fit_result_json(rep);
   null_uncalibrated(result, calibrated);
   if (place) result["location"] = check_location(*place, o, rep, *data, mask);
-  const std::string text = fit_output(o.exporting, result, o.file);
-  if (!o.out.empty()) {
-    hostcal::write_file_atomic(o.out, text);
-  } else {
-    std::cout << text << std::flush;
-    if (!std::cout) throw hostcal::UserError("<stdout>: cannot write");
-  }
+  write_output(o, fit_output(o.exporting, result, o.file));
 }
 
 }  // namespace ahrs::magcal
