@@ -171,6 +171,107 @@ void print_cell(double v) {
   else std::printf("  %8.4f", v);
 }
 
+// The four methods' statistics over the seeds.
+struct Table {
+  Stats ga{"ga"}, galm{"ga+lm"}, rls{"rls"}, lm{"lm"};
+};
+
+// One seed: its dataset and normalisation, then every method into the table (with per_seed its
+// largest errors printed). False after saying why the seed has no dataset.
+bool run_seed(uint64_t seed, double unit, bool per_seed, ahrs::core::Dataset& data,
+              ahrs::core::GaRun& run, Table& t) {
+  const auto seed_text = std::to_string(seed);
+  if (std::string why; !ahrs::bench::paper_dataset(seed, unit, data, why)) {
+    std::fprintf(stderr, "paper_table2: seed %s: %s\n", seed_text.c_str(), why.c_str());
+    return false;
+  }
+  ahrs::core::Normalisation norm{};
+  if (const auto st = ahrs::core::normalise_sphere_fit(data, norm);
+      st != ahrs::core::Status::ok) {
+    std::fprintf(stderr, "paper_table2: seed %s: sphere fit: %s\n", seed_text.c_str(),
+                 ahrs::core::status_text(st));
+    return false;
+  }
+  const Run g = run_ga(run, data, norm, seed, unit);
+  const Run gl = run_ga(run, data, norm, seed, unit, ahrs::core::kOnboardRefineIterations);
+  const Run r = run_estimator(
+      [](auto s) { return ahrs::est::fit_rls(s, ahrs::est::RlsOptions{}); }, data, norm, unit);
+  const Run l = run_estimator(
+      [](auto s) { return ahrs::est::fit_lm(s, ahrs::est::LmOptions{}); }, data, norm, unit);
+  const std::string tag = "seed " + seed_text + ": ";
+  t.ga.add(g, tag);
+  t.galm.add(gl, tag);
+  t.rls.add(r, tag);
+  t.lm.add(l, tag);
+  if (per_seed)
+    std::printf("seed %3s largest |error|: ga %.4f  ga+lm %.4f  rls (bias) %.4f  lm %.4f\n",
+                seed_text.c_str(), largest(g, 9), largest(gl, 9), largest(r, 3), largest(l, 9));
+  return true;
+}
+
+// The table beside the paper's: mean |error| per component, the fitness and the time per run.
+void print_table(const Table& t, uint32_t samples, double unit, uint64_t first_seed, int seeds) {
+  const Correction truth = ahrs::bench::paper_truth();
+  std::printf("Table 2 reproduced: the paper's simulated data (section 5, ahrs_sim), %u samples "
+              "quantised to %g per count,\nseeds %llu..%llu; mean |error| over the seeds against "
+              "the correction K = %.6f*I, dX = %.6f*(1,1,1).\n\n",
+              samples, unit, static_cast<unsigned long long>(first_seed),
+              static_cast<unsigned long long>(first_seed + seeds - 1), truth.K[0][0],
+              truth.bias[0]);
+  std::printf("%-20s  %8s  %8s  %8s  %8s  %8s  %8s\n", "component", "paperRLS", "paperGA", "rls",
+              "ga", "ga+lm", "lm");
+  for (int row = 0; row < 9; ++row) {
+    const int g = kRowGene[row];
+    std::printf("%-20s", kRowName[row]);
+    print_cell(kPaperRls[row]);
+    print_cell(kPaperGa[row]);
+    print_cell(row >= 6 ? -1.0 : t.rls.mean(g));  // rls does not estimate misalignment
+    print_cell(t.ga.mean(g));
+    print_cell(t.galm.mean(g));
+    print_cell(t.lm.mean(g));
+    std::printf("\n");
+  }
+  std::printf("%-20s", "fitness mean|1-|X||");
+  print_cell(kPaperRls[9]);
+  print_cell(kPaperGa[9]);
+  for (const Stats* m : {&t.rls, &t.ga, &t.galm, &t.lm})
+    print_cell(m->runs ? m->residual_sum / m->runs : NAN);
+  std::printf("\n%-20s  %8s  %8s", "time per run (ms)", "", "");
+  for (const Stats* m : {&t.rls, &t.ga, &t.galm, &t.lm})
+    print_cell(m->runs ? m->ms_sum / m->runs : NAN);
+  std::printf("\n\n");
+}
+
+// One method's verdict against its target; whether it passed.
+bool verdict(const Stats& m, const char* target, double worst, double limit, int seeds) {
+  const bool pass = m.failures.empty() && worst <= limit;
+  std::printf("%-5s %-40s largest mean %.5f  %s", m.name.c_str(), target, worst,
+              pass ? "PASS" : "FAIL");
+  if (!m.failures.empty()) std::printf(" (%zu of %d runs failed)", m.failures.size(), seeds);
+  std::printf("\n");
+  for (const std::string& f : m.failures) std::printf("     %s\n", f.c_str());
+  return pass;
+}
+
+// Every method against its target; whether all passed.
+bool print_verdicts(const Table& t, int seeds) {
+  bool all = verdict(t.ga, "<= 0.006 on every component", t.ga.worst(0, 9), 0.006, seeds);
+  all = verdict(t.lm, "<= 0.002 on every component", t.lm.worst(0, 9), 0.002, seeds) && all;
+  // The default on-device method against the host's best, component by component.
+  double ratio = 0.0;
+  for (int row = 0; row < 9; ++row)
+    ratio = std::max(ratio, t.galm.mean(kRowGene[row]) / t.lm.mean(kRowGene[row]));
+  all = verdict(t.galm, "every component <= 1.25 x lm's (ratio)", ratio, 1.25, seeds) && all;
+  // "Near the paper's 0.001": within a factor of two of the printed value.
+  all = verdict(t.rls, "bias near the paper's 0.001 (<= 0.002)", t.rls.worst(0, 3), 0.002,
+                seeds) &&
+        all;
+  std::printf("note: rls fits the paper's linearised model by algebraic least squares, whose noise "
+              "in x0², x1², x2²\nbiases it by O(σ²): about +0.0023 on dx2 and -0.0045 on k22 at "
+              "σ = 0.024, a quarter of that at σ/2.\n");
+  return all;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -185,89 +286,13 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const double unit = ahrs::bench::kPaperUnit;
-  Stats ga{"ga"}, galm{"ga+lm"}, rls{"rls"}, lm{"lm"};
+  Table table;
   auto data = std::make_unique<ahrs::core::Dataset>();
   auto run = std::make_unique<ahrs::core::GaRun>();  // ~20 KB: off the stack
-  for (int k = 0; k < seeds; ++k) {
-    const uint64_t seed = first_seed + static_cast<uint64_t>(k);
-    const auto seed_text = std::to_string(seed);
-    if (std::string why; !ahrs::bench::paper_dataset(seed, unit, *data, why)) {
-      std::fprintf(stderr, "paper_table2: seed %s: %s\n", seed_text.c_str(), why.c_str());
+  for (int k = 0; k < seeds; ++k)
+    if (!run_seed(first_seed + static_cast<uint64_t>(k), unit, per_seed, *data, *run, table))
       return 2;
-    }
-    ahrs::core::Normalisation norm{};
-    if (const auto st = ahrs::core::normalise_sphere_fit(*data, norm);
-        st != ahrs::core::Status::ok) {
-      std::fprintf(stderr, "paper_table2: seed %s: sphere fit: %s\n", seed_text.c_str(),
-                   ahrs::core::status_text(st));
-      return 2;
-    }
-    const Run g = run_ga(*run, *data, norm, seed, unit);
-    const Run gl = run_ga(*run, *data, norm, seed, unit, ahrs::core::kOnboardRefineIterations);
-    const Run r = run_estimator(
-        [](auto s) { return ahrs::est::fit_rls(s, ahrs::est::RlsOptions{}); }, *data, norm, unit);
-    const Run l = run_estimator(
-        [](auto s) { return ahrs::est::fit_lm(s, ahrs::est::LmOptions{}); }, *data, norm, unit);
-    const std::string tag = "seed " + seed_text + ": ";
-    ga.add(g, tag);
-    galm.add(gl, tag);
-    rls.add(r, tag);
-    lm.add(l, tag);
-    if (per_seed)
-      std::printf("seed %3s largest |error|: ga %.4f  ga+lm %.4f  rls (bias) %.4f  lm %.4f\n",
-                  seed_text.c_str(), largest(g, 9), largest(gl, 9), largest(r, 3), largest(l, 9));
-  }
   if (per_seed) std::printf("\n");
-
-  const Correction truth = ahrs::bench::paper_truth();
-  std::printf("Table 2 reproduced: the paper's simulated data (section 5, ahrs_sim), %u samples "
-              "quantised to %g per count,\nseeds %llu..%llu; mean |error| over the seeds against "
-              "the correction K = %.6f*I, dX = %.6f*(1,1,1).\n\n",
-              data->count, unit, static_cast<unsigned long long>(first_seed),
-              static_cast<unsigned long long>(first_seed + seeds - 1), truth.K[0][0],
-              truth.bias[0]);
-  std::printf("%-20s  %8s  %8s  %8s  %8s  %8s  %8s\n", "component", "paperRLS", "paperGA", "rls",
-              "ga", "ga+lm", "lm");
-  for (int row = 0; row < 9; ++row) {
-    const int g = kRowGene[row];
-    std::printf("%-20s", kRowName[row]);
-    print_cell(kPaperRls[row]);
-    print_cell(kPaperGa[row]);
-    print_cell(row >= 6 ? -1.0 : rls.mean(g));  // rls does not estimate misalignment
-    print_cell(ga.mean(g));
-    print_cell(galm.mean(g));
-    print_cell(lm.mean(g));
-    std::printf("\n");
-  }
-  std::printf("%-20s", "fitness mean|1-|X||");
-  print_cell(kPaperRls[9]);
-  print_cell(kPaperGa[9]);
-  for (const Stats* m : {&rls, &ga, &galm, &lm}) print_cell(m->runs ? m->residual_sum / m->runs : NAN);
-  std::printf("\n%-20s  %8s  %8s", "time per run (ms)", "", "");
-  for (const Stats* m : {&rls, &ga, &galm, &lm}) print_cell(m->runs ? m->ms_sum / m->runs : NAN);
-  std::printf("\n\n");
-
-  bool all = true;
-  auto verdict = [&](const Stats& m, const char* target, double worst, double limit) {
-    const bool pass = m.failures.empty() && worst <= limit;
-    all = all && pass;
-    std::printf("%-5s %-40s largest mean %.5f  %s", m.name.c_str(), target, worst,
-                pass ? "PASS" : "FAIL");
-    if (!m.failures.empty()) std::printf(" (%zu of %d runs failed)", m.failures.size(), seeds);
-    std::printf("\n");
-    for (const std::string& f : m.failures) std::printf("     %s\n", f.c_str());
-  };
-  verdict(ga, "<= 0.006 on every component", ga.worst(0, 9), 0.006);
-  verdict(lm, "<= 0.002 on every component", lm.worst(0, 9), 0.002);
-  // The default on-device method against the host's best, component by component.
-  double ratio = 0.0;
-  for (int row = 0; row < 9; ++row)
-    ratio = std::max(ratio, galm.mean(kRowGene[row]) / lm.mean(kRowGene[row]));
-  verdict(galm, "every component <= 1.25 x lm's (ratio)", ratio, 1.25);
-  // "Near the paper's 0.001": within a factor of two of the printed value.
-  verdict(rls, "bias near the paper's 0.001 (<= 0.002)", rls.worst(0, 3), 0.002);
-  std::printf("note: rls fits the paper's linearised model by algebraic least squares, whose noise "
-              "in x0², x1², x2²\nbiases it by O(σ²): about +0.0023 on dx2 and -0.0045 on k22 at "
-              "σ = 0.024, a quarter of that at σ/2.\n");
-  return all ? 0 : 1;
+  print_table(table, data->count, unit, first_seed, seeds);
+  return print_verdicts(table, seeds) ? 0 : 1;
 }
