@@ -261,12 +261,8 @@ double field_rms(const bench::Scenario& sc, const Genes9& g) {
   return std::sqrt(sq / static_cast<double>(sc.normalised.size()));
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Options opt;
-  CLI::App app{"limited_rotation: heading error of ga, ga+accel, rls, lm, lm+accel and the "
-               "reduced models on a vehicle that cannot tumble"};
+// The data and the GA: envelopes, seeds, the accelerometer term's weight, generations, noise.
+void add_run_options(CLI::App& app, Options& opt) {
   app.add_option("--envelopes", opt.envelopes,
                  "pitch/roll envelopes in degrees (>= 90: every attitude), or 'yaw' (level, "
                  "±2° wobble)")
@@ -305,6 +301,10 @@ int main(int argc, char** argv) {
                  "scale the accelerometer noise alone (on top of --noise-factor)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
+}
+
+// Which methods, their diagnostics, and the bounds that make the run a test.
+void add_method_options(CLI::App& app, Options& opt) {
   app.add_option("--methods", opt.methods,
                  "run only these methods (comma-separated names as in the table)")
       ->delimiter(',');
@@ -332,13 +332,180 @@ int main(int argc, char** argv) {
       });
   app.add_flag("--quick", opt.quick,
                "smoke run: envelopes 30 and yaw, 1 seed, 1500 generations");
-  CLI11_PARSE(app, argc, argv);
-  if (opt.quick) {
-    opt.envelopes = {"30", "yaw"};
-    opt.seeds = 1;
-    opt.generations = 1500;
+}
+
+// An envelope's half-width in degrees (kYawWobbleDeg for "yaw"), or nullopt after saying why
+// it is not one.
+std::optional<double> envelope_of(const std::string& env_name) {
+  if (env_name == "yaw") return kYawWobbleDeg;
+  double env = 0.0;
+  try {
+    env = std::stod(env_name);
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "limited_rotation: --envelopes: '%s' is not a number or 'yaw'\n",
+                 env_name.c_str());
+    return std::nullopt;
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  if (!(env > 0.0 && env <= 180.0)) {
+    std::fprintf(stderr, "limited_rotation: --envelopes: %s is outside (0, 180]\n",
+                 env_name.c_str());
+    return std::nullopt;
+  }
+  return env;
+}
+
+// The table's rows for one envelope, in order, restricted to --methods when given.
+std::vector<std::string> method_names(const Options& opt, bool yaw) {
+  std::vector<std::string> names{"ga",       "ga+accel",    "ga+lm",       "ga+accel+lm",
+                                 "rls",      "lm",          "lm+accel",    "lm+accel+nc",
+                                 "lm+accel+nw"};
+  // The noise-aware lm with one term corrected, or with the true σ: diagnostics, run only
+  // when --methods names them.
+  // The GA alone on the plain accelerometer term, and the weighted form before the refinement.
+  for (const char* m : {"lm+accel+nc-mag", "lm+accel+nc-dip", "lm+accel+nc-true",
+                        "ga+accel+plain", "ga+accel+nw+lm"})
+    if (std::find(opt.methods.begin(), opt.methods.end(), m) != opt.methods.end())
+      names.push_back(m);
+  if (yaw) {
+    names.push_back("ga-reduced");
+    names.push_back("ga-reduced+accel");
+    names.push_back("lm-reduced");
+    names.push_back("lm-reduced+accel");
+    // The vertical axis from the dip, the inclination known (the World Magnetic Model's): on
+    // the host (lm), and on the board (its GA, refinement and float32 vertical fit).
+    names.push_back("lm-reduced+vert");
+    names.push_back("ga-reduced+vert");
+    names.push_back("ga+lm-reduced+vert");
+    // The yaw and the vertical genes fitted together on the magnitude and the dip, from the
+    // vertical fit's answer (host, est::fit_yaw_joint).
+    names.push_back("lm-joint+vert");
+  }
+  if (!opt.methods.empty())
+    std::erase_if(names, [&](const std::string& m) {
+      return std::find(opt.methods.begin(), opt.methods.end(), m) == opt.methods.end();
+    });
+  return names;
+}
+
+// lm-reduced+vert: the reduced lm, then the vertical axis from the dip (est::fit_yaw_vertical);
+// with `joint` (lm-joint+vert) then the yaw and vertical genes together (est::fit_yaw_joint).
+Outcome run_lm_vertical(const bench::Scenario& sc, bool joint, double joint_dip_weight) {
+  Outcome o = run_lm(sc, 0.0, est::kYawGenes);
+  if (!o.ok) return o;
+  est::YawVerticalFit v = est::fit_yaw_vertical(sc.normalised, sc.gravity, o.genes,
+                                                sc.settings.inclination_deg);
+  if (joint && v.error.empty())
+    v = est::fit_yaw_joint(sc.normalised, sc.gravity, v.genes, sc.settings.inclination_deg,
+                           joint_dip_weight);
+  o.ok = v.error.empty();
+  o.error = v.error;
+  o.genes = v.genes;
+  return o;
+}
+
+// The GA methods of the table on one seed's scenario; nullopt for a method that is not one.
+std::optional<Outcome> run_ga_method(const std::string& m, const bench::Scenario& sc, int seed,
+                                     const Options& opt) {
+  const float lambda = static_cast<float>(opt.lambda);
+  const uint32_t gens = opt.generations, onboard = opt.onboard_generations;
+  const uint32_t refine = opt.refine_iterations;
+  if (m == "ga") return run_ga(sc, seed, 0.0f, est::kAllGenes, gens);
+  // As the board maps cal_start (run_settings.cpp): the GA alone on the weighted form.
+  if (m == "ga+accel") return run_ga(sc, seed, lambda, est::kAllGenes, gens, 0, true);
+  if (m == "ga+lm") return run_ga(sc, seed, 0.0f, est::kAllGenes, onboard, refine);
+  if (m == "ga+accel+lm") return run_ga(sc, seed, lambda, est::kAllGenes, onboard, refine);
+  if (m == "ga+accel+plain") return run_ga(sc, seed, lambda, est::kAllGenes, gens);
+  if (m == "ga+accel+nw+lm")
+    return run_ga(sc, seed, lambda, est::kAllGenes, onboard, refine, true);
+  if (m == "ga-reduced") return run_ga(sc, seed, 0.0f, est::kYawGenes, gens);
+  if (m == "ga-reduced+accel") return run_ga(sc, seed, lambda, est::kYawGenes, gens, 0, true);
+  if (m == "ga-reduced+vert")
+    return with_vertical(sc, run_ga(sc, seed, 0.0f, est::kYawGenes, gens));
+  if (m == "ga+lm-reduced+vert")
+    return with_vertical(sc, run_ga(sc, seed, 0.0f, est::kYawGenes, onboard, refine));
+  return std::nullopt;
+}
+
+// The host methods of the table (rls and the lm variants) on one seed's scenario.
+Outcome run_host_method(const std::string& m, const bench::Scenario& sc, const Options& opt) {
+  const double lambda = opt.lambda;
+  if (m == "rls") return from_fit(est::fit_rls(sc.normalised, {}));
+  if (m == "lm") return run_lm(sc, 0.0, est::kAllGenes);
+  if (m == "lm+accel") return run_lm(sc, lambda, est::kAllGenes);
+  if (m == "lm+accel+nc") return run_lm(sc, lambda, est::kAllGenes, {true});
+  if (m == "lm+accel+nw")
+    return run_lm(sc, lambda, est::kAllGenes, {true, true, true, false, 1.0, true});
+  if (m == "lm+accel+nc-mag") return run_lm(sc, lambda, est::kAllGenes, {true, true, false});
+  if (m == "lm+accel+nc-dip") return run_lm(sc, lambda, est::kAllGenes, {true, false, true});
+  if (m == "lm+accel+nc-true")
+    return run_lm(sc, lambda, est::kAllGenes, {true, true, true, true, opt.nc_sigma_scale});
+  if (m == "lm-reduced") return run_lm(sc, 0.0, est::kYawGenes);
+  if (m == "lm-reduced+accel") return run_lm(sc, lambda, est::kYawGenes);
+  if (m == "lm-reduced+vert") return run_lm_vertical(sc, false, opt.joint_dip_weight);
+  if (m == "lm-joint+vert") return run_lm_vertical(sc, true, opt.joint_dip_weight);
+  return Outcome{};
+}
+
+// One fit's outcome into its row: counted, and when it succeeded scored (and with --gene-stats
+// its errors kept against scenario `index` of the kept ones).
+void score(Row& r, const Outcome& o, const bench::Scenario& sc, bool yaw, bool gene_stats,
+           std::size_t index) {
+  ++r.runs;
+  if (!o.ok) {
+    if (r.first_error.empty()) r.first_error = o.error;
+    return;
+  }
+  const bench::HeadingError h = bench::heading_error(sc, o.genes, yaw);
+  ++r.ok;
+  r.rms_sum += h.rms_deg;
+  r.rms_worst = std::max(r.rms_worst, h.rms_deg);
+  r.level_sum += h.level_rms_deg;
+  r.max_worst = std::max(r.max_worst, h.max_deg);
+  r.field_rms_sum += field_rms(sc, o.genes);
+  if (yaw) {
+    const double t = bench::heading_error_at_tilt(sc, o.genes, kYawScoreTiltDeg).rms_deg;
+    r.tilt_sum += t;
+    r.tilt_worst = std::max(r.tilt_worst, t);
+  }
+  if (gene_stats) {
+    const Genes9 truth = bench::true_genes(sc);
+    Genes9 err{};
+    for (int j = 0; j < 9; ++j) err[j] = o.genes[j] - truth[j];
+    r.scenario.push_back(index);
+    r.error.push_back(err);
+    if (o.std_error) r.std_error.push_back(*o.std_error);
+  }
+}
+
+// Every method on every seed of one envelope (env: its half-width), into rows; with
+// --gene-stats the scenarios into kept.
+void run_envelope(const Options& opt, double env, bool yaw, const std::vector<std::string>& names,
+                  std::map<std::string, Row>& rows, std::vector<bench::Scenario>& kept) {
+  for (int seed = 1; seed <= opt.seeds; ++seed) {
+    bench::Scenario sc;
+    try {
+      sim::VehicleSettings vs = sim::vehicle_preset(env, static_cast<uint64_t>(seed));
+      vs.noise_sigma *= opt.noise_factor * opt.mag_noise_factor;
+      vs.accel_sigma *= opt.noise_factor * opt.accel_noise_factor;
+      sc = bench::make_scenario(vs);
+    } catch (const hostcal::UserError& e) {
+      for (const std::string& m : names) {
+        Row& r = rows[m];
+        ++r.runs;
+        if (r.first_error.empty()) r.first_error = std::string("normalisation: ") + e.what();
+      }
+      continue;
+    }
+    for (const std::string& m : names) {
+      const std::optional<Outcome> ga = run_ga_method(m, sc, seed, opt);
+      score(rows[m], ga ? *ga : run_host_method(m, sc, opt), sc, yaw, opt.gene_stats,
+            kept.size());
+    }
+    if (opt.gene_stats) kept.push_back(std::move(sc));
+  }
+}
+
+void print_header(const Options& opt) {
   std::printf("limited_rotation: %d seeds, 4096 samples, inclination 70°, paper distortion "
               "(K = 0.2·I, bias 0.5) and noise (σ 0.024 × %g), accelerometer σ 0.003 g × %g; "
               "λ = %g, GA %u generations (GA path %s)\n",
@@ -349,187 +516,67 @@ int main(int argc, char** argv) {
               "roll in {-e, -e/2, 0, e/2, e}, e = min(envelope, 60°); yaw-only: level only\n\n");
   std::printf("%-9s %-16s %7s %10s %10s %10s %10s %10s\n", "envelope", "method", "ok",
               "RMS mean", "RMS worst", "max worst", "level RMS", "|X| rms");
-  const float lambda = static_cast<float>(opt.lambda);
+}
+
+// One envelope's rows of the table; for yaw-only also their scores at kYawScoreTiltDeg.
+void print_rows(const std::string& label, const std::vector<std::string>& names,
+                const std::map<std::string, Row>& rows, bool yaw) {
+  for (const std::string& m : names) {
+    const Row& r = rows.at(m);
+    const std::string okn = std::to_string(r.ok) + "/" + std::to_string(r.runs);
+    if (r.ok == 0) {
+      std::printf("%s %-16s %7s   all failed: %s\n", label.c_str(), m.c_str(), okn.c_str(),
+                  r.first_error.c_str());
+      continue;
+    }
+    std::printf("%s %-16s %7s %9.3f° %9.3f° %9.2f° %9.3f° %10.4f\n", label.c_str(),
+                m.c_str(), okn.c_str(), r.rms_sum / r.ok, r.rms_worst, r.max_worst,
+                r.level_sum / r.ok, r.field_rms_sum / r.ok);
+    if (r.ok < r.runs) std::printf("%-9s %-16s first failure: %s\n", "", "", r.first_error.c_str());
+  }
+  if (!yaw) return;
+  std::printf("yaw-only scored at pitch and roll in {-%g, -%g, 0, %g, %g}°, every 5° of "
+              "heading:\n",
+              kYawScoreTiltDeg, kYawScoreTiltDeg / 2, kYawScoreTiltDeg / 2, kYawScoreTiltDeg);
+  for (const std::string& m : names) {
+    const Row& r = rows.at(m);
+    if (r.ok > 0)
+      std::printf("%s %-16s %7d %9.3f° %9.3f°  (RMS mean, RMS worst)\n", label.c_str(),
+                  m.c_str(), r.ok, r.tilt_sum / r.ok, r.tilt_worst);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  CLI::App app{"limited_rotation: heading error of ga, ga+accel, rls, lm, lm+accel and the "
+               "reduced models on a vehicle that cannot tumble"};
+  add_run_options(app, opt);
+  add_method_options(app, opt);
+  CLI11_PARSE(app, argc, argv);
+  if (opt.quick) {
+    opt.envelopes = {"30", "yaw"};
+    opt.seeds = 1;
+    opt.generations = 1500;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  print_header(opt);
   std::vector<bool> matched(opt.max_rms.size(), false);
   std::vector<std::string> violations;
   for (const std::string& env_name : opt.envelopes) {
     const bool yaw = env_name == "yaw";
-    double env = kYawWobbleDeg;
-    if (!yaw) {
-      try {
-        env = std::stod(env_name);
-      } catch (const std::exception&) {
-        std::fprintf(stderr, "limited_rotation: --envelopes: '%s' is not a number or 'yaw'\n",
-                     env_name.c_str());
-        return 2;
-      }
-      if (!(env > 0.0 && env <= 180.0)) {
-        std::fprintf(stderr, "limited_rotation: --envelopes: %s is outside (0, 180]\n",
-                     env_name.c_str());
-        return 2;
-      }
-    }
-    std::vector<std::string> names{"ga",       "ga+accel",    "ga+lm",       "ga+accel+lm",
-                                   "rls",      "lm",          "lm+accel",    "lm+accel+nc",
-                                   "lm+accel+nw"};
-    // The noise-aware lm with one term corrected, or with the true σ: diagnostics, run only
-    // when --methods names them.
-    // The GA alone on the plain accelerometer term, and the weighted form before the refinement.
-    for (const char* m : {"lm+accel+nc-mag", "lm+accel+nc-dip", "lm+accel+nc-true",
-                          "ga+accel+plain", "ga+accel+nw+lm"})
-      if (std::find(opt.methods.begin(), opt.methods.end(), m) != opt.methods.end())
-        names.push_back(m);
-    if (yaw) {
-      names.push_back("ga-reduced");
-      names.push_back("ga-reduced+accel");
-      names.push_back("lm-reduced");
-      names.push_back("lm-reduced+accel");
-      // The vertical axis from the dip, the inclination known (the World Magnetic Model's): on
-      // the host (lm), and on the board (its GA, refinement and float32 vertical fit).
-      names.push_back("lm-reduced+vert");
-      names.push_back("ga-reduced+vert");
-      names.push_back("ga+lm-reduced+vert");
-      // The yaw and the vertical genes fitted together on the magnitude and the dip, from the
-      // vertical fit's answer (host, est::fit_yaw_joint).
-      names.push_back("lm-joint+vert");
-    }
-    if (!opt.methods.empty())
-      std::erase_if(names, [&](const std::string& m) {
-        return std::find(opt.methods.begin(), opt.methods.end(), m) == opt.methods.end();
-      });
+    const std::optional<double> env = envelope_of(env_name);
+    if (!env) return 2;
+    const std::vector<std::string> names = method_names(opt, yaw);
     std::map<std::string, Row> rows;
+    for (const std::string& m : names) rows[m];  // every row printed, even with no seed run
     std::vector<bench::Scenario> kept;  // --gene-stats only
-    for (int seed = 1; seed <= opt.seeds; ++seed) {
-      bench::Scenario sc;
-      try {
-        sim::VehicleSettings vs = sim::vehicle_preset(env, static_cast<uint64_t>(seed));
-        vs.noise_sigma *= opt.noise_factor * opt.mag_noise_factor;
-        vs.accel_sigma *= opt.noise_factor * opt.accel_noise_factor;
-        sc = bench::make_scenario(vs);
-      } catch (const hostcal::UserError& e) {
-        for (const std::string& m : names) {
-          Row& r = rows[m];
-          ++r.runs;
-          if (r.first_error.empty()) r.first_error = std::string("normalisation: ") + e.what();
-        }
-        continue;
-      }
-      for (const std::string& m : names) {
-        Outcome o;
-        if (m == "ga") o = run_ga(sc, seed, 0.0f, est::kAllGenes, opt.generations);
-        // As the board maps cal_start (run_settings.cpp): the GA alone on the weighted form.
-        if (m == "ga+accel") o = run_ga(sc, seed, lambda, est::kAllGenes, opt.generations, 0, true);
-        if (m == "ga+lm")
-          o = run_ga(sc, seed, 0.0f, est::kAllGenes, opt.onboard_generations,
-                     opt.refine_iterations);
-        if (m == "ga+accel+lm")
-          o = run_ga(sc, seed, lambda, est::kAllGenes, opt.onboard_generations,
-                     opt.refine_iterations);
-        if (m == "ga+accel+plain") o = run_ga(sc, seed, lambda, est::kAllGenes, opt.generations);
-        if (m == "ga+accel+nw+lm")
-          o = run_ga(sc, seed, lambda, est::kAllGenes, opt.onboard_generations,
-                     opt.refine_iterations, true);
-        if (m == "ga-reduced") o = run_ga(sc, seed, 0.0f, est::kYawGenes, opt.generations);
-        if (m == "ga-reduced+accel")
-          o = run_ga(sc, seed, lambda, est::kYawGenes, opt.generations, 0, true);
-        if (m == "ga-reduced+vert")
-          o = with_vertical(sc, run_ga(sc, seed, 0.0f, est::kYawGenes, opt.generations));
-        if (m == "ga+lm-reduced+vert")
-          o = with_vertical(sc, run_ga(sc, seed, 0.0f, est::kYawGenes, opt.onboard_generations,
-                                       opt.refine_iterations));
-        if (m == "rls") o = from_fit(est::fit_rls(sc.normalised, {}));
-        if (m == "lm") o = run_lm(sc, 0.0, est::kAllGenes);
-        if (m == "lm+accel") o = run_lm(sc, opt.lambda, est::kAllGenes);
-        if (m == "lm+accel+nc") o = run_lm(sc, opt.lambda, est::kAllGenes, {true});
-        if (m == "lm+accel+nw")
-          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, true, false, 1.0, true});
-        if (m == "lm+accel+nc-mag")
-          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, false});
-        if (m == "lm+accel+nc-dip")
-          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, false, true});
-        if (m == "lm+accel+nc-true")
-          o = run_lm(sc, opt.lambda, est::kAllGenes, {true, true, true, true, opt.nc_sigma_scale});
-        if (m == "lm-reduced") o = run_lm(sc, 0.0, est::kYawGenes);
-        if (m == "lm-reduced+accel") o = run_lm(sc, opt.lambda, est::kYawGenes);
-        if (m == "lm-reduced+vert") {
-          o = run_lm(sc, 0.0, est::kYawGenes);
-          if (o.ok) {
-            const est::YawVerticalFit v = est::fit_yaw_vertical(
-                sc.normalised, sc.gravity, o.genes, sc.settings.inclination_deg);
-            o.ok = v.error.empty();
-            o.error = v.error;
-            o.genes = v.genes;
-          }
-        }
-        if (m == "lm-joint+vert") {
-          o = run_lm(sc, 0.0, est::kYawGenes);
-          if (o.ok) {
-            est::YawVerticalFit v = est::fit_yaw_vertical(sc.normalised, sc.gravity, o.genes,
-                                                          sc.settings.inclination_deg);
-            if (v.error.empty())
-              v = est::fit_yaw_joint(sc.normalised, sc.gravity, v.genes,
-                                     sc.settings.inclination_deg, opt.joint_dip_weight);
-            o.ok = v.error.empty();
-            o.error = v.error;
-            o.genes = v.genes;
-          }
-        }
-        Row& r = rows[m];
-        ++r.runs;
-        if (!o.ok) {
-          if (r.first_error.empty()) r.first_error = o.error;
-          continue;
-        }
-        const bench::HeadingError h = bench::heading_error(sc, o.genes, yaw);
-        ++r.ok;
-        r.rms_sum += h.rms_deg;
-        r.rms_worst = std::max(r.rms_worst, h.rms_deg);
-        r.level_sum += h.level_rms_deg;
-        r.max_worst = std::max(r.max_worst, h.max_deg);
-        r.field_rms_sum += field_rms(sc, o.genes);
-        if (yaw) {
-          const double t = bench::heading_error_at_tilt(sc, o.genes, kYawScoreTiltDeg).rms_deg;
-          r.tilt_sum += t;
-          r.tilt_worst = std::max(r.tilt_worst, t);
-        }
-        if (opt.gene_stats) {
-          const Genes9 truth = bench::true_genes(sc);
-          Genes9 err{};
-          for (int j = 0; j < 9; ++j) err[j] = o.genes[j] - truth[j];
-          r.scenario.push_back(kept.size());
-          r.error.push_back(err);
-          if (o.std_error) r.std_error.push_back(*o.std_error);
-        }
-      }
-      if (opt.gene_stats) kept.push_back(std::move(sc));
-    }
+    run_envelope(opt, *env, yaw, names, rows, kept);
     // Padded here: printf counts bytes, and ± and ° take two each.
     std::string label = yaw ? "yaw-only" : "±" + env_name + "°";
     while (label.size() < (yaw ? 9u : 11u)) label += ' ';
-    for (const std::string& m : names) {
-      const Row& r = rows[m];
-      const std::string okn = std::to_string(r.ok) + "/" + std::to_string(r.runs);
-      if (r.ok == 0) {
-        std::printf("%s %-16s %7s   all failed: %s\n", label.c_str(), m.c_str(), okn.c_str(),
-                    r.first_error.c_str());
-        continue;
-      }
-      std::printf("%s %-16s %7s %9.3f° %9.3f° %9.2f° %9.3f° %10.4f\n", label.c_str(),
-                  m.c_str(), okn.c_str(), r.rms_sum / r.ok, r.rms_worst, r.max_worst,
-                  r.level_sum / r.ok, r.field_rms_sum / r.ok);
-      if (r.ok < r.runs) std::printf("%-9s %-16s first failure: %s\n", "", "", r.first_error.c_str());
-    }
-    if (yaw) {
-      std::printf("yaw-only scored at pitch and roll in {-%g, -%g, 0, %g, %g}°, every 5° of "
-                  "heading:\n",
-                  kYawScoreTiltDeg, kYawScoreTiltDeg / 2, kYawScoreTiltDeg / 2, kYawScoreTiltDeg);
-      for (const std::string& m : names) {
-        const Row& r = rows[m];
-        if (r.ok > 0)
-          std::printf("%s %-16s %7d %9.3f° %9.3f°  (RMS mean, RMS worst)\n", label.c_str(),
-                      m.c_str(), r.ok, r.tilt_sum / r.ok, r.tilt_worst);
-      }
-    }
+    print_rows(label, names, rows, yaw);
     if (opt.gene_stats)
       for (const std::string& m : names) print_gene_stats(label, m, rows[m], kept, yaw);
     check_bounds(opt.max_rms, env_name, rows, matched, violations);
@@ -540,6 +587,7 @@ int main(int argc, char** argv) {
   std::printf("\n%.1f s\n", secs);
   for (size_t i = 0; i < matched.size(); ++i)
     if (!matched[i]) violations.push_back(opt.max_rms[i] + ": no such row in the table");
-  for (const std::string& v : violations) std::fprintf(stderr, "limited_rotation: --max-rms %s\n", v.c_str());
+  for (const std::string& v : violations)
+    std::fprintf(stderr, "limited_rotation: --max-rms %s\n", v.c_str());
   return violations.empty() ? 0 : 1;
 }
