@@ -3,8 +3,8 @@
 # --quick is the CTest case below.
 find_package(CLI11 REQUIRED)
 add_executable(limited_rotation main.cpp scenario.cpp)
-target_link_libraries(limited_rotation PRIVATE ahrs_core ahrs_fastga ahrs_sim ahrs_hostcal
-                      ahrs_estimators CLI11::CLI11)
+target_link_libraries(limited_rotation PRIVATE ahrs_core ahrs_app ahrs_fastga ahrs_sim
+                      ahrs_hostcal ahrs_estimators CLI11::CLI11)
 # The quick run (1 seed) must meet bench/README's targets for the rows that have one: the
 # noise-corrected lm fits at ±30° (≤ 0.5°) and the reduced model on yaw-only data (≤ 1°). A
 # method that fails, a missing row or a crash fails the test through the exit code.

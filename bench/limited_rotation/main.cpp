@@ -37,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "ahrs/app/run_settings.hpp"
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/refine.hpp"
 #include "ahrs/core/vertical.hpp"
@@ -49,6 +50,7 @@ namespace {
 
 using ahrs::est::Genes9;
 using namespace ahrs;
+namespace proto = ahrs::protocol;
 
 struct Options {
   std::vector<std::string> envelopes{"90", "45", "30", "15", "yaw"};
@@ -93,15 +95,33 @@ struct Outcome {
   std::optional<Genes9> std_error{};  // lm: from σ²(JᵀJ)⁻¹ (fixed genes 0)
 };
 
+// The settings the board runs for a cal_start of the paper's preset (app::ga_settings_of): with
+// refine > 0 the default on-device method (the GA on the plain accelerometer term, its elite
+// scored at the end, then the refinement), else the GA alone (on the term's weighted form).
+core::GaSettings board_settings(uint64_t seed, float lambda, uint16_t mask, uint32_t generations,
+                                uint32_t refine) {
+  proto::CalStart m;
+  // The preset as the host sends it: the message's own default gain bound (0.5) is not the
+  // preset's (0.9); its other GA fields' defaults are.
+  m.bound_gain = core::preset_paper().bounds.gain;
+  m.method = refine > 0 ? proto::CalMethod::on_device_ga_lm : proto::CalMethod::on_device_ga;
+  m.refine_iterations = static_cast<uint16_t>(refine);
+  m.seed = seed;
+  m.generations = generations;
+  m.gene_mask = mask;
+  m.use_accelerometer = lambda > 0.0f;
+  m.accel_weight = lambda;
+  return app::ga_settings_of(m);
+}
+
+// The board's GA (then refinement with refine > 0). noise_weighted, when given, overrides the
+// board's choice of the accelerometer term's form: the on-demand rows the board cannot run,
+// ga+accel+plain and ga+accel+nw+lm.
 Outcome run_ga(const bench::Scenario& sc, uint64_t seed, float lambda, uint16_t mask,
-               uint32_t generations, uint32_t refine = 0, bool noise_weighted = false) {
-  core::GaSettings s = core::preset_paper();
-  s.seed = seed;
-  s.generations = generations;
-  s.dip_weight = lambda;
-  s.gene_mask = mask;
-  s.noise_weighted = noise_weighted;
-  if (refine > 0) s.final_scoring = core::FinalScoring::elite;  // as the board (run_settings.cpp)
+               uint32_t generations, uint32_t refine = 0,
+               std::optional<bool> noise_weighted = std::nullopt) {
+  core::GaSettings s = board_settings(seed, lambda, mask, generations, refine);
+  if (noise_weighted) s.noise_weighted = *noise_weighted;
   core::GaResult r{};
   Outcome o;
   core::Status st = fastga::run_ga(*sc.data, sc.norm, s, r);
@@ -410,15 +430,16 @@ std::optional<Outcome> run_ga_method(const std::string& m, const bench::Scenario
   const uint32_t gens = opt.generations, onboard = opt.onboard_generations;
   const uint32_t refine = opt.refine_iterations;
   if (m == "ga") return run_ga(sc, seed, 0.0f, est::kAllGenes, gens);
-  // As the board maps cal_start (run_settings.cpp): the GA alone on the weighted form.
-  if (m == "ga+accel") return run_ga(sc, seed, lambda, est::kAllGenes, gens, 0, true);
+  // The board's GA alone: on the accelerometer term's weighted form.
+  if (m == "ga+accel") return run_ga(sc, seed, lambda, est::kAllGenes, gens);
   if (m == "ga+lm") return run_ga(sc, seed, 0.0f, est::kAllGenes, onboard, refine);
   if (m == "ga+accel+lm") return run_ga(sc, seed, lambda, est::kAllGenes, onboard, refine);
-  if (m == "ga+accel+plain") return run_ga(sc, seed, lambda, est::kAllGenes, gens);
+  // Not the board's: the GA alone on the plain term, and the weighted GA before the refinement.
+  if (m == "ga+accel+plain") return run_ga(sc, seed, lambda, est::kAllGenes, gens, 0, false);
   if (m == "ga+accel+nw+lm")
     return run_ga(sc, seed, lambda, est::kAllGenes, onboard, refine, true);
   if (m == "ga-reduced") return run_ga(sc, seed, 0.0f, est::kYawGenes, gens);
-  if (m == "ga-reduced+accel") return run_ga(sc, seed, lambda, est::kYawGenes, gens, 0, true);
+  if (m == "ga-reduced+accel") return run_ga(sc, seed, lambda, est::kYawGenes, gens);
   if (m == "ga-reduced+vert")
     return with_vertical(sc, run_ga(sc, seed, 0.0f, est::kYawGenes, gens));
   if (m == "ga+lm-reduced+vert")
