@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "ahrs/app/run_settings.hpp"
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/refine.hpp"
 #include "ahrs/core/normalise.hpp"
@@ -121,17 +122,27 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// refine > 0: the default on-device method, the GA with kOnboardGenerations and then the
-// board's refinement in at most `refine` trials.
+// The board's settings for a cal_start of the paper's preset (app::ga_settings_of); refine > 0:
+// the default on-device method, the GA with kOnboardGenerations and then the board's
+// refinement in at most `refine` trials.
+ahrs::core::GaSettings board_settings(uint64_t seed, uint32_t refine) {
+  ahrs::protocol::CalStart m;
+  // The preset as the host sends it: the message's own default gain bound (0.5) is not the
+  // preset's (0.9); its other GA fields' defaults are.
+  m.bound_gain = ahrs::core::preset_paper().bounds.gain;
+  m.seed = seed;
+  if (refine > 0) {
+    m.method = ahrs::protocol::CalMethod::on_device_ga_lm;
+    m.refine_iterations = static_cast<uint16_t>(refine);
+    m.generations = ahrs::core::kOnboardGenerations;
+  }
+  return ahrs::app::ga_settings_of(m);
+}
+
 Run run_ga(ahrs::core::GaRun& run, const ahrs::core::Dataset& data,
            const ahrs::core::Normalisation& norm, uint64_t seed, double unit,
            uint32_t refine = 0) {
-  ahrs::core::GaSettings settings = ahrs::core::preset_paper();
-  settings.seed = seed;
-  if (refine > 0) {
-    settings.generations = ahrs::core::kOnboardGenerations;
-    settings.final_scoring = ahrs::core::FinalScoring::elite;  // as the board (run_settings.cpp)
-  }
+  const ahrs::core::GaSettings settings = board_settings(seed, refine);
   const auto t0 = Clock::now();
   ahrs::core::GaResult result{};
   ahrs::core::Status st = run.start(data, norm, settings);
