@@ -2,7 +2,7 @@
 # Run: build/bench/limited_rotation/limited_rotation [--seeds 10] [--lambda 64] (about 10 s);
 # --quick is the CTest case below.
 find_package(CLI11 REQUIRED)
-add_executable(limited_rotation main.cpp scenario.cpp)
+add_executable(limited_rotation main.cpp options.cpp scenario.cpp)
 target_link_libraries(limited_rotation PRIVATE ahrs_core ahrs_app ahrs_fastga ahrs_sim
                       ahrs_hostcal ahrs_estimators CLI11::CLI11)
 # The quick run (1 seed) must meet bench/README's targets for the rows that have one: the

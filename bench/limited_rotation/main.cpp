@@ -44,41 +44,16 @@
 #include "ahrs/fastga/fastga.hpp"
 #include "ahrs/hostcal/error.hpp"
 #include "ahrs/estimators/yaw_vertical.hpp"
+#include "options.hpp"
 #include "scenario.hpp"
 
 namespace {
 
+using ahrs::bench::Options;
 using ahrs::est::Genes9;
 using namespace ahrs;
 namespace proto = ahrs::protocol;
 
-struct Options {
-  std::vector<std::string> envelopes{"90", "45", "30", "15", "yaw"};
-  int seeds = 10;
-  // λ: measured over 10 seeds (bench/README.md, the accelerometer term), 64 is as good as or
-  // better than 4..32 for
-  // every envelope and both GA and LM; beyond it ±15° gets worse again.
-  double lambda = 64.0;
-  double joint_dip_weight = 9.0;  // lm-joint+vert: est::fit_yaw_joint's dip weight
-  uint32_t generations = 7500;
-  // ga+lm, ga+accel+lm: the default on-device method's generations and trial cap, unless set
-  // (to measure accuracy against them).
-  uint32_t onboard_generations = ahrs::core::kOnboardGenerations;
-  uint32_t refine_iterations = ahrs::core::kOnboardRefineIterations;
-  bool quick = false;
-  double noise_factor = 1.0;  // times the paper's magnetometer and the accelerometer noise
-  // Each sensor's noise alone, on top of noise_factor: an O(σ²) bias of one term shows as
-  // a heading error quadratic in that sensor's factor.
-  double mag_noise_factor = 1.0;
-  double accel_noise_factor = 1.0;
-  std::vector<std::string> methods;  // empty: all
-  bool gene_stats = false;
-  // lm+accel+nc-true: the σ handed to the fit is the simulator's times this (how much a wrong σ,
-  // e.g. inflated by model error on a real sensor, costs).
-  double nc_sigma_scale = 1.0;
-  // "ENVELOPE/METHOD=DEG": that row's mean heading RMS must be at most DEG on every seed's fit.
-  std::vector<std::string> max_rms;
-};
 
 // The yaw-only manoeuvre: level with a wobble of at most this much in pitch and roll (a real
 // hull is never exactly level, and an exactly planar dataset has no sphere fit at all).
@@ -279,79 +254,6 @@ double field_rms(const bench::Scenario& sc, const Genes9& g) {
     sq += r * r;
   }
   return std::sqrt(sq / static_cast<double>(sc.normalised.size()));
-}
-
-// The data and the GA: envelopes, seeds, the accelerometer term's weight, generations, noise.
-void add_run_options(CLI::App& app, Options& opt) {
-  app.add_option("--envelopes", opt.envelopes,
-                 "pitch/roll envelopes in degrees (>= 90: every attitude), or 'yaw' (level, "
-                 "±2° wobble)")
-      ->delimiter(',')
-      ->capture_default_str();
-  app.add_option("--seeds", opt.seeds, "seeds per envelope")->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  app.add_option("--lambda", opt.lambda, "weight of the accelerometer term")
-      ->check(CLI::Range(0.0, 1000.0))
-      ->capture_default_str();
-  app.add_option("--joint-dip-weight", opt.joint_dip_weight,
-                 "lm-joint+vert: weight of the squared dip residuals against the magnitude's")
-      ->check(CLI::Range(0.001, 1e5))
-      ->capture_default_str();
-  app.add_option("--generations", opt.generations, "GA generations (paper: 7500)")
-      ->check(CLI::Range(1u, 1000000u))
-      ->capture_default_str();
-  app.add_option("--onboard-generations", opt.onboard_generations,
-                 "ga+lm, ga+accel+lm: GA generations before the refinement")
-      ->check(CLI::Range(1u, 1000000u))
-      ->capture_default_str();
-  app.add_option("--refine-iterations", opt.refine_iterations,
-                 "ga+lm, ga+accel+lm: refinement trials at most")
-      ->check(CLI::Range(1u, ahrs::core::kMaxRefineIterations))
-      ->capture_default_str();
-  app.add_option("--noise-factor", opt.noise_factor,
-                 "scale both sensors' noise (1: the paper's; 0: noise-free, to separate the "
-                 "method's bias from the noise)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  app.add_option("--mag-noise-factor", opt.mag_noise_factor,
-                 "scale the magnetometer noise alone (on top of --noise-factor)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  app.add_option("--accel-noise-factor", opt.accel_noise_factor,
-                 "scale the accelerometer noise alone (on top of --noise-factor)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-}
-
-// Which methods, their diagnostics, and the bounds that make the run a test.
-void add_method_options(CLI::App& app, Options& opt) {
-  app.add_option("--methods", opt.methods,
-                 "run only these methods (comma-separated names as in the table)")
-      ->delimiter(',');
-  app.add_option("--nc-sigma-scale", opt.nc_sigma_scale,
-                 "lm+accel+nc-true: hand the fit the simulator's σ times this")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
-  app.add_flag("--gene-stats", opt.gene_stats,
-               "per envelope and method: each gene's mean signed error against the truth, its "
-               "standard deviation over the seeds, and the heading RMS split into the part of "
-               "the mean error (bias) and the rest (variance)");
-  app.add_option("--max-rms", opt.max_rms,
-                 "ENVELOPE/METHOD=DEG (repeatable): exit 1 unless that row's mean heading RMS is "
-                 "at most DEG and it succeeded on every seed, e.g. 30/lm+accel+nw=0.5")
-      ->check([](const std::string& v) -> std::string {
-        const size_t slash = v.find('/'), eq = v.find('=');
-        if (slash == std::string::npos || eq == std::string::npos || eq < slash)
-          return "'" + v + "' is not ENVELOPE/METHOD=DEG";
-        try {
-          (void)std::stod(v.substr(eq + 1));
-        } catch (const std::exception&) {
-          return "'" + v + "': DEG is not a number";
-        }
-        return "";
-      });
-  app.add_flag("--quick", opt.quick,
-               "smoke run: envelopes 30 and yaw, 1 seed, 1500 generations");
 }
 
 // An envelope's half-width in degrees (kYawWobbleDeg for "yaw"), or nullopt after saying why
@@ -573,8 +475,7 @@ int main(int argc, char** argv) {
   Options opt;
   CLI::App app{"limited_rotation: heading error of ga, ga+accel, rls, lm, lm+accel and the "
                "reduced models on a vehicle that cannot tumble"};
-  add_run_options(app, opt);
-  add_method_options(app, opt);
+  bench::add_options(app, opt);
   CLI11_PARSE(app, argc, argv);
   if (opt.quick) {
     opt.envelopes = {"30", "yaw"};
