@@ -350,7 +350,8 @@ void descend_noise_weighted(Problem& prob, Run& run, const std::vector<int>& idx
   // Not used by the fit; reported so that a user can compare it with the sensor's own noise (the
   // correction assumes white isotropic noise, bench/README, "The accelerometer term on a vehicle
   // that cannot tumble").
-  fit.extra["noise_sigma"] = std::sqrt(estimate_noise_var(to_genes(run.theta), samples, idx.size()));
+  fit.extra["noise_sigma"] =
+      std::sqrt(estimate_noise_var(to_genes(run.theta), samples, idx.size()));
   fit.extra["noise_sigma_source"] = "estimated (not used by the noise-weighted fit)";
 }
 
