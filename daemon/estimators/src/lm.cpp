@@ -320,8 +320,8 @@ void descend_noise_aware(Problem& prob, Run& run, const std::vector<int>& idx,
   fit.extra["noise_correction"] = -run.ne.q;
 }
 
-// The mean cosine of the raw samples' angle to gravity: the noise-weighted dip term's
-// reference, fixed for the descent.
+// The mean cosine of the angle between each sample (uncorrected) and its gravity direction:
+// the noise-weighted dip term's reference, fixed for the descent.
 double raw_dip_reference(const Problem& prob, std::span<const Vec3d> samples,
                          const LmOptions& options) {
   double sum = 0;
