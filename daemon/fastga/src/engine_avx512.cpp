@@ -9,6 +9,7 @@
 #include <cstring>
 #include <memory>
 
+#include "avx512_ops.hpp"
 #include "engine.hpp"
 #include "lanes.hpp"
 
@@ -18,42 +19,9 @@ namespace {
 constexpr uint32_t kLanes = 32;  // two registers of 16 floats
 constexpr uint32_t kNoCut = core::kGeneCount;  // a crossover cut that swaps nothing
 
-using V = __m512;
-using VI = __m512i;
-
-V sqrt_v(V a) { return _mm512_mask_sqrt_ps(a, static_cast<__mmask16>(0xFFFF), a); }
-V neg_v(V a) {  // a sign flip, as the scalar unary minus
-  return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a),
-                                              _mm512_set1_epi32(static_cast<int>(0x80000000u))));
-}
-
 // Every loop over the two 16-lane halves carries `#pragma GCC unroll 2`: rolled, GCC keeps the
 // per-half vectors (coefficients, sums, parent indices) in memory, and each sum of the sample
 // loop then waits on a store (measured: the evaluation ran about 10% slower).
-
-// GCC 12's unmasked forms of these start from an "undefined" vector that trips
-// -Wmaybe-uninitialized; the masked forms with every lane set are the same instructions.
-constexpr __mmask16 kAll = 0xFFFF;
-V max_v(V a, V b) { return _mm512_mask_max_ps(a, kAll, a, b); }
-V min_v(V a, V b) { return _mm512_mask_min_ps(a, kAll, a, b); }
-
-// The largest (smallest) of the lanes in `mask` of two registers; no NaN among them. The lanes
-// left out count as -inf (+inf).
-template <bool Max>
-float reduce(V lo, V hi, uint32_t mask) {
-  const V fill = _mm512_set1_ps(Max ? -__builtin_inff() : __builtin_inff());
-  lo = _mm512_mask_blend_ps(static_cast<__mmask16>(mask), fill, lo);
-  hi = _mm512_mask_blend_ps(static_cast<__mmask16>(mask >> 16), fill, hi);
-  V v = Max ? max_v(lo, hi) : min_v(lo, hi);
-  for (int k : {8, 4, 2, 1}) {
-    const VI swap = _mm512_xor_si512(
-        _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-        _mm512_set1_epi32(k));
-    const V w = _mm512_permutex2var_ps(v, swap, v);
-    v = Max ? max_v(v, w) : min_v(v, w);
-  }
-  return _mm512_cvtss_f32(v);
-}
 
 class Engine : public core::GaRun {
  public:
@@ -66,11 +34,22 @@ class Engine : public core::GaRun {
   void load_rows();   // pop_ -> rows_
   void store_rows();  // rows_ -> pop_
   void draw_picks();
+  // The rows' correction per 16-lane half: A = I - K by its lower triangle, and -ΔX.
+  struct Correction {
+    V a00[2], a10[2], a11[2], a20[2], a21[2], a22[2], nb0[2], nb1[2], nb2[2];
+  };
+  // Inlined into the sample loops, which keep the coefficients in registers.
+  [[gnu::always_inline]] static inline V corrected(const Correction& corr, int h, V dx, V dy,
+                                                   V dz, V& cx, V& cy, V& cz);
   void evaluate_rows();
-  void evaluate_rows_weighted(const V* a00, const V* a10, const V* a11, const V* a20,
-                              const V* a21, const V* a22, const V* nb0, const V* nb1,
-                              const V* nb2);
+  void evaluate_rows_weighted(const Correction& corr);
   void rank_rows();
+  // breed_rows' steps, inlined so that it compiles as the one function it was written as.
+  [[gnu::always_inline]] inline float cumulate_weights();
+  [[gnu::always_inline]] inline uint32_t walk_draws(float h);
+  [[gnu::always_inline]] inline void spread_draws(uint32_t mutations);
+  [[gnu::always_inline]] inline void pick_parents(float total_weight, VI own[2]);
+  [[gnu::always_inline]] inline void breed_children(const VI own[2]);
   void breed_rows();
   void archive_best();
 
@@ -173,36 +152,38 @@ void Engine::draw_picks() {
   subset_gravity_ = count;
 }
 
+// core::corrected and the length of the result (core::residual's square root), half h.
+inline V Engine::corrected(const Correction& corr, int h, V dx, V dy, V dz, V& cx, V& cy, V& cz) {
+  cx = _mm512_fmadd_ps(corr.a00[h], dx, corr.nb0[h]);
+  cy = _mm512_fmadd_ps(corr.a11[h], dy, _mm512_fmadd_ps(corr.a10[h], dx, corr.nb1[h]));
+  cz = _mm512_fmadd_ps(
+      corr.a22[h], dz,
+      _mm512_fmadd_ps(corr.a21[h], dy, _mm512_fmadd_ps(corr.a20[h], dx, corr.nb2[h])));
+  return sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+}
+
 // core::evaluate_population_scalar and core::combined_fitness for all 32 lanes at once, the
 // samples in subset order; each lane's sequence of operations is the scalar one (lanes.hpp).
 void Engine::evaluate_rows() {
   using core::kDx0, core::kDx1, core::kDx2, core::kK00, core::kK10, core::kK11, core::kK20,
       core::kK21, core::kK22;
   const V one = _mm512_set1_ps(1.0f);
-  V a00[2], a10[2], a11[2], a20[2], a21[2], a22[2], nb0[2], nb1[2], nb2[2];
+  Correction corr;
   V sse[2], s1[2], s2[2];
   #pragma GCC unroll 2
   for (int h = 0; h < 2; ++h) {
     auto gene = [&](int j) { return _mm512_load_ps(&rows_[j][16 * h]); };
-    a00[h] = _mm512_sub_ps(one, gene(kK00));
-    a10[h] = neg_v(gene(kK10));
-    a11[h] = _mm512_sub_ps(one, gene(kK11));
-    a20[h] = neg_v(gene(kK20));
-    a21[h] = neg_v(gene(kK21));
-    a22[h] = _mm512_sub_ps(one, gene(kK22));
-    nb0[h] = neg_v(gene(kDx0));
-    nb1[h] = neg_v(gene(kDx1));
-    nb2[h] = neg_v(gene(kDx2));
+    corr.a00[h] = _mm512_sub_ps(one, gene(kK00));
+    corr.a10[h] = neg_v(gene(kK10));
+    corr.a11[h] = _mm512_sub_ps(one, gene(kK11));
+    corr.a20[h] = neg_v(gene(kK20));
+    corr.a21[h] = neg_v(gene(kK21));
+    corr.a22[h] = _mm512_sub_ps(one, gene(kK22));
+    corr.nb0[h] = neg_v(gene(kDx0));
+    corr.nb1[h] = neg_v(gene(kDx1));
+    corr.nb2[h] = neg_v(gene(kDx2));
     sse[h] = s1[h] = s2[h] = _mm512_setzero_ps();
   }
-  // core::corrected and the length of the result (core::residual's square root), half h.
-  auto corrected = [&](int h, V dx, V dy, V dz, V& cx, V& cy, V& cz) {
-    cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
-    cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
-    cz = _mm512_fmadd_ps(a22[h], dz,
-                         _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
-    return sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
-  };
   const uint32_t n = settings_.subset;
   const bool all = n == data_->count;  // then picked_ is not drawn: the subset is the dataset
   if (!dip_) {
@@ -212,7 +193,7 @@ void Engine::evaluate_rows() {
       #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
         V cx, cy, cz;
-        const V len = corrected(h, dx, dy, dz, cx, cy, cz);
+        const V len = corrected(corr, h, dx, dy, dz, cx, cy, cz);
         const V r = _mm512_sub_ps(one, len);
         sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
       }
@@ -220,7 +201,7 @@ void Engine::evaluate_rows() {
     #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) _mm512_store_ps(&fit_[16 * h], sse[h]);
   } else if (settings_.noise_weighted) {
-    evaluate_rows_weighted(a00, a10, a11, a20, a21, a22, nb0, nb1, nb2);
+    evaluate_rows_weighted(corr);
     return;
   } else {
     const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
@@ -235,7 +216,7 @@ void Engine::evaluate_rows() {
       #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
         V cx, cy, cz;
-        const V len = corrected(h, dx, dy, dz, cx, cy, cz);
+        const V len = corrected(corr, h, dx, dy, dz, cx, cy, cz);
         const V r = _mm512_sub_ps(one, len);
         sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
         const V dot = _mm512_fmadd_ps(gz, cz, _mm512_fmadd_ps(gy, cy, _mm512_mul_ps(gx, cx)));
@@ -260,18 +241,17 @@ void Engine::evaluate_rows() {
 
 // evaluate_rows with the accelerometer term's noise-weighted form: core::add_weighted and
 // core::combined_fitness lane by lane, as lanes.hpp.
-void Engine::evaluate_rows_weighted(const V* a00, const V* a10, const V* a11, const V* a20,
-                                    const V* a21, const V* a22, const V* nb0, const V* nb1,
-                                    const V* nb2) {
+void Engine::evaluate_rows_weighted(const Correction& corr) {
   const V one = _mm512_set1_ps(1.0f);
   const V tiny = _mm512_set1_ps(1e-30f);
   const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
   V sse[2], s1[2], s2[2], t0[2];
   for (int h = 0; h < 2; ++h) sse[h] = s1[h] = s2[h] = t0[h] = _mm512_setzero_ps();
   auto at_norm2 = [&](int h, V vx, V vy, V vz) {  // core::at_norm2
-    const V p0 = _mm512_fmadd_ps(a20[h], vz, _mm512_fmadd_ps(a10[h], vy, _mm512_mul_ps(a00[h], vx)));
-    const V p1 = _mm512_fmadd_ps(a21[h], vz, _mm512_mul_ps(a11[h], vy));
-    const V p2 = _mm512_mul_ps(a22[h], vz);
+    const V p0 = _mm512_fmadd_ps(corr.a20[h], vz,
+                                 _mm512_fmadd_ps(corr.a10[h], vy, _mm512_mul_ps(corr.a00[h], vx)));
+    const V p1 = _mm512_fmadd_ps(corr.a21[h], vz, _mm512_mul_ps(corr.a11[h], vy));
+    const V p2 = _mm512_mul_ps(corr.a22[h], vz);
     return _mm512_fmadd_ps(p2, p2, _mm512_fmadd_ps(p1, p1, _mm512_mul_ps(p0, p0)));
   };
   const uint32_t n = settings_.subset;
@@ -285,11 +265,8 @@ void Engine::evaluate_rows_weighted(const V* a00, const V* a10, const V* a11, co
     const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
     #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) {
-      const V cx = _mm512_fmadd_ps(a00[h], dx, nb0[h]);
-      const V cy = _mm512_fmadd_ps(a11[h], dy, _mm512_fmadd_ps(a10[h], dx, nb1[h]));
-      const V cz = _mm512_fmadd_ps(a22[h], dz,
-                                   _mm512_fmadd_ps(a21[h], dy, _mm512_fmadd_ps(a20[h], dx, nb2[h])));
-      const V len = sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
+      V cx, cy, cz;
+      const V len = corrected(corr, h, dx, dy, dz, cx, cy, cz);
       const V inv = _mm512_div_ps(one, _mm512_add_ps(len, tiny));
       const V ux = _mm512_mul_ps(cx, inv), uy = _mm512_mul_ps(cy, inv), uz = _mm512_mul_ps(cz, inv);
       const V r = _mm512_sub_ps(one, len);
@@ -360,10 +337,9 @@ void Engine::archive_best() {
   if (pending_count_ == core::kArchiveBatch) score_pending();
 }
 
-// GaRun::breed in two passes: first every random draw in GaRun's order (pick, crossover draw,
-// then the two children's mutations, pair after pair), none of which depends on the fitness;
-// then the parents from the roulette and all children at once.
-void Engine::breed_rows() {
+// GaRun::breed's roulette weights: the running sum of each fitness below the worst, entries
+// past the population holding the total, which it returns.
+inline float Engine::cumulate_weights() {
   const uint32_t p = settings_.population;
   const float worst = fitness_[worst_];
   float cum = 0.0f;
@@ -372,26 +348,21 @@ void Engine::breed_rows() {
     weight_[i] = cum;
   }
   for (uint32_t i = p; i < core::kMaxPopulation; ++i) weight_[i] = cum;
-  if (nan_ || !(cum > 0.0f) || !(cum <= 3.4e38f)) {
-    // GaRun's other branches (equal fitness, NaN, overflow) consume the stream differently.
-    store_rows();
-    breed();
-    load_rows();
-    return;
-  }
-  const float h = core::mutation_step(settings_.h0, a_, generation_ + 1);
-  const bool mutation = settings_.mutation_probability > 0.0f;
-  for (uint32_t j = 0; j <= core::kGeneCount; ++j) mutated_[j] = 0;
-  for (uint32_t n = 0; n < settings_.elite; ++n) elite_parent_[n] = order_[n];
+  return cum;
+}
 
-  // The draws. GaRun::breed takes, pair after pair, a roulette number and a crossover draw,
-  // then the two children's mutations, each a symmetric() and a gap draw: every one of those is
-  // two numbers, so the stream is a sequence of two-number tokens. Which kind a token is follows
-  // from the gap arithmetic alone: a mutation while the next mutated slot (fitted gene of a
-  // child, in breeding order) lies inside the pairs begun, else the next pair. Walked token by
-  // token with selects, the generation has one unpredictable branch (its end) instead of one
-  // per child. Only a gap of 64 or more draws further numbers (GaRun::draw_gap), rarely.
+// The draws. GaRun::breed takes, pair after pair, a roulette number and a crossover draw,
+// then the two children's mutations, each a symmetric() and a gap draw: every one of those is
+// two numbers, so the stream is a sequence of two-number tokens. Which kind a token is follows
+// from the gap arithmetic alone: a mutation while the next mutated slot (fitted gene of a
+// child, in breeding order) lies inside the pairs begun, else the next pair. Walked token by
+// token with selects, the generation has one unpredictable branch (its end) instead of one
+// per child. Only a gap of 64 or more draws further numbers (GaRun::draw_gap), rarely.
+// Records the pairs' picks and cuts and the mutations (slot and delta, step h); returns how
+// many mutations.
+inline uint32_t Engine::walk_draws(float h) {
   static_assert(65536 % (core::kGeneCount - 1) == 0, "the cut's below16 never rejects");
+  const bool mutation = settings_.mutation_probability > 0.0f;
   const uint32_t span = 2 * fitted_count_;  // mutation slots per pair
   const uint32_t cdf_last = gap_cdf_[core::kGapTable - 1];
   core::Pcg32 rng = rng_;
@@ -441,7 +412,13 @@ void Engine::breed_rows() {
   }
   rng_ = rng;
   if (mutation) until_mutation_ = t - end;
-  for (uint32_t k = 0; k < m; ++k) {
+  return m;
+}
+
+// The walk's records spread into the lanes: each mutation's delta and bit, each pair's two
+// roulette numbers and its cut.
+inline void Engine::spread_draws(uint32_t mutations) {
+  for (uint32_t k = 0; k < mutations; ++k) {
     const uint32_t slot = mutation_slot_[k];
     delta_[slot_gene_[slot]][slot_lane_[slot]] = mutation_delta_[k];
     mutated_[slot_gene_[slot]] |= 1u << slot_lane_[slot];
@@ -452,18 +429,20 @@ void Engine::breed_rows() {
     r16_[n + 1] = pick_[k] >> 16;
     cut_[n] = cut_[n + 1] = pair_cut_[k];
   }
+}
+
+// The parents: GaRun::spin for every child lane (the first i with r < weight_[i], counted),
+// the elite's own parent elsewhere.
+inline void Engine::pick_parents(float total_weight, VI own[2]) {
   const uint32_t first_child = settings_.elite;
   const uint32_t lanes = first_child + 2 * pairs_;  // an odd population's dropped child included
-
-  // The parents: GaRun::spin for every child lane (the first i with r < weight_[i], counted),
-  // the elite's own parent elsewhere.
-  const V total = _mm512_set1_ps(cum);
+  const V total = _mm512_set1_ps(total_weight);
   const V w_lo = _mm512_loadu_ps(weight_), w_hi = _mm512_loadu_ps(weight_ + 16);
-  VI own[2];
   #pragma GCC unroll 2
   for (int hf = 0; hf < 2; ++hf) {
     const V r = _mm512_mul_ps(
-        _mm512_mul_ps(_mm512_mask_cvtepi32_ps(_mm512_setzero_ps(), kAll, _mm512_load_si512(&r16_[16 * hf])),
+        _mm512_mul_ps(_mm512_mask_cvtepi32_ps(_mm512_setzero_ps(), kAll,
+                                              _mm512_load_si512(&r16_[16 * hf])),
                       _mm512_set1_ps(0x1.0p-16f)),
         total);
     // GaRun's branch-free binary search (first_above), 16 lanes at a time: entries past the
@@ -484,14 +463,17 @@ void Engine::breed_rows() {
                                      _mm512_load_si512(&elite_parent_[16 * hf]), parent);
     own[hf] = parent;
   }
+}
+
+// The children, gene by gene: before the cut from the lane's own parent, from the partner's
+// after it; then the mutations, clamped as GaRun::mutate clamps.
+inline void Engine::breed_children(const VI own[2]) {
   VI other[2], cut[2];
   #pragma GCC unroll 2
   for (int hf = 0; hf < 2; ++hf) {
     other[hf] = _mm512_permutex2var_epi32(own[0], _mm512_load_si512(&partner_[16 * hf]), own[1]);
     cut[hf] = _mm512_load_si512(&cut_[16 * hf]);
   }
-  // The children, gene by gene: before the cut from the lane's own parent, from the partner's
-  // after it; then the mutations, clamped as GaRun::mutate clamps.
   for (int j = 0; j < core::kGeneCount; ++j) {
     const V row_lo = _mm512_load_ps(rows_[j]), row_hi = _mm512_load_ps(rows_[j] + 16);
     const V b = _mm512_set1_ps(bound_[j]);
@@ -509,6 +491,27 @@ void Engine::breed_rows() {
     }
   }
   std::memcpy(rows_, bred_, sizeof rows_);
+}
+
+// GaRun::breed in two passes: first every random draw in GaRun's order (pick, crossover draw,
+// then the two children's mutations, pair after pair), none of which depends on the fitness;
+// then the parents from the roulette and all children at once.
+void Engine::breed_rows() {
+  const float cum = cumulate_weights();
+  if (nan_ || !(cum > 0.0f) || !(cum <= 3.4e38f)) {
+    // GaRun's other branches (equal fitness, NaN, overflow) consume the stream differently.
+    store_rows();
+    breed();
+    load_rows();
+    return;
+  }
+  const float h = core::mutation_step(settings_.h0, a_, generation_ + 1);
+  for (uint32_t j = 0; j <= core::kGeneCount; ++j) mutated_[j] = 0;
+  for (uint32_t n = 0; n < settings_.elite; ++n) elite_parent_[n] = order_[n];
+  spread_draws(walk_draws(h));
+  VI own[2];
+  pick_parents(cum, own);
+  breed_children(own);
 }
 
 core::Status Engine::run(const core::Dataset& data, const core::Normalisation& norm,
