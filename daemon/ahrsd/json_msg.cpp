@@ -100,35 +100,7 @@ const char* enum_name(proto::TurntableMode v) {
   return v == proto::TurntableMode::hold ? "hold" : "resume_manoeuvre";
 }
 
-const char* enum_name(proto::ErrorCode v) {
-  using E = proto::ErrorCode;
-  switch (v) {
-    case E::ok: return "ok";
-    case E::unknown_message: return "unknown_message";
-    case E::bad_length: return "bad_length";
-    case E::bad_value: return "bad_value";
-    case E::busy: return "busy";
-    case E::not_calibrated: return "not_calibrated";
-    case E::storage_failure: return "storage_failure";
-    case E::cancelled: return "cancelled";
-    case E::unsupported_version: return "unsupported_version";
-    case E::bad_session: return "bad_session";
-    case E::sequence_reused: return "sequence_reused";
-    case E::not_running: return "not_running";
-    case E::no_dataset: return "no_dataset";
-    case E::collect_timeout: return "collect_timeout";
-    case E::fit_failed: return "fit_failed";
-    case E::field_radius: return "field_radius";
-    case E::gain_range: return "gain_range";
-    case E::off_diagonal: return "off_diagonal";
-    case E::residual: return "residual";
-    case E::coverage: return "coverage";
-    case E::dip_spread: return "dip_spread";
-    case E::mirror_solution: return "mirror_solution";
-    case E::degenerate_solution: return "degenerate_solution";
-  }
-  return "unknown";
-}
+const char* enum_name(proto::ErrorCode v) { return proto::error_code_name(v); }
 
 ojson quality_reason_names(uint32_t reasons) {
   ojson out = ojson::array();

@@ -24,7 +24,7 @@ constexpr Method kMethods[] = {
 
 
 std::string status_reason(core::Status st) {
-  return std::string(hostcal::status_name(st)) + ": " + core::status_text(st);
+  return std::string(core::status_name(st)) + ": " + core::status_text(st);
 }
 
 MethodResult method_rls(const MethodInput& in) {

@@ -13,33 +13,66 @@ const char* message_name(MsgType type, Kind kind) {
   return name;
 }
 
-const char* error_code_text(ErrorCode e) {
-  switch (e) {
-    case ErrorCode::ok: return "ok";
-    case ErrorCode::unknown_message: return "unknown message";
-    case ErrorCode::bad_length: return "bad payload length";
-    case ErrorCode::bad_value: return "field value out of range";
-    case ErrorCode::busy: return "board busy";
-    case ErrorCode::not_calibrated: return "no active calibration";
-    case ErrorCode::storage_failure: return "non-volatile storage failure";
-    case ErrorCode::cancelled: return "cancelled";
-    case ErrorCode::unsupported_version: return "unsupported protocol version";
-    case ErrorCode::bad_session: return "no session or wrong session id";
-    case ErrorCode::sequence_reused: return "sequence number reused for another request";
-    case ErrorCode::not_running: return "no calibration running";
-    case ErrorCode::no_dataset: return "no such dataset";
-    case ErrorCode::collect_timeout: return "dataset collection timed out";
-    case ErrorCode::fit_failed: return "fit failed";
-    case ErrorCode::field_radius: return "corrected field radius out of range";
-    case ErrorCode::gain_range: return "gain out of range";
-    case ErrorCode::off_diagonal: return "off-diagonal term too large";
-    case ErrorCode::residual: return "residual too large";
-    case ErrorCode::coverage: return "insufficient coverage";
-    case ErrorCode::dip_spread: return "dip spread too large";
-    case ErrorCode::mirror_solution: return "mirror solution";
-    case ErrorCode::degenerate_solution: return "degenerate solution";
+namespace {
+
+struct ErrorCodeInfo {
+  ErrorCode code;
+  const char* name;  // the identifier: PROTOCOL.md's, and the daemon's JSON
+  const char* text;
+};
+
+// Every error code once: its identifier and its text.
+constexpr ErrorCodeInfo kErrorCodes[] = {
+    {ErrorCode::ok, "ok", "ok"},
+    {ErrorCode::unknown_message, "unknown_message", "unknown message"},
+    {ErrorCode::bad_length, "bad_length", "bad payload length"},
+    {ErrorCode::bad_value, "bad_value", "field value out of range"},
+    {ErrorCode::busy, "busy", "board busy"},
+    {ErrorCode::not_calibrated, "not_calibrated", "no active calibration"},
+    {ErrorCode::storage_failure, "storage_failure", "non-volatile storage failure"},
+    {ErrorCode::cancelled, "cancelled", "cancelled"},
+    {ErrorCode::unsupported_version, "unsupported_version", "unsupported protocol version"},
+    {ErrorCode::bad_session, "bad_session", "no session or wrong session id"},
+    {ErrorCode::sequence_reused, "sequence_reused", "sequence number reused for another request"},
+    {ErrorCode::not_running, "not_running", "no calibration running"},
+    {ErrorCode::no_dataset, "no_dataset", "no such dataset"},
+    {ErrorCode::collect_timeout, "collect_timeout", "dataset collection timed out"},
+    {ErrorCode::fit_failed, "fit_failed", "fit failed"},
+    {ErrorCode::field_radius, "field_radius", "corrected field radius out of range"},
+    {ErrorCode::gain_range, "gain_range", "gain out of range"},
+    {ErrorCode::off_diagonal, "off_diagonal", "off-diagonal term too large"},
+    {ErrorCode::residual, "residual", "residual too large"},
+    {ErrorCode::coverage, "coverage", "insufficient coverage"},
+    {ErrorCode::dip_spread, "dip_spread", "dip spread too large"},
+    {ErrorCode::mirror_solution, "mirror_solution", "mirror solution"},
+    {ErrorCode::degenerate_solution, "degenerate_solution", "degenerate solution"},
+};
+
+constexpr const ErrorCodeInfo* find(ErrorCode e) {
+  for (const ErrorCodeInfo& i : kErrorCodes)
+    if (i.code == e) return &i;
+  return nullptr;
+}
+
+constexpr bool every_valid_code_listed() {
+  for (unsigned v = 0; v < 256; ++v) {
+    const auto e = static_cast<ErrorCode>(v);
+    if (is_valid(e) != (find(e) != nullptr)) return false;
   }
-  return "unknown error code";
+  return true;
+}
+static_assert(every_valid_code_listed(), "kErrorCodes lists exactly the valid codes");
+
+}  // namespace
+
+const char* error_code_text(ErrorCode e) {
+  const ErrorCodeInfo* i = find(e);
+  return i != nullptr ? i->text : "unknown error code";
+}
+
+const char* error_code_name(ErrorCode e) {
+  const ErrorCodeInfo* i = find(e);
+  return i != nullptr ? i->name : "unknown";
 }
 
 }  // namespace ahrs::protocol

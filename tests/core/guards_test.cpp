@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <set>
+#include <string>
+
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/status.hpp"
 #include "paper_data.hpp"
 
 using namespace ahrs::core;
@@ -84,4 +88,18 @@ TEST(Guards, BoundsKeepTheGaAwayFromTheMirror) {
     ASSERT_EQ(ga->finish(r), Status::ok);
     for (int j : {kK00, kK11, kK22}) EXPECT_LE(r.genes.s[j], s.bounds.gain);
   }
+}
+
+// The status table: every status has its own identifier and sentence, and a value outside the
+// enum gets the documented fallbacks rather than a null pointer.
+TEST(Guards, EveryStatusHasItsOwnNameAndText) {
+  std::set<std::string> names, texts;
+  for (int v = 0; v <= static_cast<int>(Status::out_of_bounds); ++v) {
+    const auto s = static_cast<Status>(v);
+    EXPECT_TRUE(names.insert(status_name(s)).second) << v;
+    EXPECT_TRUE(texts.insert(status_text(s)).second) << v;
+  }
+  EXPECT_STREQ(status_name(Status::mirror_solution), "mirror_solution");
+  EXPECT_STREQ(status_name(static_cast<Status>(200)), "unknown");
+  EXPECT_STREQ(status_text(static_cast<Status>(200)), "unknown status");
 }

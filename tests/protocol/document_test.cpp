@@ -304,6 +304,8 @@ TEST(Document, CrcVectors) {
   EXPECT_TRUE(check_value_listed);
 }
 
+// The table's codes are the library's, each under the library's identifier (error_code_name,
+// which the daemon's JSON writes).
 TEST(Document, ErrorCodeTableListsExactlyTheLibrarysCodes) {
   const auto lines = document_lines();
   std::set<int> documented;
@@ -311,9 +313,12 @@ TEST(Document, ErrorCodeTableListsExactlyTheLibrarysCodes) {
   for (const std::string& l : lines) {
     if (l.rfind("## ", 0) == 0) in_section = l.rfind("## 13. Error codes", 0) == 0;
     if (!in_section || l.rfind("| 0x", 0) != 0) continue;
+    const size_t bar = l.find('|', 2);
     unsigned code = 0;
-    ASSERT_TRUE(parse_value(trim(l.substr(2, l.find('|', 2) - 2)), code)) << l;
+    ASSERT_TRUE(parse_value(trim(l.substr(2, bar - 2)), code)) << l;
     EXPECT_TRUE(documented.insert(static_cast<int>(code)).second) << "duplicate " << l;
+    const std::string name = trim(l.substr(bar + 1, l.find('|', bar + 1) - bar - 1));
+    EXPECT_EQ(name, error_code_name(static_cast<ErrorCode>(code))) << l;
   }
   std::set<int> library;
   for (int v = 0; v < 256; ++v)

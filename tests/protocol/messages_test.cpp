@@ -308,17 +308,19 @@ TEST(Codec, PayloadOffsetsOfNestedAndVariableFields) {
 }
 
 TEST(Types, ErrorCodesAndQualityBits) {
-  std::set<std::string> texts;
+  std::set<std::string> texts, names;
   int valid = 0;
   for (int v = 0; v < 256; ++v) {
     const ErrorCode e = static_cast<ErrorCode>(v);
     if (!is_valid(e)) {
       EXPECT_STREQ(error_code_text(e), "unknown error code") << v;
+      EXPECT_STREQ(error_code_name(e), "unknown") << v;
       EXPECT_EQ(quality_bit(e), 0u);
       continue;
     }
     ++valid;
     EXPECT_TRUE(texts.insert(error_code_text(e)).second) << "duplicate text for " << v;
+    EXPECT_TRUE(names.insert(error_code_name(e)).second) << "duplicate name for " << v;
     if (v >= 0x40) {
       EXPECT_TRUE(is_quality_gate(e));
       EXPECT_EQ(quality_bit(e), 1u << (v - 0x40));

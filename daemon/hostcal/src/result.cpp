@@ -45,20 +45,4 @@ json fit_result_json(const FitReport& r) {
   return out;
 }
 
-const char* status_name(core::Status s) {
-  switch (s) {
-    case core::Status::ok: return "ok";
-    case core::Status::invalid_settings: return "invalid_settings";
-    case core::Status::too_few_samples: return "too_few_samples";
-    case core::Status::capacity_exceeded: return "capacity_exceeded";
-    case core::Status::degenerate_data: return "degenerate_data";
-    case core::Status::degenerate_solution: return "degenerate_solution";
-    case core::Status::mirror_solution: return "mirror_solution";
-    case core::Status::not_finite: return "not_finite";
-    case core::Status::not_running: return "not_running";
-    case core::Status::out_of_bounds: return "out_of_bounds";
-  }
-  return "unknown";
-}
-
 }  // namespace ahrs::hostcal

@@ -2,23 +2,52 @@
 
 namespace ahrs::core {
 
+namespace {
+
+struct StatusInfo {
+  Status status;
+  const char* name;  // the identifier, as JSON and the tools write it
+  const char* text;
+};
+
+// Every status once: its identifier and its sentence.
+constexpr StatusInfo kStatuses[] = {
+    {Status::ok, "ok", "ok"},
+    {Status::invalid_settings, "invalid_settings", "a calibration setting is out of its range"},
+    {Status::too_few_samples, "too_few_samples",
+     "too few samples (at least 9, and at least the subset size)"},
+    {Status::capacity_exceeded, "capacity_exceeded", "more samples than the dataset holds (4096)"},
+    {Status::degenerate_data, "degenerate_data",
+     "samples do not span three dimensions (identical, collinear or coplanar)"},
+    {Status::degenerate_solution, "degenerate_solution",
+     "degenerate solution: I - K is nearly singular or every sample is corrected to one point"},
+    {Status::mirror_solution, "mirror_solution",
+     "mirror solution: a diagonal element of I - K is not positive (field reversed)"},
+    {Status::not_finite, "not_finite", "a value is not finite"},
+    {Status::not_running, "not_running", "no calibration run is in progress"},
+    {Status::out_of_bounds, "out_of_bounds", "a parameter is outside its bounds"},
+};
+
+constexpr const StatusInfo* find(Status s) {
+  for (const StatusInfo& i : kStatuses)
+    if (i.status == s) return &i;
+  return nullptr;
+}
+
+static_assert(sizeof kStatuses / sizeof kStatuses[0] ==
+                  static_cast<unsigned>(Status::out_of_bounds) + 1,
+              "every status is in the table");
+
+}  // namespace
+
 const char* status_text(Status s) {
-  switch (s) {
-    case Status::ok: return "ok";
-    case Status::invalid_settings: return "a calibration setting is out of its range";
-    case Status::too_few_samples: return "too few samples (at least 9, and at least the subset size)";
-    case Status::capacity_exceeded: return "more samples than the dataset holds (4096)";
-    case Status::degenerate_data:
-      return "samples do not span three dimensions (identical, collinear or coplanar)";
-    case Status::degenerate_solution:
-      return "degenerate solution: I - K is nearly singular or every sample is corrected to one point";
-    case Status::mirror_solution:
-      return "mirror solution: a diagonal element of I - K is not positive (field reversed)";
-    case Status::not_finite: return "a value is not finite";
-    case Status::not_running: return "no calibration run is in progress";
-    case Status::out_of_bounds: return "a parameter is outside its bounds";
-  }
-  return "unknown status";
+  const StatusInfo* i = find(s);
+  return i != nullptr ? i->text : "unknown status";
+}
+
+const char* status_name(Status s) {
+  const StatusInfo* i = find(s);
+  return i != nullptr ? i->name : "unknown";
 }
 
 }  // namespace ahrs::core

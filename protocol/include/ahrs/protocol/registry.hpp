@@ -94,5 +94,7 @@ const char* message_name(MsgType type, Kind kind);
 
 // Text for an error code, e.g. "insufficient coverage" (static storage, never null).
 const char* error_code_text(ErrorCode e);
+// Its identifier, e.g. "coverage" (PROTOCOL.md's name), or "unknown" for an invalid value.
+const char* error_code_name(ErrorCode e);
 
 }  // namespace ahrs::protocol

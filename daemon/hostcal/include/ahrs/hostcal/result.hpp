@@ -45,7 +45,4 @@ struct FitReport {
 // field would replace a standard one.
 nlohmann::ordered_json fit_result_json(const FitReport& r);
 
-// The status's identifier ("mirror_solution"), for JSON and messages.
-const char* status_name(core::Status s);
-
 }  // namespace ahrs::hostcal

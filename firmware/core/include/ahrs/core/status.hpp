@@ -19,5 +19,7 @@ enum class Status : uint8_t {
 
 // Short English sentence for a status, for logs and tools (static storage, never null).
 const char* status_text(Status s);
+// Its identifier ("mirror_solution"), for JSON and messages; "unknown" for a value not listed.
+const char* status_name(Status s);
 
 }  // namespace ahrs::core
