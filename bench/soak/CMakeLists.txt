@@ -2,7 +2,7 @@
 # faults, kill -9 of emulators and of ahrsd, and hostile clients. The short version below runs
 # in CTest (so in scripts/test) and fails on any violation it reports (exit 1). Not in the
 # sanitizer build: its allocator makes the RSS figures meaningless and the run too slow.
-if(TARGET ahrsd AND TARGET ahrsctl AND TARGET ahrs-emu AND NOT AHRS_SANITIZE)
+if(NOT AHRS_SANITIZE)
   find_package(Python3 COMPONENTS Interpreter REQUIRED)
   add_test(NAME soak_short
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run --build ${PROJECT_BINARY_DIR}
