@@ -54,14 +54,48 @@ constexpr const ErrorCodeInfo* find(ErrorCode e) {
   return nullptr;
 }
 
-constexpr bool every_valid_code_listed() {
+// The enum's own list, as a switch without a default: -Wswitch (an error in every build) names an
+// enumerator left out here, and the static_assert below one left out of the table or of
+// is_valid().
+constexpr bool is_enumerator(ErrorCode e) {
+  switch (e) {
+    case ErrorCode::ok:
+    case ErrorCode::unknown_message:
+    case ErrorCode::bad_length:
+    case ErrorCode::bad_value:
+    case ErrorCode::busy:
+    case ErrorCode::not_calibrated:
+    case ErrorCode::storage_failure:
+    case ErrorCode::cancelled:
+    case ErrorCode::unsupported_version:
+    case ErrorCode::bad_session:
+    case ErrorCode::sequence_reused:
+    case ErrorCode::not_running:
+    case ErrorCode::no_dataset:
+    case ErrorCode::collect_timeout:
+    case ErrorCode::fit_failed:
+    case ErrorCode::field_radius:
+    case ErrorCode::gain_range:
+    case ErrorCode::off_diagonal:
+    case ErrorCode::residual:
+    case ErrorCode::coverage:
+    case ErrorCode::dip_spread:
+    case ErrorCode::mirror_solution:
+    case ErrorCode::degenerate_solution:
+      return true;
+  }
+  return false;
+}
+
+constexpr bool table_is_the_enum() {
   for (unsigned v = 0; v < 256; ++v) {
     const auto e = static_cast<ErrorCode>(v);
-    if (is_valid(e) != (find(e) != nullptr)) return false;
+    const bool listed = find(e) != nullptr;
+    if (is_enumerator(e) != listed || is_valid(e) != listed) return false;
   }
   return true;
 }
-static_assert(every_valid_code_listed(), "kErrorCodes lists exactly the valid codes");
+static_assert(table_is_the_enum(), "kErrorCodes lists every error code, and is_valid() agrees");
 
 }  // namespace
 

@@ -35,11 +35,12 @@ proto::CalResult wait_result(Client& c, uint32_t dataset_id, double timeout_s);
 struct Download {
   proto::DatasetInfo info;
   core::Dataset data;
-  uint32_t crc = 0;  // computed here over the bytes received
+  uint32_t crc = 0;  // computed here over the samples received
 };
 
-// dataset_info and every sample in chunks of 20, the CRC computed over the received bytes.
-// Reports failures through gtest assertions (check HasFatalFailure after it).
+// dataset_info and every sample in chunks of 20 (ahrs/fastga/download.hpp: each chunk checked,
+// the CRC-32C computed over the samples and checked against dataset_info's). Reports failures
+// through gtest assertions (check HasFatalFailure after it).
 void download(Client& c, Download& d);
 
 // The host replay of the board's run (the project's one, ahrs/fastga/replay.hpp): same code,

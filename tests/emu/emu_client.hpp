@@ -2,7 +2,9 @@
 // client on its pty: the daemon's own board link (ahrs/link/blocking_client.hpp, PROTOCOL.md
 // section 8: sessions, retries with identical bytes, the offline judgement), with the calls the
 // tests are written in. A request the link gives up on is sent once more after the board is
-// back (a new session), as a host that recovers does.
+// back (a new session), as a host that recovers does. The link also opens a new session by
+// itself when the board stops answering its idle ping; a new session stops the board's streams,
+// so a test that streams across a lossy link may need to turn them on again.
 #pragma once
 #include <sys/types.h>
 

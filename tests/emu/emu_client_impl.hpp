@@ -18,7 +18,8 @@ bool Client::call(const Req& req, Rep& reply, proto::Nack& nack) {
       if (!r.decode(reply, &why)) throw ClientError(std::string(Req::kName) + ": " + why);
       return true;
     }
-    if (round > 0 || !recovered(Req::kName, r)) throw ClientError(std::string(Req::kName) + ": " + r.error);
+    if (round > 0 || !recovered(Req::kName, r))
+      throw ClientError(std::string(Req::kName) + ": " + r.error);
   }
 }
 

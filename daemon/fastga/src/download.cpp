@@ -20,6 +20,7 @@ DownloadError DatasetDownload::fail(DownloadError e, uint32_t at) {
 DownloadError DatasetDownload::begin(const proto::DatasetInfo& info,
                                      std::optional<uint32_t> expect_id) {
   if (error_ != DownloadError::none) return error_;
+  if (!data_) data_ = std::make_unique<core::Dataset>();
   info_ = info;
   offset_ = 0;
   crc_ = 0;

@@ -1,5 +1,7 @@
 #include "ahrs/link/blocking_client.hpp"
 
+#include <cstdio>
+
 namespace ahrs::link {
 
 proto::Frame Event::frame() const {
@@ -23,10 +25,12 @@ BlockingClient::~BlockingClient() {
 const proto::Info& BlockingClient::connect(double timeout_s) {
   const auto until = Clock::now() + seconds(timeout_s);
   while (!link_.online() && other_board_.empty()) {
-    if (Clock::now() >= until)
-      throw LinkError("no answer from " + link_.path() + " within " + std::to_string(timeout_s) +
-                      " s" + (link_.last_error().empty() ? "" : ": " + link_.last_error()));
-    run_one_until(until);
+    if (Clock::now() >= until || !run_one_until(until)) {
+      char within[32];
+      std::snprintf(within, sizeof within, " within %g s", timeout_s);
+      throw LinkError("no answer from " + link_.path() + within +
+                      (link_.last_error().empty() ? "" : ": " + link_.last_error()));
+    }
   }
   if (!other_board_.empty()) throw LinkError(other_board_);
   return link_.info();

@@ -34,9 +34,33 @@ constexpr const StatusInfo* find(Status s) {
   return nullptr;
 }
 
-static_assert(sizeof kStatuses / sizeof kStatuses[0] ==
-                  static_cast<unsigned>(Status::out_of_bounds) + 1,
-              "every status is in the table");
+// The enum's own list, as a switch without a default: -Wswitch (an error in every build) names an
+// enumerator left out here, and the static_assert below one left out of the table.
+constexpr bool is_enumerator(Status s) {
+  switch (s) {
+    case Status::ok:
+    case Status::invalid_settings:
+    case Status::too_few_samples:
+    case Status::capacity_exceeded:
+    case Status::degenerate_data:
+    case Status::degenerate_solution:
+    case Status::mirror_solution:
+    case Status::not_finite:
+    case Status::not_running:
+    case Status::out_of_bounds:
+      return true;
+  }
+  return false;
+}
+
+constexpr bool table_is_the_enum() {
+  for (unsigned v = 0; v < 256; ++v) {
+    const auto s = static_cast<Status>(v);
+    if (is_enumerator(s) != (find(s) != nullptr)) return false;
+  }
+  return true;
+}
+static_assert(table_is_the_enum(), "kStatuses lists every status, and nothing else");
 
 }  // namespace
 

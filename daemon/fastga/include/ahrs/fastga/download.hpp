@@ -46,8 +46,10 @@ class DatasetDownload {
   [[nodiscard]] const protocol::DatasetInfo& info() const { return info_; }
   [[nodiscard]] uint32_t received() const { return offset_; }
   [[nodiscard]] uint32_t crc() const { return crc_; }  // over the samples received so far
+  // The samples so far; not after take().
   [[nodiscard]] const core::Dataset& data() const { return *data_; }
-  // Hands the dataset over (a Dataset is large: it lives on the heap).
+  // Hands the dataset over (a Dataset is large: it lives on the heap). The download is done
+  // then: a begin() after it starts a new one.
   std::unique_ptr<core::Dataset> take() { return std::move(data_); }
 
  private:

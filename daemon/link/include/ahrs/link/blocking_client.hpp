@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -46,11 +47,13 @@ class BlockingClient final : private LinkObserver {
   // One request, waited for: whatever it completed with (reply, nack, offline, ...).
   template <class Req>
   Response request(const Req& req) {
-    std::optional<Response> done;
-    link_.request(req, [&done](Response r) { done = std::move(r); });
-    run_until([&done] { return done.has_value(); });
-    if (!done) throw LinkError(std::string(Req::kName) + ": the link stopped");
-    return std::move(*done);
+    // Shared with the completion: it must stay valid should a handler throw and leave this
+    // call with the request still queued.
+    auto done = std::make_shared<std::optional<Response>>();
+    link_.request(req, [done](Response r) { *done = std::move(r); });
+    run_until([&done] { return done->has_value(); });
+    if (!*done) throw LinkError(std::string(Req::kName) + ": the link stopped");
+    return std::move(**done);
   }
   // The reply, decoded; LinkError on a nack (its code, offset and detail) or no reply.
   template <class Req, class Rep>
