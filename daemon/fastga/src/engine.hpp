@@ -1,12 +1,13 @@
-// Internal: the host's fast GA engine. It runs core::GaRun's own state (the same start(), PRNG,
-// archive and finish()) through a generation loop of its own that takes the same decisions in
-// the same order, so the result is bit-identical to GaRun::step() (tests/fastga).
+// Internal: the host's fast GA engine. It runs the core's own state, core::GaState, with the
+// core's own steps (ga_start, the PRNG, the archive, ga_finish) through a generation loop of its
+// own that takes the same decisions in the same order, so the result is bit-identical to
+// core::ga_step (tests/fastga).
 //
 // Why a loop of its own: with a vectorised evaluator the GA's bookkeeping, not the arithmetic,
 // was most of a host run (bench/ga_speed bookkeeping_only), and that bookkeeping is serial,
 // branchy code (roulette searches, mutation loops) that the board needs and the host does not.
 // The engine separates what depends only on the random stream (the subset, the roulette numbers,
-// crossover cuts and mutations, drawn in GaRun's exact order) from what depends on the fitness
+// crossover cuts and mutations, drawn in the core's exact order) from what depends on the fitness
 // (the parents), keeps the population gene by gene in vector registers, and breeds all children
 // at once with permutes and masks: no per-child branch is left.
 #pragma once

@@ -1,9 +1,12 @@
 // Compiled with -mavx512f; called only after a runtime check (fastga.cpp). See engine.hpp.
 //
-// Every statement that touches the PRNG mirrors one in core/src/ga.cpp, in the same order;
-// every float operation on a gene or a fitness is the scalar one, lane by lane. Where the
-// engine would have to take a decision GaRun takes differently (a NaN fitness, a roulette whose
-// total is not a positive finite number), it hands that generation to GaRun's own code.
+// The engine runs a core::GaState (ga.hpp) through its own generation loop. Every statement that
+// touches the PRNG mirrors one in core/src/ga.cpp, in the same order; every float operation on a
+// gene or a fitness is the scalar one, lane by lane; the steps it takes as the core takes them
+// (the start, the gap's long draws, the roulette weights, the archive, the finish) are the
+// core's own ga_ functions. Where the engine would have to take a decision the core takes
+// differently (a NaN fitness, a roulette whose total is not a positive finite number), it hands
+// that generation to the core's ga_rank and ga_breed.
 #include <immintrin.h>
 
 #include <cstring>
@@ -23,7 +26,7 @@ constexpr uint32_t kNoCut = core::kGeneCount;  // a crossover cut that swaps not
 // per-half vectors (coefficients, sums, parent indices) in memory, and each sum of the sample
 // loop then waits on a store (measured: the evaluation ran about 10% slower).
 
-class Engine : public core::GaRun {
+class Engine {
  public:
   Engine();
   [[nodiscard]] core::Status run(const core::Dataset& data, const core::Normalisation& norm,
@@ -31,8 +34,8 @@ class Engine : public core::GaRun {
                                  const core::Vec3f* gravity, core::GaResult& out);
 
  private:
-  void load_rows();   // pop_ -> rows_
-  void store_rows();  // rows_ -> pop_
+  void load_rows();   // the state's population -> rows_
+  void store_rows();  // rows_ -> the state's population
   void draw_picks();
   // The rows' correction per 16-lane half: A = I - K by its lower triangle, and -ΔX.
   struct Correction {
@@ -45,7 +48,6 @@ class Engine : public core::GaRun {
   void evaluate_rows_weighted(const Correction& corr);
   void rank_rows();
   // breed_rows' steps, inlined so that it compiles as the one function it was written as.
-  [[gnu::always_inline]] inline float cumulate_weights();
   [[gnu::always_inline]] inline uint32_t walk_draws(float h);
   [[gnu::always_inline]] inline void spread_draws(uint32_t mutations);
   [[gnu::always_inline]] inline void pick_parents(float total_weight, VI own[2]);
@@ -53,6 +55,7 @@ class Engine : public core::GaRun {
   void breed_rows();
   void archive_best();
 
+  core::GaState ga_;
   // The population gene by gene: rows_[j][i] is gene j of individual i.
   alignas(64) float rows_[core::kGeneCount][kLanes];
   alignas(64) float bred_[core::kGeneCount][kLanes];
@@ -75,17 +78,19 @@ class Engine : public core::GaRun {
   uint32_t pair_cut_[kScratchPair + 1];
   uint32_t pairs_ = 0;  // pairs bred per generation
   uint32_t cross_below_ = 0;  // x < this exactly when x·2^-16 < crossover_probability
-  // GaRun's strata (stratum_) as first sample and length, for vector loads.
+  // The core's strata (GaState::stratum) as first sample and length, for vector loads.
   alignas(64) uint32_t stratum_first_[core::kMaxSubset];
   alignas(64) uint32_t stratum_len_[core::kMaxSubset];
   // The walk's mutations in stream order (at most one per slot, plus the token past the end).
   uint16_t mutation_slot_[kScratchSlot + 1];
   float mutation_delta_[kScratchSlot + 1];
   // Top bytes b whose range [b·2^24, (b+1)·2^24) holds two or more gap thresholds after
-  // GaRun's first guess: only there does the gap scan need more than one comparison.
+  // the core's first guess (GaState::gap_guess): only there does the gap scan need more than
+  // one comparison.
   bool crowded_[core::kGapGuess];
   uint8_t has_gravity_[core::kDatasetCapacity];
-  bool nan_ = false;  // this generation's fitness holds a NaN: GaRun's rank and breed decide
+  // This generation's fitness holds a NaN: the core's ga_rank and ga_breed decide.
+  bool nan_ = false;
 };
 
 Engine::Engine() {
@@ -103,31 +108,31 @@ Engine::Engine() {
 void Engine::load_rows() {
   for (uint32_t i = 0; i < kLanes; ++i)
     for (int j = 0; j < core::kGeneCount; ++j)
-      rows_[j][i] = i < settings_.population ? pop_[i].s[j] : 0.0f;
+      rows_[j][i] = i < ga_.settings.population ? core::ga_population(ga_)[i].s[j] : 0.0f;
 }
 
 void Engine::store_rows() {
-  for (uint32_t i = 0; i < settings_.population; ++i)
-    for (int j = 0; j < core::kGeneCount; ++j) pop_[i].s[j] = rows_[j][i];
+  for (uint32_t i = 0; i < ga_.settings.population; ++i)
+    for (int j = 0; j < core::kGeneCount; ++j) core::ga_population(ga_)[i].s[j] = rows_[j][i];
 }
 
-// GaRun::draw_subset without the gather: the evaluator reads the table through picked_.
+// core::ga_draw_subset without the gather: the evaluator reads the table through ga_.picked.
 void Engine::draw_picks() {
-  const uint32_t n = settings_.subset;
-  if (n == data_->count) {
-    if (dip_) subset_gravity_ = data_gravity_;  // every sample, in order
+  const uint32_t n = ga_.settings.subset;
+  if (n == ga_.data->count) {
+    if (ga_.dip) ga_.subset_gravity = ga_.data_gravity;  // every sample, in order
     return;
   }
   // Sixteen strata per register: the 16-bit halves of eight numbers (drawn in pairs,
   // Pcg32::next_pair), low half first, are the picks' random bits in stratum order. That is
-  // GaRun's stream as long as no below16 rejects. Where one might (its low half below the bound,
+  // the core's stream as long as no below16 rejects. Where one might (its low half below the bound,
   // which for strata of 2^k samples never happens), and for subsets that are not a multiple of
-  // 16, GaRun draws the subset itself (its gather into samples_ is then spare work).
+  // 16, the core draws the subset itself (its gather into ga_.samples is then spare work).
   bool ours = n % 16 == 0;
-  const core::Pcg32 saved = rng_;
+  const core::Pcg32 saved = ga_.rng;
   if (ours) {
     alignas(64) uint32_t r[core::kMaxSubset / 2];
-    for (uint32_t i = 0; i < n / 2; i += 2) rng_.next_pair(r[i], r[i + 1]);
+    for (uint32_t i = 0; i < n / 2; i += 2) ga_.rng.next_pair(r[i], r[i + 1]);
     __mmask16 low = 0;
     for (uint32_t k = 0; k < n; k += 16) {
       const VI r16 = _mm512_maskz_cvtepu16_epi32(
@@ -137,19 +142,19 @@ void Engine::draw_picks() {
       low |= _mm512_cmplt_epu32_mask(_mm512_and_si512(m, _mm512_set1_epi32(0xFFFF)), bound);
       const VI pick = _mm512_add_epi32(_mm512_loadu_si512(&stratum_first_[k]),
                                        _mm512_maskz_srli_epi32(kAll, m, 16));
-      _mm512_mask_cvtepi32_storeu_epi16(&picked_[k], kAll, pick);
+      _mm512_mask_cvtepi32_storeu_epi16(&ga_.picked[k], kAll, pick);
     }
     ours = low == 0;
   }
   if (!ours) {
-    rng_ = saved;
-    draw_subset();  // sets picked_ and subset_gravity_
+    ga_.rng = saved;
+    core::ga_draw_subset(ga_);  // sets picked and subset_gravity
     return;
   }
-  if (!dip_) return;
+  if (!ga_.dip) return;
   uint32_t count = 0;
-  for (uint32_t k = 0; k < n; ++k) count += has_gravity_[picked_[k]];
-  subset_gravity_ = count;
+  for (uint32_t k = 0; k < n; ++k) count += has_gravity_[ga_.picked[k]];
+  ga_.subset_gravity = count;
 }
 
 // core::corrected and the length of the result (core::residual's square root), half h.
@@ -184,11 +189,11 @@ void Engine::evaluate_rows() {
     corr.nb2[h] = neg_v(gene(kDx2));
     sse[h] = s1[h] = s2[h] = _mm512_setzero_ps();
   }
-  const uint32_t n = settings_.subset;
-  const bool all = n == data_->count;  // then picked_ is not drawn: the subset is the dataset
-  if (!dip_) {
+  const uint32_t n = ga_.settings.subset;
+  const bool all = n == ga_.data->count;  // then ga_.picked is not drawn: the subset is the dataset
+  if (!ga_.dip) {
     for (uint32_t s = 0; s < n; ++s) {
-      const core::Vec3f& x = table_[all ? s : picked_[s]];
+      const core::Vec3f& x = ga_.field_table[all ? s : ga_.picked[s]];
       const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
       #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
@@ -200,16 +205,16 @@ void Engine::evaluate_rows() {
     }
     #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) _mm512_store_ps(&fit_[16 * h], sse[h]);
-  } else if (settings_.noise_weighted) {
+  } else if (ga_.settings.noise_weighted) {
     evaluate_rows_weighted(corr);
     return;
   } else {
-    const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
+    const V neg_ref = neg_v(_mm512_set1_ps(ga_.dip_ref));
     const V tiny = _mm512_set1_ps(1e-30f);
     for (uint32_t s = 0; s < n; ++s) {
-      const uint32_t idx = all ? s : picked_[s];
-      const core::Vec3f& x = table_[idx];
-      const core::Vec3f& g = gravity_table_[idx];
+      const uint32_t idx = all ? s : ga_.picked[s];
+      const core::Vec3f& x = ga_.field_table[idx];
+      const core::Vec3f& g = ga_.gravity_table[idx];
       const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
       const V gx = _mm512_set1_ps(g.x), gy = _mm512_set1_ps(g.y), gz = _mm512_set1_ps(g.z);
       const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
@@ -227,16 +232,16 @@ void Engine::evaluate_rows() {
       }
     }
     // core::combined_fitness.
-    const bool term = settings_.dip_weight > 0.0f && subset_gravity_ > 0;
-    const V ng = _mm512_set1_ps(static_cast<float>(subset_gravity_));
-    const V w = _mm512_set1_ps(settings_.dip_weight);
+    const bool term = ga_.settings.dip_weight > 0.0f && ga_.subset_gravity > 0;
+    const V ng = _mm512_set1_ps(static_cast<float>(ga_.subset_gravity));
+    const V w = _mm512_set1_ps(ga_.settings.dip_weight);
     #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) {
       const V spread = _mm512_sub_ps(s2[h], _mm512_div_ps(_mm512_mul_ps(s1[h], s1[h]), ng));
       _mm512_store_ps(&fit_[16 * h], term ? _mm512_fmadd_ps(w, spread, sse[h]) : sse[h]);
     }
   }
-  for (uint32_t i = 0; i < settings_.population; ++i) fitness_[i] = fit_[i];
+  for (uint32_t i = 0; i < ga_.settings.population; ++i) ga_.fitness[i] = fit_[i];
 }
 
 // evaluate_rows with the accelerometer term's noise-weighted form: core::add_weighted and
@@ -244,7 +249,7 @@ void Engine::evaluate_rows() {
 void Engine::evaluate_rows_weighted(const Correction& corr) {
   const V one = _mm512_set1_ps(1.0f);
   const V tiny = _mm512_set1_ps(1e-30f);
-  const V neg_ref = neg_v(_mm512_set1_ps(dip_ref_));
+  const V neg_ref = neg_v(_mm512_set1_ps(ga_.dip_ref));
   V sse[2], s1[2], s2[2], t0[2];
   for (int h = 0; h < 2; ++h) sse[h] = s1[h] = s2[h] = t0[h] = _mm512_setzero_ps();
   auto at_norm2 = [&](int h, V vx, V vy, V vz) {  // core::at_norm2
@@ -254,12 +259,12 @@ void Engine::evaluate_rows_weighted(const Correction& corr) {
     const V p2 = _mm512_mul_ps(corr.a22[h], vz);
     return _mm512_fmadd_ps(p2, p2, _mm512_fmadd_ps(p1, p1, _mm512_mul_ps(p0, p0)));
   };
-  const uint32_t n = settings_.subset;
-  const bool all = n == data_->count;
+  const uint32_t n = ga_.settings.subset;
+  const bool all = n == ga_.data->count;
   for (uint32_t s = 0; s < n; ++s) {
-    const uint32_t idx = all ? s : picked_[s];
-    const core::Vec3f& x = table_[idx];
-    const core::Vec3f& g = gravity_table_[idx];
+    const uint32_t idx = all ? s : ga_.picked[s];
+    const core::Vec3f& x = ga_.field_table[idx];
+    const core::Vec3f& g = ga_.gravity_table[idx];
     const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
     const V gx = _mm512_set1_ps(g.x), gy = _mm512_set1_ps(g.y), gz = _mm512_set1_ps(g.z);
     const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
@@ -285,8 +290,9 @@ void Engine::evaluate_rows_weighted(const Correction& corr) {
     }
   }
   // core::combined_fitness, weighted: sse where the term is off or a lane's t0 is not positive.
-  const bool term = settings_.dip_weight > 0.0f && subset_gravity_ > 0;
-  const V w = _mm512_set1_ps(settings_.dip_weight * __builtin_fmaf(-dip_ref_, dip_ref_, 1.0f));
+  const bool term = ga_.settings.dip_weight > 0.0f && ga_.subset_gravity > 0;
+  const float ref = ga_.dip_ref;
+  const V w = _mm512_set1_ps(ga_.settings.dip_weight * __builtin_fmaf(-ref, ref, 1.0f));
   #pragma GCC unroll 2
   for (int h = 0; h < 2; ++h) {
     const V spread = _mm512_sub_ps(s2[h], _mm512_div_ps(_mm512_mul_ps(s1[h], s1[h]), t0[h]));
@@ -294,13 +300,13 @@ void Engine::evaluate_rows_weighted(const Correction& corr) {
     const V f = _mm512_mask_blend_ps(on, sse[h], _mm512_fmadd_ps(w, spread, sse[h]));
     _mm512_store_ps(&fit_[16 * h], term ? f : sse[h]);
   }
-  for (uint32_t i = 0; i < settings_.population; ++i) fitness_[i] = fit_[i];
+  for (uint32_t i = 0; i < ga_.settings.population; ++i) ga_.fitness[i] = fit_[i];
 }
 
-// GaRun::rank: the `elite` smallest by (fitness, index), best first, and the first of the
-// largest. Without NaNs that is exactly what GaRun's insertion finds; with one, GaRun decides.
+// core::ga_rank: the `elite` smallest by (fitness, index), best first, and the first of the
+// largest. Without NaNs that is exactly what ga_rank's insertion finds; with one, ga_rank decides.
 void Engine::rank_rows() {
-  const uint32_t p = settings_.population;
+  const uint32_t p = ga_.settings.population;
   const uint32_t live = p >= 32 ? 0xFFFFFFFFu : (1u << p) - 1u;
   const V lo = _mm512_load_ps(fit_), hi = _mm512_load_ps(fit_ + 16);
   auto both = [](__mmask16 a, __mmask16 b) { return uint32_t{a} | (uint32_t{b} << 16); };
@@ -308,65 +314,51 @@ void Engine::rank_rows() {
       both(_mm512_cmp_ps_mask(lo, lo, _CMP_UNORD_Q), _mm512_cmp_ps_mask(hi, hi, _CMP_UNORD_Q));
   nan_ = (unordered & live) != 0;
   if (nan_) {
-    rank();
+    core::ga_rank(ga_);
     return;
   }
   const V vtop = _mm512_set1_ps(reduce<true>(lo, hi, live));
-  worst_ = static_cast<uint32_t>(__builtin_ctz(
+  ga_.worst = static_cast<uint32_t>(__builtin_ctz(
       both(_mm512_cmp_ps_mask(lo, vtop, _CMP_EQ_OQ), _mm512_cmp_ps_mask(hi, vtop, _CMP_EQ_OQ)) &
       live));
-  const uint32_t m = settings_.elite > 0 ? settings_.elite : 1;
+  const uint32_t m = ga_.settings.elite > 0 ? ga_.settings.elite : 1;
   uint32_t left = live;
   for (uint32_t k = 0; k < m; ++k) {
     const V vmin = _mm512_set1_ps(reduce<false>(lo, hi, left));
     const uint32_t at = static_cast<uint32_t>(__builtin_ctz(
         both(_mm512_cmp_ps_mask(lo, vmin, _CMP_EQ_OQ), _mm512_cmp_ps_mask(hi, vmin, _CMP_EQ_OQ)) &
         left));
-    order_[k] = static_cast<uint8_t>(at);
+    ga_.order[k] = static_cast<uint8_t>(at);
     left &= ~(1u << at);
   }
-  best_ = order_[0];
+  ga_.best = ga_.order[0];
 }
 
-// GaRun::archive_elite, with the best individual read from the rows.
+// The archive's snapshot when one is due (core::ga_archive_due), the best individual read from
+// the rows.
 void Engine::archive_best() {
-  const uint32_t iv = settings_.archive_interval;
-  if (iv == 0 || generation_ * 2 < settings_.generations || generation_ % iv != 0) return;
-  core::Genes& g = pending_[pending_count_++];
-  for (int j = 0; j < core::kGeneCount; ++j) g.s[j] = rows_[j][best_];
-  if (pending_count_ == core::kArchiveBatch) score_pending();
+  if (!core::ga_archive_due(ga_)) return;
+  core::Genes g;
+  for (int j = 0; j < core::kGeneCount; ++j) g.s[j] = rows_[j][ga_.best];
+  core::ga_archive(ga_, g);
 }
 
-// GaRun::breed's roulette weights: the running sum of each fitness below the worst, entries
-// past the population holding the total, which it returns.
-inline float Engine::cumulate_weights() {
-  const uint32_t p = settings_.population;
-  const float worst = fitness_[worst_];
-  float cum = 0.0f;
-  for (uint32_t i = 0; i < p; ++i) {
-    cum = cum + (worst - fitness_[i]);
-    weight_[i] = cum;
-  }
-  for (uint32_t i = p; i < core::kMaxPopulation; ++i) weight_[i] = cum;
-  return cum;
-}
-
-// The draws. GaRun::breed takes, pair after pair, a roulette number and a crossover draw,
+// The draws. core::ga_breed takes, pair after pair, a roulette number and a crossover draw,
 // then the two children's mutations, each a symmetric() and a gap draw: every one of those is
 // two numbers, so the stream is a sequence of two-number tokens. Which kind a token is follows
 // from the gap arithmetic alone: a mutation while the next mutated slot (fitted gene of a
 // child, in breeding order) lies inside the pairs begun, else the next pair. Walked token by
 // token with selects, the generation has one unpredictable branch (its end) instead of one
-// per child. Only a gap of 64 or more draws further numbers (GaRun::draw_gap), rarely.
+// per child. Only a gap of 64 or more draws further numbers (core::ga_draw_gap), rarely.
 // Records the pairs' picks and cuts and the mutations (slot and delta, step h); returns how
 // many mutations.
 inline uint32_t Engine::walk_draws(float h) {
   static_assert(65536 % (core::kGeneCount - 1) == 0, "the cut's below16 never rejects");
-  const bool mutation = settings_.mutation_probability > 0.0f;
-  const uint32_t span = 2 * fitted_count_;  // mutation slots per pair
-  const uint32_t cdf_last = gap_cdf_[core::kGapTable - 1];
-  core::Pcg32 rng = rng_;
-  uint32_t t = mutation ? until_mutation_ : 0xFFFFFFFFu;  // the next mutated slot
+  const bool mutation = ga_.settings.mutation_probability > 0.0f;
+  const uint32_t span = 2 * ga_.fitted_count;  // mutation slots per pair
+  const uint32_t cdf_last = ga_.gap_cdf[core::kGapTable - 1];
+  core::Pcg32 rng = ga_.rng;
+  uint32_t t = mutation ? ga_.until_mutation : 0xFFFFFFFFu;  // the next mutated slot
   uint32_t begun = 0, end = 0;  // pairs begun, and the slots they hold
   const uint32_t pairs = pairs_;
   uint32_t m = 0;  // mutations recorded
@@ -383,17 +375,17 @@ inline uint32_t Engine::walk_draws(float h) {
     const uint32_t mut = 0u - below(t, end);  // all ones for a mutation
     uint32_t gap = 0;
     if (b < cdf_last) [[likely]] {
-      // GaRun::draw_gap's scan, branch-free where the top byte's range holds at most one
+      // core::ga_draw_gap's scan, branch-free where the top byte's range holds at most one
       // threshold (all but the rare long gaps).
-      gap = gap_guess_[b >> 24];
-      gap += b >= gap_cdf_[gap] ? 1u : 0u;
+      gap = ga_.gap_guess[b >> 24];
+      gap += b >= ga_.gap_cdf[gap] ? 1u : 0u;
       if (crowded_[b >> 24]) [[unlikely]]
-        while (!(b < gap_cdf_[gap])) ++gap;
+        while (!(b < ga_.gap_cdf[gap])) ++gap;
     } else if (is_mutation) {
-      // A gap of 64 or more, once in about 2000 mutations: GaRun's own draw, on its generator.
-      rng_ = rng;
-      gap = core::kGapTable + draw_gap();
-      rng = rng_;
+      // A gap of 64 or more, once in about 2000 mutations: the core's own draw, on its generator.
+      ga_.rng = rng;
+      gap = core::kGapTable + core::ga_draw_gap(ga_);
+      rng = ga_.rng;
     }
     // (b & 0xFFFF)·2^-16 < p, in integers (cross_below_).
     const uint32_t cut =
@@ -410,8 +402,8 @@ inline uint32_t Engine::walk_draws(float h) {
     end += span & ~mut;
     begun += 1u & ~mut;
   }
-  rng_ = rng;
-  if (mutation) until_mutation_ = t - end;
+  ga_.rng = rng;
+  if (mutation) ga_.until_mutation = t - end;
   return m;
 }
 
@@ -424,20 +416,20 @@ inline void Engine::spread_draws(uint32_t mutations) {
     mutated_[slot_gene_[slot]] |= 1u << slot_lane_[slot];
   }
   for (uint32_t k = 0; k < pairs_; ++k) {
-    const uint32_t n = settings_.elite + 2 * k;
+    const uint32_t n = ga_.settings.elite + 2 * k;
     r16_[n] = pick_[k] & 0xFFFFu;
     r16_[n + 1] = pick_[k] >> 16;
     cut_[n] = cut_[n + 1] = pair_cut_[k];
   }
 }
 
-// The parents: GaRun::spin for every child lane (the first i with r < weight_[i], counted),
-// the elite's own parent elsewhere.
+// The parents: the core's roulette spin for every child lane (the first i with r < weight[i],
+// counted), the elite's own parent elsewhere.
 inline void Engine::pick_parents(float total_weight, VI own[2]) {
-  const uint32_t first_child = settings_.elite;
+  const uint32_t first_child = ga_.settings.elite;
   const uint32_t lanes = first_child + 2 * pairs_;  // an odd population's dropped child included
   const V total = _mm512_set1_ps(total_weight);
-  const V w_lo = _mm512_loadu_ps(weight_), w_hi = _mm512_loadu_ps(weight_ + 16);
+  const V w_lo = _mm512_loadu_ps(ga_.weight), w_hi = _mm512_loadu_ps(ga_.weight + 16);
   #pragma GCC unroll 2
   for (int hf = 0; hf < 2; ++hf) {
     const V r = _mm512_mul_ps(
@@ -445,7 +437,7 @@ inline void Engine::pick_parents(float total_weight, VI own[2]) {
                                               _mm512_load_si512(&r16_[16 * hf])),
                       _mm512_set1_ps(0x1.0p-16f)),
         total);
-    // GaRun's branch-free binary search (first_above), 16 lanes at a time: entries past the
+    // The core's branch-free binary search (first_above), 16 lanes at a time: entries past the
     // population hold the total, and r < total, so 32 entries give the same answer as 64.
     VI count = _mm512_setzero_si512();
     for (int half = 16; half > 0; half /= 2) {
@@ -456,7 +448,8 @@ inline void Engine::pick_parents(float total_weight, VI own[2]) {
                                     _mm512_set1_epi32(half));
     }
     const __mmask16 inside = _mm512_cmp_ps_mask(r, total, _CMP_LT_OQ);
-    VI parent = _mm512_mask_blend_epi32(inside, _mm512_set1_epi32(static_cast<int>(best_)), count);
+    const VI best = _mm512_set1_epi32(static_cast<int>(ga_.best));
+    VI parent = _mm512_mask_blend_epi32(inside, best, count);
     const uint32_t child_bits = ((lanes >= 32 ? 0xFFFFFFFFu : (1u << lanes) - 1u) &
                                  ~((1u << first_child) - 1u)) >> (16 * hf);
     parent = _mm512_mask_blend_epi32(static_cast<__mmask16>(child_bits),
@@ -466,7 +459,7 @@ inline void Engine::pick_parents(float total_weight, VI own[2]) {
 }
 
 // The children, gene by gene: before the cut from the lane's own parent, from the partner's
-// after it; then the mutations, clamped as GaRun::mutate clamps.
+// after it; then the mutations, clamped as the core's mutate clamps.
 inline void Engine::breed_children(const VI own[2]) {
   VI other[2], cut[2];
   #pragma GCC unroll 2
@@ -476,7 +469,7 @@ inline void Engine::breed_children(const VI own[2]) {
   }
   for (int j = 0; j < core::kGeneCount; ++j) {
     const V row_lo = _mm512_load_ps(rows_[j]), row_hi = _mm512_load_ps(rows_[j] + 16);
-    const V b = _mm512_set1_ps(bound_[j]);
+    const V b = _mm512_set1_ps(ga_.bound[j]);
     const V nb = neg_v(b);
     #pragma GCC unroll 2
     for (int hf = 0; hf < 2; ++hf) {
@@ -493,21 +486,21 @@ inline void Engine::breed_children(const VI own[2]) {
   std::memcpy(rows_, bred_, sizeof rows_);
 }
 
-// GaRun::breed in two passes: first every random draw in GaRun's order (pick, crossover draw,
+// core::ga_breed in two passes: first every random draw in its order (pick, crossover draw,
 // then the two children's mutations, pair after pair), none of which depends on the fitness;
 // then the parents from the roulette and all children at once.
 void Engine::breed_rows() {
-  const float cum = cumulate_weights();
+  const float cum = core::ga_roulette_weights(ga_);
   if (nan_ || !(cum > 0.0f) || !(cum <= 3.4e38f)) {
-    // GaRun's other branches (equal fitness, NaN, overflow) consume the stream differently.
+    // ga_breed's other branches (equal fitness, NaN, overflow) consume the stream differently.
     store_rows();
-    breed();
+    core::ga_breed(ga_);
     load_rows();
     return;
   }
-  const float h = core::mutation_step(settings_.h0, a_, generation_ + 1);
+  const float h = core::mutation_step(ga_.settings.h0, ga_.decay, ga_.generation + 1);
   for (uint32_t j = 0; j <= core::kGeneCount; ++j) mutated_[j] = 0;
-  for (uint32_t n = 0; n < settings_.elite; ++n) elite_parent_[n] = order_[n];
+  for (uint32_t n = 0; n < ga_.settings.elite; ++n) elite_parent_[n] = ga_.order[n];
   spread_draws(walk_draws(h));
   VI own[2];
   pick_parents(cum, own);
@@ -517,17 +510,18 @@ void Engine::breed_rows() {
 core::Status Engine::run(const core::Dataset& data, const core::Normalisation& norm,
                          const core::GaSettings& s, const core::Vec3f* field,
                          const core::Vec3f* gravity, core::GaResult& out) {
-  set_sample_table(field, gravity);
-  set_evaluator(eval_avx512);  // the archive's and finish()'s whole-dataset scores
-  const core::Status st = start(data, norm, s);
+  ga_.field_table = field;
+  ga_.gravity_table = gravity;
+  ga_.evaluator = eval_avx512;  // the archive's and ga_finish's whole-dataset scores
+  const core::Status st = core::ga_start(ga_, data, norm, s);
   if (st != core::Status::ok) return st;
-  if (dip_ && gravity_table_ == nullptr) return core::Status::invalid_settings;
+  if (ga_.dip && ga_.gravity_table == nullptr) return core::Status::invalid_settings;
   for (uint32_t k = 0; k < data.count; ++k) {
-    const core::Vec3f& g = gravity_table_ ? gravity_table_[k] : core::Vec3f{0, 0, 0};
+    const core::Vec3f& g = ga_.gravity_table ? ga_.gravity_table[k] : core::Vec3f{0, 0, 0};
     has_gravity_[k] = (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1 : 0;
   }
   if (s.subset == data.count) {
-    for (uint32_t k = 0; k < s.subset; ++k) picked_[k] = static_cast<uint16_t>(k);
+    for (uint32_t k = 0; k < s.subset; ++k) ga_.picked[k] = static_cast<uint16_t>(k);
   }
   // Fixed for the run: the lanes' partners, and which gene of which lane each slot is.
   pairs_ = (s.population - s.elite + 1) / 2;
@@ -537,9 +531,9 @@ core::Status Engine::run(const core::Dataset& data, const core::Normalisation& n
     if (!child) cut_[n] = kNoCut;
   }
   for (uint32_t t = 0; t < kScratchSlot; ++t) {
-    const uint32_t f = fitted_count_;
+    const uint32_t f = ga_.fitted_count;
     slot_lane_[t] = static_cast<uint8_t>(s.elite + t / f < kLanes ? s.elite + t / f : 0);
-    slot_gene_[t] = fitted_[t % f];
+    slot_gene_[t] = ga_.fitted[t % f];
   }
   {
     // The smallest x in [0, 65536] with !(x·2^-16 < p): the comparison only changes once.
@@ -554,18 +548,18 @@ core::Status Engine::run(const core::Dataset& data, const core::Normalisation& n
     cross_below_ = lo;
   }
   for (uint32_t k = 0; k < s.subset; ++k) {
-    stratum_first_[k] = stratum_[k];
-    stratum_len_[k] = stratum_[k + 1] - stratum_[k];
+    stratum_first_[k] = ga_.stratum[k];
+    stratum_len_[k] = ga_.stratum[k + 1] - ga_.stratum[k];
   }
   for (uint32_t b = 0; b < core::kGapGuess; ++b) {
-    const uint32_t k = gap_guess_[b];
-    crowded_[b] = k + 1 < core::kGapTable && gap_cdf_[k + 1] <= ((b << 24) | 0xFFFFFFu);
+    const uint32_t k = ga_.gap_guess[b];
+    crowded_[b] = k + 1 < core::kGapTable && ga_.gap_cdf[k + 1] <= ((b << 24) | 0xFFFFFFu);
   }
   slot_lane_[kScratchSlot] = 0;
   slot_gene_[kScratchSlot] = core::kGeneCount;
   load_rows();
-  // GaRun::step: subset, evaluation, archive, breeding.
-  for (; generation_ < settings_.generations; ++generation_) {
+  // core::ga_step: subset, evaluation, archive, breeding.
+  for (; ga_.generation < ga_.settings.generations; ++ga_.generation) {
     draw_picks();
     evaluate_rows();
     rank_rows();
@@ -573,7 +567,7 @@ core::Status Engine::run(const core::Dataset& data, const core::Normalisation& n
     breed_rows();
   }
   store_rows();
-  return finish(out);
+  return core::ga_finish(ga_, out);
 }
 
 }  // namespace

@@ -10,8 +10,12 @@ constexpr uint64_t kStream = 0x0a4b5c3d2e1f0987ULL;
 
 float gene_bound(const GeneBounds& b, int gene) {
   switch (gene) {
-    case kDx0: case kDx1: case kDx2: return b.bias;
-    case kK00: case kK11: case kK22: return b.gain;
+    case kDx0:
+    case kDx1:
+    case kDx2: return b.bias;
+    case kK00:
+    case kK11:
+    case kK22: return b.gain;
     default: return b.misalignment;
   }
 }
@@ -46,6 +50,13 @@ uint32_t first_above(const float* w, float r) {
   return lo;
 }
 
+void clamp(const GaState& st, Genes& g);
+Accum fresh_accum(const GaState& st);
+uint32_t select_parent(GaState& st, uint32_t r16);
+uint32_t spin(const GaState& st, uint32_t r16, float total);
+void mutate(GaState& st, Genes& g, float h);
+void full_fitness(GaState& st, const Genes* pop, uint32_t count, float* fitness);
+
 }  // namespace
 
 GaSettings preset_paper() { return GaSettings{}; }
@@ -54,12 +65,12 @@ Status validate(const GaSettings& s) {
   const bool ok =
       s.population >= kMinPopulation && s.population <= kMaxPopulation &&
       s.elite + 2 <= s.population && s.subset >= kMinSubset && s.subset <= kMaxSubset &&
-      s.generations >= 1 && s.generations <= 10000000 &&
+      s.generations >= 1 && s.generations <= kMaxGenerations &&
       // 0 turns mutation off; below 1e-3 the gap draw (draw_gap) would loop for long.
       (s.mutation_probability == 0.0f ||
        (s.mutation_probability >= 1e-3f && s.mutation_probability <= 1.0f)) &&
-      s.crossover_probability >= 0.0f && s.crossover_probability <= 1.0f &&
-      s.h0 > 0.0f && s.h0 <= 1.0f && s.tolerance > 0.0f && s.tolerance < s.h0 &&
+      s.crossover_probability >= 0.0f && s.crossover_probability <= 1.0f && s.h0 > 0.0f &&
+      s.h0 <= 1.0f && s.tolerance > 0.0f && s.tolerance < s.h0 &&
       (s.selection == Selection::roulette ||
        (s.selection == Selection::tournament && s.tournament_size >= 2 &&
         s.tournament_size <= s.population)) &&
@@ -119,28 +130,27 @@ Status check_solution(const Genes& g, const Dataset& data, const Normalisation& 
   return Status::ok;
 }
 
-Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSettings& s) {
-  running_ = false;
+Status ga_start(GaState& st, const Dataset& data, const Normalisation& norm, const GaSettings& s) {
+  st.running = false;
   if (validate(s) != Status::ok) return Status::invalid_settings;
   if (data.count > kDatasetCapacity) return Status::capacity_exceeded;
   if (data.count < static_cast<uint32_t>(kGeneCount) || data.count < s.subset)
     return Status::too_few_samples;
   if (!(norm.scale > 0.0f) || !finite(norm.scale)) return Status::degenerate_data;
-  data_ = &data;
-  norm_ = norm;
-  inv_scale_ = 1.0f / norm.scale;
-  settings_ = s;
-  fitted_count_ = 0;
+  st.data = &data;
+  st.norm = norm;
+  st.inv_scale = 1.0f / norm.scale;
+  st.settings = s;
+  st.fitted_count = 0;
   for (int j = 0; j < kGeneCount; ++j) {
     const bool fitted = (s.gene_mask >> j) & 1u;
-    bound_[j] = fitted ? gene_bound(s.bounds, j) : 0.0f;
-    if (fitted) fitted_[fitted_count_++] = static_cast<uint8_t>(j);
+    st.bound[j] = fitted ? gene_bound(s.bounds, j) : 0.0f;
+    if (fitted) st.fitted[st.fitted_count++] = static_cast<uint8_t>(j);
   }
-  rng_ = Pcg32(s.seed, kStream);
-  a_ = decay_constant(s);
-  generation_ = 0;
-  pop_ = generations_[0];
-  next_ = generations_[1];
+  st.rng = Pcg32(s.seed, kStream);
+  st.decay = decay_constant(s);
+  st.generation = 0;
+  st.current = 0;
   // Geometric distribution of the gap k (genes left unmutated before a mutated one):
   // P(gap <= k) = 1 - (1 - p)^(k+1), in double (exact IEEE on both targets), as 32-bit thresholds.
   {
@@ -148,165 +158,181 @@ Status GaRun::start(const Dataset& data, const Normalisation& norm, const GaSett
     double qk = q;
     for (uint32_t k = 0; k < kGapTable; ++k) {
       const double t = (1.0 - qk) * 4294967296.0;
-      gap_cdf_[k] = t >= 4294967295.0 ? 0xFFFFFFFFu : static_cast<uint32_t>(t);
+      st.gap_cdf[k] = t >= 4294967295.0 ? 0xFFFFFFFFu : static_cast<uint32_t>(t);
       qk = qk * q;
     }
     // First guess for a draw whose top byte is b: every k with P(gap <= k) <= b·2^-8 is excluded.
     uint32_t k = 0;
     for (uint32_t b = 0; b < kGapGuess; ++b) {
-      while (k < kGapTable - 1 && gap_cdf_[k] <= (b << 24)) ++k;
-      gap_guess_[b] = static_cast<uint8_t>(k);
+      while (k < kGapTable - 1 && st.gap_cdf[k] <= (b << 24)) ++k;
+      st.gap_guess[b] = static_cast<uint8_t>(k);
     }
   }
-  // Strata of the subset draw: stratum k holds samples [stratum_[k], stratum_[k + 1]).
+  // Strata of the subset draw: stratum k holds samples [st.stratum[k], st.stratum[k + 1]).
   for (uint32_t k = 0; k <= s.subset; ++k)
-    stratum_[k] = static_cast<uint16_t>((k * data.count) / s.subset);
+    st.stratum[k] = static_cast<uint16_t>((k * data.count) / s.subset);
   // Individual 0 is the identity correction: after normalisation it is already close. The others
   // are spread around it by the initial mutation step.
+  Genes* const pop = ga_population(st);
   for (uint32_t i = 0; i < s.population; ++i) {
-    for (int j = 0; j < kGeneCount; ++j) pop_[i].s[j] = 0.0f;
+    for (int j = 0; j < kGeneCount; ++j) pop[i].s[j] = 0.0f;
     if (i == 0) continue;
-    for (uint32_t f = 0; f < fitted_count_; ++f) pop_[i].s[fitted_[f]] = s.h0 * rng_.symmetric();
-    clamp(pop_[i]);
+    for (uint32_t f = 0; f < st.fitted_count; ++f)
+      pop[i].s[st.fitted[f]] = s.h0 * st.rng.symmetric();
+    clamp(st, pop[i]);
   }
   for (uint32_t i = 0; i < s.population; ++i) {
-    fitness_[i] = 0.0f;
-    order_[i] = static_cast<uint8_t>(i);
+    st.fitness[i] = 0.0f;
+    st.order[i] = static_cast<uint8_t>(i);
   }
-  until_mutation_ = draw_gap();
-  has_archive_ = false;
-  pending_count_ = 0;
-  dip_ = s.dip_weight > 0.0f && data.acc_scale > 0.0f;
-  data_gravity_ = 0;
-  dip_ref_ = 0.0f;
-  if (dip_) {
+  st.until_mutation = ga_draw_gap(st);
+  st.has_archive = false;
+  st.pending_count = 0;
+  st.dip = s.dip_weight > 0.0f && data.acc_scale > 0.0f;
+  st.data_gravity = 0;
+  st.dip_ref = 0.0f;
+  if (st.dip) {
     // The dip sums' reference (fitness.hpp, centred_dip): the mean dip cosine at the identity.
-    dip_ref_ = dataset_fitness(Genes{}, data, norm, 0.0f, s.accel_tolerance).dip_mean;
+    st.dip_ref = dataset_fitness(Genes{}, data, norm, 0.0f, s.accel_tolerance).dip_mean;
     for (uint32_t k = 0; k < data.count; ++k) {
       const Vec3f g = gravity_direction(data, k, s.accel_tolerance);
-      data_gravity_ += (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1u : 0u;
+      st.data_gravity += (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1u : 0u;
     }
   }
-  running_ = true;
+  st.running = true;
   return Status::ok;
 }
 
-void GaRun::clamp(Genes& g) const {
+namespace {
+
+void clamp(const GaState& st, Genes& g) {
   for (int j = 0; j < kGeneCount; ++j) {
-    const float b = bound_[j];
+    const float b = st.bound[j];
     if (g.s[j] > b) g.s[j] = b;
     if (g.s[j] < -b) g.s[j] = -b;
   }
 }
 
-void GaRun::draw_subset() {
-  const uint32_t n = settings_.subset;
-  subset_gravity_ = 0;
-  if (n == data_->count) {
-    for (uint32_t k = 0; k < n; ++k) picked_[k] = static_cast<uint16_t>(k);
+}  // namespace
+
+void ga_draw_subset(GaState& st) {
+  const uint32_t n = st.settings.subset;
+  st.subset_gravity = 0;
+  if (n == st.data->count) {
+    for (uint32_t k = 0; k < n; ++k) st.picked[k] = static_cast<uint16_t>(k);
   } else {
     // One sample per stratum, two strata per 32-bit draw.
     for (uint32_t k = 0; k < n; k += 2) {
-      const uint32_t r = rng_.next();
-      picked_[k] = static_cast<uint16_t>(
-          stratum_[k] + below16(rng_, r & 0xFFFFu, stratum_[k + 1] - stratum_[k]));
+      const uint32_t r = st.rng.next();
+      st.picked[k] = static_cast<uint16_t>(
+          st.stratum[k] + below16(st.rng, r & 0xFFFFu, st.stratum[k + 1] - st.stratum[k]));
       if (k + 1 < n)
-        picked_[k + 1] = static_cast<uint16_t>(
-            stratum_[k + 1] + below16(rng_, r >> 16, stratum_[k + 2] - stratum_[k + 1]));
+        st.picked[k + 1] = static_cast<uint16_t>(
+            st.stratum[k + 1] + below16(st.rng, r >> 16, st.stratum[k + 2] - st.stratum[k + 1]));
     }
   }
-  if (table_) {
-    for (uint32_t k = 0; k < n; ++k) samples_[k] = table_[picked_[k]];
+  if (st.field_table) {
+    for (uint32_t k = 0; k < n; ++k) st.samples[k] = st.field_table[st.picked[k]];
   } else {
     for (uint32_t k = 0; k < n; ++k)
-      samples_[k] = normalised(norm_, inv_scale_, data_->samples[picked_[k]]);
+      st.samples[k] = normalised(st.norm, st.inv_scale, st.data->samples[st.picked[k]]);
   }
-  if (!dip_) return;
+  if (!st.dip) return;
   for (uint32_t k = 0; k < n; ++k) {
-    const uint32_t idx = picked_[k];
-    const Vec3f g = gravity_table_ ? gravity_table_[idx]
-                                   : gravity_direction(*data_, idx, settings_.accel_tolerance);
-    gravity_[k] = g;
-    subset_gravity_ += (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1u : 0u;
+    const uint32_t idx = st.picked[k];
+    const Vec3f g = st.gravity_table
+                        ? st.gravity_table[idx]
+                        : gravity_direction(*st.data, idx, st.settings.accel_tolerance);
+    st.gravity[k] = g;
+    st.subset_gravity += (g.x != 0.0f || g.y != 0.0f || g.z != 0.0f) ? 1u : 0u;
   }
 }
 
+namespace {
 
 // An individual's sums before its first sample: centred on the run's dip reference, in the
 // accelerometer term's noise-weighted form when the settings ask for it.
-Accum GaRun::fresh_accum() const {
-  Accum a{0.0f, 0.0f, 0.0f, dip_ref_};
-  a.weighted = dip_ && settings_.noise_weighted;
+Accum fresh_accum(const GaState& st) {
+  Accum a{0.0f, 0.0f, 0.0f, st.dip_ref};
+  a.weighted = st.dip && st.settings.noise_weighted;
   return a;
 }
 
-void GaRun::evaluate() {
-  const uint32_t p = settings_.population;
-  for (uint32_t i = 0; i < p; ++i) acc_[i] = fresh_accum();
-  evaluator_(pop_, p, samples_, dip_ ? gravity_ : nullptr, settings_.subset, acc_);
+}  // namespace
+
+void ga_evaluate(GaState& st) {
+  const uint32_t p = st.settings.population;
+  for (uint32_t i = 0; i < p; ++i) st.acc[i] = fresh_accum(st);
+  st.evaluator(ga_population(st), p, st.samples, st.dip ? st.gravity : nullptr, st.settings.subset,
+               st.acc);
   for (uint32_t i = 0; i < p; ++i)
-    fitness_[i] = combined_fitness(acc_[i], subset_gravity_, settings_.dip_weight);
-  rank();
+    st.fitness[i] = combined_fitness(st.acc[i], st.subset_gravity, st.settings.dip_weight);
+  ga_rank(st);
 }
 
 // Finds the elite (best first), the best and the worst. Only that is needed, not a full sort.
 // Ties go to the lower index, so every choice is fully determined.
-void GaRun::rank() {
-  const uint32_t p = settings_.population;
-  const uint32_t m = settings_.elite > 0 ? settings_.elite : 1;
+void ga_rank(GaState& st) {
+  const uint32_t p = st.settings.population;
+  const uint32_t m = st.settings.elite > 0 ? st.settings.elite : 1;
   uint32_t worst = 0;
   uint32_t taken = 0;
   for (uint32_t i = 0; i < p; ++i) {
-    const float f = fitness_[i];
-    if (f > fitness_[worst]) worst = i;
+    const float f = st.fitness[i];
+    if (f > st.fitness[worst]) worst = i;
     // Insertion into the sorted elite; strict comparisons keep the lower index ahead on ties.
-    if (taken == m && !(f < fitness_[order_[m - 1]])) continue;
+    if (taken == m && !(f < st.fitness[st.order[m - 1]])) continue;
     uint32_t pos = taken < m ? taken++ : m - 1;
-    while (pos > 0 && fitness_[order_[pos - 1]] > f) {
-      order_[pos] = order_[pos - 1];
+    while (pos > 0 && st.fitness[st.order[pos - 1]] > f) {
+      st.order[pos] = st.order[pos - 1];
       --pos;
     }
-    order_[pos] = static_cast<uint8_t>(i);
+    st.order[pos] = static_cast<uint8_t>(i);
   }
-  worst_ = worst;
-  best_ = order_[0];
+  st.worst = worst;
+  st.best = st.order[0];
 }
 
+namespace {
+
 // r16: 16 random bits for the roulette wheel (tournaments draw their own).
-uint32_t GaRun::select_parent(uint32_t r16) {
-  const uint32_t p = settings_.population;
-  if (settings_.selection == Selection::tournament) {
-    uint32_t best = rng_.below(p);
-    for (uint32_t k = 1; k < settings_.tournament_size; ++k) {
-      const uint32_t c = rng_.below(p);
-      if (fitness_[c] < fitness_[best] || (fitness_[c] == fitness_[best] && c < best)) best = c;
+uint32_t select_parent(GaState& st, uint32_t r16) {
+  const uint32_t p = st.settings.population;
+  if (st.settings.selection == Selection::tournament) {
+    uint32_t best = st.rng.below(p);
+    for (uint32_t k = 1; k < st.settings.tournament_size; ++k) {
+      const uint32_t c = st.rng.below(p);
+      if (st.fitness[c] < st.fitness[best] || (st.fitness[c] == st.fitness[best] && c < best))
+        best = c;
     }
     return best;
   }
-  const float total = weight_[p - 1];
-  if (!(total > 0.0f)) return below16(rng_, r16, p);  // all equal: every individual as likely
-  return spin(r16, total);
+  const float total = st.weight[p - 1];
+  if (!(total > 0.0f)) return below16(st.rng, r16, p);  // all equal: every individual as likely
+  return spin(st, r16, total);
 }
 
-// The roulette wheel: the first i with r < weight_[i] (the cumulative weights never decrease;
+// The roulette wheel: the first i with r < st.weight[i] (the cumulative weights never decrease;
 // entries past the population hold the total). Branch-free binary search: the comparisons are
 // unpredictable, and a mispredicted branch costs more than the whole search.
-inline uint32_t GaRun::spin(uint32_t r16, float total) const {
+uint32_t spin(const GaState& st, uint32_t r16, float total) {
   const float r = (static_cast<float>(r16) * 0x1.0p-16f) * total;
-  if (!(r < total)) return best_;  // r rounded up to the total: take the best
-  return first_above<kMaxPopulation>(weight_, r);
+  if (!(r < total)) return st.best;  // r rounded up to the total: take the best
+  return first_above<kMaxPopulation>(st.weight, r);
 }
 
-uint32_t GaRun::draw_gap() {
-  if (!(settings_.mutation_probability > 0.0f)) return 0x7FFFFFFFu;  // never (see mutate)
+}  // namespace
+
+uint32_t ga_draw_gap(GaState& st) {
+  if (!(st.settings.mutation_probability > 0.0f)) return 0x7FFFFFFFu;  // never (see mutate)
   uint32_t skipped = 0;
   for (;;) {
-    const uint32_t r = rng_.next();
+    const uint32_t r = st.rng.next();
     // Smallest k with r < P(gap <= k): from the first guess for r's top byte, a short scan (for
     // p = 1/9 most bytes hold no threshold, and the scan stops at once).
-    if (r < gap_cdf_[kGapTable - 1]) {
-      uint32_t k = gap_guess_[r >> 24];
-      while (!(r < gap_cdf_[k])) ++k;
+    if (r < st.gap_cdf[kGapTable - 1]) {
+      uint32_t k = st.gap_guess[r >> 24];
+      while (!(r < st.gap_cdf[k])) ++k;
       return skipped + k;
     }
     // The gap is at least kGapTable; the distribution is memoryless, so draw the rest afresh.
@@ -314,161 +340,183 @@ uint32_t GaRun::draw_gap() {
   }
 }
 
+namespace {
+
 // Only mutated genes can leave their bounds (parents are inside them and crossover only swaps),
 // so only they are clamped.
-void GaRun::mutate(Genes& g, float h) {
-  if (!(settings_.mutation_probability > 0.0f)) return;
-  uint32_t j = until_mutation_;  // position in the sequence of fitted genes
-  while (j < fitted_count_) {
-    const uint32_t gene = fitted_[j];
-    const float b = bound_[gene];
-    float v = g.s[gene] + h * rng_.symmetric();
+void mutate(GaState& st, Genes& g, float h) {
+  if (!(st.settings.mutation_probability > 0.0f)) return;
+  uint32_t j = st.until_mutation;  // position in the sequence of fitted genes
+  while (j < st.fitted_count) {
+    const uint32_t gene = st.fitted[j];
+    const float b = st.bound[gene];
+    float v = g.s[gene] + h * st.rng.symmetric();
     v = v > b ? b : v;
     v = v < -b ? -b : v;
     g.s[gene] = v;
-    j = j + 1 + draw_gap();
+    j = j + 1 + ga_draw_gap(st);
   }
-  until_mutation_ = j - fitted_count_;
+  st.until_mutation = j - st.fitted_count;
 }
 
-void GaRun::breed() {
-  const uint32_t p = settings_.population;
-  // Roulette weights F_worst - F_i, cumulative, in index order.
-  const float worst = fitness_[worst_];
+}  // namespace
+
+// Roulette weights F_worst - F_i, cumulative, in index order.
+float ga_roulette_weights(GaState& st) {
+  const uint32_t p = st.settings.population;
+  const float worst = st.fitness[st.worst];
   float cum = 0.0f;
   for (uint32_t i = 0; i < p; ++i) {
-    cum = cum + (worst - fitness_[i]);
-    weight_[i] = cum;
+    cum = cum + (worst - st.fitness[i]);
+    st.weight[i] = cum;
   }
-  for (uint32_t i = p; i < kMaxPopulation; ++i) weight_[i] = cum;
-  const float h = mutation_step(settings_.h0, a_, generation_ + 1);
-  const bool roulette = settings_.selection == Selection::roulette;
+  for (uint32_t i = p; i < kMaxPopulation; ++i) st.weight[i] = cum;
+  return cum;
+}
+
+void ga_breed(GaState& st) {
+  const uint32_t p = st.settings.population;
+  const float cum = ga_roulette_weights(st);
+  const Genes* const pop = ga_population(st);
+  Genes* const next = st.store[st.current ^ 1];
+  const float h = mutation_step(st.settings.h0, st.decay, st.generation + 1);
+  const bool roulette = st.settings.selection == Selection::roulette;
   const float spin_total = roulette ? cum : 0.0f;  // > 0: the common case, inlined below
   uint32_t n = 0;
-  for (; n < settings_.elite; ++n) next_[n] = pop_[order_[n]];
+  for (; n < st.settings.elite; ++n) next[n] = pop[st.order[n]];
   while (n < p) {
-    const uint32_t pick = roulette ? rng_.next() : 0u;
+    const uint32_t pick = roulette ? st.rng.next() : 0u;
     // The children are bred in place; an odd last child's partner is bred and dropped.
-    Genes& c1 = next_[n];
-    Genes& c2 = n + 1 < p ? next_[n + 1] : spare_;
+    Genes& c1 = next[n];
+    Genes& c2 = n + 1 < p ? next[n + 1] : st.spare;
     if (spin_total > 0.0f) {
-      c1 = pop_[spin(pick & 0xFFFFu, spin_total)];
-      c2 = pop_[spin(pick >> 16, spin_total)];
+      c1 = pop[spin(st, pick & 0xFFFFu, spin_total)];
+      c2 = pop[spin(st, pick >> 16, spin_total)];
     } else {
-      c1 = pop_[select_parent(pick & 0xFFFFu)];
-      c2 = pop_[select_parent(pick >> 16)];
+      c1 = pop[select_parent(st, pick & 0xFFFFu)];
+      c2 = pop[select_parent(st, pick >> 16)];
     }
-    const uint32_t r = rng_.next();
-    if (static_cast<float>(r & 0xFFFFu) * 0x1.0p-16f < settings_.crossover_probability) {
-      const uint32_t cut = 1 + below16(rng_, r >> 16, kGeneCount - 1);
+    const uint32_t r = st.rng.next();
+    if (static_cast<float>(r & 0xFFFFu) * 0x1.0p-16f < st.settings.crossover_probability) {
+      const uint32_t cut = 1 + below16(st.rng, r >> 16, kGeneCount - 1);
       for (uint32_t j = cut; j < static_cast<uint32_t>(kGeneCount); ++j) {
         const float t = c1.s[j];
         c1.s[j] = c2.s[j];
         c2.s[j] = t;
       }
     }
-    mutate(c1, h);
-    mutate(c2, h);
+    mutate(st, c1, h);
+    mutate(st, c2, h);
     n += 2;
   }
-  Genes* const bred = next_;
-  next_ = pop_;
-  pop_ = bred;
+  st.current ^= 1;
 }
+
+namespace {
 
 // Each individual's fitness over the whole dataset through the evaluator, in chunks of the
 // subset buffer; the evaluator continues each sum, so the result equals one sequential pass
-// (dataset_fitness). Overwrites samples_ and gravity_. count <= kMaxPopulation.
-void GaRun::full_fitness(const Genes* pop, uint32_t count, float* fitness) {
-  for (uint32_t i = 0; i < count; ++i) acc_[i] = fresh_accum();
-  for (uint32_t first = 0; first < data_->count; first += kMaxSubset) {
-    uint32_t n = data_->count - first;
+// (dataset_fitness). Overwrites st.samples and st.gravity. count <= kMaxPopulation.
+void full_fitness(GaState& st, const Genes* pop, uint32_t count, float* fitness) {
+  for (uint32_t i = 0; i < count; ++i) st.acc[i] = fresh_accum(st);
+  for (uint32_t first = 0; first < st.data->count; first += kMaxSubset) {
+    uint32_t n = st.data->count - first;
     if (n > kMaxSubset) n = kMaxSubset;
-    if (table_ && (!dip_ || gravity_table_)) {
-      evaluator_(pop, count, table_ + first, dip_ ? gravity_table_ + first : nullptr, n, acc_);
+    if (st.field_table && (!st.dip || st.gravity_table)) {
+      st.evaluator(pop, count, st.field_table + first, st.dip ? st.gravity_table + first : nullptr,
+                   n, st.acc);
       continue;
     }
     for (uint32_t k = 0; k < n; ++k) {
-      samples_[k] = normalised(norm_, inv_scale_, data_->samples[first + k]);
-      if (dip_) gravity_[k] = gravity_direction(*data_, first + k, settings_.accel_tolerance);
+      st.samples[k] = normalised(st.norm, st.inv_scale, st.data->samples[first + k]);
+      if (st.dip)
+        st.gravity[k] = gravity_direction(*st.data, first + k, st.settings.accel_tolerance);
     }
-    evaluator_(pop, count, samples_, dip_ ? gravity_ : nullptr, n, acc_);
+    st.evaluator(pop, count, st.samples, st.dip ? st.gravity : nullptr, n, st.acc);
   }
   for (uint32_t i = 0; i < count; ++i)
-    fitness[i] = combined_fitness(acc_[i], data_gravity_, settings_.dip_weight);
+    fitness[i] = combined_fitness(st.acc[i], st.data_gravity, st.settings.dip_weight);
 }
+
+}  // namespace
 
 // The archive never feeds back into the population, so snapshots can wait and be scored in
 // batches: each snapshot's sum is the same sequence whatever the batch (and a vector evaluator
 // scores a batch in one pass), and taking them in order with a strict comparison keeps the
 // earliest of equal scores, exactly as scoring them one at a time would.
-void GaRun::archive_elite() {
-  const uint32_t iv = settings_.archive_interval;
-  if (iv == 0 || generation_ * 2 < settings_.generations || generation_ % iv != 0) return;
-  pending_[pending_count_++] = pop_[best_];
-  if (pending_count_ == kArchiveBatch) score_pending();
+bool ga_archive_due(const GaState& st) {
+  const uint32_t iv = st.settings.archive_interval;
+  return iv != 0 && st.generation * 2 >= st.settings.generations && st.generation % iv == 0;
 }
 
-void GaRun::score_pending() {
-  if (pending_count_ == 0) return;
+void ga_archive(GaState& st, const Genes& best) {
+  st.pending[st.pending_count++] = best;
+  if (st.pending_count == kArchiveBatch) ga_score_pending(st);
+}
+
+void ga_score_pending(GaState& st) {
+  if (st.pending_count == 0) return;
   float sse[kArchiveBatch];
-  full_fitness(pending_, pending_count_, sse);
-  for (uint32_t k = 0; k < pending_count_; ++k) {
-    if (!has_archive_ || sse[k] < archive_sse_) {
-      archive_ = pending_[k];
-      archive_sse_ = sse[k];
-      has_archive_ = true;
+  full_fitness(st, st.pending, st.pending_count, sse);
+  for (uint32_t k = 0; k < st.pending_count; ++k) {
+    if (!st.has_archive || sse[k] < st.archive_sse) {
+      st.archive = st.pending[k];
+      st.archive_sse = sse[k];
+      st.has_archive = true;
     }
   }
-  pending_count_ = 0;
+  st.pending_count = 0;
 }
 
-bool GaRun::step(uint32_t max_generations) {
-  if (!running_) return false;
-  for (uint32_t k = 0; k < max_generations && generation_ < settings_.generations; ++k) {
-    draw_subset();
-    evaluate();
-    archive_elite();
-    breed();
-    ++generation_;
+bool ga_step(GaState& st, uint32_t max_generations) {
+  if (!st.running) return false;
+  for (uint32_t k = 0; k < max_generations && st.generation < st.settings.generations; ++k) {
+    ga_draw_subset(st);
+    ga_evaluate(st);
+    if (ga_archive_due(st)) ga_archive(st, ga_population(st)[st.best]);
+    ga_breed(st);
+    ++st.generation;
   }
-  return generation_ >= settings_.generations;
+  return st.generation >= st.settings.generations;
 }
 
-GaProgress GaRun::progress() const {
+GaProgress ga_progress(const GaState& st) {
   GaProgress p{};
-  p.generation = generation_;
-  p.generations = settings_.generations;
-  p.best_fitness = generation_ == 0 ? 0.0f : fitness_[best_];
-  p.step = mutation_step(settings_.h0, a_, generation_);
+  p.generation = st.generation;
+  p.generations = st.settings.generations;
+  p.best_fitness = st.generation == 0 ? 0.0f : st.fitness[st.best];
+  p.step = mutation_step(st.settings.h0, st.decay, st.generation);
   return p;
 }
 
-Status GaRun::finish(GaResult& out) {
-  if (!done()) return Status::not_running;
-  running_ = false;
-  const uint32_t p = settings_.population;
-  score_pending();
-  // breed() put the elite first, best first: pop_[0..elite) are the last generation's best.
-  const uint32_t scored =
-      settings_.final_scoring == FinalScoring::elite && settings_.elite > 0 ? settings_.elite : p;
-  full_fitness(pop_, scored, fitness_);
+Status ga_finish(GaState& st, GaResult& out) {
+  if (!ga_done(st)) return Status::not_running;
+  st.running = false;
+  const uint32_t p = st.settings.population;
+  ga_score_pending(st);
+  // ga_breed put the elite first, best first: pop[0..elite) are the last generation's best.
+  const Genes* const pop = ga_population(st);
+  const uint32_t scored = st.settings.final_scoring == FinalScoring::elite && st.settings.elite > 0
+                              ? st.settings.elite
+                              : p;
+  full_fitness(st, pop, scored, st.fitness);
   uint32_t best = 0;
   for (uint32_t i = 1; i < scored; ++i)
-    if (fitness_[i] < fitness_[best]) best = i;
-  out.genes = pop_[best];
-  if (has_archive_ && archive_sse_ < fitness_[best]) out.genes = archive_;
-  out.norm = norm_;
+    if (st.fitness[i] < st.fitness[best]) best = i;
+  out.genes = pop[best];
+  if (st.has_archive && st.archive_sse < st.fitness[best]) out.genes = st.archive;
+  out.norm = st.norm;
   // Dip statistics are reported whenever the data have an accelerometer (the quality gates use
   // them), whether or not the GA minimised them.
-  out.fitness = dip_ ? dataset_fitness_centred(out.genes, *data_, norm_, settings_.dip_weight,
-                                               settings_.accel_tolerance, dip_ref_,
-                                               settings_.noise_weighted)
-                     : dataset_fitness(out.genes, *data_, norm_, 0.0f, settings_.accel_tolerance);
-  out.generations = generation_;
-  out.seed = settings_.seed;
-  out.dip_ref = dip_ref_;
-  return check_solution(out.genes, *data_, norm_);
+  out.fitness =
+      st.dip ? dataset_fitness_centred(out.genes, *st.data, st.norm, st.settings.dip_weight,
+                                       st.settings.accel_tolerance, st.dip_ref,
+                                       st.settings.noise_weighted)
+             : dataset_fitness(out.genes, *st.data, st.norm, 0.0f, st.settings.accel_tolerance);
+  out.generations = st.generation;
+  out.seed = st.settings.seed;
+  out.dip_ref = st.dip_ref;
+  return check_solution(out.genes, *st.data, st.norm);
 }
 
 }  // namespace ahrs::core

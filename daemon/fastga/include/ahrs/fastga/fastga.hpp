@@ -1,9 +1,9 @@
 // The host's fast GA: the board's GA (ahrs_core) with a vectorised population evaluator and a
-// precomputed table of normalised samples, and where the CPU allows, the engine: the same GaRun
-// state run through a vectorised generation loop that takes GaRun's decisions in GaRun's order.
-// Bit-identical to the board: the PRNG, start() and finish() are the core's own code, and every
-// vector lane runs exactly the scalar sequence of IEEE operations (the same fused multiply-adds,
-// no reordering).
+// precomputed table of normalised samples, and where the CPU allows, the engine: the same
+// core::GaState run through a vectorised generation loop that takes the core's decisions in the
+// core's order. Bit-identical to the board: the PRNG, ga_start and ga_finish are the core's own
+// code, and every vector lane runs exactly the scalar sequence of IEEE operations (the same fused
+// multiply-adds, no reordering).
 // tests/fastga asserts the identity over several seeds and presets.
 #pragma once
 #include <memory>

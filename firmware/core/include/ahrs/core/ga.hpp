@@ -58,12 +58,12 @@ inline constexpr uint32_t kMinSubset = kGeneCount;
 inline constexpr uint32_t kMaxSubset = 256;
 inline constexpr uint32_t kMaxGenerations = 10000000;
 inline constexpr uint32_t kMaxElite = kMaxPopulation - 2;
-// Mutation gaps are drawn from a table of this many entries (see GaRun::draw_gap).
+// Mutation gaps are drawn from a table of this many entries (see ga_draw_gap).
 inline constexpr uint32_t kGapTable = 64;
-// Archive snapshots are scored on the whole dataset in batches of this many (see archive_elite).
+// Archive snapshots are scored on the whole dataset in batches of this many (see ga_archive).
 inline constexpr uint32_t kArchiveBatch = 16;
 // Mutation gaps: the table of kGapTable thresholds is searched from a first guess looked up by the
-// top 8 bits of the draw (see GaRun::draw_gap).
+// top 8 bits of the draw (see ga_draw_gap).
 inline constexpr uint32_t kGapGuess = 256;
 
 enum class Selection : uint8_t { roulette = 0, tournament = 1 };
@@ -90,8 +90,8 @@ struct GaSettings {
   uint32_t elite = 2;
   float mutation_probability = 1.0f / 9.0f;
   float crossover_probability = 0.8f;
-  float h0 = 0.1f;          // initial mutation step
-  float tolerance = 0.018f; // t: the step reached at the last generation
+  float h0 = 0.1f;           // initial mutation step
+  float tolerance = 0.018f;  // t: the step reached at the last generation
   Selection selection = Selection::roulette;
   uint32_t tournament_size = 2;
   GeneBounds bounds{};
@@ -120,10 +120,10 @@ float decay_constant(const GaSettings& s);
 float mutation_step(float h0, float a, uint32_t generation);
 
 struct GaProgress {
-  uint32_t generation;  // generations completed
-  uint32_t generations; // of this many
-  float best_fitness;   // best F on the last generation's subset
-  float step;           // current mutation step h_i
+  uint32_t generation;   // generations completed
+  uint32_t generations;  // of this many
+  float best_fitness;    // best F on the last generation's subset
+  float step;            // current mutation step h_i
 };
 
 struct GaResult {
@@ -150,32 +150,126 @@ struct DiagonalCheck {
 };
 [[nodiscard]] DiagonalCheck check_diagonal(const Genes& g);
 
+// The state of one run, as a plain struct, and the steps of a generation as free functions on it
+// (ga_ below). GaRun is how the board and most of the host run it. The host's fast engine
+// (daemon/fastga, engine.hpp) runs the same struct through a vectorised generation loop of its
+// own and calls these steps wherever it takes the same decision, so the fields are its contract
+// with this file: what each holds, and when, is documented here, and a change to one is a change
+// to both. It is a struct of arrays with no pointer into itself, so it may be copied (about
+// 30 KB: not for the board's stack).
+struct GaState {
+  // Fixed by ga_start.
+  const Dataset* data = nullptr;  // alive and unchanged until ga_finish
+  Normalisation norm{};
+  float inv_scale = 1.0f;  // 1 / norm.scale
+  GaSettings settings{};
+  float decay = 0.0f;          // a of mutation_step
+  bool dip = false;            // accelerometer term on (weight > 0 and the data have one)
+  uint32_t data_gravity = 0;   // samples of the whole dataset with a gravity direction
+  float dip_ref = 0.0f;        // reference of the centred dip sums (fitness.hpp)
+  float bound[kGeneCount];     // |gene| bound per gene; 0 for a gene not fitted
+  uint8_t fitted[kGeneCount];  // the genes fitted (gene_mask), in order
+  uint32_t fitted_count = kGeneCount;
+  uint32_t gap_cdf[kGapTable];       // P(gap <= k) in units of 2^-32
+  uint8_t gap_guess[kGapGuess];      // smallest k with gap_cdf[k] > b·2^24, for top byte b
+  uint16_t stratum[kMaxSubset + 1];  // first sample of each stratum of the subset draw
+
+  // Set before ga_start and kept by it.
+  PopulationEvaluator evaluator = evaluate_population_scalar;
+  // Host only: every sample normalised, and its gravity direction (GaRun::set_sample_table).
+  const Vec3f* field_table = nullptr;
+  const Vec3f* gravity_table = nullptr;
+
+  // The run so far.
+  bool running = false;
+  uint32_t generation = 0;  // generations completed
+  Pcg32 rng{0, 0};
+  uint32_t until_mutation = 0;     // fitted genes left before the next mutated one
+  Genes store[2][kMaxPopulation];  // this generation's population and the next, by `current`
+  uint32_t current = 0;            // store[current] is the population (ga_population)
+  Genes spare{};                   // an odd population's last child, bred and dropped
+
+  // The last generation: its subset, evaluation and ranking.
+  uint16_t picked[kMaxSubset];  // the subset: sample indices
+  Vec3f samples[kMaxSubset];    // the subset, normalised
+  Vec3f gravity[kMaxSubset];    // and its gravity directions (accelerometer term only)
+  uint32_t subset_gravity = 0;  // samples of the subset with a gravity direction
+  Accum acc[kMaxPopulation];
+  float fitness[kMaxPopulation];
+  uint8_t order[kMaxPopulation];  // the elite, best first (only `elite` entries are kept)
+  uint32_t best = 0;              // best and worst individual of the last ranking
+  uint32_t worst = 0;
+  float weight[kMaxPopulation];  // roulette weights, cumulative; the total past the population
+
+  // The archive: the best of the elite snapshots scored on the whole dataset, and the snapshots
+  // waiting to be scored.
+  Genes archive{};
+  float archive_sse = 0.0f;
+  bool has_archive = false;
+  Genes pending[kArchiveBatch];
+  uint32_t pending_count = 0;
+};
+
+inline Genes* ga_population(GaState& st) { return st.store[st.current]; }
+inline const Genes* ga_population(const GaState& st) { return st.store[st.current]; }
+
+// Checks the settings and the data, fixes the run's tables and draws the first population.
+// Keeps evaluator, field_table and gravity_table.
+[[nodiscard]] Status ga_start(GaState& st, const Dataset& data, const Normalisation& norm,
+                              const GaSettings& s);
+// One generation's steps, in the order ga_step takes them: the subset (picked, samples, gravity,
+// subset_gravity), its evaluation (acc, fitness) and ranking (order, best, worst), the archive's
+// snapshot when one is due, and the next population.
+void ga_draw_subset(GaState& st);
+void ga_evaluate(GaState& st);
+void ga_rank(GaState& st);
+[[nodiscard]] bool ga_archive_due(const GaState& st);
+void ga_archive(GaState& st, const Genes& best);  // scores the batch once it is full
+void ga_breed(GaState& st);
+// ga_breed's roulette weights (weight) from the ranked fitness; returns their total.
+float ga_roulette_weights(GaState& st);
+// The gap to the next mutated gene (genes left unmutated), from the PRNG.
+uint32_t ga_draw_gap(GaState& st);
+// Scores the archive's waiting snapshots on the whole dataset.
+void ga_score_pending(GaState& st);
+// Runs up to max_generations more generations; true once all are done.
+bool ga_step(GaState& st, uint32_t max_generations);
+[[nodiscard]] inline bool ga_done(const GaState& st) {
+  return st.running && st.generation >= st.settings.generations;
+}
+GaProgress ga_progress(const GaState& st);
+// After the last generation: the best individual over the whole dataset, checked by
+// check_solution.
+[[nodiscard]] Status ga_finish(GaState& st, GaResult& out);
+
 class GaRun {
  public:
   GaRun() = default;
-  GaRun(const GaRun&) = delete;  // pop_ and next_ point into the object itself
+  GaRun(const GaRun&) = delete;  // 30 KB: copied by mistake, never on purpose
   GaRun& operator=(const GaRun&) = delete;
 
   // The dataset must stay unchanged and alive until finish().
-  [[nodiscard]] Status start(const Dataset& data, const Normalisation& norm, const GaSettings& s);
+  [[nodiscard]] Status start(const Dataset& data, const Normalisation& norm, const GaSettings& s) {
+    return ga_start(st_, data, norm, s);
+  }
 
   // Runs up to max_generations more generations. Returns true once all are done.
-  bool step(uint32_t max_generations);
+  bool step(uint32_t max_generations) { return ga_step(st_, max_generations); }
 
-  [[nodiscard]] bool done() const { return running_ && generation_ >= settings_.generations; }
-  GaProgress progress() const;
+  [[nodiscard]] bool done() const { return ga_done(st_); }
+  GaProgress progress() const { return ga_progress(st_); }
 
   // After the last step: the best individual over the whole dataset, checked by check_solution.
-  [[nodiscard]] Status finish(GaResult& out);
+  [[nodiscard]] Status finish(GaResult& out) { return ga_finish(st_, out); }
 
-  void cancel() { running_ = false; }
+  void cancel() { st_.running = false; }
 
   // The reference of the centred dip sums (fitness.hpp), fixed by start(): the refinement
   // (refine.hpp) centres its own dip sums on it.
-  float dip_ref() const { return dip_ref_; }
+  float dip_ref() const { return st_.dip_ref; }
 
   // Replaces the scalar evaluator by a faster one that gives bit-identical results.
-  void set_evaluator(PopulationEvaluator e) { evaluator_ = e; }
+  void set_evaluator(PopulationEvaluator e) { st_.evaluator = e; }
 
   // Host only: every sample normalised and its gravity direction, precomputed with
   // dataset_normalised() and dataset_gravity() for the dataset and settings given to start()
@@ -183,71 +277,12 @@ class GaRun {
   // accelerometer term). Gathering them is bit-identical to computing them per generation; the
   // board keeps only the int16 dataset in its RAM.
   void set_sample_table(const Vec3f* field, const Vec3f* gravity) {
-    table_ = field;
-    gravity_table_ = gravity;
+    st_.field_table = field;
+    st_.gravity_table = gravity;
   }
 
- protected:
-  // Protected, not private, for one reason: the host's fast engine (daemon/fastga, engine.hpp)
-  // derives from GaRun and runs the same state through its own vectorised generation loop,
-  // bit-identical to step(). Nothing is virtual, so the board pays nothing for it.
-  void draw_subset();
-  Accum fresh_accum() const;
-  void evaluate();
-  void full_fitness(const Genes* pop, uint32_t count, float* fitness);
-  bool uses_dip() const { return dip_; }
-  void archive_elite();
-  void score_pending();
-  uint32_t select_parent(uint32_t r16);
-  uint32_t spin(uint32_t r16, float total) const;
-  uint32_t draw_gap();
-  void mutate(Genes& g, float h);
-  void clamp(Genes& g) const;
-  void rank();
-  void breed();
-
-  const Dataset* data_ = nullptr;
-  Normalisation norm_{};
-  float inv_scale_ = 1.0f;
-  GaSettings settings_{};
-  Pcg32 rng_{0, 0};
-  float a_ = 0.0f;
-  uint32_t generation_ = 0;
-  bool running_ = false;
-  PopulationEvaluator evaluator_ = evaluate_population_scalar;
-  const Vec3f* table_ = nullptr;
-  const Vec3f* gravity_table_ = nullptr;
-  bool dip_ = false;            // accelerometer term on (weight > 0 and the data have one)
-  uint32_t subset_gravity_ = 0;  // samples of the current subset with a gravity direction
-  uint32_t data_gravity_ = 0;    // samples of the whole dataset with a gravity direction
-  float dip_ref_ = 0.0f;         // reference of the centred dip sums (fitness.hpp)
-  uint32_t until_mutation_ = 0;  // genes left before the next mutated one
-  Genes archive_{};              // best elite scored on the whole dataset so far
-  float archive_sse_ = 0.0f;
-  bool has_archive_ = false;
-  Genes pending_[kArchiveBatch];  // snapshots not yet scored
-  uint32_t pending_count_ = 0;
-
-  // Two generations' storage; pop_ and next_ point into it and swap after breeding (no copy).
-  Genes generations_[2][kMaxPopulation];
-  Genes* pop_ = generations_[0];
-  Genes* next_ = generations_[1];
-  float fitness_[kMaxPopulation];
-  float weight_[kMaxPopulation];   // roulette weights, cumulative; the total past the population
-  uint8_t order_[kMaxPopulation];  // the elite, best first (only `elite` entries are kept)
-  float bound_[kGeneCount];        // |gene| bound per gene
-  uint32_t best_ = 0;              // best and worst individual of the last evaluation
-  uint32_t worst_ = 0;
-  Vec3f samples_[kMaxSubset];     // the generation's subset, normalised
-  Vec3f gravity_[kMaxSubset];     // and its gravity directions (accelerometer term only)
-  Accum acc_[kMaxPopulation];
-  uint32_t gap_cdf_[kGapTable];  // P(gap <= k) in units of 2^-32
-  uint8_t gap_guess_[kGapGuess];  // smallest k with gap_cdf_[k] > b·2^24, for top byte b
-  uint16_t stratum_[kMaxSubset + 1];  // first sample of each stratum of the subset draw
-  uint16_t picked_[kMaxSubset];       // the generation's subset: sample indices
-  Genes spare_{};                     // an odd population's last, dropped child
-  uint8_t fitted_[kGeneCount];    // the genes fitted (gene_mask), in order
-  uint32_t fitted_count_ = kGeneCount;
+ private:
+  GaState st_;
 };
 
 }  // namespace ahrs::core
