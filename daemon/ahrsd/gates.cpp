@@ -12,7 +12,6 @@ using ahrs::protocol::ErrorCode;
 
 namespace {
 
-
 bool names_gene(ErrorCode c) {
   return c == ErrorCode::gain_range || c == ErrorCode::off_diagonal ||
          c == ErrorCode::mirror_solution || c == ErrorCode::degenerate_solution ||
@@ -40,45 +39,51 @@ GateResult check_host_calibration(const core::Genes& genes, const core::Normalis
   return g;
 }
 
-std::string gate_sentence(ErrorCode code) {
-  switch (code) {
-    case ErrorCode::field_radius:
-      return "the corrected field strength is out of range (next to iron, or a wrong sensor "
-             "scale)";
-    case ErrorCode::gain_range: return "a diagonal gain is out of range";
-    case ErrorCode::off_diagonal: return "an off-diagonal (misalignment) term is too large";
-    case ErrorCode::residual: {
-      const core::GateLimits& l = app::board_gate_limits();
-      char buf[320];
+namespace {
+
+// What the host adds to a gate's sentence (core::gate_text): the limits it was held to, the
+// likely cause, what to do.
+std::string gate_advice(core::Gate g) {
+  const core::GateLimits& l = app::board_gate_limits();
+  char buf[320];
+  switch (g) {
+    case core::Gate::field_radius: return " (next to iron, or a wrong sensor scale)";
+    case core::Gate::gain_range:
+    case core::Gate::off_diagonal: return "";
+    case core::Gate::residual:
       std::snprintf(buf, sizeof buf,
-                    "the fit residual is above what the sensor's own noise explains (more than "
-                    "%g %% of the field and %g times the noise measured from consecutive "
-                    "samples, or above %g %%): the correction leaves an error that follows the "
-                    "orientation",
+                    " (more than %g %% of the field and %g times the noise measured from "
+                    "consecutive samples, or above %g %%): the correction leaves an error that "
+                    "follows the orientation",
                     static_cast<double>(l.residual_max) * 100.0, static_cast<double>(l.noise_factor),
                     static_cast<double>(l.residual_ceiling) * 100.0);
       return buf;
-    }
-    case ErrorCode::coverage:
-      return "the samples cover too little of the sphere of field directions for the parameters "
-             "fitted: turn the board through more orientations, use the accelerometer term, or "
-             "fit the reduced model (gene mask 0: chosen by coverage)";
-    case ErrorCode::dip_spread: {
-      const core::GateLimits& l = app::board_gate_limits();
-      char buf[320];
+    case core::Gate::coverage:
+      return ": turn the board through more orientations, use the accelerometer term, or fit the "
+             "reduced model (gene mask 0: chosen by coverage)";
+    case core::Gate::dip_spread:
       std::snprintf(buf, sizeof buf,
-                    "the dip angle varies between samples more than the sensors' own noise "
-                    "explains (more than %g degrees and %g times its noise from consecutive "
-                    "samples, or above %g degrees: the board moved or accelerated, or iron nearby)",
+                    " (more than %g degrees and %g times its noise from consecutive samples, or "
+                    "above %g degrees: the board moved or accelerated, or iron nearby)",
                     static_cast<double>(l.dip_spread_max_deg), static_cast<double>(l.noise_factor),
                     static_cast<double>(l.dip_spread_ceiling_deg));
       return buf;
-    }
-    case ErrorCode::mirror_solution:
-      return "the solution mirrors the field (a diagonal element of I - K is not positive)";
-    case ErrorCode::degenerate_solution:
-      return "the solution is degenerate (I - K near singular, every sample corrected to one "
-             "point, or a gene outside the fitted model not zero)";
+    case core::Gate::mirror: return " (a diagonal element of I - K is not positive)";
+    case core::Gate::degenerate:
+      return " (I - K near singular, every sample corrected to one point, or a gene outside the "
+             "fitted model not zero)";
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string gate_sentence(ErrorCode code) {
+  if (protocol::is_quality_gate(code)) {
+    const core::Gate g = app::gate_of(code);
+    return core::gate_text(g) + gate_advice(g);
+  }
+  switch (code) {
     case ErrorCode::fit_failed: return "the fit ended with an invalid result";
     case ErrorCode::collect_timeout: return "collecting the dataset took longer than allowed";
     case ErrorCode::cancelled: return "the run was cancelled";

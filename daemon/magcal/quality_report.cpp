@@ -7,8 +7,6 @@
 namespace ahrs::magcal {
 namespace {
 
-constexpr const char* kGateNames[8] = {"field_radius", "gain_range", "off_diagonal", "residual",
-                                       "coverage",     "dip_spread", "mirror",       "degenerate"};
 // Genes of each row of K and of bias in input units: row i of I - K_in is row i of A, and
 // bias_in[i] adds Δx_i (correction.hpp).
 constexpr uint16_t kRowGenes[3] = {(1u << core::kDx0) | (1u << core::kK00),
@@ -91,13 +89,16 @@ core::GateLimits gate_limits(const FitOptions& o) {
 
 std::string gate_message(const core::GateVerdict& v, const core::GateLimits& limits) {
   if (v.ok) return {};
-  const auto first = static_cast<uint8_t>(v.first);
-  std::string m = fmt::format("quality gate {}: {}", kGateNames[first], core::gate_text(v.first));
+  std::string m =
+      fmt::format("quality gate {}: {}", core::gate_name(v.first), core::gate_text(v.first));
   const std::string detail = why(v, limits);
   if (!detail.empty()) m += " (" + detail + ")";
   std::string also;
-  for (uint8_t g = 0; g < 8; ++g)
-    if (g != first && (v.reasons & (1u << g))) also += (also.empty() ? "" : ", ") + std::string(kGateNames[g]);
+  for (uint8_t g = 0; g < core::kGateCount; ++g) {
+    const auto gate = static_cast<core::Gate>(g);
+    if (gate != v.first && (v.reasons & core::gate_bit(gate)))
+      also += (also.empty() ? "" : ", ") + std::string(core::gate_name(gate));
+  }
   if (!also.empty()) m += "; also failed: " + also;
   return m;
 }
@@ -105,8 +106,8 @@ std::string gate_message(const core::GateVerdict& v, const core::GateLimits& lim
 nlohmann::json quality_json(const core::GateVerdict& v) {
   const core::QualityFigures& f = v.figures;
   nlohmann::json failed = nlohmann::json::array();
-  for (uint8_t g = 0; g < 8; ++g)
-    if (v.reasons & (1u << g)) failed.push_back(kGateNames[g]);
+  for (uint8_t g = 0; g < core::kGateCount; ++g)
+    if (v.reasons & (1u << g)) failed.push_back(core::gate_name(static_cast<core::Gate>(g)));
   nlohmann::json det = nlohmann::json::object();
   for (int i = 0; i < core::kGeneCount; ++i) {
     if (!(f.coverage.det.mask & (1u << i))) continue;

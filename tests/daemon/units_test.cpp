@@ -8,9 +8,12 @@
 #include <fstream>
 #include <memory>
 
+#include "ahrs/app/quality.hpp"
 #include "ahrs/core/ga.hpp"
+#include "ahrs/core/quality.hpp"
 #include "ahrs/protocol/crc32c.hpp"
 #include "ahrs/sim/mag_sim.hpp"
+#include "gates.hpp"
 #include "json_msg.hpp"
 #include "records.hpp"
 #include "counts_dataset.hpp"
@@ -240,4 +243,16 @@ TEST(JsonMsg, SampleEventLineIsTheJsonTreesDump) {
   const ojson zero{{"id", 1},        {"event", "sample"}, {"t_us", 0},   {"seq", 0}, {"mag", s.mag},
                    {"acc", s.acc}, {"gyro", s.gyro},    {"temp_centi", 0}};
   EXPECT_EQ(raw_sample_event_line("1", s), zero.dump());
+}
+
+// ahrsd's refusal of a gate is the core's sentence for it (one wording on the board's side, in
+// magcal and in ahrsd), followed by what the host adds: the limits, the likely cause, what to do.
+TEST(GateSentence, EveryQualityGateStartsWithTheCoresSentence) {
+  for (uint8_t g = 0; g < core::kGateCount; ++g) {
+    const auto gate = static_cast<core::Gate>(g);
+    const std::string s = gate_sentence(ahrs::app::gate_code(gate));
+    EXPECT_TRUE(s.starts_with(core::gate_text(gate))) << s;
+  }
+  EXPECT_NE(gate_sentence(proto::ErrorCode::residual).find("times the noise"), std::string::npos);
+  EXPECT_EQ(gate_sentence(proto::ErrorCode::cancelled), "the run was cancelled");
 }

@@ -4,9 +4,13 @@
 
 #include <cmath>
 #include <memory>
+#include <set>
+#include <string>
 
 #include "../core/tilted_data.hpp"
+#include "ahrs/app/quality.hpp"
 #include "ahrs/core/quality.hpp"
+#include "ahrs/protocol/registry.hpp"
 
 namespace core = ahrs::core;
 using core::Gate;
@@ -299,4 +303,20 @@ TEST(CoreGates, CheckCoverageIsCheckGatesOnItsTwoGates) {
   }
   EXPECT_GT(failing, 2);  // both gates are made to fail, and to pass
   EXPECT_GT(passing, 1);
+}
+
+// The gates' identifiers and sentences are one table: every gate has its own, and an identifier
+// is the protocol's name of its code, less the "_solution" the protocol adds to two of them.
+TEST(CoreGates, EveryGateHasItsOwnNameAndSentence) {
+  std::set<std::string> names, texts;
+  for (uint8_t g = 0; g < core::kGateCount; ++g) {
+    const auto gate = static_cast<core::Gate>(g);
+    const std::string name = core::gate_name(gate);
+    EXPECT_TRUE(names.insert(name).second) << name;
+    EXPECT_TRUE(texts.insert(core::gate_text(gate)).second) << name;
+    std::string wire = ahrs::protocol::error_code_name(ahrs::app::gate_code(gate));
+    if (wire.ends_with("_solution")) wire.resize(wire.size() - 9);
+    EXPECT_EQ(name, wire);
+  }
+  EXPECT_STREQ(core::gate_name(static_cast<core::Gate>(core::kGateCount)), "unknown");
 }

@@ -463,22 +463,63 @@ uint16_t choose_gene_mask(const Dataset& data, const Normalisation& n, const Gat
   return kAllGenes;
 }
 
-const char* gate_text(Gate g) {
+namespace {
+
+struct GateInfo {
+  Gate gate;
+  const char* name;
+  const char* text;
+};
+
+// Every gate once, in the enum's order (gate_name indexes it).
+constexpr GateInfo kGates[] = {
+    {Gate::field_radius, "field_radius", "the corrected field radius is out of range"},
+    {Gate::gain_range, "gain_range", "a diagonal gain is out of range"},
+    {Gate::off_diagonal, "off_diagonal", "an off-diagonal (misalignment) term is too large"},
+    {Gate::residual, "residual", "the fit residual is above what the sensor's own noise explains"},
+    {Gate::coverage, "coverage",
+     "the samples cover too little of the sphere of field directions for the parameters fitted"},
+    {Gate::dip_spread, "dip_spread",
+     "the dip angle varies between samples more than the sensors' own noise explains"},
+    {Gate::mirror, "mirror", "the solution mirrors the field"},
+    {Gate::degenerate, "degenerate", "the solution is degenerate"},
+};
+
+// The enum's own list, as a switch without a default: -Wswitch (an error in every build) names an
+// enumerator left out here, and the static_assert below one left out of the table.
+constexpr bool is_enumerator(Gate g) {
   switch (g) {
-    case Gate::field_radius: return "the corrected field radius is out of range";
-    case Gate::gain_range: return "a diagonal gain is out of range";
-    case Gate::off_diagonal: return "an off-diagonal (misalignment) term is too large";
+    case Gate::field_radius:
+    case Gate::gain_range:
+    case Gate::off_diagonal:
     case Gate::residual:
-      return "the fit residual is above what the sensor's own noise explains";
     case Gate::coverage:
-      return "the samples cover too little of the sphere of field directions for the parameters "
-             "fitted";
     case Gate::dip_spread:
-      return "the dip angle varies between samples more than the sensors' own noise explains";
-    case Gate::mirror: return "the solution mirrors the field";
-    case Gate::degenerate: return "the solution is degenerate";
+    case Gate::mirror:
+    case Gate::degenerate:
+      return true;
   }
-  return "unknown gate";
+  return false;
+}
+
+constexpr bool table_is_the_enum() {
+  if (sizeof kGates / sizeof kGates[0] != kGateCount) return false;
+  for (uint8_t v = 0; v < kGateCount; ++v)
+    if (static_cast<uint8_t>(kGates[v].gate) != v || !is_enumerator(kGates[v].gate)) return false;
+  return !is_enumerator(static_cast<Gate>(kGateCount));
+}
+static_assert(table_is_the_enum(), "kGates lists every gate once, in the enum's order");
+
+}  // namespace
+
+const char* gate_name(Gate g) {
+  const auto v = static_cast<uint8_t>(g);
+  return v < kGateCount ? kGates[v].name : "unknown";
+}
+
+const char* gate_text(Gate g) {
+  const auto v = static_cast<uint8_t>(g);
+  return v < kGateCount ? kGates[v].text : "unknown gate";
 }
 
 }  // namespace ahrs::core

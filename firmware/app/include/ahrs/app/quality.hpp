@@ -29,6 +29,10 @@ constexpr ahrs::protocol::ErrorCode gate_code(ahrs::core::Gate g) {
   return static_cast<ahrs::protocol::ErrorCode>(ahrs::protocol::kFirstQualityCode +
                                                 static_cast<uint8_t>(g));
 }
+// And back: the core gate of a quality-gate code (protocol::is_quality_gate).
+constexpr ahrs::core::Gate gate_of(ahrs::protocol::ErrorCode c) {
+  return static_cast<ahrs::core::Gate>(static_cast<uint8_t>(c) - ahrs::protocol::kFirstQualityCode);
+}
 
 // An on-device GA result that fitted the genes of `gene_mask` with settings s (its accelerometer
 // term), on the dataset it was fitted to. fit_failed when a gene is not finite.

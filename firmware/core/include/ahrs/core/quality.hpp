@@ -103,6 +103,7 @@ enum class Gate : uint8_t {
   mirror = 6,
   degenerate = 7,
 };
+inline constexpr uint8_t kGateCount = 8;
 inline constexpr uint32_t gate_bit(Gate g) { return 1u << static_cast<uint8_t>(g); }
 
 // The figures the gates were decided on (reported with every calibration).
@@ -175,7 +176,10 @@ uint16_t choose_gene_mask(const Dataset& data, const Normalisation& n, const Gat
 template <class F>
 float sample_noise(uint32_t count, F&& value);
 
-// A short English sentence per gate (static storage, never null).
+// Each gate's identifier, as magcal's JSON and messages write it ("field_radius", ... "mirror",
+// "degenerate"), and a short English sentence; the host's tools add their own detail after it.
+// Static storage, never null.
+const char* gate_name(Gate g);
 const char* gate_text(Gate g);
 
 template <class F>
