@@ -1,6 +1,8 @@
 // magcal fit: CSV in, one JSON result out.
 #include <fmt/format.h>
 
+#include <charconv>
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -96,11 +98,32 @@ void add_accel_options(CLI::App* c, FitOptions& o) {
       ->capture_default_str();
 }
 
+// --radius-range's MIN,MAX. One token, parsed here: as a pair, CLI11 took the next argument
+// (the CSV file) as MAX when the comma was missing, and its error named neither.
+std::pair<float, float> radius_range_of(const std::string& text) {
+  const auto bad = [&text](const std::string& why) {
+    return CLI::ValidationError("--radius-range", "'" + text + "': " + why);
+  };
+  const std::size_t comma = text.find(',');
+  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
+    throw bad("expected MIN,MAX, e.g. 15,100");
+  float v[2] = {0.0f, 0.0f};
+  const std::string part[2] = {text.substr(0, comma), text.substr(comma + 1)};
+  for (int k = 0; k < 2; ++k) {
+    const char* end = part[k].data() + part[k].size();
+    const auto r = std::from_chars(part[k].data(), end, v[k]);
+    if (part[k].empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(v[k]))
+      throw bad(std::string(k == 0 ? "MIN" : "MAX") + " '" + part[k] + "' is not a number");
+  }
+  if (!(v[0] >= 0.0f && v[0] < v[1])) throw bad("MIN must be >= 0 and below MAX");
+  return {v[0], v[1]};
+}
+
 // The quality gates' limits.
 void add_gate_options(CLI::App* c, FitOptions& o) {
-  c->add_option("--radius-range", o.radius_range,
-                "field-radius gate MIN,MAX in input units (e.g. 15,100 for uT); off by default")
-      ->delimiter(',');
+  c->add_option_function<std::string>(
+      "--radius-range", [&o](const std::string& text) { o.radius_range = radius_range_of(text); },
+      "field-radius gate MIN,MAX in input units (e.g. 15,100 for uT); off by default");
   c->add_option("--residual-max", o.residual_max,
                 "residual gate: rms of 1 - |X| at most this, or at most 1.5 times the noise "
                 "of consecutive samples (up to 0.15), normalised units")
@@ -253,9 +276,6 @@ void run_fit(const FitOptions& o) {
   const hostcal::DatasetInfo info = hostcal::to_dataset(rec, *data);
   const core::Normalisation norm = hostcal::normalise(*data, info, o.field, rec);
   const std::vector<hostcal::Vec3d> normalised = hostcal::normalised_samples(*data, norm);
-  if (o.radius_range && !(o.radius_range->first >= 0.0f &&
-                          o.radius_range->first < o.radius_range->second))
-    throw UsageError("fit: --radius-range: MIN must be >= 0 and below MAX");
   const bool accel = rec.has_acc && !o.no_accel && o.accel_weight > 0.0f;
   const std::vector<hostcal::Vec3d> gravity = gravity_of(rec, *data, o, accel);
   const float weight = accel ? o.accel_weight : 0.0f;
