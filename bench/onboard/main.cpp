@@ -188,6 +188,9 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
   row.verify = "-";
   const Download d = download(link);
   if (d.crc != row.result.dataset_crc) throw std::runtime_error(preset + ": dataset CRC mismatch");
+  if (link.dropped_events() > 0)
+    std::fprintf(stderr, "onboard: %s: warning: %llu events dropped unread (the queue was full)\n",
+                 preset.c_str(), static_cast<unsigned long long>(link.dropped_events()));
   // Counting replay on the host: the residuals of this run (and a first bit-identity check).
   {
     core::Normalisation norm{};

@@ -164,6 +164,7 @@ ClientStats Client::stats() const {
   s.offline = offline_;
   s.stale = static_cast<uint32_t>(l.stale_replies);
   s.event_gaps = static_cast<uint32_t>(l.lost_events);
+  s.dropped_events = link_.dropped_events();
   return s;
 }
 

@@ -68,6 +68,7 @@ struct ClientStats {
   uint32_t offline = 0;     // requests sent again after the board was judged offline
   uint32_t stale = 0;       // replies dropped: not for the outstanding request
   uint32_t event_gaps = 0;  // lost events (gaps in the event seq)
+  uint64_t dropped_events = 0;  // events the client's queue dropped, unread (it was full)
 };
 
 class Client {

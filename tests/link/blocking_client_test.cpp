@@ -6,6 +6,7 @@
 
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/post.hpp>
+#include <cstdio>
 #include <cstring>
 #include <future>
 #include <thread>
@@ -126,6 +127,31 @@ TEST_F(BlockingClientTest, EventsWaitInTheQueueUntilAskedForByType) {
   ASSERT_EQ(proto::decode_message(rest[0].frame(), back), proto::Status::ok);
   EXPECT_STREQ(back.text, "first");
   EXPECT_TRUE(c.take_events().empty());
+}
+
+// A queue nobody reads keeps the newest events and counts the ones it dropped; a wait for one
+// type still finds it behind the others, and again after more arrived and pushed some out.
+TEST_F(BlockingClientTest, AFullQueueDropsTheOldestAndCountsThem) {
+  link::BlockingClient c(options(), 3);
+  c.connect(10.0);
+  const uint32_t session = c.link().session();
+  proto::Log log;
+  for (uint32_t k = 1; k <= 5; ++k) {
+    std::snprintf(log.text, sizeof log.text, "log %u", k);
+    send_event(log, session, k);
+  }
+  proto::CalProgress progress;
+  progress.dataset_id = 9;
+  send_event(progress, session, 6);
+  proto::CalProgress got;
+  ASSERT_TRUE(c.wait_event(got, 10.0));
+  EXPECT_EQ(got.dataset_id, 9u);
+  EXPECT_EQ(c.dropped_events(), 3u);  // logs 1 to 3: the queue held 3 when the progress came
+  const auto rest = c.take_events();
+  ASSERT_EQ(rest.size(), 2u);
+  proto::Log back;
+  ASSERT_EQ(proto::decode_message(rest[0].frame(), back), proto::Status::ok);
+  EXPECT_STREQ(back.text, "log 4");
 }
 
 }  // namespace

@@ -4,15 +4,10 @@
 
 namespace ahrs::link {
 
-proto::Frame Event::frame() const {
-  proto::Frame f;
-  f.header = header;
-  f.payload = payload.data();
-  f.payload_size = payload.size();
-  return f;
-}
+proto::Frame Event::frame() const { return frame_of(header, payload); }
 
-BlockingClient::BlockingClient(LinkOptions options) : link_(io_, std::move(options), *this) {
+BlockingClient::BlockingClient(LinkOptions options, size_t max_queued)
+    : link_(io_, std::move(options), *this), max_queued_(max_queued > 0 ? max_queued : 1) {
   link_.start();
 }
 
@@ -76,7 +71,7 @@ void BlockingClient::on_link_state(LinkState, const std::string&) {}
 void BlockingClient::on_session(const proto::Info&, bool) {}
 
 void BlockingClient::on_event(const proto::Frame& f) {
-  if (events_.size() >= kMaxQueued) {
+  if (events_.size() >= max_queued_) {
     events_.pop_front();
     ++dropped_;
   }

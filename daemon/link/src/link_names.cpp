@@ -29,13 +29,15 @@ const char* outcome_name(Outcome o) {
   return "unknown";
 }
 
-proto::Frame Response::frame() const {
+proto::Frame frame_of(const proto::FrameHeader& header, const std::vector<uint8_t>& payload) {
   proto::Frame f;
   f.header = header;
   f.payload = payload.data();
   f.payload_size = payload.size();
   return f;
 }
+
+proto::Frame Response::frame() const { return frame_of(header, payload); }
 
 uint32_t random_session_id() {
   static std::random_device device;

@@ -33,8 +33,11 @@ struct Event {
 
 class BlockingClient final : private LinkObserver {
  public:
+  // Events dropped, oldest first, once this many wait unread (a stream nobody reads).
+  static constexpr size_t kMaxQueued = 100000;
+
   // Opens the port (options.path) and starts opening a session; nothing waits yet.
-  explicit BlockingClient(LinkOptions options);
+  explicit BlockingClient(LinkOptions options, size_t max_queued = kMaxQueued);
   ~BlockingClient();
   BlockingClient(const BlockingClient&) = delete;
   BlockingClient& operator=(const BlockingClient&) = delete;
@@ -76,8 +79,14 @@ class BlockingClient final : private LinkObserver {
   template <class E>
   bool wait_event(E& out, double timeout_s) {
     const auto until = Clock::now() + seconds(timeout_s);
+    size_t seen = 0;  // events_[0, seen) are not E: each handler only appends (or drops the oldest)
+    uint64_t dropped = dropped_;
     for (;;) {
-      for (auto it = events_.begin(); it != events_.end(); ++it) {
+      const uint64_t gone = dropped_ - dropped;
+      dropped = dropped_;
+      seen = gone < seen ? seen - static_cast<size_t>(gone) : 0;
+      for (; seen < events_.size(); ++seen) {
+        const auto it = events_.begin() + static_cast<std::ptrdiff_t>(seen);
         if (!proto::frame_is<E>(it->header)) continue;
         const bool ok = proto::decode_message(it->frame(), out) == proto::Status::ok;
         events_.erase(it);
@@ -97,9 +106,8 @@ class BlockingClient final : private LinkObserver {
   [[nodiscard]] BoardLink& link() { return link_; }
   [[nodiscard]] const BoardLink& link() const { return link_; }
   [[nodiscard]] const LinkStats& stats() const { return link_.stats(); }
-  // Events dropped because the queue held kMaxQueued (a stream nobody reads).
+  // Events dropped because the queue was full (see kMaxQueued).
   [[nodiscard]] uint64_t dropped_events() const { return dropped_; }
-  static constexpr size_t kMaxQueued = 100000;
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -124,6 +132,7 @@ class BlockingClient final : private LinkObserver {
   asio::io_context io_;
   BoardLink link_;
   std::deque<Event> events_;
+  size_t max_queued_;
   uint64_t dropped_ = 0;
   std::string other_board_;  // why the link retired, when another board answered
 };

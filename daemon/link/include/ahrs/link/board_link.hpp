@@ -113,6 +113,9 @@ enum class Outcome : uint8_t {
 };
 const char* outcome_name(Outcome o);
 
+// A received frame's header and payload as a proto::Frame to decode (it points into payload).
+proto::Frame frame_of(const proto::FrameHeader& header, const std::vector<uint8_t>& payload);
+
 struct Response {
   Outcome outcome = Outcome::error;
   proto::FrameHeader header{};
