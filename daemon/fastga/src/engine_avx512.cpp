@@ -44,6 +44,12 @@ class Engine {
   // Inlined into the sample loops, which keep the coefficients in registers.
   [[gnu::always_inline]] static inline V corrected(const Correction& corr, int h, V dx, V dy,
                                                    V dz, V& cx, V& cy, V& cz);
+  // Sample s of the subset (all: the subset is the dataset, in order) in every lane: its field,
+  // its gravity direction and |g|², for the accelerometer term's loops.
+  struct SampleLanes {
+    V dx, dy, dz, gx, gy, gz, gg;
+  };
+  [[gnu::always_inline]] inline SampleLanes sample_lanes(uint32_t s, bool all) const;
   void evaluate_rows();
   void evaluate_rows_weighted(const Correction& corr);
   void rank_rows();
@@ -167,6 +173,17 @@ inline V Engine::corrected(const Correction& corr, int h, V dx, V dy, V dz, V& c
   return sqrt_v(_mm512_fmadd_ps(cz, cz, _mm512_fmadd_ps(cy, cy, _mm512_mul_ps(cx, cx))));
 }
 
+inline Engine::SampleLanes Engine::sample_lanes(uint32_t s, bool all) const {
+  const uint32_t idx = all ? s : ga_.picked[s];
+  const core::Vec3f& x = ga_.field_table[idx];
+  const core::Vec3f& g = ga_.gravity_table[idx];
+  SampleLanes l;
+  l.dx = _mm512_set1_ps(x.x), l.dy = _mm512_set1_ps(x.y), l.dz = _mm512_set1_ps(x.z);
+  l.gx = _mm512_set1_ps(g.x), l.gy = _mm512_set1_ps(g.y), l.gz = _mm512_set1_ps(g.z);
+  l.gg = _mm512_fmadd_ps(l.gz, l.gz, _mm512_fmadd_ps(l.gy, l.gy, _mm512_mul_ps(l.gx, l.gx)));
+  return l;
+}
+
 // core::evaluate_population_scalar and core::combined_fitness for all 32 lanes at once, the
 // samples in subset order; each lane's sequence of operations is the scalar one (lanes.hpp).
 void Engine::evaluate_rows() {
@@ -212,21 +229,17 @@ void Engine::evaluate_rows() {
     const V neg_ref = neg_v(_mm512_set1_ps(ga_.dip_ref));
     const V tiny = _mm512_set1_ps(1e-30f);
     for (uint32_t s = 0; s < n; ++s) {
-      const uint32_t idx = all ? s : ga_.picked[s];
-      const core::Vec3f& x = ga_.field_table[idx];
-      const core::Vec3f& g = ga_.gravity_table[idx];
-      const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
-      const V gx = _mm512_set1_ps(g.x), gy = _mm512_set1_ps(g.y), gz = _mm512_set1_ps(g.z);
-      const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
+      const SampleLanes l = sample_lanes(s, all);
       #pragma GCC unroll 2
       for (int h = 0; h < 2; ++h) {
         V cx, cy, cz;
-        const V len = corrected(corr, h, dx, dy, dz, cx, cy, cz);
+        const V len = corrected(corr, h, l.dx, l.dy, l.dz, cx, cy, cz);
         const V r = _mm512_sub_ps(one, len);
         sse[h] = _mm512_fmadd_ps(r, r, sse[h]);
-        const V dot = _mm512_fmadd_ps(gz, cz, _mm512_fmadd_ps(gy, cy, _mm512_mul_ps(gx, cx)));
+        const V dot =
+            _mm512_fmadd_ps(l.gz, cz, _mm512_fmadd_ps(l.gy, cy, _mm512_mul_ps(l.gx, cx)));
         const V cos = _mm512_div_ps(dot, _mm512_add_ps(len, tiny));
-        const V c = _mm512_fmadd_ps(neg_ref, gg, cos);
+        const V c = _mm512_fmadd_ps(neg_ref, l.gg, cos);
         s1[h] = _mm512_add_ps(s1[h], c);
         s2[h] = _mm512_fmadd_ps(c, c, s2[h]);
       }
@@ -262,16 +275,12 @@ void Engine::evaluate_rows_weighted(const Correction& corr) {
   const uint32_t n = ga_.settings.subset;
   const bool all = n == ga_.data->count;
   for (uint32_t s = 0; s < n; ++s) {
-    const uint32_t idx = all ? s : ga_.picked[s];
-    const core::Vec3f& x = ga_.field_table[idx];
-    const core::Vec3f& g = ga_.gravity_table[idx];
-    const V dx = _mm512_set1_ps(x.x), dy = _mm512_set1_ps(x.y), dz = _mm512_set1_ps(x.z);
-    const V gx = _mm512_set1_ps(g.x), gy = _mm512_set1_ps(g.y), gz = _mm512_set1_ps(g.z);
-    const V gg = _mm512_fmadd_ps(gz, gz, _mm512_fmadd_ps(gy, gy, _mm512_mul_ps(gx, gx)));
+    const SampleLanes l = sample_lanes(s, all);
+    const V gx = l.gx, gy = l.gy, gz = l.gz, gg = l.gg;
     #pragma GCC unroll 2
     for (int h = 0; h < 2; ++h) {
       V cx, cy, cz;
-      const V len = corrected(corr, h, dx, dy, dz, cx, cy, cz);
+      const V len = corrected(corr, h, l.dx, l.dy, l.dz, cx, cy, cz);
       const V inv = _mm512_div_ps(one, _mm512_add_ps(len, tiny));
       const V ux = _mm512_mul_ps(cx, inv), uy = _mm512_mul_ps(cy, inv), uz = _mm512_mul_ps(cz, inv);
       const V r = _mm512_sub_ps(one, len);

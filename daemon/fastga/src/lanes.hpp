@@ -82,6 +82,29 @@ struct LaneSums {
   }
 };
 
+// A sample's gravity direction against its corrected field (cx, cy, cz, of length len), in both
+// sums' sequence of operations: the direction broadcast, core::dip_cosine (cos), |g|² (gg) and
+// core::centred_dip (d).
+template <typename Ops>
+struct LaneDip {
+  typename Ops::V gx, gy, gz, cos, gg, d;
+};
+template <typename Ops>
+[[gnu::always_inline]] inline LaneDip<Ops> lane_dip(const core::Vec3f& g, typename Ops::V cx,
+                                                    typename Ops::V cy, typename Ops::V cz,
+                                                    typename Ops::V len, typename Ops::V neg_ref,
+                                                    typename Ops::V tiny) {
+  LaneDip<Ops> p;
+  p.gx = Ops::broadcast(g.x);
+  p.gy = Ops::broadcast(g.y);
+  p.gz = Ops::broadcast(g.z);
+  const typename Ops::V dot = Ops::fma(p.gz, cz, Ops::fma(p.gy, cy, Ops::mul(p.gx, cx)));
+  p.cos = Ops::div(dot, Ops::add(len, tiny));
+  p.gg = Ops::fma(p.gz, p.gz, Ops::fma(p.gy, p.gy, Ops::mul(p.gx, p.gx)));
+  p.d = Ops::fma(neg_ref, p.gg, p.cos);
+  return p;
+}
+
 // The samples into the plain sums: core::residual and core::centred_dip.
 template <typename Ops>
 void add_plain_lanes(const LaneCoeffs<Ops>& c, const core::Vec3f* x, const core::Vec3f* g,
@@ -95,15 +118,9 @@ void add_plain_lanes(const LaneCoeffs<Ops>& c, const core::Vec3f* x, const core:
     const V r = Ops::sub(one, len);
     a.sse = Ops::fma(r, r, a.sse);
     if (g == nullptr) continue;
-    // core::dip_cosine.
-    const V gx = Ops::broadcast(g[s].x), gy = Ops::broadcast(g[s].y), gz = Ops::broadcast(g[s].z);
-    const V dot = Ops::fma(gz, cz, Ops::fma(gy, cy, Ops::mul(gx, cx)));
-    const V cos = Ops::div(dot, Ops::add(len, tiny));
-    // core::centred_dip.
-    const V gg = Ops::fma(gz, gz, Ops::fma(gy, gy, Ops::mul(gx, gx)));
-    const V d = Ops::fma(a.neg_ref, gg, cos);
-    a.s1 = Ops::add(a.s1, d);
-    a.s2 = Ops::fma(d, d, a.s2);
+    const LaneDip<Ops> p = lane_dip<Ops>(g[s], cx, cy, cz, len, a.neg_ref, tiny);
+    a.s1 = Ops::add(a.s1, p.d);
+    a.s2 = Ops::fma(p.d, p.d, a.s2);
   }
 }
 
@@ -122,17 +139,13 @@ void add_weighted_lanes(const LaneCoeffs<Ops>& c, const core::Vec3f* x, const co
     const V r = Ops::sub(one, len);
     a.sse = Ops::fma(r, Ops::div(r, c.at_norm2(ux, uy, uz)), a.sse);
     if (g == nullptr) continue;
-    const V gx = Ops::broadcast(g[s].x), gy = Ops::broadcast(g[s].y), gz = Ops::broadcast(g[s].z);
-    const V dot = Ops::fma(gz, cz, Ops::fma(gy, cy, Ops::mul(gx, cx)));
-    const V cos = Ops::div(dot, Ops::add(len, tiny));
-    const V gg = Ops::fma(gz, gz, Ops::fma(gy, gy, Ops::mul(gx, gx)));
-    const V d = Ops::fma(a.neg_ref, gg, cos);
-    const V nc = Ops::neg(cos);
-    const V wx = Ops::mul(Ops::fma(nc, ux, gx), inv), wy = Ops::mul(Ops::fma(nc, uy, gy), inv),
-            wz = Ops::mul(Ops::fma(nc, uz, gz), inv);
-    const V iv = Ops::div(gg, Ops::add(c.at_norm2(wx, wy, wz), tiny));
-    a.s1 = Ops::fma(d, iv, a.s1);
-    a.s2 = Ops::fma(d, Ops::mul(d, iv), a.s2);
+    const LaneDip<Ops> p = lane_dip<Ops>(g[s], cx, cy, cz, len, a.neg_ref, tiny);
+    const V nc = Ops::neg(p.cos);
+    const V wx = Ops::mul(Ops::fma(nc, ux, p.gx), inv), wy = Ops::mul(Ops::fma(nc, uy, p.gy), inv),
+            wz = Ops::mul(Ops::fma(nc, uz, p.gz), inv);
+    const V iv = Ops::div(p.gg, Ops::add(c.at_norm2(wx, wy, wz), tiny));
+    a.s1 = Ops::fma(p.d, iv, a.s1);
+    a.s2 = Ops::fma(p.d, Ops::mul(p.d, iv), a.s2);
     a.t0 = Ops::add(a.t0, iv);
   }
 }
