@@ -241,7 +241,7 @@ HostFit host_fit(const core::Dataset& data, const std::string& method, const cor
 }
 
 uint16_t host_gene_mask(const std::string& method) {
-  if (method == "rls") return 0x12f;  // dx0 dx1 dx2 k00 k11 k22
+  if (method == "rls") return est::kRlsGenes;
   return proto::kAllGenes;
 }
 

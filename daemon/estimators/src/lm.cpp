@@ -390,8 +390,8 @@ std::string unconverged_error(const Run& run, const Problem& prob, int iteration
 // Every fitted gene must be determined by the data: JᵀJ of the fitted genes at the optimum must
 // have full rank (planar data or a narrow band leave directions in which F does not change).
 // When it has, the standard errors into fit.extra; else the reason.
-std::string check_determined(const Run& run, const Problem& prob,
-                                   const std::vector<int>& idx, std::size_t n_samples, Fit& fit) {
+std::string check_determined(const Run& run, const Problem& prob, const std::vector<int>& idx,
+                             std::size_t n_samples, Fit& fit) {
   const std::size_t p = idx.size();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(run.h);
   const Eigen::VectorXd ev = eig.eigenvalues();

@@ -6,22 +6,21 @@
 #include <cstdint>
 
 namespace ahrs::fastga::detail {
-namespace {
 
 using V = __m512;
 using VI = __m512i;
 
-V sqrt_v(V a) { return _mm512_mask_sqrt_ps(a, static_cast<__mmask16>(0xFFFF), a); }
-V neg_v(V a) {  // a sign flip, as the scalar unary minus
+inline V sqrt_v(V a) { return _mm512_mask_sqrt_ps(a, static_cast<__mmask16>(0xFFFF), a); }
+inline V neg_v(V a) {  // a sign flip, as the scalar unary minus
   return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a),
                                               _mm512_set1_epi32(static_cast<int>(0x80000000u))));
 }
 
 // GCC 12's unmasked forms of these start from an "undefined" vector that trips
 // -Wmaybe-uninitialized; the masked forms with every lane set are the same instructions.
-constexpr __mmask16 kAll = 0xFFFF;
-V max_v(V a, V b) { return _mm512_mask_max_ps(a, kAll, a, b); }
-V min_v(V a, V b) { return _mm512_mask_min_ps(a, kAll, a, b); }
+inline constexpr __mmask16 kAll = 0xFFFF;
+inline V max_v(V a, V b) { return _mm512_mask_max_ps(a, kAll, a, b); }
+inline V min_v(V a, V b) { return _mm512_mask_min_ps(a, kAll, a, b); }
 
 // The largest (smallest) of the lanes in `mask` of two registers; no NaN among them. The lanes
 // left out count as -inf (+inf).
@@ -41,5 +40,4 @@ float reduce(V lo, V hi, uint32_t mask) {
   return _mm512_cvtss_f32(v);
 }
 
-}  // namespace
 }  // namespace ahrs::fastga::detail

@@ -81,6 +81,10 @@ struct LmOptions {
 // back to bias and diagonal gains; misalignment is reported as zero (and said so in `extra`).
 // The filter starts from the identity correction; one update per sample (iterations = n).
 // extra: misalignment, initial_covariance, forgetting, coefficients (a0..a5).
+// kRlsGenes: the genes it fits (the bias and the diagonal).
+inline constexpr uint16_t kRlsGenes = (1u << core::kDx0) | (1u << core::kDx1) |
+                                      (1u << core::kDx2) | (1u << core::kK00) |
+                                      (1u << core::kK11) | (1u << core::kK22);
 Fit fit_rls(std::span<const Vec3d> normalised, const RlsOptions& options);
 
 // Levenberg-Marquardt over the genes of options.gene_mask (all nine by default; the others held
