@@ -58,22 +58,6 @@ def matvec(m, v):
     return [sum(m[r][k] * v[k] for k in range(3)) for r in range(3)]
 
 
-def errors(truth, phys, headings):
-    dist = truth["distortion"]
-    kd, bd, scale = dist["K"], dist["bias"], dist["scale"]
-    incl = math.radians(truth["field"].get("inclination", 70.0))
-    a, hard = phys["soft_iron"], phys["hard_iron_ut"]
-    out = []
-    for h in headings:
-        psi = math.radians(h)
-        x = [math.cos(incl) * math.cos(psi), -math.cos(incl) * math.sin(psi), math.sin(incl)]
-        d = [scale * (x[r] + sum(kd[r][k] * x[k] for k in range(3))) + bd[r] for r in range(3)]
-        b = matvec(a, [d[r] - hard[r] for r in range(3)])
-        got = math.degrees(math.atan2(-b[1], b[0]))
-        out.append((h - got + 180.0) % 360.0 - 180.0)
-    return out
-
-
 def rot_x(a):  # level from body about x (roll)
     c, s = math.cos(a), math.sin(a)
     return [[1, 0, 0], [0, c, -s], [0, s, c]]
@@ -88,27 +72,37 @@ def transpose(m):
     return [[m[c][r] for c in range(3)] for r in range(3)]
 
 
-def errors_tilted(truth, phys, headings, tilt_deg):
+def errors_at(truth, phys, headings, pitch_deg, roll_deg):
+    """Heading errors (degrees) of the correction at one attitude. Level (0, 0) is exactly the
+    untilted computation: the rotations are then the identity, whose products are exact."""
     dist = truth["distortion"]
     kd, bd, scale = dist["K"], dist["bias"], dist["scale"]
     incl = math.radians(truth["field"].get("inclination", 70.0))
     a, hard = phys["soft_iron"], phys["hard_iron_ut"]
+    ry, rx = rot_y(math.radians(pitch_deg)), rot_x(math.radians(roll_deg))
+    to_body = transpose([[sum(ry[r][k] * rx[k][c] for k in range(3)) for c in range(3)]
+                         for r in range(3)])
+    out = []
+    for h in headings:
+        psi = math.radians(h)
+        level = [math.cos(incl) * math.cos(psi), -math.cos(incl) * math.sin(psi), math.sin(incl)]
+        x = matvec(to_body, level)
+        d = [scale * (x[r] + sum(kd[r][k] * x[k] for k in range(3))) + bd[r] for r in range(3)]
+        b = matvec(transpose(to_body), matvec(a, [d[r] - hard[r] for r in range(3)]))
+        got = math.degrees(math.atan2(-b[1], b[0]))
+        out.append((h - got + 180.0) % 360.0 - 180.0)
+    return out
+
+
+def errors(truth, phys, headings):
+    return errors_at(truth, phys, headings, 0.0, 0.0)
+
+
+def errors_tilted(truth, phys, headings, tilt_deg):
     out = []
     for pitch in (-tilt_deg, 0.0, tilt_deg):
         for roll in (-tilt_deg, 0.0, tilt_deg):
-            ry, rx = rot_y(math.radians(pitch)), rot_x(math.radians(roll))
-            to_body = transpose([[sum(ry[r][k] * rx[k][c] for k in range(3)) for c in range(3)]
-                                 for r in range(3)])
-            for h in headings:
-                psi = math.radians(h)
-                level = [math.cos(incl) * math.cos(psi), -math.cos(incl) * math.sin(psi),
-                         math.sin(incl)]
-                x = matvec(to_body, level)
-                d = [scale * (x[r] + sum(kd[r][k] * x[k] for k in range(3))) + bd[r]
-                     for r in range(3)]
-                b = matvec(transpose(to_body), matvec(a, [d[r] - hard[r] for r in range(3)]))
-                got = math.degrees(math.atan2(-b[1], b[0]))
-                out.append((h - got + 180.0) % 360.0 - 180.0)
+            out += errors_at(truth, phys, headings, pitch, roll)
     return out
 
 
