@@ -12,13 +12,19 @@ function(ahrs_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# The tests' temporary directories (common/temp_dir.hpp).
+add_library(ahrs_test_tempdir STATIC common/temp_dir.cpp)
+target_include_directories(ahrs_test_tempdir PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(ahrs_test_tempdir PUBLIC GTest::gtest)
+
 # tests/daemon's harness (temporary directories, processes, the real ahrs-emu, ahrsd and ahrsctl:
 # their paths in AHRS_EMU_BIN, AHRSD_BIN and AHRSCTL_BIN, built first), for the emulator's and
 # tests/qemu's end-to-end tests.
 find_package(nlohmann_json REQUIRED)
 add_library(ahrs_e2e_harness STATIC daemon/harness.cpp)
 target_include_directories(ahrs_e2e_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/daemon)
-target_link_libraries(ahrs_e2e_harness PUBLIC nlohmann_json::nlohmann_json GTest::gtest)
+target_link_libraries(ahrs_e2e_harness PUBLIC ahrs_test_tempdir nlohmann_json::nlohmann_json
+                                              GTest::gtest)
 target_compile_definitions(ahrs_e2e_harness PUBLIC
   AHRS_EMU_BIN="$<TARGET_FILE:ahrs-emu>" AHRSD_BIN="$<TARGET_FILE:ahrsd>"
   AHRSCTL_BIN="$<TARGET_FILE:ahrsctl>")

@@ -29,22 +29,6 @@ double since(Clock::time_point t0) {
 
 }  // namespace
 
-TempDir::TempDir(const std::string& tag) {
-  std::string tmpl = "/tmp/ahrsd-" + tag + "-XXXXXX";
-  if (::mkdtemp(tmpl.data()) == nullptr) throw HarnessError("mkdtemp " + tmpl + " failed");
-  path_ = tmpl;
-}
-
-TempDir::~TempDir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  if (std::uncaught_exceptions() > 0 || (info != nullptr && info->result()->Failed())) {
-    std::fprintf(stderr, "kept %s for inspection\n", path_.c_str());
-    return;
-  }
-  std::error_code ec;
-  fs::remove_all(path_, ec);
-}
-
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream s;

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "temp_dir.hpp"
+
 namespace daemon_test {
 
 namespace fs = std::filesystem;
@@ -20,18 +22,7 @@ struct HarnessError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A fresh directory under /tmp (short: Unix socket paths have a 108-byte limit), removed at the
-// end unless the test failed (then kept for inspection).
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag);
-  ~TempDir();
-  const fs::path& path() const { return path_; }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using test_util::TempDir;
 
 class Process {
  public:

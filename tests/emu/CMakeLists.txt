@@ -14,7 +14,8 @@ endif()
 find_package(nlohmann_json REQUIRED)
 add_library(ahrs_emu_e2e STATIC e2e_support.cpp emu_client.cpp)
 target_link_libraries(ahrs_emu_e2e PUBLIC ahrs_link ahrs_protocol ahrs_app ahrs_core ahrs_replay
-                                          nlohmann_json::nlohmann_json GTest::gtest)
+                                          ahrs_test_tempdir nlohmann_json::nlohmann_json
+                                          GTest::gtest)
 target_compile_definitions(ahrs_emu_e2e PRIVATE AHRS_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(ahrs_emu_e2e ahrs-emu)
 ahrs_test(emu_e2e_test SOURCES e2e_test.cpp LIBS ahrs_emu_e2e)

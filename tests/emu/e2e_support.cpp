@@ -21,14 +21,6 @@ namespace emu_test {
 
 namespace fs = std::filesystem;
 
-TempDir::TempDir(const std::string& name) {
-  path = fs::temp_directory_path() / ("ahrs-e2e-" + name + "-" + std::to_string(getpid()));
-  fs::remove_all(path);
-  fs::create_directories(path);
-}
-
-TempDir::~TempDir() { fs::remove_all(path); }
-
 bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 proto::CalStart cal_start(uint16_t samples, uint32_t generations, uint64_t seed) {

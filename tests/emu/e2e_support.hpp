@@ -11,17 +11,13 @@
 #include "ahrs/core/ga.hpp"
 #include "ahrs/fastga/replay.hpp"
 #include "emu_client.hpp"
+#include "temp_dir.hpp"
 
 namespace emu_test {
 
 namespace core = ahrs::core;
 
-struct TempDir {
-  std::filesystem::path path;
-  explicit TempDir(const std::string& name);
-  ~TempDir();
-  std::string operator/(const std::string& f) const { return (path / f).string(); }
-};
+using test_util::TempDir;
 
 bool same_bits(float a, float b);
 

@@ -9,7 +9,7 @@ ahrs_test(qemu_port_test SOURCES port_test.cpp LIBS ahrs_port_common)
 
 if(NOT AHRS_FIRMWARE_ELF STREQUAL "")
   # scripts/run-qemu itself: bad options refused, a clean stop (seconds each).
-  ahrs_test(qemu_run_qemu_test SOURCES run_qemu_test.cpp LIBS ahrs_onboard)
+  ahrs_test(qemu_run_qemu_test SOURCES run_qemu_test.cpp LIBS ahrs_onboard ahrs_test_tempdir)
   if(AHRS_FIRMWARE_TARGET)
     add_dependencies(qemu_run_qemu_test ${AHRS_FIRMWARE_TARGET})
   endif()

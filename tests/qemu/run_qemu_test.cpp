@@ -9,6 +9,7 @@
 #include <string>
 
 #include "qemu_process.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 
@@ -17,14 +18,7 @@ using namespace onboard;
 
 QemuPaths paths() { return {AHRS_RUN_QEMU, AHRS_FIRMWARE_ELF}; }
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/run-qemu-test-XXXXXX";
-    path = ::mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
+using test_util::TempDir;
 
 // Starts run-qemu expecting it to fail before the board runs; returns its messages.
 std::string failure_of(const QemuPaths& p, const std::vector<std::string>& args) {
@@ -38,8 +32,8 @@ std::string failure_of(const QemuPaths& p, const std::vector<std::string>& args)
 }
 
 TEST(RunQemu, RefusesAnNvFileOfAnotherSize) {
-  TempDir dir;
-  const fs::path nv = dir.path / "short.bin";
+  TempDir dir("run-qemu");
+  const fs::path nv = dir.path() / "short.bin";
   std::ofstream(nv) << std::string(100, 'x');
   const std::string msg = failure_of(paths(), {"--nv", nv.string()});
   EXPECT_NE(msg.find("--nv " + nv.string() + ": 100 bytes, expected 4096"), std::string::npos)
@@ -56,17 +50,17 @@ TEST(RunQemu, RefusesAMissingImage) {
 }
 
 TEST(RunQemu, RefusesAnNvPathWithSpaces) {
-  TempDir dir;
-  const fs::path nv = dir.path / "with space.bin";
+  TempDir dir("run-qemu");
+  const fs::path nv = dir.path() / "with space.bin";
   const std::string msg = failure_of(paths(), {"--nv", nv.string()});
   EXPECT_NE(msg.find("must not contain spaces"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(nv));
 }
 
 TEST(RunQemu, CreatesAnErasedNvFileLinksThePtyAndStopsCleanlyOnSigint) {
-  TempDir dir;
-  const fs::path nv = dir.path / "nv.bin";
-  const fs::path link = dir.path / "board";
+  TempDir dir("run-qemu");
+  const fs::path nv = dir.path() / "nv.bin";
+  const fs::path link = dir.path() / "board";
   QemuBoard board(paths(), {"--nv", nv.string(), "--link", link.string()});
   ASSERT_TRUE(fs::is_symlink(link));
   EXPECT_EQ(fs::read_symlink(link).string(), board.pty());
@@ -86,8 +80,8 @@ TEST(RunQemu, CreatesAnErasedNvFileLinksThePtyAndStopsCleanlyOnSigint) {
 // A restart where the new board comes up before the old one has finished stopping: the old one
 // must leave the link alone once it points at the new board's pty.
 TEST(RunQemu, LeavesALinkThatANewerBoardTookOver) {
-  TempDir dir;
-  const fs::path link = dir.path / "board";
+  TempDir dir("run-qemu");
+  const fs::path link = dir.path() / "board";
   QemuBoard old_board(paths(), {"--link", link.string()});
   QemuBoard new_board(paths(), {"--link", link.string()});
   ASSERT_NE(old_board.pty(), new_board.pty());
