@@ -17,7 +17,8 @@ add_library(ahrs_test_tempdir STATIC common/temp_dir.cpp)
 target_include_directories(ahrs_test_tempdir PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(ahrs_test_tempdir PUBLIC GTest::gtest)
 
-# tests/daemon's harness (temporary directories, processes, the real ahrs-emu, ahrsd and ahrsctl:
+# tests/daemon's harness (temporary directories from common/, processes, the real ahrs-emu,
+# ahrsd and ahrsctl:
 # their paths in AHRS_EMU_BIN, AHRSD_BIN and AHRSCTL_BIN, built first), for the emulator's and
 # tests/qemu's end-to-end tests.
 find_package(nlohmann_json REQUIRED)

@@ -7,8 +7,8 @@
 //   <isa>_table    the fastest host paths: the board's GA loop with a vectorised evaluator and the
 //                  precomputed table of normalised samples; bit-identical to board_scalar
 //                  (tests/fastga).
-//   engine_avx512  the host's own generation loop (daemon/fastga engine.hpp): the same GaRun
-//                  state and decisions, the bookkeeping vectorised too; bit-identical to
+//   engine_avx512  the host's own generation loop (daemon/fastga engine.hpp): the same
+//                  core::GaState and the core's decisions, the bookkeeping vectorised too; bit-identical to
 //                  board_scalar (tests/fastga).
 //   bookkeeping_only  the GA loop with an evaluator that computes nothing: the floor under any
 //                  evaluator, since the bookkeeping is the same serial code on every path.

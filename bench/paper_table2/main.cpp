@@ -299,7 +299,7 @@ int main(int argc, char** argv) {
   const double unit = ahrs::bench::kPaperUnit;
   Table table;
   auto data = std::make_unique<ahrs::core::Dataset>();
-  auto run = std::make_unique<ahrs::core::GaRun>();  // ~20 KB: off the stack
+  auto run = std::make_unique<ahrs::core::GaRun>();  // ~15 KB: off the stack
   for (int k = 0; k < seeds; ++k)
     if (!run_seed(first_seed + static_cast<uint64_t>(k), unit, per_seed, *data, *run, table))
       return 2;

@@ -108,12 +108,17 @@ std::pair<float, float> radius_range_of(const std::string& text) {
   if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
     throw bad("expected MIN,MAX, e.g. 15,100");
   float v[2] = {0.0f, 0.0f};
-  const std::string part[2] = {text.substr(0, comma), text.substr(comma + 1)};
+  std::string part[2] = {text.substr(0, comma), text.substr(comma + 1)};
   for (int k = 0; k < 2; ++k) {
-    const char* end = part[k].data() + part[k].size();
-    const auto r = std::from_chars(part[k].data(), end, v[k]);
-    if (part[k].empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(v[k]))
-      throw bad(std::string(k == 0 ? "MIN" : "MAX") + " '" + part[k] + "' is not a number");
+    std::string& p = part[k];
+    p.erase(0, p.find_first_not_of(' '));  // "15, 100" as typed
+    p.erase(p.find_last_not_of(' ') + 1);
+    const char* end = p.data() + p.size();
+    const auto r = std::from_chars(p.data(), end, v[k]);
+    const std::string what = std::string(k == 0 ? "MIN" : "MAX") + " '" + p + "'";
+    if (r.ec == std::errc::result_out_of_range) throw bad(what + " is out of range");
+    if (p.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(v[k]))
+      throw bad(what + " is not a number");
   }
   if (!(v[0] >= 0.0f && v[0] < v[1])) throw bad("MIN must be >= 0 and below MAX");
   return {v[0], v[1]};

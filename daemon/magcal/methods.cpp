@@ -123,7 +123,7 @@ MethodResult fit_ga(const MethodInput& in) {
               ", subset 9.." + std::to_string(core::kMaxSubset) + ")";
     return r;
   }
-  // GaRun holds the population and the subset's features: about 20 KB, kept off the stack.
+  // GaRun holds the population, the subset and the draw tables: about 15 KB, kept off the stack.
   auto run = std::make_unique<core::GaRun>();
   core::Status st = run->start(in.data, in.norm, s);
   if (st == core::Status::ok) {

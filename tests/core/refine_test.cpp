@@ -53,7 +53,7 @@ double max_difference(const core::Genes& g, const est::Genes9& h) {
 
 core::GaResult run_ga(const core::Dataset& d, const core::Normalisation& n,
                       const core::GaSettings& s, float* dip_ref = nullptr) {
-  static core::GaRun ga;  // 17 KB: not on the stack
+  static core::GaRun ga;  // 15 KB: not on the stack
   EXPECT_EQ(ga.start(d, n, s), core::Status::ok);
   while (!ga.step(100)) {
   }

@@ -13,7 +13,6 @@
 
 #include <chrono>
 #include <cstring>
-#include <exception>
 #include <fstream>
 #include <sstream>
 #include <thread>

@@ -19,8 +19,6 @@
 
 namespace emu_test {
 
-namespace fs = std::filesystem;
-
 bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 proto::CalStart cal_start(uint16_t samples, uint32_t generations, uint64_t seed) {

@@ -1,4 +1,4 @@
-// Helpers of the end-to-end tests: temporary folders, a calibration run driven to its result,
+// Helpers of the end-to-end tests: temporary folders (tests/common), a calibration run driven to its result,
 // the dataset download and the host replay of the board's GA, and the truth comparison.
 #pragma once
 #include <cstdint>

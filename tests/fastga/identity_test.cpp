@@ -91,7 +91,7 @@ std::vector<Case> cases() {
   dip31.seed = 3131;
   out.push_back({"dip-odd31", dip31});
   // Bounds so tight that every individual scores the same: the roulette total is 0, and the
-  // engine must hand those generations to GaRun's own breeding (it draws differently there).
+  // engine must hand those generations to the core's ga_breed (it draws differently there).
   core::GaSettings flat = paper;
   flat.generations = 60;
   flat.bounds = core::GeneBounds{1e-30f, 1e-30f, 1e-30f};

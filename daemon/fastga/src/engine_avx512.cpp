@@ -590,7 +590,7 @@ bool engine_supports(const core::GaSettings& s) {
 core::Status run_engine_avx512(const core::Dataset& data, const core::Normalisation& norm,
                                const core::GaSettings& settings, const core::Vec3f* field,
                                const core::Vec3f* gravity, core::GaResult& out) {
-  auto engine = std::make_unique<Engine>();  // ~60 KB: not for the stack
+  auto engine = std::make_unique<Engine>();  // ~29 KB: not for the stack
   return engine->run(data, norm, settings, field, gravity, out);
 }
 

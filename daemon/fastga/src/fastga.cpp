@@ -53,7 +53,7 @@ core::Status run_ga(const core::Dataset& data, const core::Normalisation& norm,
       return detail::run_engine_avx512(data, norm, settings, field.data(),
                                        gravity.empty() ? nullptr : gravity.data(), out);
   }
-  auto run = std::make_unique<core::GaRun>();  // ~30 KB: not for the stack
+  auto run = std::make_unique<core::GaRun>();  // ~15 KB: not for the stack
   if (options.sample_table)
     run->set_sample_table(field.data(), gravity.empty() ? nullptr : gravity.data());
   run->set_evaluator(options.evaluator.function);

@@ -66,7 +66,7 @@ Status validate(const GaSettings& s) {
       s.population >= kMinPopulation && s.population <= kMaxPopulation &&
       s.elite + 2 <= s.population && s.subset >= kMinSubset && s.subset <= kMaxSubset &&
       s.generations >= 1 && s.generations <= kMaxGenerations &&
-      // 0 turns mutation off; below 1e-3 the gap draw (draw_gap) would loop for long.
+      // 0 turns mutation off; below 1e-3 the gap draw (ga_draw_gap) would loop for long.
       (s.mutation_probability == 0.0f ||
        (s.mutation_probability >= 1e-3f && s.mutation_probability <= 1.0f)) &&
       s.crossover_probability >= 0.0f && s.crossover_probability <= 1.0f && s.h0 > 0.0f &&

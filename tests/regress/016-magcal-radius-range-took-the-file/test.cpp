@@ -37,7 +37,8 @@ TEST(Regress016, BadBoundsAreRefusedBeforeTheFileIsRead) {
         {"-1,5", "MIN must be >= 0 and below MAX"},
         {"1,x", "MAX 'x' is not a number"},
         {",5", "MIN '' is not a number"},
-        {"1,2,3", "expected MIN,MAX"}}) {
+        {"1,2,3", "expected MIN,MAX"},
+        {"1,1e39", "MAX '1e39' is out of range"}}) {
     const magcal_test::Run r = run_magcal({"fit", "--radius-range", range, missing});
     EXPECT_EQ(r.code, 2) << range << ": " << r.err;
     EXPECT_NE(r.err.find(why), std::string::npos) << range << ": " << r.err;
@@ -48,6 +49,8 @@ TEST(Regress016, MinCommaMaxStillSetsTheGate) {
   const std::string csv = simulated();
   // The simulated field is 1 in its own units: a range that excludes it fails the gate (exit 4).
   magcal_test::Run r = run_magcal({"fit", "--method", "lm", "--radius-range", "0.5,2", csv});
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = run_magcal({"fit", "--method", "lm", "--radius-range", "0.5, 2", csv});  // as typed
   EXPECT_EQ(r.code, 0) << r.err;
   r = run_magcal({"fit", "--method", "lm", "--radius-range", "2,3", csv});
   EXPECT_EQ(r.code, 4) << r.err;

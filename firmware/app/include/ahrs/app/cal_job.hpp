@@ -158,7 +158,7 @@ class CalJob {
   CalJobSettings settings_{};
   ahrs::core::Dataset data_{};  // the one dataset buffer: 4096 × 12 B = 48 KB
   ahrs::core::Normalisation norm_{};
-  ahrs::core::GaRun ga_{};      // population, subset features, forms: about 17 KB
+  ahrs::core::GaRun ga_{};      // population, subset, draw tables: 15,304 B
   ahrs::core::RefineRun refine_{};  // about 1.3 KB
   ahrs::core::VerticalRun vertical_{};
   CalOutcome outcome_{};

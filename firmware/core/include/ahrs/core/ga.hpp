@@ -156,7 +156,7 @@ struct DiagonalCheck {
 // own and calls these steps wherever it takes the same decision, so the fields are its contract
 // with this file: what each holds, and when, is documented here, and a change to one is a change
 // to both. It is a struct of arrays with no pointer into itself, so it may be copied (about
-// 30 KB: not for the board's stack).
+// 15 KB: not for the board's stack).
 struct GaState {
   // Fixed by ga_start.
   const Dataset* data = nullptr;  // alive and unchanged until ga_finish
@@ -218,8 +218,8 @@ inline const Genes* ga_population(const GaState& st) { return st.store[st.curren
 [[nodiscard]] Status ga_start(GaState& st, const Dataset& data, const Normalisation& norm,
                               const GaSettings& s);
 // One generation's steps, in the order ga_step takes them: the subset (picked, samples, gravity,
-// subset_gravity), its evaluation (acc, fitness) and ranking (order, best, worst), the archive's
-// snapshot when one is due, and the next population.
+// subset_gravity), its evaluation (acc, fitness), which ends with ga_rank (order, best, worst),
+// the archive's snapshot when one is due, and the next population.
 void ga_draw_subset(GaState& st);
 void ga_evaluate(GaState& st);
 void ga_rank(GaState& st);
@@ -245,7 +245,7 @@ GaProgress ga_progress(const GaState& st);
 class GaRun {
  public:
   GaRun() = default;
-  GaRun(const GaRun&) = delete;  // 30 KB: copied by mistake, never on purpose
+  GaRun(const GaRun&) = delete;  // 15 KB: copied by mistake, never on purpose
   GaRun& operator=(const GaRun&) = delete;
 
   // The dataset must stay unchanged and alive until finish().
