@@ -10,4 +10,9 @@ endforeach()
 if(NOT AHRS_SANITIZE)
   add_test(NAME scripts_demo COMMAND ${PROJECT_SOURCE_DIR}/scripts/demo --build ${PROJECT_BINARY_DIR})
   set_tests_properties(scripts_demo PROPERTIES TIMEOUT 300)
+  # Ctrl-C in the middle of it: exit 130 at once, both programs stopped.
+  add_test(NAME scripts_demo_interrupted
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/demo_interrupted.py ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR})
+  set_tests_properties(scripts_demo_interrupted PROPERTIES TIMEOUT 180)
 endif()
