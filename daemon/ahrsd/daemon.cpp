@@ -35,7 +35,8 @@ void Daemon::start() {
   records_ = std::make_unique<Records>(options_.data_dir);
   if (const int n = records_->close_unfinished(
           "ahrsd stopped during the run (found unfinished when ahrsd started again)"))
-    spdlog::warn("records: {} run(s) an earlier ahrsd left unfinished are now interrupted", n);
+    spdlog::warn("records: {} run(s) an earlier ahrsd left unfinished in the index are closed",
+                 n);
   pool_ = std::make_unique<asio::thread_pool>(2);
   ControlLimits limits;
   limits.max_line = options_.max_request_bytes;

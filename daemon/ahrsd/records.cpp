@@ -22,6 +22,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A run.json's final status: its "status" when that is a string other than "running", else "".
+std::string final_status(const ojson& run) {
+  if (!run.is_object()) return "";
+  const auto s = run.find("status");
+  if (s == run.end() || !s->is_string() || s->get<std::string>() == "running") return "";
+  return s->get<std::string>();
+}
+
 // The rename of an atomic write is durable only once its directory is on disk too.
 void sync_dir(const std::string& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -197,20 +205,33 @@ int Records::close_unfinished(const std::string& reason) {
     }
   }
   for (const auto& [r, started] : open) {
-    RunUpdate u;
-    u.status = "interrupted";
-    u.reason = reason;
-    u.finished = true;
-    update(r, u);
     ojson run;
     try {
       std::ifstream in(r.dir + "/run.json");
       run = ojson::parse(in);
     } catch (const std::exception&) {
+      run = nullptr;
+    }
+    if (const std::string ended = final_status(run); !ended.empty()) {
+      // The run ended and wrote its run.json, but ahrsd stopped before the index had it
+      // (RunLog::finish writes run.json first): the index takes the run's own record.
+      RunUpdate u;
+      u.status = ended;
+      const auto why = run.find("reason");
+      if (why != run.end() && why->is_string()) u.reason = why->get<std::string>();
+      u.finished = true;
+      update(r, u);
+      continue;
+    }
+    RunUpdate u;
+    u.status = "interrupted";
+    u.reason = reason;
+    u.finished = true;
+    update(r, u);
+    if (!run.is_object()) {
       run = ojson{{"run_id", r.run_id}, {"kind", r.kind}, {"board", r.serial},
                   {"started_utc", started}};
     }
-    if (!run.is_object()) run = ojson{{"run_id", r.run_id}, {"kind", r.kind}, {"board", r.serial}};
     run["status"] = "interrupted";
     run["finished_utc"] = utc_now();
     run["reason"] = reason;

@@ -62,11 +62,13 @@ class Records {
 
   const std::string& data_dir() const { return dir_; }
 
-  // At the daemon's start: the runs an earlier daemon left "running" (it was killed, or stopped
-  // while a board went on) end as "interrupted" with `reason`, in the index and in run.json
-  // (a run.json that is missing or does not parse is written afresh from the index row). An
-  // on-device run the board finished meanwhile can still be verified (its row keeps its boot
-  // and dataset ids). Returns how many.
+  // At the daemon's start: the runs an earlier daemon left "running" in the index (it was
+  // killed, or stopped while a board went on). One whose run.json already has its final status
+  // (ahrsd stopped between writing it and the index) gets that status in the index; the others
+  // end as "interrupted" with `reason`, in the index and in run.json (a run.json that is missing
+  // or does not parse is written afresh from the index row). An on-device run the board
+  // finished meanwhile can still be verified (its row keeps its boot and dataset ids). Returns
+  // how many rows were closed.
   int close_unfinished(const std::string& reason);
 
   // Creates the run's folder and its index row (status "running").

@@ -111,10 +111,13 @@ void RunLog::finish(const std::string& status, const std::string& reason, ojson 
   u.status = status;
   if (!reason.empty()) u.reason = reason;
   u.finished = true;
-  records_.update(rec_, u);
   more["finished_utc"] = utc_now();
   more["reason"] = reason.empty() ? ojson(nullptr) : ojson(reason);
+  // run.json first, then the index: ahrsd stopped between the two leaves an index row still
+  // "running", which the next start completes from this run.json (Records::close_unfinished).
+  // The other order left the index "ok" beside a run.json "running" that nothing repairs.
   write(status, std::move(more));
+  records_.update(rec_, u);
   if (reason.empty())
     spdlog::info("board {}: {} run {} ended: {}", rec_.serial, rec_.kind, rec_.run_id, status);
   else

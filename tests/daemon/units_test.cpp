@@ -179,6 +179,44 @@ TEST(Records, RunsAreFoldersPerBoardWithAnIndex) {
   fs::remove_all(dir);
 }
 
+// ahrsd killed between a run's two final writes (the soak's kill -9 found it): the next start
+// leaves the index and run.json agreeing. A run whose run.json has its final status keeps it;
+// one still "running" in both ends interrupted in both.
+TEST(Records, ARestartCompletesTheIndexFromAFinishedRunJson) {
+  const fs::path dir = fs::temp_directory_path() / ("ahrsd-restart-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  std::string ended_id, open_id;
+  {
+    Records rec(dir.string());
+    const RunRecord ended = rec.begin_run("EMU1", "on_device");
+    const RunRecord open = rec.begin_run("EMU1", "on_device");
+    ended_id = ended.run_id;
+    open_id = open.run_id;
+    // RunLog::finish wrote run.json, and ahrsd stopped before the index update.
+    rec.write_json(ended, "run.json",
+                   {{"run_id", ended.run_id}, {"status", "coverage"}, {"reason", "too little"}});
+    rec.write_json(open, "run.json", {{"run_id", open.run_id}, {"status", "running"}});
+  }
+  Records again(dir.string());
+  EXPECT_EQ(again.close_unfinished("ahrsd stopped"), 2);
+  const auto status_of = [&](const std::string& id) {
+    for (const auto& r : again.list("", 10))
+      if (r["run_id"] == id) return std::make_pair(r["status"].get<std::string>(), r["reason"]);
+    return std::make_pair(std::string("missing"), ojson());
+  };
+  const auto json_of = [&](const std::string& id) {
+    std::ifstream in((dir / "boards" / "EMU1" / id / "run.json").string());
+    return ojson::parse(in);
+  };
+  EXPECT_EQ(status_of(ended_id).first, "coverage");
+  EXPECT_EQ(status_of(ended_id).second, "too little");
+  EXPECT_EQ(json_of(ended_id)["status"], "coverage");  // the run's own record, kept
+  EXPECT_EQ(status_of(open_id).first, "interrupted");
+  EXPECT_EQ(json_of(open_id)["status"], "interrupted");
+  EXPECT_EQ(again.close_unfinished("again"), 0);
+  fs::remove_all(dir);
+}
+
 TEST(Records, DatasetCsvIsCountsMagcalReads) {
   auto d = make_dataset();
   d->count = 2;
