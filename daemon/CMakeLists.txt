@@ -1,4 +1,5 @@
 # Host programs: magcal, ahrsd, ahrsctl and the host libraries they share.
+#   error       ahrs::Error, the one exception type of the host side
 #   hostcal     CSV/dataset I/O, unit conversion, JSON results, shared by magcal and the daemon
 #   estimators  RLS and Levenberg-Marquardt (Eigen)
 #   fastga      the host's fast, bit-identical GA (vector evaluators)
@@ -7,6 +8,6 @@
 #   wmm         the World Magnetic Model (declination, expected field) for --location
 #   export      the calibration as ArduPilot and PX4 parameter files and a C header
 #   station     the production station: results stores (SQLite, PostgreSQL, spool), batch report
-foreach(dir wmm hostcal estimators fastga swing link export magcal ahrsd ahrsctl station)
+foreach(dir error wmm hostcal estimators fastga swing link export magcal ahrsd ahrsctl station)
   add_subdirectory(${dir})
 endforeach()

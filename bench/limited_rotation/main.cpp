@@ -41,9 +41,9 @@
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/refine.hpp"
 #include "ahrs/core/vertical.hpp"
-#include "ahrs/fastga/fastga.hpp"
-#include "ahrs/hostcal/error.hpp"
+#include "ahrs/error.hpp"
 #include "ahrs/estimators/yaw_vertical.hpp"
+#include "ahrs/fastga/fastga.hpp"
 #include "options.hpp"
 #include "scenario.hpp"
 
@@ -411,7 +411,7 @@ void run_envelope(const Options& opt, double env, bool yaw, const std::vector<st
       vs.noise_sigma *= opt.noise_factor * opt.mag_noise_factor;
       vs.accel_sigma *= opt.noise_factor * opt.accel_noise_factor;
       sc = bench::make_scenario(vs);
-    } catch (const hostcal::UserError& e) {
+    } catch (const ahrs::Error& e) {
       for (const std::string& m : names) {
         Row& r = rows[m];
         ++r.runs;

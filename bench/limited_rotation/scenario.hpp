@@ -30,7 +30,7 @@ struct Scenario {
   std::vector<est::Vec3d> gravity;     // unit, or zero where the sample has none
 };
 
-// Simulates and prepares; throws hostcal::UserError when the normalisation fails.
+// Simulates and prepares; throws ahrs::Error when the normalisation fails.
 Scenario make_scenario(const sim::VehicleSettings& s);
 
 // The exact correction of the scenario's distortion in its normalised units (paper order): the

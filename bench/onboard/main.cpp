@@ -96,7 +96,7 @@ struct LoopMix {
 LoopMix inner_loop(const std::string& elf) {
   const std::string cmd = "arm-none-eabi-objdump -d --no-show-raw-insn '" + elf + "'";
   std::unique_ptr<FILE, int (*)(FILE*)> p(::popen(cmd.c_str(), "r"), ::pclose);
-  if (!p) throw std::runtime_error("cannot run arm-none-eabi-objdump");
+  if (!p) throw ahrs::Error(ahrs::Fault::io, "cannot run arm-none-eabi-objdump");
   std::vector<std::pair<uint32_t, std::string>> body;
   std::vector<std::array<uint32_t, 2>> back_branches;  // {from, to}
   bool in_function = false;
@@ -136,7 +136,7 @@ LoopMix inner_loop(const std::string& elf) {
       best = mix;
   }
   if (best.mnemonics.empty())
-    throw std::runtime_error("no residual loop found in evaluate_population_scalar of " + elf);
+    throw ahrs::Error(ahrs::Fault::input, "no residual loop found in evaluate_population_scalar of " + elf);
   return best;
 }
 
@@ -187,7 +187,7 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
   row.result = calibrate(link, row.start, row.sin_inclination, timeout_s);
   row.verify = "-";
   const Download d = download(link);
-  if (d.crc != row.result.dataset_crc) throw std::runtime_error(preset + ": dataset CRC mismatch");
+  if (d.crc != row.result.dataset_crc) throw ahrs::Error(ahrs::Fault::failed, preset + ": dataset CRC mismatch");
   if (link.dropped_events() > 0)
     std::fprintf(stderr, "onboard: %s: warning: %llu events dropped unread (the queue was full)\n",
                  preset.c_str(), static_cast<unsigned long long>(link.dropped_events()));
@@ -195,7 +195,7 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
   {
     core::Normalisation norm{};
     if (core::normalise_sphere_fit(*d.data, norm) != core::Status::ok)
-      throw std::runtime_error(preset + ": host normalisation failed");
+      throw ahrs::Error(ahrs::Fault::failed, preset + ": host normalisation failed");
     core::GaResult r{};
     g_residuals = 0;
     ahrs::fastga::RunOptions o;
@@ -204,7 +204,7 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
     o.engine = false;  // the engine has its own evaluation: the count needs GaRun's evaluator
     if (ahrs::fastga::run_ga(*d.data, norm, ga_settings(d.info.settings), r, o) !=
         core::Status::ok)
-      throw std::runtime_error(preset + ": host replay failed");
+      throw ahrs::Error(ahrs::Fault::failed, preset + ": host replay failed");
     row.residuals = g_residuals;
   }
   if (verify) {

@@ -28,12 +28,12 @@ double since(Clock::time_point t0) {
 QemuBoard::QemuBoard(const QemuPaths& paths, const std::vector<std::string>& args) {
   char tmpl[] = "/tmp/qemu-board-stderr-XXXXXX";
   const int err_fd = ::mkstemp(tmpl);
-  if (err_fd < 0) throw QemuError("cannot create a temporary file for run-qemu's stderr");
+  if (err_fd < 0) throw ahrs::Error(ahrs::Fault::io, "cannot create a temporary file for run-qemu's stderr");
   err_path_ = tmpl;
   int out[2];
   if (::pipe2(out, O_CLOEXEC) != 0) {
     ::close(err_fd);
-    throw QemuError("pipe failed");
+    throw ahrs::Error(ahrs::Fault::io, "pipe failed");
   }
   std::vector<std::string> argv_s{paths.run_qemu, "--machine", paths.machine, "--elf", paths.elf};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
@@ -42,7 +42,7 @@ QemuBoard::QemuBoard(const QemuPaths& paths, const std::vector<std::string>& arg
   argv.push_back(nullptr);
 
   pid_ = ::fork();
-  if (pid_ < 0) throw QemuError("fork failed");
+  if (pid_ < 0) throw ahrs::Error(ahrs::Fault::io, "fork failed");
   if (pid_ == 0) {
     ::dup2(out[1], 1);
     ::dup2(err_fd, 2);
@@ -72,7 +72,7 @@ QemuBoard::QemuBoard(const QemuPaths& paths, const std::vector<std::string>& arg
     int status = 0;
     if (!exited_) ::waitpid(pid_, &status, 0);
     exited_ = true;
-    throw QemuError("run-qemu did not report its pty: " + msgs);
+    throw ahrs::Error(ahrs::Fault::io, "run-qemu did not report its pty: " + msgs);
   }
   pty_ = line.substr(0, nl);
 }
@@ -81,7 +81,7 @@ QemuBoard::~QemuBoard() {
   if (!exited_ && pid_ > 0) {
     try {
       stop(10.0);
-    } catch (const QemuError&) {
+    } catch (const ahrs::Error&) {
       ::kill(pid_, SIGKILL);
       int status = 0;
       ::waitpid(pid_, &status, 0);
@@ -119,7 +119,7 @@ int QemuBoard::stop(double timeout_s, int sig) {
   int status = 0;
   ::waitpid(pid_, &status, 0);
   reap(status);
-  throw QemuError("run-qemu did not stop within the timeout; killed");
+  throw ahrs::Error(ahrs::Fault::io, "run-qemu did not stop within the timeout; killed");
 }
 
 std::string QemuBoard::messages() const {

@@ -6,15 +6,12 @@
 #include <csignal>
 #include <cstdint>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
-namespace onboard {
+#include "ahrs/error.hpp"
 
-struct QemuError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+namespace onboard {
 
 // Where things are: the run-qemu script and the firmware image (defaults from the build).
 struct QemuPaths {
@@ -26,7 +23,7 @@ struct QemuPaths {
 class QemuBoard {
  public:
   // Starts run-qemu --elf <elf> plus args and waits up to 30 s for the pty path. Throws
-  // QemuError with run-qemu's messages when it does not come up.
+  // ahrs::Error (io) with run-qemu's messages when it does not come up.
   QemuBoard(const QemuPaths& paths, const std::vector<std::string>& args);
   // Stops QEMU if it still runs (SIGTERM, then SIGKILL after 10 s): a failing test never leaves
   // an emulator behind.

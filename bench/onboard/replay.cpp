@@ -56,7 +56,7 @@ proto::CalStart cal_start_preset(const std::string& name, uint32_t generations) 
     }
     if (name == "refined+vert") m.gene_mask = core::kYawGenes;
   } else {
-    throw std::invalid_argument("unknown preset '" + name + "' (" + preset_list() + ")");
+    throw ahrs::Error(ahrs::Fault::usage, "unknown preset '" + name + "' (" + preset_list() + ")");
   }
   if (generations > 0) {
     m.generations = generations;
@@ -85,7 +85,7 @@ proto::CalResult calibrate(Client& link, const proto::CalStart& start,
   for (;;) {
     const double left =
         timeout_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (left <= 0) throw LinkError("no cal_result for run " + std::to_string(id) + " in time");
+    if (left <= 0) throw ahrs::Error(ahrs::Fault::link, "no cal_result for run " + std::to_string(id) + " in time");
     proto::CalResult r;
     if (link.wait_event(r, std::min(left, 1.0))) {
       if (r.dataset_id == id) return r;
@@ -109,7 +109,7 @@ Download download(Client& link) {
   d.info = link.get<proto::DatasetInfoGet, proto::DatasetInfo>(proto::DatasetInfoGet{});
   ahrs::fastga::DatasetDownload dl;
   auto check = [&](ahrs::fastga::DownloadError e) {
-    if (e != ahrs::fastga::DownloadError::none) throw LinkError(dl.text());
+    if (e != ahrs::fastga::DownloadError::none) throw ahrs::Error(ahrs::Fault::link, dl.text());
   };
   check(dl.begin(d.info));
   while (!dl.complete()) {

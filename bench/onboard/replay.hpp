@@ -17,7 +17,6 @@
 namespace onboard {
 
 namespace proto = ahrs::protocol;
-using ahrs::link::LinkError;
 // The board over its pty: the daemon's link, waited for (ahrs/link/blocking_client.hpp).
 using Client = ahrs::link::BlockingClient;
 

@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "ahrs/control_codes.hpp"
+
 namespace ahrs::ahrsctl {
 
 int exit_code_of(const std::string& code) {
@@ -30,14 +32,36 @@ int exit_code_of(const std::string& code) {
   return kExitFailed;
 }
 
-std::string CtlError::code() const {
-  if (!code_.empty()) return code_;
-  switch (exit_code_) {
-    case kExitUsage: return "usage";
-    case kExitNoDaemon: return "no_daemon";
-    case kExitInterrupted: return "interrupted";
-    default: return "failed";
+int exit_code_of(const Error& e) {
+  if (!e.code().empty()) return exit_code_of(e.code());
+  switch (e.fault()) {
+    case Fault::usage:
+    case Fault::input: return kExitUsage;
+    case Fault::link: return kExitNoDaemon;
+    case Fault::interrupted: return kExitInterrupted;
+    case Fault::refused:
+    case Fault::failed:
+    case Fault::store:
+    case Fault::io:
+    case Fault::internal: return kExitFailed;
   }
+  return kExitFailed;
+}
+
+std::string code_of(const Error& e) {
+  if (!e.code().empty()) return e.code();
+  switch (e.fault()) {
+    case Fault::usage:
+    case Fault::input: return "usage";
+    case Fault::link: return "no_daemon";
+    case Fault::interrupted: return "interrupted";
+    case Fault::internal: return "internal";
+    case Fault::refused:
+    case Fault::failed:
+    case Fault::store:
+    case Fault::io: return "failed";
+  }
+  return "failed";
 }
 
 std::string default_socket(const std::string& data_dir) {
@@ -54,6 +78,8 @@ std::string default_socket(const std::string& data_dir) {
 }
 
 namespace {
+
+Error no_daemon(const std::string& message) { return Error(Fault::link, message, "no_daemon"); }
 
 bool is_socket(const std::string& path) {
   struct stat st {};
@@ -74,15 +100,15 @@ Client::Client(std::string socket_path) : path_(std::move(socket_path)) {
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   if (path_.size() >= sizeof addr.sun_path)
-    throw CtlError(kExitNoDaemon, "no daemon at " + path_ + " (path too long for a socket)");
+    throw no_daemon("no daemon at " + path_ + " (path too long for a socket)");
   std::memcpy(addr.sun_path, path_.c_str(), path_.size() + 1);
   fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) throw CtlError(kExitNoDaemon, std::string("socket: ") + std::strerror(errno));
+  if (fd_ < 0) throw no_daemon(std::string("socket: ") + std::strerror(errno));
   if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
     const std::string why = std::strerror(errno);
     ::close(fd_);
     fd_ = -1;
-    throw CtlError(kExitNoDaemon, "no daemon at " + path_ + " (" + why + ")");
+    throw no_daemon("no daemon at " + path_ + " (" + why + ")");
   }
 }
 
@@ -111,7 +137,7 @@ std::string Client::read_line() {
       if (interrupt_ != nullptr && *interrupt_ != 0) throw Interrupted{};
       continue;
     }
-    if (n <= 0) throw CtlError(kExitNoDaemon, "the daemon at " + path_ + " closed the connection");
+    if (n <= 0) throw no_daemon("the daemon at " + path_ + " closed the connection");
     buffer_.append(buf, static_cast<size_t>(n));
   }
 }
@@ -131,7 +157,7 @@ long Client::send(const std::string& cmd, ojson params) {
   while (done < line.size()) {
     const ssize_t w = ::send(fd_, line.data() + done, line.size() - done, MSG_NOSIGNAL);
     if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) throw CtlError(kExitNoDaemon, "the daemon at " + path_ + " closed the connection");
+    if (w <= 0) throw no_daemon("the daemon at " + path_ + " closed the connection");
     done += static_cast<size_t>(w);
   }
   return id;
@@ -142,7 +168,7 @@ ojson Client::wait(long id, const std::function<void(const ojson&)>& on_event) {
     const std::string text = read_line();
     ojson msg = ojson::parse(text, nullptr, false);
     if (msg.is_discarded() || !msg.is_object())
-      throw CtlError(kExitFailed, "the daemon sent a line that is not a JSON object");
+      throw Error(Fault::link, "the daemon sent a line that is not a JSON object", "failed");
     if (msg.value("id", ojson()) != ojson(id)) continue;  // another request's
     if (msg.contains("event")) {
       if (on_event) on_event(msg);
@@ -151,8 +177,8 @@ ojson Client::wait(long id, const std::function<void(const ojson&)>& on_event) {
     if (msg.value("ok", false)) return msg.value("result", ojson::object());
     const ojson err = msg.value("error", ojson::object());
     last_error_code_ = err.value("code", "error");
-    throw CtlError(exit_code_of(last_error_code_), err.value("message", "the daemon reported an error"),
-                   last_error_code_);
+    throw Error(control::fault_of(last_error_code_).value_or(Fault::failed),
+                err.value("message", "the daemon reported an error"), last_error_code_);
   }
 }
 

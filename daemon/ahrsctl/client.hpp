@@ -3,8 +3,9 @@
 #pragma once
 #include <functional>
 #include <nlohmann/json.hpp>
-#include <stdexcept>
 #include <string>
+
+#include "ahrs/error.hpp"
 
 namespace ahrs::ahrsctl {
 
@@ -24,39 +25,27 @@ inline constexpr int kExitInterrupted = 130; // Ctrl-C (SIGINT) or SIGTERM: the 
 // The exit code of an error code of the daemon (CONTROL.md) or of ahrsctl itself.
 int exit_code_of(const std::string& error_code);
 
-// What ahrsctl prints as its one line on stderr (and with --json as one error object on
-// stdout), its error code and its exit code.
-class CtlError : public std::runtime_error {
- public:
-  CtlError(int exit_code, const std::string& message, std::string code = "")
-      : std::runtime_error(message), exit_code_(exit_code), code_(std::move(code)) {}
-  int exit_code() const { return exit_code_; }
-  // The daemon's error code, or ahrsctl's own: usage, no_daemon, failed, different, interrupted.
-  std::string code() const;
-  // The command already printed its JSON document (with the error in it).
-  bool printed = false;
-  // What the failure concerns beyond the command and the board (e.g. the run_id).
-  ojson concerns = ojson::object();
-
- private:
-  int exit_code_;
-  std::string code_;
-};
+// ahrsctl's exit code of an error: by its code when it has one, else by its fault.
+int exit_code_of(const Error& e);
+// The error code ahrsctl reports: the error's own (the daemon's, or ahrsctl's "different",
+// "swing_failed"), else its fault's: usage, no_daemon, interrupted, internal or failed.
+std::string code_of(const Error& e);
 
 // Thrown out of a call when the interrupt flag (set_interrupt_flag) is raised by a signal.
 struct Interrupted {};
 
 class Client {
  public:
-  // Connects; CtlError(kExitNoDaemon, "no daemon at PATH (reason)") when nobody listens.
+  // Connects; ahrs::Error (link, code no_daemon) "no daemon at PATH (reason)" when nobody
+  // listens.
   explicit Client(std::string socket_path);
   ~Client();
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
 
   // Sends {"id", "cmd", params...} and waits for the reply; on_event gets every event of this
-  // request on the way. Returns the reply's result; a reply with ok false throws
-  // CtlError(kExitFailed, its message), with the error's code in error_code().
+  // request on the way. Returns the reply's result; a reply with ok false throws ahrs::Error
+  // with its message and code, and the code's fault (ahrs/control_codes.hpp).
   ojson call(const std::string& cmd, ojson params,
              const std::function<void(const ojson& event)>& on_event = {});
   // The two halves of call: send (returns the request's id) and wait for that id's reply.
@@ -66,7 +55,7 @@ class Client {
   // While *flag is non-zero, a read interrupted by a signal throws Interrupted (nullptr: off).
   void set_interrupt_flag(const volatile int* flag) { interrupt_ = flag; }
   // Shuts the connection down from another thread: a call blocked in it fails at once with
-  // kExitNoDaemon (the daemon then ends what this connection started, cancelling a calibrate).
+  // no_daemon (the daemon then ends what this connection started, cancelling a calibrate).
   void shutdown();
 
  private:

@@ -18,8 +18,8 @@ int cmd_ports(const Globals& g) {
   std::vector<link::PortInfo> ports;
   try {
     ports = link::list_ports();
-  } catch (const std::exception& e) {
-    throw CtlError(kExitFailed, e.what());
+  } catch (const Error& e) {
+    throw Error(Fault::failed, e.what());
   }
   if (g.json) {
     ojson list = ojson::array();
@@ -176,8 +176,8 @@ struct SlotOptions {
 
 int cmd_store(const Globals& g, const SlotOptions& o) {
   if (o.force && o.reason.find_first_not_of(" \t") == std::string::npos)
-    throw CtlError(kExitUsage, "store: --force needs --reason TEXT (recorded with the run)");
-  if (!o.force && !o.reason.empty()) throw CtlError(kExitUsage, "store: --reason goes with --force");
+    throw Error(Fault::usage, "store: --force needs --reason TEXT (recorded with the run)");
+  if (!o.force && !o.reason.empty()) throw Error(Fault::usage, "store: --reason goes with --force");
   Client c(g.socket);
   ojson p = board_params(g);
   if (!o.slot.empty()) p["slot"] = o.slot;
@@ -227,7 +227,7 @@ struct TurntableOptions {
 
 int cmd_turntable(const Globals& g, const TurntableOptions& o) {
   if (!o.resume && o.heading < 0)
-    throw CtlError(kExitUsage, "turntable: give --heading DEG or --resume");
+    throw Error(Fault::usage, "turntable: give --heading DEG or --resume");
   Client c(g.socket);
   ojson p = board_params(g);
   if (o.resume) {

@@ -44,7 +44,7 @@ uint32_t gene_mask_of(const std::string& v) {
     if (used == v.size() && m <= core::kAllGenes) return static_cast<uint32_t>(m);
   } catch (const std::exception&) {
   }
-  throw CtlError(kExitUsage, "calibrate: --genes '" + v + "' is not all, auto, yaw or a mask up to 0x1ff");
+  throw Error(Fault::usage, "calibrate: --genes '" + v + "' is not all, auto, yaw or a mask up to 0x1ff");
 }
 
 // The genes a gene_mask fits, by name ("all nine" for 0x1ff).
@@ -131,9 +131,9 @@ class InterruptGuard {
 
 ojson calibrate_params(const Globals& g, const CalibrateOptions& o) {
   if (o.on_device == o.on_host)
-    throw CtlError(kExitUsage, "calibrate: give exactly one of --on-device and --host");
+    throw Error(Fault::usage, "calibrate: give exactly one of --on-device and --host");
   if (o.on_device && o.method_given)
-    throw CtlError(kExitUsage, "calibrate: --method is for --host (on the device the board always "
+    throw Error(Fault::usage, "calibrate: --method is for --host (on the device the board always "
                                "runs the GA)");
   location_declination(o.place);  // a bad --location fails before the board is busy
   ojson p = board_params(g);
@@ -141,7 +141,7 @@ ojson calibrate_params(const Globals& g, const CalibrateOptions& o) {
   if (o.on_host) p["method"] = o.method;
   if (o.preset) p["preset"] = *o.preset;
   if (o.refine) {
-    if (o.on_host) throw CtlError(kExitUsage, "calibrate: --refine is for --on-device");
+    if (o.on_host) throw Error(Fault::usage, "calibrate: --refine is for --on-device");
     p["refine_iterations"] = *o.refine;
   }
   if (o.seed) p["seed"] = *o.seed;
@@ -153,13 +153,13 @@ ojson calibrate_params(const Globals& g, const CalibrateOptions& o) {
   if (o.elite) p["elite"] = *o.elite;
   if (o.timeout_s) p["timeout_s"] = *o.timeout_s;
   if (o.field_ut) {
-    if (o.on_host) throw CtlError(kExitUsage, "calibrate: --field is for --on-device");
+    if (o.on_host) throw Error(Fault::usage, "calibrate: --field is for --on-device");
     p["field_ut"] = *o.field_ut;
   }
   if (o.accel_weight) p["accel_weight"] = *o.accel_weight;
   const bool device_only = o.gene_mask || o.min_angle_deg || o.coverage_target;
   if (device_only && o.on_host)
-    throw CtlError(kExitUsage, "calibrate: --genes, --min-angle and --coverage are for --on-device");
+    throw Error(Fault::usage, "calibrate: --genes, --min-angle and --coverage are for --on-device");
   if (o.gene_mask) p["gene_mask"] = gene_mask_of(*o.gene_mask);
   if (o.min_angle_deg) p["min_angle_deg"] = *o.min_angle_deg;
   if (o.coverage_target) p["coverage_target"] = *o.coverage_target;
@@ -180,9 +180,8 @@ int cancel_after_interrupt(const Globals& g, Client& c, long id, const ojson& st
   ojson concerns{{"run_id", run.empty() ? ojson(nullptr) : ojson(run)}};
   if (run.empty()) {
     // Not started yet: closing the connection lets the daemon cancel it as it starts.
-    CtlError e(kExitInterrupted, "calibrate: interrupted before the run started: it is cancelled "
-                                 "(nothing is applied)", "interrupted");
-    throw e;
+    throw Error(Fault::interrupted, "calibrate: interrupted before the run started: it is cancelled "
+                                    "(nothing is applied)", "interrupted");
   }
   std::fprintf(stderr, "ahrsctl: interrupted: cancelling run %s on %s\n", run.c_str(), board.c_str());
   ojson q = ojson::object();
@@ -190,7 +189,7 @@ int cancel_after_interrupt(const Globals& g, Client& c, long id, const ojson& st
   q["reason"] = "interrupted (Ctrl-C or SIGTERM) on ahrsctl calibrate";
   try {
     Client(g.socket).call("cancel", q);
-  } catch (const CtlError& e) {
+  } catch (const Error& e) {
     std::fprintf(stderr, "ahrsctl: cancel: %s\n", e.what());
   }
   try {
@@ -200,14 +199,10 @@ int cancel_after_interrupt(const Globals& g, Client& c, long id, const ojson& st
     else print_result(r);
     std::fprintf(stderr, "ahrsctl: the run had already ended before the cancel: its result is applied\n");
     return 0;
-  } catch (CtlError& e) {
-    if (e.code() != "cancelled") {
-      e.concerns = concerns;
-      throw;
-    }
-    CtlError out(kExitInterrupted, std::string("calibrate: ") + e.what(), "interrupted");
-    out.concerns = concerns;
-    throw out;
+  } catch (const Error& e) {
+    if (e.code() != "cancelled") return report_failure(g, e, concerns);
+    return report_failure(g, Error(Fault::interrupted, std::string("calibrate: ") + e.what(), "interrupted"),
+                          concerns);
   }
 }
 
@@ -246,11 +241,12 @@ int cmd_calibrate(const Globals& g, const CalibrateOptions& o) {
     c.set_interrupt_flag(nullptr);
     guard.restore();
     return cancel_after_interrupt(g, c, id, started);
-  } catch (CtlError& e) {
+  } catch (const Error& e) {
     view.finish();
-    if (started.contains("run_id")) e.concerns["run_id"] = started["run_id"];
-    if (started.contains("board")) e.concerns["board"] = started["board"];
-    throw;
+    ojson concerns = ojson::object();
+    if (started.contains("run_id")) concerns["run_id"] = started["run_id"];
+    if (started.contains("board")) concerns["board"] = started["board"];
+    return report_failure(g, e, concerns);
   }
   view.finish();
   if (g.json) print_json(r);
@@ -345,11 +341,7 @@ int cmd_verify(const Globals& g) {
   } else {
     print_device_verification(r);
   }
-  if (!identical) {
-    CtlError e(kExitDifferent, message, "different");
-    e.printed = g.json;
-    throw e;
-  }
+  if (!identical) return report_failure_after_document(g, Error(Fault::refused, message, "different"));
   return 0;
 }
 

@@ -29,7 +29,7 @@ bool write_export(const ExportOptions& o, const ojson& r) {
     text = r.dump(2) + "\n";
   } else {
     if (!r.contains("input_units"))
-      throw CtlError(kExitFailed, "board " + r.value("board", std::string("?")) +
+      throw Error(Fault::failed, "board " + r.value("board", std::string("?")) +
                                       " has no calibration to export");
     try {
       const ojson& u = r["input_units"];
@@ -39,8 +39,8 @@ bool write_export(const ExportOptions& o, const ojson& r) {
       cal.unit_name = unit;
       const ojson& p = r["params"];
       if (p.contains("gene_mask") && p["gene_mask"].is_number() && p["gene_mask"] != 511)
-        throw std::invalid_argument("the board's calibration is the reduced model (gene_mask " +
-                                    p["gene_mask"].dump() + "): an export needs all nine genes");
+        throw Error(Fault::input, "the board's calibration is the reduced model (gene_mask " +
+                                      p["gene_mask"].dump() + "): an export needs all nine genes");
       cal.source = "Board " + r.value("board", std::string("?")) + ", " +
                    r.value("state", std::string("?")) + " calibration, dataset " +
                    (p.contains("dataset_id") ? p["dataset_id"].dump() : std::string("?")) + ".";
@@ -48,8 +48,8 @@ bool write_export(const ExportOptions& o, const ojson& r) {
       if (*format != exportcal::Format::c)
         std::fprintf(stderr, "ahrsctl: %s\n",
                      exportcal::rotation_note(exportcal::symmetric_form(cal)).c_str());
-    } catch (const std::invalid_argument& e) {
-      throw CtlError(kExitFailed, std::string("calibration --format ") + o.format + ": " + e.what());
+    } catch (const Error& e) {
+      throw Error(Fault::failed, std::string("calibration --format ") + o.format + ": " + e.what());
     }
   }
   if (o.out.empty()) {
@@ -58,8 +58,8 @@ bool write_export(const ExportOptions& o, const ojson& r) {
   }
   try {
     hostcal::write_file_atomic(o.out, text);
-  } catch (const std::exception& e) {
-    throw CtlError(kExitFailed, e.what());
+  } catch (const Error& e) {
+    throw Error(Fault::failed, e.what());
   }
   return true;
 }

@@ -16,7 +16,7 @@ struct ExportOptions {
 std::shared_ptr<ExportOptions> add_export_options(CLI::App* calibration);
 
 // Writes the export of the `calibration` reply r when o.format is set; false when it is not.
-// Throws CtlError (exit 1) when the board has no calibration or it cannot be exported.
+// Throws ahrs::Error (failed: exit 1) when the board has no calibration or it cannot be exported.
 bool write_export(const ExportOptions& o, const ojson& r);
 
 }  // namespace ahrs::ahrsctl

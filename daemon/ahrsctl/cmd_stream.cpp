@@ -27,7 +27,7 @@ class AtomicOutput {
   explicit AtomicOutput(std::string path) : path_(std::move(path)) {
     tmp_ = hostcal::temporary_of(path_, static_cast<long>(::getpid()));
     file_.open(tmp_, std::ios::binary | std::ios::trunc);
-    if (!file_) throw CtlError(kExitFailed, path_ + ": cannot write");
+    if (!file_) throw Error(Fault::io, path_ + ": cannot write");
   }
   ~AtomicOutput() {
     if (!committed_) {
@@ -40,7 +40,7 @@ class AtomicOutput {
     file_.flush();
     file_.close();
     if (!file_ || std::rename(tmp_.c_str(), path_.c_str()) != 0)
-      throw CtlError(kExitFailed, path_ + ": cannot write");
+      throw Error(Fault::io, path_ + ": cannot write");
     committed_ = true;
   }
 
@@ -135,10 +135,9 @@ int cmd_stream(const Globals& g, const StreamOptions& o) {
                  l.value("lost_events", 0ull), l.value("crc_errors", 0ull));
   }
   if (r.value("received", 0ull) < o.count) {
-    CtlError e(kExitFailed, "stream: only " + std::to_string(r.value("received", 0ull)) + " of " +
-                                std::to_string(o.count) + " samples");
-    e.printed = g.json;
-    throw e;
+    return report_failure_after_document(
+        g, Error(Fault::failed, "stream: only " + std::to_string(r.value("received", 0ull)) + " of " +
+                                    std::to_string(o.count) + " samples"));
   }
   return 0;
 }
@@ -156,7 +155,7 @@ int cmd_heading(const Globals& g, const HeadingOptions& o) {
   // A declination means true north: refused without --true rather than silently ignored (a
   // heading labelled magnetic that the technician believes true would be off by it).
   if (o.declination_given && !o.true_north)
-    throw CtlError(kExitUsage, "heading: --declination applies to the true heading: add --true "
+    throw Error(Fault::usage, "heading: --declination applies to the true heading: add --true "
                                "(without it the heading is magnetic)");
   Client c(g.socket);
   ojson p = board_params(g);

@@ -9,8 +9,8 @@
 
 #include "ahrs/swing/swing.hpp"
 #include "commands.hpp"
-#include "out_files.hpp"
 #include "location.hpp"
+#include "out_files.hpp"
 
 namespace ahrs::ahrsctl {
 namespace {
@@ -67,8 +67,8 @@ int cmd_swing(const Globals& g, const SwingOptions& o) {
   try {
     limits = swing::parse_limits(o.limits);
     table = o.reference.empty() ? swing::default_reference() : swing::read_reference(o.reference);
-  } catch (const std::exception& e) {
-    throw CtlError(kExitUsage, std::string("swing: ") + e.what());
+  } catch (const Error& e) {
+    throw Error(Fault::usage, std::string("swing: ") + e.what());
   }
   ojson p = board_params(g);
   ojson rows = ojson::array();
@@ -101,7 +101,7 @@ int cmd_swing(const Globals& g, const SwingOptions& o) {
       if (e.value("wait_for", "") != "swing_continue") return;
       std::string line;
       if (!std::getline(std::cin, line))
-        throw CtlError(kExitFailed, "swing: end of input at a prompt: the swing was abandoned");
+        throw Error(Fault::failed, "swing: end of input at a prompt: the swing was abandoned");
       // A second connection: this one is busy waiting for the swing's reply.
       ojson q = board_params(g);
       q["token"] = e.value("token", "");
@@ -123,9 +123,7 @@ int cmd_swing(const Globals& g, const SwingOptions& o) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "swing: FAIL: RMS %.2f° (limit %g°), max |error| %.2f° (limit %g°)",
                   r.value("rms", 0.0), limits.rms, r.value("max", 0.0), limits.max);
-    CtlError e(kExitFailed, buf, "swing_failed");
-    e.printed = g.json;  // the result (pass false) is the JSON document
-    throw e;
+    return report_failure_after_document(g, Error(Fault::failed, buf, "swing_failed"));
   }
   return 0;
 }

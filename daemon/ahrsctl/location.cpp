@@ -11,8 +11,8 @@ namespace {
 wmm::Field field_at(const LocationOptions& o) {
   try {
     return wmm::Model::wmm2025().at(wmm::parse_location(o.location), wmm::parse_date(o.date));
-  } catch (const wmm::Error& e) {
-    throw CtlError(kExitUsage, std::string("--location: ") + e.what());
+  } catch (const Error& e) {
+    throw Error(Fault::usage, std::string("--location: ") + e.what());
   }
 }
 

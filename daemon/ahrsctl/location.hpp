@@ -27,7 +27,7 @@ struct LocationOptions {
 void add_location_options(CLI::App* c, LocationOptions& o, bool gate);
 
 // The declination at --location and --date (degrees, east +); nullopt without --location.
-// CtlError(kExitUsage) for a bad location or a date outside the model's validity.
+// ahrs::Error (usage) for a bad location or a date outside the model's validity.
 std::optional<double> location_declination(const LocationOptions& o);
 
 // calibrate --location: the daemon checks the result against the model (location, date,

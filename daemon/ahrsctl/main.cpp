@@ -47,23 +47,6 @@ constexpr const char* kExitCodes =
     "\"exit_code\", \"command\", \"board\", ...}}.\n"
     "Run ahrsctl COMMAND --help for a command's options.";
 
-// The failure: one line on stderr, and with --json one error object on stdout.
-int fail(int code, std::string message, const std::string& error_code, bool json,
-         const std::string& command, const std::string& board, const ojson& concerns = ojson::object()) {
-  for (char& c : message)
-    if (c == '\n' || c == '\r') c = ' ';
-  if (json) {
-    ojson e{{"code", error_code}, {"message", message}, {"exit_code", code},
-            {"command", command.empty() ? ojson(nullptr) : ojson(command)},
-            {"board", board.empty() ? ojson(nullptr) : ojson(board)}};
-    for (auto& [k, v] : concerns.items()) e[k] = v;
-    std::cout << ojson{{"error", e}}.dump(2) << std::endl;
-  }
-  std::cout.flush();
-  std::fprintf(stderr, "ahrsctl: %s\n", message.c_str());
-  return code;
-}
-
 // The first word that is neither an option nor an option's value: the command asked for.
 std::string command_word(const CLI::App& app, int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
@@ -118,27 +101,26 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    g.json = json;  // the parse stopped before it set the flag
+    g.command = word;
     bool known = word.empty();
     for (const Command& c : registry) known = known || c.app->get_name() == word;
     if (!known)
-      return fail(kExitUsage, "unknown command '" + word + "' (see ahrsctl --help for the commands)",
-                  "usage", json, word, g.board);
-    return fail(kExitUsage, std::string(e.what()) + " (see ahrsctl --help)", "usage", json, word, g.board);
+      return print_failure(kExitUsage, "unknown command '" + word + "' (see ahrsctl --help for the commands)",
+                           "usage", g);
+    return print_failure(kExitUsage, std::string(e.what()) + " (see ahrsctl --help)", "usage", g);
   }
   for (const Command& c : registry)
     if (c.app->parsed()) word = c.app->get_name();
+  g.command = word;
   if (g.socket.empty()) g.socket = find_socket(data_dir);
   try {
     for (const Command& c : registry)
       if (c.app->parsed()) return c.run(g);
-  } catch (const CtlError& e) {
-    if (e.printed) {
-      std::fprintf(stderr, "ahrsctl: %s\n", e.what());
-      return e.exit_code();
-    }
-    return fail(e.exit_code(), e.what(), e.code(), g.json, word, g.board, e.concerns);
+  } catch (const ahrs::Error& e) {
+    return report_failure(g, e);
   } catch (const std::exception& e) {
-    return fail(kExitFailed, std::string("internal error: ") + e.what(), "internal", g.json, word, g.board);
+    return report_failure(g, ahrs::Error(ahrs::Fault::internal, e.what()));
   }
-  return fail(kExitUsage, "no command (see ahrsctl --help)", "usage", g.json, word, g.board);
+  return print_failure(kExitUsage, "no command (see ahrsctl --help)", "usage", g);
 }

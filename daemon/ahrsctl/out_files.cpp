@@ -16,9 +16,9 @@ void check_out_dir(const std::string& dir, const std::string& option) {
   std::error_code ec;
   while (!fs::exists(p, ec) && p.has_parent_path() && p != p.parent_path()) p = p.parent_path();
   if (!fs::is_directory(p, ec))
-    throw CtlError(kExitUsage, option + " " + dir + ": " + p.string() + " is not a directory");
+    throw Error(Fault::usage, option + " " + dir + ": " + p.string() + " is not a directory");
   if (::access(p.c_str(), W_OK | X_OK) != 0)
-    throw CtlError(kExitUsage, option + " " + dir + ": cannot write in " + p.string() + ": " +
+    throw Error(Fault::usage, option + " " + dir + ": cannot write in " + p.string() + ": " +
                                    std::strerror(errno));
 }
 
@@ -27,7 +27,7 @@ ojson write_out_files(const std::string& dir,
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
-    throw CtlError(kExitFailed, dir + ": cannot create the directory" +
+    throw Error(Fault::io, dir + ": cannot create the directory" +
                                     (ec ? ": " + ec.message() : std::string()));
   ojson written = ojson::array();
   for (const auto& [name, content] : files) {
@@ -39,14 +39,14 @@ ojson write_out_files(const std::string& dir,
       out.flush();
       if (!out) {
         fs::remove(tmp, ec);
-        throw CtlError(kExitFailed, path.string() + ": cannot write: " + std::strerror(errno));
+        throw Error(Fault::io, path.string() + ": cannot write: " + std::strerror(errno));
       }
     }
     fs::rename(tmp, path, ec);
     if (ec) {
       const std::string why = ec.message();
       fs::remove(tmp, ec);
-      throw CtlError(kExitFailed, path.string() + ": cannot write: " + why);
+      throw Error(Fault::io, path.string() + ": cannot write: " + why);
     }
     written.push_back(path.string());
   }

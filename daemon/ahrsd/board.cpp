@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "errors.hpp"
+#include "ahrs/control_codes.hpp"
 #include "json_msg.hpp"
 
 namespace ahrs::ahrsd {
@@ -98,7 +98,7 @@ void Board::prune(std::vector<std::weak_ptr<Mailbox<T>>>& v) {
 // --- Streams ------------------------------------------------------------------------------
 
 Board::Claim Board::claim(std::string what) {
-  if (busy()) throw CommandError("board_busy", "board " + id() + " is busy: " + busy_with_);
+  if (busy()) throw control::error("board_busy", "board " + id() + " is busy: " + busy_with_);
   set_busy(std::move(what));
   return Claim(*this);
 }
@@ -106,7 +106,7 @@ Board::Claim Board::claim(std::string what) {
 asio::awaitable<Board::Subscription<proto::RawSample>> Board::subscribe_raw(uint16_t divider) {
   prune(raw_subs_);
   if (!raw_subs_.empty() && divider != raw_divider_)
-    throw CommandError("board_busy", "board " + id() + ": the raw stream is in use with divider " +
+    throw control::error("board_busy", "board " + id() + ": the raw stream is in use with divider " +
                                          std::to_string(raw_divider_));
   auto m = std::make_shared<Mailbox<proto::RawSample>>(io_.get_executor());
   const bool first = raw_subs_.empty();
@@ -119,7 +119,7 @@ asio::awaitable<Board::Subscription<proto::RawSample>> Board::subscribe_raw(uint
     const link::Response r = co_await call(req);
     if (!r.ok()) {
       release(m);
-      throw CommandError(r.outcome == link::Outcome::nack ? "nack" : "board_offline",
+      throw control::error(r.outcome == link::Outcome::nack ? "nack" : "board_offline",
                          "board " + id() + ": cannot start the raw stream: " + r.error);
     }
   }
@@ -137,7 +137,7 @@ asio::awaitable<Board::Subscription<proto::HeadingSample>> Board::subscribe_head
     HeadingOptions options) {
   prune(heading_subs_);
   if (!heading_subs_.empty() && !(options == heading_options_))
-    throw CommandError("board_busy",
+    throw control::error("board_busy",
                        "board " + id() + ": the heading stream is in use with other settings");
   auto m = std::make_shared<Mailbox<proto::HeadingSample>>(io_.get_executor());
   const bool first = heading_subs_.empty();
@@ -152,7 +152,7 @@ asio::awaitable<Board::Subscription<proto::HeadingSample>> Board::subscribe_head
     const link::Response r = co_await call(req);
     if (!r.ok()) {
       release(m);
-      throw CommandError(r.outcome == link::Outcome::nack ? "nack" : "board_offline",
+      throw control::error(r.outcome == link::Outcome::nack ? "nack" : "board_offline",
                          "board " + id() + ": cannot start the heading stream: " + r.error);
     }
   }

@@ -117,7 +117,7 @@ class Board final : public link::LinkObserver {
 
   // Raw samples / heading samples. The stream is enabled on the board for the first subscriber
   // (with its divider; later ones must ask for the same) and disabled after the last. Throws
-  // CommandError.
+  // ahrs::Error.
   asio::awaitable<Subscription<proto::RawSample>> subscribe_raw(uint16_t divider);
   struct HeadingOptions {
     uint16_t divider = 1;
@@ -132,7 +132,7 @@ class Board final : public link::LinkObserver {
 
   // One run (calibration, verification, swing) at a time per board: claim() holds the board for
   // it until the Claim ends, however the run ends; busy_with() says what holds it. Throws
-  // CommandError board_busy while another run holds the board.
+  // an ahrs::Error, code board_busy, while another run holds the board.
   class Claim {
    public:
     explicit Claim(Board& b) : b_(b) {}

@@ -50,7 +50,7 @@ asio::awaitable<ojson> calibration_state(Board& b) {
   require_reply(b, "cannot read the calibration", r);
   proto::CalStateReply s;
   std::string why;
-  if (!r.decode(s, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  if (!r.decode(s, &why)) throw control::error("internal", "board " + b.id() + ": " + why);
   ojson out = to_json(s);
   if (s.state != proto::CalState::none && s.params.scale > 0.0f)
     out["input_units"] = in_units(s.params, b.info().mag_scale);
@@ -76,7 +76,7 @@ asio::awaitable<ojson> cmd_ping(CommandContext& ctx) {
   require_reply(*b, "ping", r);
   proto::PingReply p;
   std::string why;
-  if (!r.decode(p, &why)) throw CommandError("internal", "board " + b->id() + ": " + why);
+  if (!r.decode(p, &why)) throw control::error("internal", "board " + b->id() + ": " + why);
   co_return ojson{{"board", b->id()}, {"device_time_us", p.device_time_us}, {"rtt_ms", rtt}};
 }
 
@@ -143,14 +143,14 @@ asio::awaitable<ojson> cmd_store(CommandContext& ctx) {
   const bool force = ctx.get_bool("force", false);
   const std::string reason = ctx.get_string("reason", "");
   if (force && reason.find_first_not_of(" \t") == std::string::npos)
-    throw CommandError("bad_parameter", "store: force needs a reason (it is recorded with the run)");
+    throw control::error("bad_parameter", "store: force needs a reason (it is recorded with the run)");
   auto b = ctx.online_board(true);
   Records& records = ctx.daemon.records();
   const AppliedRun applied = co_await applied_run(records, *b);
   const std::string refusal = store_refusal(applied);
   if (!refusal.empty() && (!force || applied.state.state == proto::CalState::none)) {
     spdlog::info("board {}: store refused: {}", b->id(), refusal);
-    throw CommandError("not_verified", "board " + b->id() + ": store refused: " + refusal +
+    throw control::error("not_verified", "board " + b->id() + ": store refused: " + refusal +
                                            " (store --force --reason TEXT overrides, recorded)");
   }
   proto::CalStore req;
@@ -159,7 +159,7 @@ asio::awaitable<ojson> cmd_store(CommandContext& ctx) {
   require_reply(*b, "cannot store the calibration", r);
   proto::CalStored st;
   std::string why;
-  if (!r.decode(st, &why)) throw CommandError("internal", "board " + b->id() + ": " + why);
+  if (!r.decode(st, &why)) throw control::error("internal", "board " + b->id() + ": " + why);
   spdlog::info("board {}: stored in slot {} (sequence {}){}{}", b->id(), st.slot, st.sequence,
                applied.run ? ", run " + applied.run->run_id : std::string(),
                refusal.empty() ? std::string() : ", FORCED over: " + refusal + " (" + reason + ")");
@@ -213,7 +213,7 @@ asio::awaitable<ojson> cmd_cancel(CommandContext& ctx) {
   if (b->busy_with() == "on-device calibration") b->request_cancel(reason);
   const link::Response r = co_await b->call_patiently(proto::CalCancel{}, kPatience);
   if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::not_running)
-    throw CommandError("failed", "board " + b->id() + ": nothing to cancel: no calibration is "
+    throw control::error("failed", "board " + b->id() + ": nothing to cancel: no calibration is "
                                  "collecting or fitting on it");
   require_reply(*b, "cannot cancel", r);
   proto::Ack ack;
@@ -225,13 +225,13 @@ asio::awaitable<ojson> cmd_turntable(CommandContext& ctx) {
   ctx.allow({"heading", "pitch", "roll", "resume"});
   auto b = ctx.online_board();
   if ((b->info().capabilities & proto::capability::turntable) == 0)
-    throw CommandError("unsupported", "board " + b->id() + " has no turntable (emulator only)");
+    throw control::error("unsupported", "board " + b->id() + " has no turntable (emulator only)");
   proto::Turntable req;
   if (ctx.get_bool("resume", false)) {
     req.mode = proto::TurntableMode::resume_manoeuvre;
   } else {
     if (!ctx.has("heading"))
-      throw CommandError("bad_parameter", "turntable: give heading (and pitch, roll) or resume");
+      throw control::error("bad_parameter", "turntable: give heading (and pitch, roll) or resume");
     req.mode = proto::TurntableMode::hold;
     req.heading_deg = static_cast<float>(ctx.get_number("heading", 0, 0, 359.999));
     req.pitch_deg = static_cast<float>(ctx.get_number("pitch", 0, -90, 90));

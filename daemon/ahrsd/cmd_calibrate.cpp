@@ -12,8 +12,8 @@
 #include "commands.hpp"
 #include "daemon.hpp"
 #include "gates.hpp"
-#include "plausibility.hpp"
 #include "json_msg.hpp"
+#include "plausibility.hpp"
 #include "replay.hpp"
 #include "run_files.hpp"
 
@@ -47,19 +47,19 @@ core::GaSettings ga_request(CommandContext& ctx, uint32_t samples, uint32_t gene
   // are the board's mapping of cal_start, which this flag does not enter).
   g.noise_weighted = true;
   if (g.subset > samples)
-    throw CommandError("bad_parameter", "calibrate: subset " + std::to_string(g.subset) +
+    throw control::error("bad_parameter", "calibrate: subset " + std::to_string(g.subset) +
                                             " is larger than samples " + std::to_string(samples));
   if (g.elite + 2 > g.population)
-    throw CommandError("bad_parameter", "calibrate: elite " + std::to_string(g.elite) +
+    throw control::error("bad_parameter", "calibrate: elite " + std::to_string(g.elite) +
                                             " must be at most population - 2 (" +
                                             std::to_string(g.population - 2) + ")");
   if (g.generations < g.archive_interval)
-    throw CommandError("bad_parameter", "calibrate: generations " +
+    throw control::error("bad_parameter", "calibrate: generations " +
                                             std::to_string(g.generations) +
                                             " must be at least the archive interval (" +
                                             std::to_string(g.archive_interval) + ")");
   if (core::validate(g) != core::Status::ok)
-    throw CommandError("bad_parameter", "calibrate: the GA settings are out of range");
+    throw control::error("bad_parameter", "calibrate: the GA settings are out of range");
   return g;
 }
 
@@ -97,7 +97,7 @@ asio::awaitable<proto::CalProgress> cal_status(Board& b) {
   require_reply(b, "cal_status", r);
   proto::CalProgress p;
   std::string why;
-  if (!r.decode(p, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  if (!r.decode(p, &why)) throw control::error("internal", "board " + b.id() + ": " + why);
   co_return p;
 }
 
@@ -125,7 +125,7 @@ asio::awaitable<StartedRun> start_run(Board& b, const Start& start) {
       co_return StartedRun{ack.value, b.info().boot_id};
     }
     if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::busy)
-      throw CommandError("board_busy", "board " + b.id() + ": a calibration is already running on it");
+      throw control::error("board_busy", "board " + b.id() + ": a calibration is already running on it");
     if (r.outcome != link::Outcome::offline && r.outcome != link::Outcome::closed)
       require_reply(b, "cannot start the calibration", r);
     if (!co_await b.wait_online(kPatience)) require_reply(b, "cannot start the calibration", r);
@@ -133,7 +133,7 @@ asio::awaitable<StartedRun> start_run(Board& b, const Start& start) {
     if (p.dataset_id != before && !ended(p.phase) && p.phase != proto::CalPhase::idle)
       co_return StartedRun{p.dataset_id, b.info().boot_id};
   }
-  throw CommandError("board_offline", "board " + b.id() + ": cal_start got no answer");
+  throw control::error("board_offline", "board " + b.id() + ": cal_start got no answer");
 }
 
 // The client went away from a run it did not start detached: the board is told to cancel, once
@@ -157,10 +157,10 @@ asio::awaitable<proto::CalResult> await_result(CommandContext& ctx, Board& b, ui
     co_await cancel_if_asked(ctx, b, detach, cancel_sent);
     auto ev = co_await watcher.pop(ending ? Millis(150) : Millis(1000));
     if (watcher.closed() && b.retired())
-      throw CommandError("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
+      throw control::error("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
                                               " is lost: " + b.gone_reason());
     if (watcher.closed())
-      throw CommandError("shutting_down", "ahrsd is shutting down: board " + b.id() +
+      throw control::error("shutting_down", "ahrsd is shutting down: board " + b.id() +
                                               " goes on with run " + std::to_string(id) +
                                               "; ahrsctl verify fetches it after a restart");
     if (ev) {
@@ -178,25 +178,25 @@ asio::awaitable<proto::CalResult> await_result(CommandContext& ctx, Board& b, ui
     // dropped out): ask.
     ending = false;
     if (!b.online() && !co_await b.wait_online(kRebootWait) && b.retired())
-      throw CommandError("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
+      throw control::error("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
                                               " is lost: " + b.gone_reason());
     if (!b.online())
-      throw CommandError("board_offline", "board " + b.id() + ": the link was lost during run " +
+      throw control::error("board_offline", "board " + b.id() + ": the link was lost during run " +
                                               std::to_string(id) + " (offline for " +
                                               std::to_string(kRebootWait.count() / 1000) + " s)");
     if (b.info().boot_id != boot)
-      throw CommandError("board_rebooted", "board " + b.id() + " rebooted during run " +
+      throw control::error("board_rebooted", "board " + b.id() + " rebooted during run " +
                                                std::to_string(id) + ": the run is lost");
     const proto::CalProgress p = co_await cal_status(b);
     if (p.dataset_id != id)
-      throw CommandError("failed", "board " + b.id() + ": another run replaced run " + std::to_string(id));
+      throw control::error("failed", "board " + b.id() + ": another run replaced run " + std::to_string(id));
     ctx.event("progress", progress_json(p));
     if (ended(p.phase)) {
       const link::Response r = co_await b.call_patiently(proto::CalResultGet{}, kPatience);
       require_reply(b, "cal_result_get", r);
       proto::CalResult res;
       std::string why;
-      if (!r.decode(res, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+      if (!r.decode(res, &why)) throw control::error("internal", "board " + b.id() + ": " + why);
       if (res.dataset_id == id) co_return res;
     }
   }
@@ -287,7 +287,7 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
     };
     fetched = co_await fetch_dataset(b, id, report);
     records.write_text(rec, "dataset.csv", dataset_csv(*fetched->data));
-  } catch (const CommandError& e) {
+  } catch (const Error& e) {
     fetch_error = e.what();
   }
   ojson result_file = device_result_file(b, res, start, fetched ? fetched->data.get() : nullptr);
@@ -313,10 +313,10 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
               {"dataset_file", fetched ? ojson("dataset.csv") : ojson(nullptr)},
               {"dataset_error", fetch_error.empty() ? ojson(nullptr) : ojson(fetch_error)}});
   if (!ok)
-    throw CommandError(failure_code(res.status), "board " + b.id() + ": calibration failed: " + why +
+    throw control::error(failure_code(res.status), "board " + b.id() + ": calibration failed: " + why +
                                                      " (run " + rec.run_id + ")");
   if (!implausible.empty())
-    throw CommandError("gate_refused", "board " + b.id() + ": " + implausible + " (run " + rec.run_id +
+    throw control::error("gate_refused", "board " + b.id() + ": " + implausible + " (run " + rec.run_id +
                                            "; the board applies it until it is reset, it cannot be "
                                            "stored): check the place, the date and for iron nearby");
   ojson out{{"board", b.id()}, {"mode", "device"}, {"run_id", rec.run_id}, {"record", rec.dir},
@@ -370,7 +370,7 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
   start.coverage_target = static_cast<float>(ctx.get_number("coverage_target", 0.0, 0.0, 1.0));
   start.method = refined ? proto::CalMethod::on_device_ga_lm : proto::CalMethod::on_device_ga;
   if (!refined && ctx.has("refine_iterations"))
-    throw CommandError("bad_parameter", "calibrate: refine_iterations is for the refined preset");
+    throw control::error("bad_parameter", "calibrate: refine_iterations is for the refined preset");
   start.refine_iterations = refined ? static_cast<uint16_t>(ctx.get_uint(
                                           "refine_iterations", core::kOnboardRefineIterations, 1,
                                           core::kMaxRefineIterations))
@@ -378,10 +378,10 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
 
   auto b = ctx.online_board(true);
   if (start.use_accelerometer && (b->info().capabilities & proto::capability::accel_term) == 0)
-    throw CommandError("unsupported", "board " + b->id() + " has no accelerometer term in its GA");
+    throw control::error("unsupported", "board " + b->id() + " has no accelerometer term in its GA");
   if (start.min_angle_deg > 0.0f &&
       (b->info().capabilities & proto::capability::sample_acceptance) == 0)
-    throw CommandError("unsupported", "board " + b->id() + " does not accept min_angle_deg");
+    throw control::error("unsupported", "board " + b->id() + " does not accept min_angle_deg");
   const std::optional<float> sin_inclination = vertical_request(*b, start, place);
   const Board::Claim claim = b->claim("on-device calibration");
   const bool detach = ctx.get_bool("detach", false);
@@ -402,9 +402,9 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
                b->id(), rec.run_id, start.seed, samples, start.generations, detach ? ", detached" : "");
   try {
     co_return co_await follow_device_run(ctx, *b, log, start, detach, place, sin_inclination);
-  } catch (const CommandError& e) {
+  } catch (const Error& e) {
     // The board goes on with the run while the daemon stops: it did not end ("running").
-    if (e.code() != "shutting_down") log.finish(e.code(), e.what());
+    if (e.code() != "shutting_down") log.finish(e.code().empty() ? "failed" : e.code(), e.what());
     throw;
   } catch (const std::exception& e) {
     log.finish("failed", e.what());  // a bug, but the run still gets its final status

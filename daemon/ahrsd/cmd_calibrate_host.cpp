@@ -35,7 +35,7 @@ void stop_if_cancelled(CommandContext& ctx, Board& b, const HostRequest& q, cons
   if (!b.cancel_requested() && ctx.client_gone() && !q.detach)
     b.request_cancel("the client went away (the run was not started detached)");
   if (b.cancel_requested())
-    throw CommandError("cancelled", "board " + b.id() + ": host calibration cancelled " + when +
+    throw control::error("cancelled", "board " + b.id() + ": host calibration cancelled " + when +
                                         " (" + b.cancel_reason() + "): nothing was uploaded");
 }
 
@@ -55,8 +55,8 @@ asio::awaitable<std::unique_ptr<core::Dataset>> host_collect(CommandContext& ctx
     if (!s)
     {
       if (mb->closed())
-        throw CommandError(b.gone_code(), "board " + b.id() + ": stopped while collecting: " + b.gone_reason());
-      throw CommandError("board_offline", "board " + b.id() + ": no samples for " +
+        throw control::error(b.gone_code(), "board " + b.id() + ": stopped while collecting: " + b.gone_reason());
+      throw control::error("board_offline", "board " + b.id() + ": no samples for " +
                                               std::to_string(static_cast<int>(q.timeout_s)) +
                                               " s while collecting");
     }
@@ -84,7 +84,7 @@ asio::awaitable<proto::CalStateReply> upload(Board& b, const proto::CalSet& set)
   require_reply(b, "cannot read the calibration back", g);
   proto::CalStateReply back;
   std::string why;
-  if (!g.decode(back, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  if (!g.decode(back, &why)) throw control::error("internal", "board " + b.id() + ": " + why);
   uint8_t sent[proto::kMaxPayload], got[proto::kMaxPayload];
   size_t ns = 0, ng = 0;
   proto::CalSet echo;
@@ -93,7 +93,7 @@ asio::awaitable<proto::CalStateReply> upload(Board& b, const proto::CalSet& set)
                     proto::encode_payload(echo, got, sizeof got, ng) == proto::Status::ok &&
                     ns == ng && std::equal(sent, sent + ns, got);
   if (!same)
-    throw CommandError("failed", "board " + b.id() + ": the calibration read back differs from the one uploaded");
+    throw control::error("failed", "board " + b.id() + ": the calibration read back differs from the one uploaded");
   co_return back;
 }
 
@@ -116,7 +116,7 @@ asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, cons
   auto fail = [&](const std::string& status, const std::string& code, const std::string& why) {
     records.write_json(rec, "result.json", {{"method", method}, {"status", status}, {"error", why}});
     log.finish(status, why);
-    throw CommandError(code, "board " + b.id() + ": " + why + " (run " + rec.run_id + ")");
+    throw control::error(code, "board " + b.id() + ": " + why + " (run " + rec.run_id + ")");
   };
   if (!fit.error.empty()) fail("fit_failed", "calibration_failed", "host " + method + " fit failed: " + fit.error);
   const uint16_t mask = host_gene_mask(method);
@@ -145,7 +145,7 @@ asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, cons
       records.write_json(rec, "result.json", result_file);
       const std::string why = "the calibration is not plausible at " + q.place->location + ": " + p.refusal;
       log.finish("implausible", why);
-      throw CommandError("gate_refused", "board " + b.id() + ": " + why + " (run " + rec.run_id +
+      throw control::error("gate_refused", "board " + b.id() + ": " + why + " (run " + rec.run_id +
                                              "): nothing was uploaded; check the place, the date "
                                              "and for iron nearby");
     }
@@ -197,8 +197,8 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
                rec.run_id, q.samples, q.detach ? ", detached" : "");
   try {
     co_return co_await host_run(ctx, *b, log, q);
-  } catch (const CommandError& e) {
-    if (e.code() != "shutting_down") log.finish(e.code(), e.what());
+  } catch (const Error& e) {
+    if (e.code() != "shutting_down") log.finish(e.code().empty() ? "failed" : e.code(), e.what());
     else log.finish("interrupted", e.what());
     throw;
   } catch (const std::exception& e) {

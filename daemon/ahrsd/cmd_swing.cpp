@@ -11,8 +11,8 @@
 #include <filesystem>
 #include <map>
 
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/atomic_file.hpp"
-#include "ahrs/hostcal/error.hpp"
 #include "ahrs/swing/nmea_source.hpp"
 #include "ahrs/swing/swing.hpp"
 #include "board.hpp"
@@ -49,7 +49,7 @@ Params read_params(CommandContext& ctx) {
   // The daemon (often root) creates files only in its data directory: a path a client picks
   // could make it write where the client itself cannot.
   if (ctx.has("out"))
-    throw CommandError("bad_parameter",
+    throw control::error("bad_parameter",
                        "swing: parameter out: ahrsd writes only in its data directory (the run's "
                        "record); `ahrsctl swing --out DIR` writes the files itself");
   ctx.allow({"reference", "settle_s", "average", "limits", "declination", "nmea",
@@ -67,10 +67,10 @@ Params read_params(CommandContext& ctx) {
   const nlohmann::json& req = ctx.request();
   if (ctx.has("limits")) {
     const auto& l = req.at("limits");
-    if (!l.is_object()) throw CommandError("bad_parameter", "swing: parameter limits: expected {\"rms\": DEG, \"max\": DEG}");
+    if (!l.is_object()) throw control::error("bad_parameter", "swing: parameter limits: expected {\"rms\": DEG, \"max\": DEG}");
     for (const auto& [k, v] : l.items()) {
       if ((k != "rms" && k != "max") || !v.is_number() || !(v.get<double>() > 0))
-        throw CommandError("bad_parameter", "swing: parameter limits: '" + k + "' must be rms or max with a positive number of degrees");
+        throw control::error("bad_parameter", "swing: parameter limits: '" + k + "' must be rms or max with a positive number of degrees");
       (k == "rms" ? p.limits.rms : p.limits.max) = v.get<double>();
     }
   }
@@ -79,16 +79,16 @@ Params read_params(CommandContext& ctx) {
   } else {
     const auto& t = req.at("reference");
     if (!t.is_array() || t.empty())
-      throw CommandError("bad_parameter", "swing: parameter reference: expected a non-empty list of headings");
+      throw control::error("bad_parameter", "swing: parameter reference: expected a non-empty list of headings");
     for (size_t i = 0; i < t.size(); ++i) {
       const auto& e = t[i];
       const auto& h = e.is_object() ? e.value("heading", nlohmann::json()) : e;
       const std::string where = "swing: parameter reference[" + std::to_string(i) + "]: ";
       if (!h.is_number() || !std::isfinite(h.get<double>()) || h.get<double>() < 0 || h.get<double>() >= 360)
-        throw CommandError("bad_parameter", where + "expected a heading in [0, 360)");
+        throw control::error("bad_parameter", where + "expected a heading in [0, 360)");
       std::string label;
       if (e.is_object() && e.contains("label")) {
-        if (!e["label"].is_string()) throw CommandError("bad_parameter", where + "label must be a string");
+        if (!e["label"].is_string()) throw control::error("bad_parameter", where + "label must be a string");
         label = e["label"].get<std::string>();
       }
       p.table.push_back({h.get<double>(), label});
@@ -99,8 +99,8 @@ Params read_params(CommandContext& ctx) {
   for (const auto& r : p.table) ref.push_back(r.heading_deg);
   try {
     (void)swing::fit_deviation(ref, zero);
-  } catch (const std::invalid_argument& e) {
-    throw CommandError("bad_parameter", std::string("swing: parameter reference: ") + e.what());
+  } catch (const Error& e) {
+    throw control::error("bad_parameter", std::string("swing: parameter reference: ") + e.what());
   }
   return p;
 }
@@ -169,12 +169,12 @@ class Swing {
     auto h = co_await headings->pop(std::chrono::seconds(5));
     if (!h) {
       if (headings->closed())
-        throw CommandError(b_.gone_code(), "board " + b_.id() + ": stopped: " + b_.gone_reason());
-      throw CommandError("board_offline", "board " + b_.id() + ": swing: no heading sample for 5 s (board " +
+        throw control::error(b_.gone_code(), "board " + b_.id() + ": stopped: " + b_.gone_reason());
+      throw control::error("board_offline", "board " + b_.id() + ": swing: no heading sample for 5 s (board " +
                                               link::state_name(b_.state()) + ")");
     }
-    if (ctx_.client_gone()) throw CommandError("failed", "board " + b_.id() + ": swing: the client went away");
-    if (nmea && !nmea->error().empty()) throw CommandError("failed", nmea->error());
+    if (ctx_.client_gone()) throw control::error("failed", "board " + b_.id() + ": swing: the client went away");
+    if (nmea && !nmea->error().empty()) throw control::error("failed", nmea->error());
     co_return *h;
   }
 
@@ -204,7 +204,7 @@ class Swing {
               10.0)
         co_return;
       if (!p_.interactive && (h.device_time_us - t0) * 1e-6 > p_.timeout_s)
-        throw CommandError("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) + " (" +
+        throw control::error("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) + " (" +
                                          deg_text(ref.heading_deg) + "): the reference compass did not come within 10° of it in " +
                                          std::to_string(static_cast<int>(p_.timeout_s)) + " s");
     }
@@ -239,7 +239,7 @@ class Swing {
         std::snprintf(buf, sizeof buf, "the board was not still for %.1f s within %.0f s of device time "
                       "(last gyro rate %.2f °/s, heading spread %.2f°; limits %.2f °/s, %.2f°)",
                       p_.settle_s, p_.timeout_s, still.last_rate(), still.spread(), p_.max_rate, p_.max_spread);
-        throw CommandError("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) + " (" +
+        throw control::error("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) + " (" +
                                          deg_text(ref.heading_deg) + "): " + buf);
       }
     }
@@ -250,7 +250,7 @@ class Swing {
     while (samples.size() < p_.average) {
       const proto::HeadingSample h = co_await next();
       if (h.gyro_rate_dps > p_.max_rate)
-        throw CommandError("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) +
+        throw control::error("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) +
                                          ": the board moved while its heading was averaged (" +
                                          std::to_string(h.gyro_rate_dps) + " °/s)");
       samples.push_back(h.heading_deg);
@@ -271,7 +271,7 @@ class Swing {
         if (h.gyro_rate_dps > p_.max_rate) break;
       }
       if (refs.empty())
-        throw CommandError("failed", "nmea " + nmea->path() +
+        throw control::error("failed", "nmea " + nmea->path() +
                                          ": no heading sentence within 3 s of averaging the "
                                          "board's heading" + nmea->rejected_text());
       const swing::CircularStats r = swing::circular_mean(refs);
@@ -338,8 +338,8 @@ asio::awaitable<ojson> run_swing(CommandContext& ctx, Board& b, Swing& sw, const
   swing::Summary s{};
   try {
     s = swing::summarise(rows, p.limits);
-  } catch (const std::invalid_argument& e) {
-    throw CommandError("failed", "board " + b.id() + ": swing: " + e.what());
+  } catch (const Error& e) {
+    throw control::error("failed", "board " + b.id() + ": swing: " + e.what());
   }
   const swing::Coefficients& c = s.coefficients;
   ojson out{{"board", b.id()},
@@ -392,7 +392,7 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
   sw.turntable = p.use_turntable && (b->info().capabilities & proto::capability::turntable) != 0;
   if (!sw.turntable && p.nmea.empty() && !p.interactive) {
     const bool has_table = (b->info().capabilities & proto::capability::turntable) != 0;
-    throw CommandError("failed", "board " + b->id() + ": swing: nobody can turn the board: " +
+    throw control::error("failed", "board " + b->id() + ": swing: nobody can turn the board: " +
                                      std::string(has_table ? "its turntable is not to be used (manual swing), "
                                                            : "it has no turntable, ") +
                                      "no nmea reference compass was given and the client cannot "
@@ -404,7 +404,7 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
     std::string error;
     sw.nmea = swing::NmeaSource::start(ctx.daemon.io().get_executor(), p.nmea, p.declination,
                                        error);
-    if (!sw.nmea) throw CommandError("failed", error);
+    if (!sw.nmea) throw control::error("failed", error);
   }
   const swing::NmeaStopper stop_nmea{sw.nmea};
   sw.prompt = std::make_shared<SwingPrompt>();
@@ -422,9 +422,9 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
                         !sw.nmea->ended();
          ++tries)
       (void)co_await sw.headings->pop(std::chrono::milliseconds(100));
-    if (!sw.nmea->error().empty()) throw CommandError("failed", sw.nmea->error());
+    if (!sw.nmea->error().empty()) throw control::error("failed", sw.nmea->error());
     if (sw.nmea->good() == 0)
-      throw CommandError("failed", "nmea " + p.nmea +
+      throw control::error("failed", "nmea " + p.nmea +
                                        ": no valid heading sentence (HDG, HDM, HDT) within 5 s" +
                                        sw.nmea->rejected_text());
   }
@@ -455,11 +455,11 @@ asio::awaitable<ojson> cmd_swing_continue(CommandContext& ctx) {
   auto& prompts = ctx.daemon.swing_prompts();
   auto it = prompts.find(b->id());
   std::shared_ptr<SwingPrompt> w = it == prompts.end() ? nullptr : it->second.lock();
-  if (!w) throw CommandError("failed", "board " + b->id() + ": no swing is running");
+  if (!w) throw control::error("failed", "board " + b->id() + ": no swing is running");
   if (ctx.has("token") && ctx.get_string("token", "") != w->token)
-    throw CommandError("failed", "board " + b->id() + ": swing_continue: token does not match the running swing");
+    throw control::error("failed", "board " + b->id() + ": swing_continue: token does not match the running swing");
   if (!w->waiting)
-    throw CommandError("failed", "board " + b->id() + ": the swing is not waiting at a prompt");
+    throw control::error("failed", "board " + b->id() + ": the swing is not waiting at a prompt");
   w->continued = true;
   co_return ojson{{"board", b->id()}, {"index", w->index}, {"target", w->target}};
 }

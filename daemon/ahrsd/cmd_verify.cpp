@@ -50,7 +50,7 @@ ojson compare_floats(const std::string& name, const ojson& board, const ojson& r
 // ones recorded as uploaded.
 ojson verify_host_run(CommandContext& ctx, Board& b, const AppliedRun& a) {
   if (!a.run)
-    throw CommandError("failed", "board " + b.id() + " applies a host upload (number " +
+    throw control::error("failed", "board " + b.id() + " applies a host upload (number " +
                                      std::to_string(a.state.params.dataset_id) +
                                      ") this daemon has no record of: nothing to check it against");
   ojson result;
@@ -101,19 +101,19 @@ ojson verify_host_run(CommandContext& ctx, Board& b, const AppliedRun& a) {
 asio::awaitable<proto::CalResult> applied_result(Board& b, const AppliedRun& applied) {
   const link::Response r = co_await b.call_patiently(proto::CalResultGet{}, kPatience);
   if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::no_dataset)
-    throw CommandError("no_dataset", "board " + b.id() + " has no calibration run to verify");
+    throw control::error("no_dataset", "board " + b.id() + " has no calibration run to verify");
   require_reply(b, "cal_result_get", r);
   proto::CalResult res;
   std::string why;
-  if (!r.decode(res, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  if (!r.decode(res, &why)) throw control::error("internal", "board " + b.id() + ": " + why);
   if (res.dataset_id != applied.state.params.dataset_id)
-    throw CommandError("failed", "board " + b.id() + " applies the calibration of its run " +
+    throw control::error("failed", "board " + b.id() + " applies the calibration of its run " +
                                      std::to_string(applied.state.params.dataset_id) +
                                      ", but its dataset is of run " + std::to_string(res.dataset_id) +
                                      " (" + enum_name(res.status) +
                                      "): the applied run cannot be replayed any more");
   if (!(res.scale > 0.0f))
-    throw CommandError("failed", "board " + b.id() + ": run " + std::to_string(res.dataset_id) +
+    throw control::error("failed", "board " + b.id() + ": run " + std::to_string(res.dataset_id) +
                                      " ended with " + enum_name(res.status) +
                                      " before the GA produced a result: nothing to verify");
   co_return res;
@@ -188,7 +188,7 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   // Exactly the run whose calibration the board applies.
   const AppliedRun applied = co_await applied_run(ctx.daemon.records(), *b);
   if (applied.state.state == proto::CalState::none)
-    throw CommandError("no_dataset", "board " + b->id() + " applies no calibration: nothing to verify");
+    throw control::error("no_dataset", "board " + b->id() + " applies no calibration: nothing to verify");
   if (applied.state.params.source == proto::CalSource::host_upload) {
     ojson report = verify_host_run(ctx, *b, applied);
     spdlog::info("board {}: verify host run {}: {}", b->id(), report.value("run_id", ""),
@@ -209,7 +209,7 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   const proto::DatasetInfo info = fetched.info;
   const std::optional<float> sin_inclination = run_sin_inclination(applied);
   if (!sin_inclination && res.gene_mask == core::kYawVerticalGenes)
-    throw CommandError("failed", "board " + b->id() + ": run " + std::to_string(res.dataset_id) +
+    throw control::error("failed", "board " + b->id() + ": run " + std::to_string(res.dataset_id) +
                                      " fitted its vertical axis from an inclination this daemon "
                                      "has no record of (settings.json 'vertical'): it cannot be "
                                      "replayed");

@@ -52,7 +52,7 @@ void CommandContext::allow(std::initializer_list<const char*> names) const {
     if (key == "id" || key == "cmd" || key == "board") continue;
     bool known = false;
     for (const char* n : names) known = known || key == n;
-    if (!known) throw CommandError("bad_parameter", command_ + ": unknown parameter '" + key + "'");
+    if (!known) throw control::error("bad_parameter", command_ + ": unknown parameter '" + key + "'");
   }
 }
 
@@ -66,11 +66,11 @@ uint64_t CommandContext::get_uint(const char* name, uint64_t fallback, uint64_t 
   if (!has(name)) return fallback;
   const auto& v = request_.at(name);
   if (!v.is_number_integer() || (v.is_number_integer() && !v.is_number_unsigned() && v.get<int64_t>() < 0))
-    throw CommandError("bad_parameter", command_ + ": parameter " + name +
+    throw control::error("bad_parameter", command_ + ": parameter " + name +
                                             ": expected a non-negative integer");
   const uint64_t x = v.get<uint64_t>();
   if (x < min || x > max)
-    throw CommandError("bad_parameter", command_ + ": parameter " + name + ": " +
+    throw control::error("bad_parameter", command_ + ": parameter " + name + ": " +
                                             std::to_string(x) + " is outside [" +
                                             std::to_string(min) + ", " + std::to_string(max) + "]");
   return x;
@@ -81,10 +81,10 @@ double CommandContext::get_number(const char* name, double fallback, double min,
   if (!has(name)) return fallback;
   const auto& v = request_.at(name);
   if (!v.is_number())
-    throw CommandError("bad_parameter", command_ + ": parameter " + name + ": expected a number");
+    throw control::error("bad_parameter", command_ + ": parameter " + name + ": expected a number");
   const double x = v.get<double>();
   if (!std::isfinite(x) || x < min || x > max)
-    throw CommandError("bad_parameter", command_ + ": parameter " + name + ": " + v.dump() +
+    throw control::error("bad_parameter", command_ + ": parameter " + name + ": " + v.dump() +
                                             " is outside [" + std::to_string(min) + ", " +
                                             std::to_string(max) + "]");
   return x;
@@ -94,7 +94,7 @@ bool CommandContext::get_bool(const char* name, bool fallback) const {
   if (!has(name)) return fallback;
   const auto& v = request_.at(name);
   if (!v.is_boolean())
-    throw CommandError("bad_parameter", command_ + ": parameter " + name + ": expected true or false");
+    throw control::error("bad_parameter", command_ + ": parameter " + name + ": expected true or false");
   return v.get<bool>();
 }
 
@@ -103,7 +103,7 @@ std::string CommandContext::get_string(const char* name, const std::string& fall
   if (!has(name)) return fallback;
   const auto& v = request_.at(name);
   if (!v.is_string())
-    throw CommandError("bad_parameter", command_ + ": parameter " + name + ": expected a string");
+    throw control::error("bad_parameter", command_ + ": parameter " + name + ": expected a string");
   const std::string s = v.get<std::string>();
   if (allowed.size() == 0) return s;
   std::string list;
@@ -111,7 +111,7 @@ std::string CommandContext::get_string(const char* name, const std::string& fall
     if (s == a) return s;
     list += (list.empty() ? "" : ", ") + std::string(a);
   }
-  throw CommandError("bad_parameter",
+  throw control::error("bad_parameter",
                      command_ + ": parameter " + name + ": '" + s + "' is not one of " + list);
 }
 
@@ -119,7 +119,7 @@ std::optional<std::string> CommandContext::board_id() const {
   auto it = request_.find("board");
   if (it == request_.end() || it->is_null()) return std::nullopt;
   if (!it->is_string())
-    throw CommandError("bad_parameter", command_ + ": parameter board: expected a string");
+    throw control::error("bad_parameter", command_ + ": parameter board: expected a string");
   return it->get<std::string>();
 }
 
@@ -132,11 +132,11 @@ std::shared_ptr<Board> CommandContext::online_board(bool exclusive) const {
     std::string state = "offline";
     if (b->state() == link::LinkState::closed) state = "offline: its port is not open";
     if (b->state() == link::LinkState::connecting) state = "offline: not answering yet";
-    throw CommandError("board_offline",
+    throw control::error("board_offline",
                        "board " + b->id() + " is " + state + (why.empty() ? "" : " (" + why + ")"));
   }
   if (exclusive && b->busy())
-    throw CommandError("board_busy", "board " + b->id() + " is busy: " + b->busy_with());
+    throw control::error("board_busy", "board " + b->id() + " is busy: " + b->busy_with());
   return b;
 }
 
@@ -150,13 +150,13 @@ void require_reply(const Board& board, const std::string& what, const link::Resp
                              : gate_sentence(r.nack.code);
       if (r.nack.code == proto::ErrorCode::bad_value && r.nack.offset != proto::kNoOffset)
         text += " (field at byte " + std::to_string(r.nack.offset) + ")";
-      throw CommandError(proto::is_quality_gate(r.nack.code) ? "gate_refused" : "nack",
+      throw control::error(proto::is_quality_gate(r.nack.code) ? "gate_refused" : "nack",
                          where + "the board refused: " + text);
     }
     case link::Outcome::offline:
-    case link::Outcome::closed: throw CommandError("board_offline", where + r.error);
-    case link::Outcome::stopped: throw CommandError("shutting_down", where + r.error);
-    default: throw CommandError("internal", where + r.error);
+    case link::Outcome::closed: throw control::error("board_offline", where + r.error);
+    case link::Outcome::stopped: throw control::error("shutting_down", where + r.error);
+    default: throw control::error("internal", where + r.error);
   }
 }
 

@@ -1,5 +1,5 @@
 // The control commands (daemon/CONTROL.md). Each is a coroutine taking its request's context
-// and returning the reply's `result` object, or throwing CommandError. They are registered by
+// and returning the reply's `result` object, or throwing ahrs::Error (with a code of ahrs/control_codes.hpp). They are registered by
 // name in one table (commands.cpp); a new command is one new cmd_*.cpp and one line there.
 #pragma once
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp needs std::exchange
@@ -12,9 +12,9 @@
 #include <optional>
 #include <string>
 
+#include "ahrs/control_codes.hpp"
 #include "ahrs/core/ga.hpp"
 #include "ahrs/link/board_link.hpp"
-#include "errors.hpp"
 
 namespace ahrs::ahrsd {
 
@@ -55,7 +55,7 @@ class CommandContext {
   // The whole request, for parameters that are lists or objects (swing's reference table).
   const nlohmann::json& request() const { return request_; }
 
-  // The board of the request (its "board" parameter, or the only one). Throws CommandError.
+  // The board of the request (its "board" parameter, or the only one). Throws ahrs::Error.
   std::shared_ptr<Board> board() const;
   // The same, and it must be online (board_offline) and not busy (board_busy, when `exclusive`).
   std::shared_ptr<Board> online_board(bool exclusive = false) const;
@@ -80,13 +80,13 @@ void register_calibrate_commands(CommandTable& t);  // cmd_calibrate.cpp
 asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx);
 // The GA settings of a calibrate request: the paper's preset with `generations`, then the
 // options given (seed, generations, population, subset, elite, accel_weight), checked against
-// `samples`; CommandError bad_parameter names the one out of range (cmd_calibrate.cpp).
+// `samples`; an ahrs::Error, code bad_parameter, names the one out of range (cmd_calibrate.cpp).
 core::GaSettings ga_request(CommandContext& ctx, uint32_t samples,
                             uint32_t generations = core::preset_paper().generations);
 void register_verify_commands(CommandTable& t);     // cmd_verify.cpp
 void register_swing_commands(CommandTable& t);      // cmd_swing.cpp
 
-// Throws CommandError unless r is a reply: nack (code "nack", the board's reason in plain
+// Throws ahrs::Error unless r is a reply: nack (code "nack", the board's reason in plain
 // words), offline or closed ("board_offline"), stopped ("shutting_down"). `what` names the step
 // ("cannot store the calibration").
 void require_reply(const Board& board, const std::string& what, const link::Response& r);

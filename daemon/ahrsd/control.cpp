@@ -40,8 +40,9 @@ asio::awaitable<void> run_command(CommandFn fn, std::shared_ptr<CommandContext> 
   try {
     ojson result = co_await fn(*ctx);
     reply = ojson{{"id", id}, {"ok", true}, {"result", std::move(result)}};
-  } catch (const CommandError& e) {
-    reply = error_reply(id, e.code(), e.what());
+  } catch (const Error& e) {
+    if (e.fault() == Fault::internal) spdlog::error("command {}: {}", ctx->command(), e.what());
+    reply = error_reply(id, e.code().empty() ? std::string(control::code_of(e.fault())) : e.code(), e.what());
   } catch (const std::exception& e) {
     spdlog::error("command {}: {}", ctx->command(), e.what());
     reply = error_reply(id, "internal", std::string("internal error: ") + e.what());
@@ -244,7 +245,7 @@ ControlServer::~ControlServer() { stop(); }
 
 void ControlServer::start() {
   auto fail = [&](const std::string& why) {
-    throw std::runtime_error("control socket " + path_ + ": " + why);
+    throw Error(Fault::io, "control socket " + path_ + ": " + why);
   };
   if (path_.size() >= sizeof(sockaddr_un{}.sun_path)) fail("path too long for a Unix socket");
   std::error_code fec;

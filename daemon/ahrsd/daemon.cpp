@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <set>
 
+#include "ahrs/control_codes.hpp"
 #include "ahrs/link/ports.hpp"
 #include "control.hpp"
-#include "errors.hpp"
 #include "stable_port.hpp"
 
 namespace ahrs::ahrsd {
@@ -163,7 +163,7 @@ void Daemon::finish_shutdown() {
 }
 
 std::shared_ptr<Board> Daemon::select(const std::optional<std::string>& id) const {
-  if (boards_.empty()) throw CommandError("no_board", "no board: ahrsd has no port open");
+  if (boards_.empty()) throw control::error("no_board", "no board: ahrsd has no port open");
   if (!id || id->empty()) {
     std::vector<std::shared_ptr<Board>> live;
     for (const auto& b : boards_)
@@ -172,14 +172,14 @@ std::shared_ptr<Board> Daemon::select(const std::optional<std::string>& id) cons
     if (live.empty() && boards_.size() == 1) return boards_.front();
     std::string names;
     for (const auto& b : boards_) names += (names.empty() ? "" : ", ") + b->id();
-    throw CommandError("ambiguous_board",
+    throw control::error("ambiguous_board",
                        "several boards (" + names + "): choose one with --board ID");
   }
   for (const auto& b : boards_)
     if (!b->retired() && b->matches(*id)) return b;
   for (const auto& b : boards_)
     if (b->retired() && b->has_info() && *id == b->info().serial) return b;
-  throw CommandError("board_not_found", "board not found: " + *id);
+  throw control::error("board_not_found", "board not found: " + *id);
 }
 
 // A board is its serial number. The retired entry stays listed (offline, with the reason) until

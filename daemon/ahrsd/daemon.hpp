@@ -63,7 +63,7 @@ class Daemon final : public BoardSink {
   const std::vector<std::shared_ptr<Board>>& boards() const { return boards_; }
   // The board named by id (serial or port), or the only board when id is empty; a retired
   // board (its port led to another board) is found by its serial only. Throws
-  // CommandError no_board / board_not_found / ambiguous_board.
+  // an ahrs::Error, code no_board / board_not_found / ambiguous_board.
   std::shared_ptr<Board> select(const std::optional<std::string>& id) const;
 
   // Runs f() on the worker pool and resumes on the io_context with its result (or exception).

@@ -7,6 +7,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "ahrs/error.hpp"
+
 namespace ahrs::ahrsd {
 namespace {
 
@@ -18,7 +20,7 @@ void install(const std::string& file) {
   try {
     file_sink = std::make_shared<spdlog::sinks::rotating_file_sink_mt>(file, 5u << 20, 3);
   } catch (const spdlog::spdlog_ex& e) {
-    throw std::runtime_error("log " + file + ": " + e.what());
+    throw Error(Fault::io, "log " + file + ": " + e.what());
   }
   auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   auto logger = std::make_shared<spdlog::logger>(

@@ -6,8 +6,8 @@
 
 #include <cmath>
 
+#include "ahrs/control_codes.hpp"
 #include "ahrs/core/model.hpp"
-#include "errors.hpp"
 
 namespace ahrs::ahrsd {
 namespace {
@@ -25,7 +25,7 @@ std::optional<PlaceCheck> place_check_of(CommandContext& ctx) {
   if (!ctx.has("location")) {
     for (const char* key : {"date", "wmm_field_tolerance", "wmm_dip_tolerance"})
       if (ctx.has(key))
-        throw CommandError("bad_parameter", std::string("calibrate: ") + key + " needs location");
+        throw control::error("bad_parameter", std::string("calibrate: ") + key + " needs location");
     return std::nullopt;
   }
   PlaceCheck p;
@@ -34,8 +34,8 @@ std::optional<PlaceCheck> place_check_of(CommandContext& ctx) {
   try {
     p.year = wmm::parse_date(date);
     p.field = wmm::Model::wmm2025().at(wmm::parse_location(p.location), p.year);
-  } catch (const wmm::Error& e) {
-    throw CommandError("bad_parameter", std::string("calibrate: location ") + p.location + ", date " +
+  } catch (const Error& e) {
+    throw control::error("bad_parameter", std::string("calibrate: location ") + p.location + ", date " +
                                             date + ": " + e.what());
   }
   p.field_tolerance_pct = ctx.get_number("wmm_field_tolerance", 30.0, 0.1, 100.0);

@@ -14,8 +14,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/atomic_file.hpp"
-#include "ahrs/hostcal/error.hpp"
 
 namespace ahrs::ahrsd {
 namespace fs = std::filesystem;
@@ -42,7 +42,7 @@ class Statement {
  public:
   Statement(sqlite3* db, const char* sql) : db_(db) {
     if (sqlite3_prepare_v2(db, sql, -1, &st_, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("index: ") + sqlite3_errmsg(db));
+      throw Error(Fault::io, std::string("index: ") + sqlite3_errmsg(db));
   }
   ~Statement() { sqlite3_finalize(st_); }
   Statement(const Statement&) = delete;
@@ -55,7 +55,7 @@ class Statement {
   int step() {
     const int rc = sqlite3_step(st_);
     if (rc != SQLITE_ROW && rc != SQLITE_DONE)
-      throw std::runtime_error(std::string("index: ") + sqlite3_errmsg(db_));
+      throw Error(Fault::io, std::string("index: ") + sqlite3_errmsg(db_));
     return rc;
   }
   std::string text(int col) {
@@ -116,7 +116,7 @@ std::string dataset_csv(const core::Dataset& d) {
 Records::Records(std::string data_dir) : dir_(std::move(data_dir)) {
   std::error_code ec;
   fs::create_directories(dir_ + "/boards", ec);
-  if (ec) throw std::runtime_error("data dir " + dir_ + ": " + ec.message());
+  if (ec) throw Error(Fault::io, "data dir " + dir_ + ": " + ec.message());
   dir_ = fs::absolute(dir_).lexically_normal().string();
   if (!dir_.empty() && dir_.back() == '/') dir_.pop_back();
   const std::string db = dir_ + "/index.sqlite";
@@ -124,7 +124,7 @@ Records::Records(std::string data_dir) : dir_(std::move(data_dir)) {
     const std::string why = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
-    throw std::runtime_error("index " + db + ": " + why);
+    throw Error(Fault::io, "index " + db + ": " + why);
   }
   sqlite3_busy_timeout(db_, 2000);
   exec("PRAGMA journal_mode=WAL");
@@ -155,7 +155,7 @@ void Records::exec(const std::string& sql) {
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     const std::string why = err != nullptr ? err : "unknown error";
     sqlite3_free(err);
-    throw std::runtime_error("index " + dir_ + "/index.sqlite: " + why);
+    throw Error(Fault::io, "index " + dir_ + "/index.sqlite: " + why);
   }
 }
 
@@ -175,7 +175,7 @@ RunRecord Records::begin_run(const std::string& serial, const std::string& kind)
   r.dir = dir_ + "/" + rel;
   std::error_code ec;
   fs::create_directories(r.dir, ec);
-  if (ec) throw std::runtime_error(r.dir + ": cannot create: " + ec.message());
+  if (ec) throw Error(Fault::io, r.dir + ": cannot create: " + ec.message());
   sync_dir(fs::path(r.dir).parent_path().string());
   Statement s(db_, "INSERT INTO runs(run_id, serial, kind, dir, started_utc, status) "
                    "VALUES(?, ?, ?, ?, ?, 'running')");
@@ -272,11 +272,7 @@ void Records::update(const RunRecord& r, const RunUpdate& u) {
 }
 
 void Records::write_text(const RunRecord& r, const std::string& name, const std::string& text) {
-  try {
-    hostcal::write_file_atomic(r.dir + "/" + name, text);
-  } catch (const hostcal::UserError& e) {
-    throw std::runtime_error(e.what());
-  }
+  hostcal::write_file_atomic(r.dir + "/" + name, text);
   sync_dir(r.dir);
 }
 

@@ -6,12 +6,12 @@
 #include <cmath>
 #include <fstream>
 
+#include "ahrs/control_codes.hpp"
 #include "ahrs/core/ga.hpp"
 #include "ahrs/core/vertical.hpp"
 #include "ahrs/fastga/download.hpp"
 #include "ahrs/hostcal/correction.hpp"
 #include "ahrs/hostcal/result.hpp"
-#include "errors.hpp"
 #include "json_msg.hpp"
 
 namespace ahrs::ahrsd {
@@ -58,14 +58,14 @@ asio::awaitable<FetchedDataset> fetch_dataset(
   FetchedDataset out;
   const link::Response r = co_await b.call_patiently(proto::DatasetInfoGet{}, kPatience);
   if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::no_dataset)
-    throw CommandError("no_dataset", "board " + b.id() + " has no dataset: run a calibration first");
-  if (!r.ok()) throw CommandError("board_offline", "board " + b.id() + ": dataset_info: " + r.error);
+    throw control::error("no_dataset", "board " + b.id() + " has no dataset: run a calibration first");
+  if (!r.ok()) throw control::error("board_offline", "board " + b.id() + ": dataset_info: " + r.error);
   std::string why;
-  if (!r.decode(out.info, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  if (!r.decode(out.info, &why)) throw control::error("internal", "board " + b.id() + ": " + why);
   fastga::DatasetDownload dl;
   auto check = [&](fastga::DownloadError e) {
     if (e != fastga::DownloadError::none)
-      throw CommandError(download_code(e), "board " + b.id() + ": " + dl.text());
+      throw control::error(download_code(e), "board " + b.id() + ": " + dl.text());
   };
   check(dl.begin(out.info, expect_id));
   while (!dl.complete()) {
@@ -73,15 +73,15 @@ asio::awaitable<FetchedDataset> fetch_dataset(
     const link::Response c = co_await b.call_patiently(req, kPatience);
     ++out.requests;
     if (c.outcome == link::Outcome::nack && c.nack.code == proto::ErrorCode::no_dataset)
-      throw CommandError("no_dataset", "board " + b.id() + ": a new run replaced dataset " +
+      throw control::error("no_dataset", "board " + b.id() + ": a new run replaced dataset " +
                                            std::to_string(req.dataset_id) + " during the download");
     if (!c.ok())
-      throw CommandError(c.outcome == link::Outcome::nack ? "nack" : "board_offline",
+      throw control::error(c.outcome == link::Outcome::nack ? "nack" : "board_offline",
                          "board " + b.id() + ": dataset_read at sample " +
                              std::to_string(req.offset) + ": " + c.error);
     proto::DatasetChunk ch;
     if (!c.decode(ch, &why))
-      throw CommandError("internal", "board " + b.id() + ": bad dataset_chunk at sample " +
+      throw control::error("internal", "board " + b.id() + ": bad dataset_chunk at sample " +
                                          std::to_string(req.offset) + ": " + why);
     check(dl.accept(req, ch));
     if (progress) progress(dl.received(), out.info.count);
@@ -140,7 +140,7 @@ std::optional<float> run_sin_inclination(const AppliedRun& a) {
   if (v == settings.end()) return std::nullopt;
   const auto s = v->is_object() ? v->find("sin_inclination") : v->end();
   if (!v->is_object() || s == v->end() || !s->is_number())
-    throw CommandError("failed", "run " + a.row.value("run_id", std::string("?")) +
+    throw control::error("failed", "run " + a.row.value("run_id", std::string("?")) +
                                      ": settings.json's 'vertical' has no sin_inclination number: "
                                      "the run cannot be replayed");
   return static_cast<float>(s->get<double>());  // written from the float: exact
@@ -149,9 +149,9 @@ std::optional<float> run_sin_inclination(const AppliedRun& a) {
 asio::awaitable<AppliedRun> applied_run(Records& records, Board& b) {
   AppliedRun a;
   const link::Response r = co_await b.call_patiently(proto::CalGet{}, kPatience);
-  if (!r.ok()) throw CommandError("board_offline", "board " + b.id() + ": cal_get: " + r.error);
+  if (!r.ok()) throw control::error("board_offline", "board " + b.id() + ": cal_get: " + r.error);
   std::string why;
-  if (!r.decode(a.state, &why)) throw CommandError("internal", "board " + b.id() + ": " + why);
+  if (!r.decode(a.state, &why)) throw control::error("internal", "board " + b.id() + ": " + why);
   if (a.state.state == proto::CalState::none) co_return a;
   const std::string serial = b.info().serial;
   const proto::CalParams& p = a.state.params;

@@ -26,7 +26,7 @@ struct FetchedDataset {
 
 // The board's last dataset and settings. expect_id: the run it must belong to. progress(read,
 // total) after every chunk. Rides out the board dropping offline (waits for it and goes on:
-// the dataset stays on the board until the next run). Throws CommandError: no_dataset, a CRC
+// the dataset stays on the board until the next run). Throws ahrs::Error: no_dataset, a CRC
 // mismatch ("dataset_corrupt"), a new run started meanwhile, board_offline.
 asio::awaitable<FetchedDataset> fetch_dataset(
     Board& board, std::optional<uint32_t> expect_id,
@@ -75,7 +75,7 @@ asio::awaitable<AppliedRun> applied_run(Records& records, Board& board);
 ojson run_json(const AppliedRun& a, const char* name);
 
 // The sine of the inclination the run's cal_start_vertical carried (settings.json "vertical"),
-// for the replay; nullopt for a run started by cal_start. CommandError failed when the record is
+// for the replay; nullopt for a run started by cal_start. ahrs::Error, code failed, when the record is
 // there but malformed.
 std::optional<float> run_sin_inclination(const AppliedRun& a);
 

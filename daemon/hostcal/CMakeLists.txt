@@ -7,5 +7,5 @@ add_library(ahrs_hostcal STATIC
   src/atomic_file.cpp src/csv.cpp src/dataset.cpp src/correction.cpp src/truth.cpp
   src/result.cpp src/utc_time.cpp)
 target_include_directories(ahrs_hostcal PUBLIC include)
-target_link_libraries(ahrs_hostcal PUBLIC ahrs_core nlohmann_json::nlohmann_json
+target_link_libraries(ahrs_hostcal PUBLIC ahrs_error ahrs_core nlohmann_json::nlohmann_json
                       PRIVATE Eigen3::Eigen fmt::fmt)

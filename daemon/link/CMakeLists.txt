@@ -9,5 +9,5 @@ pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 add_library(ahrs_link STATIC src/blocking_client.cpp src/board_link.cpp src/board_link_port.cpp
                              src/link_estimator.cpp src/link_names.cpp src/ports.cpp)
 target_include_directories(ahrs_link PUBLIC include)
-target_link_libraries(ahrs_link PUBLIC ahrs_protocol Boost::headers Threads::Threads
+target_link_libraries(ahrs_link PUBLIC ahrs_error ahrs_protocol Boost::headers Threads::Threads
                                 PRIVATE PkgConfig::SERIALPORT)

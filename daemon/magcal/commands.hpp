@@ -1,9 +1,8 @@
 // magcal's subcommands. Each registers its options on the CLI11 app and runs once parsed.
-// Errors leave as exceptions: hostcal::UserError (bad input or output: exit 1),
-// UsageError (exit 2), CalibrationFailed (exit 3); main() prints them as one line.
+// Errors leave as ahrs::Error; main() prints them as one line and exits with its fault's code
+// (exit_code_of in main.cpp: the table of magcal's exit codes).
 #pragma once
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -12,11 +11,6 @@
 #include "methods.hpp"
 
 namespace ahrs::magcal {
-
-class UsageError : public std::runtime_error {
- public:
-  explicit UsageError(const std::string& m) : std::runtime_error(m) {}
-};
 
 struct SimulateOptions {
   std::string preset = "paper";

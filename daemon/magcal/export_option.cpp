@@ -3,8 +3,8 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "ahrs/error.hpp"
 #include "ahrs/export/export.hpp"
-#include "ahrs/hostcal/error.hpp"
 
 namespace ahrs::magcal {
 
@@ -39,9 +39,9 @@ std::string fit_output(const ExportOptions& o, const nlohmann::ordered_json& res
       std::cerr << "magcal: " << exportcal::rotation_note(exportcal::symmetric_form(cal))
                 << std::endl;
     return text;
-  } catch (const std::invalid_argument& e) {
-    throw hostcal::UserError(std::string("fit --format ") + o.format + ": " + e.what() +
-                             (o.units.empty() ? " (give --units)" : ""));
+  } catch (const Error& e) {
+    throw Error(Fault::input, std::string("fit --format ") + o.format + ": " + e.what() +
+                (o.units.empty() ? " (give --units)" : ""));
   }
 }
 

@@ -16,7 +16,7 @@ struct ExportOptions {
 void add_export_options(CLI::App* fit, ExportOptions& o);
 
 // What magcal fit writes: the JSON as it is, or the export of its K and bias. Prints the
-// rotation the symmetric forms drop on standard error. Throws hostcal::UserError when the
+// rotation the symmetric forms drop on standard error. Throws ahrs::Error (input) when the
 // result cannot be exported in that format (the reason named).
 std::string fit_output(const ExportOptions& o, const nlohmann::ordered_json& result,
                        const std::string& file);

@@ -8,10 +8,10 @@
 
 #include "ahrs/core/fitness.hpp"
 #include "ahrs/core/quality.hpp"
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/atomic_file.hpp"
 #include "ahrs/hostcal/csv.hpp"
 #include "ahrs/hostcal/dataset.hpp"
-#include "ahrs/hostcal/error.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "commands.hpp"
 #include "location.hpp"
@@ -174,7 +174,7 @@ std::vector<hostcal::Vec3d> gravity_of(const hostcal::Recording& rec, const core
   if (!accel) return gravity;
   std::vector<core::Vec3f> g(data.count);
   if (core::dataset_gravity(data, o.accel_tolerance, g.data()) == 0)
-    throw hostcal::UserError(hostcal::sample_lines(rec) +
+    throw Error(Fault::input, hostcal::sample_lines(rec) +
                              fmt::format(": no sample has an accelerometer reading within "
                                          "1 g +- {:g} g (columns ax, ay, az must be in g); "
                                          "use --no-accel",
@@ -230,11 +230,10 @@ ModelFit fit_with_fallback(const FitOptions& o, uint16_t mask, const FitModel& f
   const bool may_reduce = o.model == "auto" && mask == core::kAllGenes;
   try {
     out.report = fit_model(mask);
-  } catch (const GateFailed& e) {
-    if (!may_reduce || e.gate != core::Gate::coverage) throw;
-    out.not_full = e.what();
-  } catch (const CalibrationFailed& e) {
-    if (!may_reduce) throw;
+  } catch (const Error& e) {
+    const bool undetermined = e.fault() == Fault::failed ||
+                              (e.fault() == Fault::refused && e.code() == core::gate_name(core::Gate::coverage));
+    if (!may_reduce || !undetermined) throw;
     out.not_full = e.what();
   }
   if (!out.not_full.empty()) {
@@ -264,7 +263,7 @@ void write_output(const FitOptions& o, const std::string& text) {
     hostcal::write_file_atomic(o.out, text);
   } else {
     std::cout << text << std::flush;
-    if (!std::cout) throw hostcal::UserError("<stdout>: cannot write");
+    if (!std::cout) throw Error(Fault::io, "<stdout>: cannot write");
   }
 }
 
@@ -273,7 +272,7 @@ void write_output(const FitOptions& o, const std::string& text) {
 void run_fit(const FitOptions& o) {
   const Method* method = find_method(o.method);
   if (method == nullptr)
-    throw UsageError("fit: unknown method '" + o.method + "' (known: " + method_names() + ")");
+    throw Error(Fault::usage, "fit: unknown method '" + o.method + "' (known: " + method_names() + ")");
   const std::optional<LocationField> place = location_field(o);
   const hostcal::Recording rec = hostcal::read_csv(o.file);
   // 48 KB: on the heap, not the stack.

@@ -57,8 +57,8 @@ std::optional<LocationField> location_field(const FitOptions& o) {
     lf.year = wmm::parse_date(o.date);
     lf.field = wmm::Model::wmm2025().at(lf.where, lf.year);
     return lf;
-  } catch (const wmm::Error& e) {
-    throw UsageError(std::string("fit: --location: ") + e.what());
+  } catch (const Error& e) {
+    throw Error(Fault::usage, std::string("fit: --location: ") + e.what());
   }
 }
 
@@ -114,11 +114,11 @@ nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
                              *dip, off, f.inclination_deg, o.wmm_dip_tolerance_deg);
   }
   if (!refused.empty())
-    throw GateFailed(fmt::format("{}: plausibility against {} at {}: {}", rep.method,
+    throw Error(Fault::refused, fmt::format("{}: plausibility against {} at {}: {}", rep.method,
                                  wmm::Model::wmm2025().name(), o.location, refused),
-                     // The nearest of the core's gates, for the exit code and messages only.
-                     field_check.value("ok", true) ? core::Gate::dip_spread
-                                                   : core::Gate::field_radius);
+                // The nearest of the core's gates, for the messages only.
+                core::gate_name(field_check.value("ok", true) ? core::Gate::dip_spread
+                                                              : core::Gate::field_radius));
   return {{"model", wmm::Model::wmm2025().name()},
           {"latitude_deg", lf.where.lat_deg},
           {"longitude_deg", lf.where.lon_deg},
@@ -144,11 +144,11 @@ uint16_t fit_vertical(const LocationField& lf, std::span<const hostcal::Vec3d> n
   const est::YawVerticalFit first =
       est::fit_yaw_vertical(normalised, gravity, rep.genes, lf.field.inclination_deg);
   if (!first.error.empty())
-    throw CalibrationFailed(rep.method + ": vertical axis from WMM's inclination: " + first.error);
+    throw Error(Fault::failed, rep.method + ": vertical axis from WMM's inclination: " + first.error);
   const est::YawVerticalFit v =
       est::fit_yaw_joint(normalised, gravity, first.genes, lf.field.inclination_deg);
   if (!v.error.empty())
-    throw CalibrationFailed(rep.method + ": the yaw and vertical genes together: " + v.error);
+    throw Error(Fault::failed, rep.method + ": the yaw and vertical genes together: " + v.error);
   rep.genes = v.genes;
   rep.extra["model"] = "yaw+vertical";
   rep.extra["fixed"] = nlohmann::json::array();

@@ -27,12 +27,12 @@ struct LocationField {
   wmm::Field field;
 };
 
-// WMM's field at --location and --date; nullopt without --location. Throws UsageError naming
+// WMM's field at --location and --date; nullopt without --location. Throws ahrs::Error (usage) naming
 // the option (bad form, date outside the model's validity).
 std::optional<LocationField> location_field(const FitOptions& o);
 
 // The "location" object of the result: the model's field and declination, and the two checks
-// (each with its figures, or "not checked" and why). Throws GateFailed (exit 4, nothing written)
+// (each with its figures, or "not checked" and why). Throws ahrs::Error (refused: exit 4, nothing written)
 // when a check is outside its tolerance.
 nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
                               const hostcal::FitReport& rep, const core::Dataset& data,
@@ -42,7 +42,7 @@ nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
 // axis's pick-up (dx2, k20, k21; k22 stays 0) from the dip at WMM's inclination
 // (est::fit_yaw_vertical), written into rep (genes, "model": "yaw+vertical", "vertical"). Returns
 // the genes now calibrated (mask plus those, and k22 as a deliberate 0), or mask unchanged when
-// there is no gravity. Throws CalibrationFailed when the vertical fit fails.
+// there is no gravity. Throws ahrs::Error (failed) when the vertical fit fails.
 uint16_t fit_vertical(const LocationField& lf, std::span<const hostcal::Vec3d> normalised,
                       std::span<const hostcal::Vec3d> gravity, hostcal::FitReport& rep,
                       uint16_t mask);

@@ -7,11 +7,28 @@
 #include <iostream>
 #include <string>
 
-#include "ahrs/hostcal/error.hpp"
+#include "ahrs/error.hpp"
 #include "ahrs/version.hpp"
 #include "commands.hpp"
 
 namespace {
+
+// magcal's exit code of each fault (the help's footer lists them).
+int exit_code_of(ahrs::Fault f) {
+  using ahrs::Fault;
+  switch (f) {
+    case Fault::usage: return 2;
+    case Fault::failed: return 3;
+    case Fault::refused: return 4;
+    case Fault::input:
+    case Fault::io:
+    case Fault::link:
+    case Fault::store:
+    case Fault::interrupted:
+    case Fault::internal: return 1;
+  }
+  return 1;
+}
 
 int fail(int code, std::string message) {
   for (char& c : message)
@@ -49,14 +66,9 @@ int main(int argc, char** argv) {
   try {
     if (sim_cmd->parsed()) run_simulate(sim);
     if (fit_cmd->parsed()) run_fit(fit);
-  } catch (const ahrs::hostcal::UserError& e) {
-    return fail(1, e.what());
-  } catch (const UsageError& e) {
-    return fail(2, e.what());
-  } catch (const CalibrationFailed& e) {
-    return fail(3, e.what());
-  } catch (const GateFailed& e) {
-    return fail(4, e.what());
+  } catch (const ahrs::Error& e) {
+    if (e.fault() == ahrs::Fault::internal) return fail(1, std::string("internal error: ") + e.what());
+    return fail(exit_code_of(e.fault()), e.what());
   } catch (const std::exception& e) {
     return fail(1, std::string("internal error: ") + e.what());
   }

@@ -164,16 +164,16 @@ hostcal::FitReport run_method(const Method& m, const MethodInput& in,
   const auto t0 = std::chrono::steady_clock::now();
   MethodResult res = m.run(in);
   const auto t1 = std::chrono::steady_clock::now();
-  if (!res.error.empty()) throw CalibrationFailed(where + res.error);
+  if (!res.error.empty()) throw Error(Fault::failed, where + res.error);
   core::Genes g{};
   for (int j = 0; j < core::kGeneCount; ++j) {
     if (!std::isfinite(res.genes[j]) || std::fabs(res.genes[j]) > 3.0e38)
-      throw CalibrationFailed(where + status_reason(core::Status::not_finite));
+      throw Error(Fault::failed, where + status_reason(core::Status::not_finite));
     g.s[j] = static_cast<float>(res.genes[j]);
   }
   // The same guards as the board's, whatever the method.
   if (const core::Status st = core::check_solution(g, in.data, in.norm); st != core::Status::ok)
-    throw CalibrationFailed(where + status_reason(st));
+    throw Error(Fault::failed, where + status_reason(st));
   hostcal::FitReport rep;
   rep.method = std::string(m.name);
   rep.genes = res.genes;
@@ -183,14 +183,14 @@ hostcal::FitReport run_method(const Method& m, const MethodInput& in,
   // Genes outside the model must come back as exactly 0 from every method.
   for (int j = 0; j < core::kGeneCount; ++j)
     if (!(in.gene_mask & (1u << j)) && res.genes[j] != 0.0)
-      throw CalibrationFailed(where + "gene " + std::to_string(j) +
+      throw Error(Fault::failed, where + "gene " + std::to_string(j) +
                               " is outside the model fitted but not 0");
   const bool accel = in.dip_weight > 0.0f;
   const core::GateLimits limits = gate_limits(in.options);
   const core::GateVerdict verdict =
       core::check_gates(g, in.gene_mask, in.data, in.norm, limits, in.dip_weight,
                         in.options.accel_tolerance);
-  if (!verdict.ok) throw GateFailed(where + gate_message(verdict, limits), verdict.first);
+  if (!verdict.ok) throw Error(Fault::refused, where + gate_message(verdict, limits), core::gate_name(verdict.first));
   rep.fitness = core::dataset_fitness(g, in.data, in.norm, in.dip_weight,
                                       accel ? in.options.accel_tolerance : 0.0f);
   rep.samples = in.data.count;

@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <optional>
 #include <span>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -17,6 +16,7 @@
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/normalise.hpp"
 #include "ahrs/core/quality.hpp"
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/dataset.hpp"
 #include "ahrs/hostcal/result.hpp"
 #include "ahrs/hostcal/types.hpp"
@@ -120,24 +120,12 @@ MethodResult from_estimator(const Fit& f) {
   return r;
 }
 
-// The calibration ran but its result is not usable (method error, mirror or degenerate
-// solution): an error exit, never a result.
-class CalibrationFailed : public std::runtime_error {
- public:
-  explicit CalibrationFailed(const std::string& m) : std::runtime_error(m) {}
-};
-
-// A quality gate (firmware/core quality.hpp) refused the result: exit 4, nothing written.
-class GateFailed : public std::runtime_error {
- public:
-  GateFailed(const std::string& m, core::Gate gate) : std::runtime_error(m), gate(gate) {}
-  core::Gate gate;  // the first gate that failed
-};
-
 // Runs the method, applies the core's guards (check_solution) to its genes, computes the fitness
 // over the whole dataset (with the accelerometer term when on), checks the core's quality gates
 // and fills the report (with its model, fixed genes and quality figures in extra). Throws
-// CalibrationFailed or GateFailed naming source and method.
+// ahrs::Error naming source and method: Fault::failed when the result is not usable (method
+// error, mirror or degenerate solution), Fault::refused when a quality gate
+// (firmware/core quality.hpp) refused it, with the first gate's name as its code.
 hostcal::FitReport run_method(const Method& m, const MethodInput& in,
                               const hostcal::DatasetInfo& info, const std::string& source);
 

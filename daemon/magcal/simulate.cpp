@@ -4,8 +4,8 @@
 #include <iostream>
 #include <string>
 
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/atomic_file.hpp"
-#include "ahrs/hostcal/error.hpp"
 #include "ahrs/hostcal/truth.hpp"
 #include "ahrs/sim/mag_sim.hpp"
 #include "ahrs/sim/vehicle_sim.hpp"
@@ -73,7 +73,7 @@ void run_simulate(const SimulateOptions& o) {
   s.integer = o.unit == "counts";
   sim::MagSim gen;
   if (gen.start(s) != core::Status::ok)
-    throw UsageError("simulate: invalid settings: every value must be finite, 1 + k_ii > 0, "
+    throw Error(Fault::usage, "simulate: invalid settings: every value must be finite, 1 + k_ii > 0, "
                      "--field-scale > 0 and --noise >= 0");
 
   hostcal::Mat3d K{};
@@ -103,7 +103,7 @@ void run_simulate(const SimulateOptions& o) {
     v.inclination_deg = o.inclination;
     sim::VehicleSim vgen;
     if (vgen.start(v) != core::Status::ok)
-      throw UsageError("simulate: invalid vehicle settings (--envelope, --inclination)");
+      throw Error(Fault::usage, "simulate: invalid vehicle settings (--envelope, --inclination)");
     sim::VehicleSample vs{};
     while (vgen.next(vs)) {
       const double* m = vs.mag;
@@ -131,7 +131,7 @@ void run_simulate(const SimulateOptions& o) {
     hostcal::write_file_atomic(o.out, csv);
   } else {
     std::cout << csv << std::flush;
-    if (!std::cout) throw hostcal::UserError("<stdout>: cannot write");
+    if (!std::cout) throw Error(Fault::io, "<stdout>: cannot write");
   }
 }
 

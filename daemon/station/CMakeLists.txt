@@ -24,13 +24,14 @@ add_library(ahrs_station_store STATIC
   src/pg_store.cpp src/spool_store.cpp src/open_store.cpp
   ${station_migrations_cpp})
 target_include_directories(ahrs_station_store PUBLIC include PRIVATE src)
-target_link_libraries(ahrs_station_store PUBLIC nlohmann_json::nlohmann_json
+target_link_libraries(ahrs_station_store PUBLIC ahrs_error nlohmann_json::nlohmann_json
                       PRIVATE ahrs_hostcal SQLite::SQLite3 PkgConfig::LIBPQ spdlog::spdlog)
 
 # The batch report (report.hpp): station_report.py draws it with matplotlib; installed with the
 # program, found beside it (BIN/../share/ahrsbench).
 add_library(ahrs_station_report STATIC src/report.cpp)
 target_include_directories(ahrs_station_report PUBLIC include)
+target_link_libraries(ahrs_station_report PUBLIC ahrs_error)
 target_compile_definitions(ahrs_station_report PRIVATE
   AHRS_STATION_REPORT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/station_report.py")
 install(PROGRAMS station_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/ahrsbench)

@@ -26,7 +26,6 @@
 namespace ahrs::station {
 namespace {
 
-using ahrsctl::CtlError;
 
 std::string batch_id_now() {
   std::string t = utc_now();  // 2026-12-17T08:30:41.123Z -> 20261217T083041Z-xxxxxx
@@ -50,14 +49,14 @@ std::map<std::string, std::string> read_scans(const std::string& path) {
   std::map<std::string, std::string> scans;
   if (path.empty()) return scans;
   std::ifstream in(path);
-  if (!in) throw CtlError(kExitUsage, "--scan " + path + ": cannot be read");
+  if (!in) throw Error(Fault::input, "--scan " + path + ": cannot be read");
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
     std::istringstream s(line);
     std::string serial, label;
     if (!(s >> serial)) continue;
     std::getline(s >> std::ws, label);
-    if (label.empty()) throw CtlError(kExitUsage, "--scan " + path + ":" + std::to_string(n) + ": no label after the serial");
+    if (label.empty()) throw Error(Fault::input, "--scan " + path + ":" + std::to_string(n) + ": no label after the serial");
     scans[serial] = label;
   }
   return scans;
@@ -124,7 +123,7 @@ void test_board(Batch& b, const std::string& board) {
   std::lock_guard lock(b.mutex);
   try {
     b.store->put(r);
-  } catch (const StoreError& e) {
+  } catch (const Error& e) {
     b.store_failed = true;
     b.console.note("error", std::string("the result was not recorded: ") + e.what(), r.serial);
   }
@@ -198,17 +197,9 @@ void dispatch(Batch& b) {
     for (const auto& id : new_boards(boards, seen, gone, running_boards(b)))
       if (b.o.count == 0 || started < b.o.count) start(id);
     if (first && started == 0 && !b.o.watch)
-      throw CtlError(kExitNoBoard, "the daemon has no board online to test");
+      throw Error(Fault::link, "the daemon has no board online to test", "no_board");
     if (!b.o.watch) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  }
-}
-
-Profile load_or_usage(const std::string& path) {
-  try {
-    return load_profile(path);
-  } catch (const ProfileError& e) {
-    throw CtlError(kExitUsage, e.what());
   }
 }
 
@@ -253,16 +244,12 @@ int exit_code(const Batch& b) {
 
 int run_batch(const RunOptions& o) {
   const bool tty = !o.json && ::isatty(1) != 0;
-  Batch b(o, load_or_usage(o.profile), o.json ? Console::Mode::json : tty ? Console::Mode::tty
+  Batch b(o, load_profile(o.profile), o.json ? Console::Mode::json : tty ? Console::Mode::tty
                                                                          : Console::Mode::plain);
   b.scans = read_scans(o.scan_file);
   const std::string data_dir = o.data_dir.empty() ? default_data_dir() : o.data_dir;
   std::filesystem::create_directories(data_dir);
-  try {
-    b.store = open_station_store(o.db, data_dir);
-  } catch (const StoreError& e) {
-    throw CtlError(kExitStore, e.what());
-  }
+  b.store = open_station_store(o.db, data_dir);
   FlowContext& c = b.ctx;
   c.profile = &b.profile;
   c.socket = o.socket;
@@ -295,21 +282,35 @@ int run_batch(const RunOptions& o) {
   for (int s : {SIGINT, SIGTERM, SIGUSR1}) sigaddset(&set, s);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   std::thread sig(signal_thread, std::ref(b), set);
-  std::string dispatch_error;
-  int dispatch_code = 0;
+  std::optional<Error> dispatch_error;
   try {
     dispatch(b);
-  } catch (const CtlError& e) {
-    dispatch_error = e.what();
-    dispatch_code = e.exit_code();
+  } catch (const Error& e) {
+    dispatch_error = e;
   }
   for (auto& t : b.threads) t.join();
   b.finished = true;
   ::pthread_kill(sig.native_handle(), SIGUSR1);
   sig.join();
   finish(b, started);
-  if (!dispatch_error.empty() && !b.interrupted.load()) throw CtlError(dispatch_code, dispatch_error);
+  if (dispatch_error && !b.interrupted.load()) throw *dispatch_error;
   return exit_code(b);
+}
+
+int exit_code_of(const Error& e) {
+  if (e.code() == "no_board") return kExitNoBoard;
+  switch (e.fault()) {
+    case Fault::usage:
+    case Fault::input: return kExitUsage;
+    case Fault::link: return kExitNoDaemon;
+    case Fault::store: return kExitStore;
+    case Fault::interrupted: return kExitInterrupted;
+    case Fault::refused:
+    case Fault::failed:
+    case Fault::io:
+    case Fault::internal: return kExitBoardFailed;
+  }
+  return kExitBoardFailed;
 }
 
 std::string default_data_dir() {

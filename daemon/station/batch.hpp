@@ -17,6 +17,9 @@ inline constexpr int kExitNoBoard = 4;      // the daemon has no board to test
 inline constexpr int kExitStore = 5;        // a result could not be recorded in the store
 inline constexpr int kExitInterrupted = 130;  // Ctrl-C or SIGTERM: the runs in flight are FAIL "interrupted"
 
+// ahrs-station's exit code of an error that stops it (a board's failure is its FAIL verdict).
+int exit_code_of(const Error& e);
+
 struct RunOptions {
   std::string profile;      // the station profile file
   std::string socket;       // ahrsd's control socket

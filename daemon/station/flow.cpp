@@ -10,15 +10,14 @@
 #include <fstream>
 #include <thread>
 
-#include "batch_files.hpp"
 #include "ahrs/station/result_json.hpp"
+#include "batch_files.hpp"
 #include "verdict.hpp"
 
 namespace ahrs::station {
 namespace {
 
 namespace fs = std::filesystem;
-using ahrsctl::CtlError;
 
 // Ends a step: the reason is the operator's, in plain words.
 struct StepFailed {
@@ -81,7 +80,7 @@ StationResult BoardFlow::run() {
     r_.verdict = "PASS";
   } catch (const StepFailed& f) {
     r_.reason = f.reason;
-  } catch (const CtlError& e) {
+  } catch (const Error& e) {
     r_.reason = e.what();
   } catch (const std::exception& e) {
     r_.reason = std::string("station error: ") + e.what();
@@ -157,7 +156,7 @@ void BoardFlow::collect_and_calibrate() {
   try {
     call("turntable", {{"resume", true}});
     turntable_ = true;
-  } catch (const CtlError& e) {
+  } catch (const Error& e) {
     if (e.code() != "unsupported") throw;
   }
   enter(Step::collect, turntable_ ? "the fixture turns the board" : "turn the board slowly in every direction");
@@ -187,7 +186,7 @@ void BoardFlow::collect_and_calibrate() {
   };
   try {
     cal_ = call("calibrate", q, on_event);
-  } catch (const CtlError& e) {
+  } catch (const Error& e) {
     if (ctx_.interrupted->load()) fail("interrupted");
     const Step s = step_of_calibrate_error(e.code(), e.what());
     if (s != step_) enter(s);

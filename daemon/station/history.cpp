@@ -3,10 +3,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ahrs/station/result_json.hpp"
 #include "ahrs/station/store.hpp"
 #include "batch.hpp"
 #include "client.hpp"
-#include "ahrs/station/result_json.hpp"
 
 namespace ahrs::station {
 namespace {
@@ -28,12 +28,10 @@ std::optional<double> norm(const std::optional<std::array<double, 3>>& v) {
 int show_history(const HistoryOptions& o) {
   std::vector<StationResult> runs;
   std::string where;
-  try {
+  {
     auto store = open_station_store(o.db, o.data_dir.empty() ? default_data_dir() : o.data_dir);
     runs = store->history(o.serial);
     where = store->where();
-  } catch (const StoreError& e) {
-    throw ahrsctl::CtlError(kExitStore, e.what());
   }
   if (o.json) {
     nlohmann::json a = nlohmann::json::array();

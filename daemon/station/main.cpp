@@ -85,9 +85,9 @@ std::function<int()> add_report(CLI::App& app) {
     try {
       write_report(*batch, out->empty() ? *batch + "/report" : *out);
       return 0;
-    } catch (const ReportError& e) {
-      std::fprintf(stderr, "%s\n", e.what());
-      return e.exit_code();
+    } catch (const ahrs::Error& e) {
+      std::fprintf(stderr, "%s\n", e.what());  // the script's message names the file
+      return exit_code_of(e);
     }
   };
 }
@@ -113,11 +113,11 @@ int main(int argc, char** argv) {
   try {
     for (auto& c : commands)
       if (const int code = c(); code >= 0) return code;
-  } catch (const ahrs::ahrsctl::CtlError& e) {
+  } catch (const ahrs::Error& e) {
     std::fprintf(stderr, "ahrs-station: %s\n", e.what());
     if (g.json) std::printf("%s\n", nlohmann::ordered_json{{"event", "error"}, {"message", e.what()},
-                                                            {"exit_code", e.exit_code()}}.dump().c_str());
-    return e.exit_code();
+                                                            {"exit_code", exit_code_of(e)}}.dump().c_str());
+    return exit_code_of(e);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ahrs-station: %s\n", e.what());
     return 1;

@@ -26,7 +26,7 @@ class Section {
       if (known.count(k) == 0) fail(k, "unknown field (a typo?)");
   }
   [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw ProfileError(file_ + ": " + prefix_ + key + ": " + why);
+    throw Error(Fault::input, file_ + ": " + prefix_ + key + ": " + why);
   }
   bool has(const std::string& key) const { return obj_.contains(key); }
   const json& at(const std::string& key) const { return obj_.at(key); }
@@ -117,7 +117,7 @@ void read_wmm(const Section& s, Profile& p) {
     const wmm::Field f = wmm::Model::wmm2025().at(where, year);
     p.wmm_field_ut = f.f_nt / 1000.0;
     p.wmm_inclination_deg = f.inclination_deg;
-  } catch (const wmm::Error& e) {
+  } catch (const Error& e) {
     s.fail(s.has("date") ? "location or date" : "location", e.what());
   }
 }
@@ -148,9 +148,9 @@ Profile parse_profile(const std::string& text, const std::string& path) {
   try {
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw ProfileError(path + ": not JSON (" + std::string(e.what()) + ")");
+    throw Error(Fault::input, path + ": not JSON (" + std::string(e.what()) + ")");
   }
-  if (!doc.is_object()) throw ProfileError(path + ": not a JSON object");
+  if (!doc.is_object()) throw Error(Fault::input, path + ": not a JSON object");
   Profile p;
   p.path = path;
   p.text = text;
@@ -180,7 +180,7 @@ Profile parse_profile(const std::string& text, const std::string& path) {
 
 Profile load_profile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ProfileError(path + ": cannot be read (missing or not readable)");
+  if (!in) throw Error(Fault::input, path + ": cannot be read (missing or not readable)");
   std::stringstream s;
   s << in.rdbuf();
   return parse_profile(s.str(), path);
@@ -199,7 +199,7 @@ std::string sha256_hex(const std::string& bytes) {
   unsigned char md[EVP_MAX_MD_SIZE];
   unsigned int len = 0;
   if (EVP_Digest(bytes.data(), bytes.size(), md, &len, EVP_sha256(), nullptr) != 1)
-    throw std::runtime_error("sha256 failed");
+    throw Error(Fault::internal, "sha256 failed");
   static const char* hex = "0123456789abcdef";
   std::string out;
   for (unsigned int i = 0; i < len; ++i) {

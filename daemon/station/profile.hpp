@@ -6,17 +6,12 @@
 #include <array>
 #include <cstdint>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
-namespace ahrs::station {
+#include "ahrs/error.hpp"
 
-// A profile that cannot be used: the message names the file and the field ("FILE: field: why").
-class ProfileError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace ahrs::station {
 
 // The only format this station reads (the profile's "format"); a newer one is refused.
 inline constexpr int kProfileFormat = 1;
@@ -57,7 +52,8 @@ struct Profile {
   bool scan_required = false;           // the operator must scan the unit's label
 };
 
-// Reads and checks the profile file. Throws ProfileError naming the file and the field.
+// Reads and checks the profile file. A profile that cannot be used throws ahrs::Error
+// (Fault::input) naming the file and the field ("FILE: field: why").
 Profile load_profile(const std::string& path);
 // The same from text (path only names it in messages).
 Profile parse_profile(const std::string& text, const std::string& path);

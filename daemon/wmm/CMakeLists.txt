@@ -11,3 +11,4 @@ file(WRITE ${WMM_GEN}.in
 configure_file(${WMM_GEN}.in ${WMM_GEN} COPYONLY)
 add_library(ahrs_wmm STATIC src/wmm.cpp src/options.cpp ${WMM_GEN})
 target_include_directories(ahrs_wmm PUBLIC include)
+target_link_libraries(ahrs_wmm PUBLIC ahrs_error)

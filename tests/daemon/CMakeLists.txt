@@ -18,3 +18,5 @@ target_include_directories(ahrsd_host_upload_test PRIVATE ${PROJECT_SOURCE_DIR}/
 
 # How ahrsctl and ahrs-station find the daemon's socket when none is given.
 ahrs_test(ahrsctl_find_socket_test SOURCES find_socket_test.cpp LIBS ahrsctl_client)
+# The daemon's error codes and ahrsctl's exit codes against CONTROL.md.
+ahrs_test(ahrs_error_codes_test SOURCES error_codes_test.cpp LIBS ahrsctl_client)

@@ -133,7 +133,7 @@ Client::Client(const std::string& path) : link_(link_options(path)) {}
 proto::Info Client::hello() {
   try {
     return link_.connect(20.0);
-  } catch (const ahrs::link::LinkError& e) {
+  } catch (const ahrs::Error& e) {
     throw ClientError(std::string("hello: ") + e.what());
   }
 }
@@ -150,7 +150,7 @@ bool Client::recovered(const char* name, const ahrs::link::Response& r) {
   ++offline_;
   try {
     link_.connect(20.0);
-  } catch (const ahrs::link::LinkError& e) {
+  } catch (const ahrs::Error& e) {
     throw ClientError(std::string(name) + ": " + r.error + "; then " + e.what());
   }
   return true;

@@ -13,7 +13,6 @@
 
 namespace {
 
-using ahrs::ahrsctl::CtlError;
 using ahrs::ahrsctl::ExportOptions;
 using ahrs::ahrsctl::ojson;
 namespace fs = std::filesystem;
@@ -72,14 +71,14 @@ TEST(AhrsctlExport, ReducedModelAndNoCalibrationAreRefused) {
   try {
     ahrs::ahrsctl::write_export(ExportOptions{"px4", "/nonexistent/x"}, reply(0x1b));
     FAIL() << "exported the reduced model";
-  } catch (const CtlError& e) {
+  } catch (const ahrs::Error& e) {
     EXPECT_NE(std::string(e.what()).find("reduced model"), std::string::npos) << e.what();
   }
   ojson none{{"state", "none"}, {"board", "EMU0001"}, {"params", ojson::object()}};
   try {
     ahrs::ahrsctl::write_export(ExportOptions{"ardupilot", ""}, none);
     FAIL() << "exported no calibration";
-  } catch (const CtlError& e) {
+  } catch (const ahrs::Error& e) {
     EXPECT_NE(std::string(e.what()).find("EMU0001 has no calibration"), std::string::npos);
   }
 }

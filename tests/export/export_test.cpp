@@ -132,17 +132,17 @@ TEST(Export, CHeaderIsTheExactCorrection) {
 TEST(Export, SymmetricFormsNeedThePhysicalUnit) {
   Calibration cal = skewed();
   cal.gauss_per_unit = 0.0;
-  EXPECT_THROW(render(Format::ardupilot, cal), std::invalid_argument);
-  EXPECT_THROW(render(Format::px4, cal), std::invalid_argument);
+  EXPECT_THROW(render(Format::ardupilot, cal), ahrs::Error);
+  EXPECT_THROW(render(Format::px4, cal), ahrs::Error);
   EXPECT_NO_THROW(render(Format::c, cal));
 }
 
 TEST(Export, MirroringOrSingularCorrectionIsRefused) {
   Calibration cal = skewed();
   cal.K[1][1] = 1.0;  // I - K singular
-  EXPECT_THROW(symmetric_form(cal), std::invalid_argument);
+  EXPECT_THROW(symmetric_form(cal), ahrs::Error);
   cal.K[1][1] = 2.0;  // one axis flipped
-  EXPECT_THROW(symmetric_form(cal), std::invalid_argument);
+  EXPECT_THROW(symmetric_form(cal), ahrs::Error);
 }
 
 TEST(Export, UncalibratedEntriesAreRefused) {
@@ -151,10 +151,10 @@ TEST(Export, UncalibratedEntriesAreRefused) {
   try {
     (void)calibration_from_json(j);
     FAIL() << "accepted a null K";
-  } catch (const std::invalid_argument& e) {
+  } catch (const ahrs::Error& e) {
     EXPECT_NE(std::string(e.what()).find("K[2][0] is not calibrated"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(calibration_from_json(nlohmann::json::object()), std::invalid_argument);
+  EXPECT_THROW(calibration_from_json(nlohmann::json::object()), ahrs::Error);
 }
 
 TEST(Export, UnitsAndFormatNames) {

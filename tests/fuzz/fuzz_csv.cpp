@@ -1,5 +1,5 @@
 // libFuzzer: magcal's and the daemon's CSV reader (daemon/hostcal/src/csv.cpp). It returns a
-// recording of finite samples or throws UserError with a message no longer than a few hundred
+// recording of finite samples or throws ahrs::Error with a message no longer than a few hundred
 // bytes (an input field is never echoed whole) and without control characters.
 #include <cmath>
 #include <cstdint>
@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/csv.hpp"
-#include "ahrs/hostcal/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (const auto& m : r.mag)
       for (int j = 0; j < 3; ++j)
         if (!std::isfinite(m[j])) std::abort();
-  } catch (const ahrs::hostcal::UserError& e) {
+  } catch (const ahrs::Error& e) {
     const std::string msg = e.what();
     if (msg.size() > 400) std::abort();
     for (char c : msg)

@@ -1,11 +1,11 @@
 // libFuzzer: the JSON files the daemon and magcal read back (a board's truth.json; run records
-// go through the same nlohmann parser). Any bytes: a Truth with finite values, or UserError.
+// go through the same nlohmann parser). Any bytes: a Truth with finite values, or ahrs::Error.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
 
-#include "ahrs/hostcal/error.hpp"
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/truth.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -19,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         ahrs::hostcal::truth_from_json(nlohmann::json::parse(ahrs::hostcal::truth_to_json(t).dump()), "again");
     if (ahrs::hostcal::truth_to_json(again).dump() != ahrs::hostcal::truth_to_json(t).dump())
       std::abort();
-  } catch (const ahrs::hostcal::UserError&) {
+  } catch (const ahrs::Error&) {
   }
   return 0;
 }

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "ahrs/hostcal/error.hpp"
+#include "ahrs/error.hpp"
 
 namespace {
 
@@ -49,7 +49,7 @@ TEST(AtomicFile, WritesTheWholeContentAndLeavesNoTemporary) {
   EXPECT_EQ(text.str(), "second, longer\n");
   EXPECT_FALSE(fs::exists(temporary_of(path, getpid())));
   EXPECT_THROW(ahrs::hostcal::write_file_atomic((dir / "no" / "such.json").string(), "x"),
-               ahrs::hostcal::UserError);
+               ahrs::Error);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
   fs::remove_all(dir);
 }

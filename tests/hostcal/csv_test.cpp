@@ -4,14 +4,14 @@
 #include <sstream>
 #include <string>
 
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/csv.hpp"
-#include "ahrs/hostcal/error.hpp"
 
 namespace {
 
 using ahrs::hostcal::parse_csv;
 using ahrs::hostcal::Recording;
-using ahrs::hostcal::UserError;
+
 
 // Twelve integer points well spread over a sphere of radius 500 around (100, -50, 200).
 const char* kRows[] = {"100,-50,700",  "600,-50,200", "100,450,200",  "-400,-50,200",
@@ -29,11 +29,11 @@ Recording parse(const std::string& text, const std::string& name = "t.csv") {
   return parse_csv(in, name);
 }
 
-// The UserError message for text, or "" when it parses.
+// The ahrs::Error message for text, or "" when it parses.
 std::string error_of(const std::string& text) {
   try {
     parse(text);
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     return e.what();
   }
   return "";
@@ -186,13 +186,13 @@ TEST(HostcalCsv, ReadCsvNamesAMissingFileOrADirectory) {
   try {
     ahrs::hostcal::read_csv("/nonexistent/dir/run.csv");
     FAIL() << "no error";
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/dir/run.csv: cannot open: No such file or directory");
   }
   try {
     ahrs::hostcal::read_csv(AHRS_SOURCE_DIR);
     FAIL() << "no error";
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     EXPECT_EQ(std::string(e.what()), std::string(AHRS_SOURCE_DIR) + ": cannot open: is a directory");
   }
 }

@@ -6,8 +6,8 @@
 #include <memory>
 
 #include "ahrs/core/status.hpp"
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/dataset.hpp"
-#include "ahrs/hostcal/error.hpp"
 
 namespace {
 
@@ -147,7 +147,7 @@ TEST(HostcalDataset, FieldStrengthInInputUnits) {
   try {
     normalise(*data, info, 1e-9, r);
     FAIL() << "no error";
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     EXPECT_NE(std::string(e.what()).find("s.csv: field strength 1e-09"), std::string::npos)
         << e.what();
   }
@@ -165,7 +165,7 @@ TEST(HostcalDataset, CoplanarSamplesAreRejectedNamingTheLines) {
   try {
     normalise(*data, info, std::nullopt, r);
     FAIL() << "no error";
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     EXPECT_EQ(std::string(e.what()),
               std::string("flat.csv:2-41: ") + core::status_text(core::Status::degenerate_data));
   }

@@ -6,15 +6,15 @@
 #include <sstream>
 #include <string>
 
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/csv.hpp"
 #include "ahrs/hostcal/dataset.hpp"
-#include "ahrs/hostcal/error.hpp"
 
 namespace {
 
 using ahrs::hostcal::parse_csv;
 using ahrs::hostcal::Recording;
-using ahrs::hostcal::UserError;
+
 
 // Twelve integer magnetometer points well spread over a sphere, with an accelerometer of 1 g
 // along z in counts of 1/4096 g.
@@ -35,7 +35,7 @@ Recording parse(const std::string& text) {
 std::string error_of(const std::string& text) {
   try {
     parse(text);
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     return e.what();
   }
   return "";

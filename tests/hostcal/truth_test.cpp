@@ -5,7 +5,7 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "ahrs/hostcal/error.hpp"
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/truth.hpp"
 
 namespace {
@@ -47,10 +47,10 @@ TEST(HostcalTruth, ScaledFieldKeepsTheNormalisedCorrection) {
 
 TEST(HostcalTruth, RejectsDistortionsWithoutACorrection) {
   EXPECT_THROW(truth_from_distortion(Mat3d{Vec3d{0, 0.1, 0}, Vec3d{}, Vec3d{}}, {}, 1.0),
-               std::invalid_argument);
+               ahrs::Error);
   EXPECT_THROW(truth_from_distortion(Mat3d{Vec3d{-1.0, 0, 0}, Vec3d{}, Vec3d{}}, {}, 1.0),
-               std::invalid_argument);
-  EXPECT_THROW(truth_from_distortion(kPaperK, {}, 0.0), std::invalid_argument);
+               ahrs::Error);
+  EXPECT_THROW(truth_from_distortion(kPaperK, {}, 0.0), ahrs::Error);
 }
 
 TEST(HostcalTruth, JsonSchemaAndRoundTrip) {
@@ -97,7 +97,7 @@ std::string read_error(const std::string& text) {
   std::string message;
   try {
     read_truth(p.string());
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     message = e.what();
   }
   fs::remove_all(p.parent_path());
@@ -129,7 +129,7 @@ TEST(HostcalTruth, UnwritablePathIsAnErrorNamingIt) {
   try {
     write_truth("/nonexistent/dir/t.json", truth_from_distortion(kPaperK, {}, 1.0));
     FAIL() << "no error";
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/dir/t.json: cannot write: No such file or directory");
   }
 }

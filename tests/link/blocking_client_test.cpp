@@ -1,6 +1,6 @@
 // BlockingClient (daemon/link) against the scripted fake board, which runs on a thread of its
 // own (the client runs its io_context only inside its calls, as a bench does): a session, a
-// reply, an ack's value, a nack and silence as LinkErrors that say what failed, and events
+// reply, an ack's value, a nack and silence as ahrs::Errors (Fault::link) that say what failed, and events
 // queued by type until asked for.
 #include <gtest/gtest.h>
 
@@ -88,7 +88,9 @@ TEST_F(BlockingClientTest, ANackIsALinkErrorNamingTheRequestAndTheCode) {
   try {
     c.command(proto::SetSampleRate{});
     FAIL() << "a nack was taken for an ack";
-  } catch (const link::LinkError& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::link);
+    EXPECT_EQ(e.code(), "nack");
     const std::string want =
         std::string("set_sample_rate: nack ") + proto::error_code_text(proto::ErrorCode::bad_value);
     EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
@@ -101,7 +103,8 @@ TEST_F(BlockingClientTest, ABoardThatNeverAnswersIsALinkErrorNamingThePort) {
   try {
     c.connect(0.6);
     FAIL() << "connected to a board that never answered";
-  } catch (const link::LinkError& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::link);
     EXPECT_NE(std::string(e.what()).find("no answer from " + board.path()), std::string::npos)
         << e.what();
   }

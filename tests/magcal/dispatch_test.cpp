@@ -47,14 +47,15 @@ MethodResult returns_genes(const hostcal::GeneVector& g) {
   return r;
 }
 
-// Runs m and returns the CalibrationFailed message ("" when it did not fail that way), so that
+// Runs m and returns the message of its Fault::failed error ("" when it did not fail that way), so that
 // each case checks which guard refused, not only that something did.
 std::string failure_of(const Method& m, const MethodInput& in, const hostcal::DatasetInfo& info,
                        const std::string& source) {
   try {
     run_method(m, in, info, source);
-  } catch (const CalibrationFailed& e) {
-    return e.what();
+  } catch (const ahrs::Error& e) {
+    if (e.fault() == ahrs::Fault::failed) return e.what();
+    throw;
   }
   return "";
 }
@@ -92,7 +93,8 @@ TEST(MagcalMethods, MirrorSolutionIsAFailure) {
   try {
     run_method(m, p.input(), p.info, p.rec.source);
     FAIL() << "mirror accepted";
-  } catch (const CalibrationFailed& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::failed);
     EXPECT_EQ(std::string(e.what()).rfind("sphere.csv: method mirror: mirror_solution: ", 0), 0u)
         << e.what();
   }
@@ -118,7 +120,8 @@ TEST(MagcalMethods, MethodErrorsAndNonFiniteGenesAreFailures) {
   try {
     run_method(err, p.input(), p.info, p.rec.source);
     FAIL() << "error accepted";
-  } catch (const CalibrationFailed& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::failed);
     EXPECT_EQ(std::string(e.what()), "sphere.csv: method err: did not converge");
   }
   const Method nan{"nan", "test", [](const MethodInput&) {

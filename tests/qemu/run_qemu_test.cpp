@@ -24,7 +24,7 @@ using test_util::TempDir;
 std::string failure_of(const QemuPaths& p, const std::vector<std::string>& args) {
   try {
     QemuBoard board(p, args);
-  } catch (const QemuError& e) {
+  } catch (const ahrs::Error& e) {
     return e.what();
   }
   ADD_FAILURE() << "run-qemu started";

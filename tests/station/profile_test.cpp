@@ -23,7 +23,8 @@ std::string refusal(const std::function<void(nlohmann::json&)>& edit) {
   edit(j);
   try {
     parse_profile(j.dump(2), "p.json");
-  } catch (const ProfileError& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::input);
     return e.what();
   }
   return "accepted";
@@ -105,16 +106,18 @@ TEST(Profile, TheWmmLimitTakesTheModelsFieldAtThePlace) {
 }
 
 TEST(Profile, NotJsonOrMissingFileIsNamed) {
-  EXPECT_THROW(parse_profile("{\"format\": 1,", "bad.json"), ProfileError);
+  EXPECT_THROW(parse_profile("{\"format\": 1,", "bad.json"), ahrs::Error);
   try {
     parse_profile("{\"format\": 1,", "bad.json");
-  } catch (const ProfileError& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::input);
     EXPECT_EQ(std::string(e.what()).rfind("bad.json: not JSON", 0), 0u) << e.what();
   }
   try {
     load_profile("/nonexistent/p.json");
     FAIL() << "accepted a missing file";
-  } catch (const ProfileError& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::input);
     EXPECT_STREQ(e.what(), "/nonexistent/p.json: cannot be read (missing or not readable)");
   }
 }

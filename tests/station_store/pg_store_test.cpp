@@ -141,7 +141,8 @@ TEST_F(PgStoreTest, MessagesNameTheDatabaseButNeverItsPassword) {
   try {
     open_store(with_pw);
     FAIL() << "no error";
-  } catch (const StoreError& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::store);
     const std::string msg = e.what();
     EXPECT_EQ(msg.find("s3cr3t-pw"), std::string::npos) << msg;
     EXPECT_NE(msg.find("postgresql://station@"), std::string::npos) << msg;
@@ -196,7 +197,7 @@ TEST_F(PgStoreTest, TheSpoolFillsWhileTheServerIsDownAndFlushesWhenItReturns) {
   put_range(10, 25);  // each put succeeds locally
   EXPECT_EQ(store->pending(), 15u);
   EXPECT_EQ(store->flush(), 15u);
-  EXPECT_THROW(store->history("SN-0001"), StoreError);
+  EXPECT_THROW(store->history("SN-0001"), ahrs::Error);
   server_->start();
   EXPECT_EQ(count("SELECT COUNT(*) FROM station_runs"), 10);
   put_range(25, 30);  // the next put sends the spool first

@@ -43,7 +43,7 @@ class FakeStore final : public ResultStore {
 
  private:
   void check() const {
-    if (!db_.up) throw StoreError("fake: unreachable");
+    if (!db_.up) throw ahrs::Error(ahrs::Fault::store, "fake: unreachable");
   }
   std::vector<StationResult> all() const {
     std::vector<StationResult> out;
@@ -66,7 +66,7 @@ class SpoolTest : public ::testing::Test {
     return std::make_unique<SpoolStore>(dir_.string(), "fake",
                                         [this]() -> std::unique_ptr<ResultStore> {
                                           ++db_.connects;
-                                          if (!db_.up) throw StoreError("fake: cannot connect");
+                                          if (!db_.up) throw ahrs::Error(ahrs::Fault::store, "fake: cannot connect");
                                           return std::make_unique<FakeStore>(db_);
                                         });
   }
@@ -96,7 +96,7 @@ TEST_F(SpoolTest, UnreachableDatabaseSpoolsThenFlushesOldestFirst) {
   EXPECT_EQ(files(), 3u);
   EXPECT_TRUE(s->put(full_result("run/3")));  // spooled twice: still one file
   EXPECT_EQ(files(), 3u);
-  EXPECT_THROW(s->batch("x"), StoreError);
+  EXPECT_THROW(s->batch("x"), ahrs::Error);
   db_.up = true;
   EXPECT_EQ(s->flush(), 0u);
   EXPECT_EQ(db_.order, ids);  // in the order they were spooled
@@ -155,7 +155,8 @@ TEST_F(SpoolTest, ASpoolThatCannotBeCreatedIsAStoreErrorNamingIt) {
   try {
     SpoolStore s("/proc/station-spool", "fake", [] { return std::unique_ptr<ResultStore>(); });
     FAIL() << "no error";
-  } catch (const StoreError& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::store);
     EXPECT_NE(std::string(e.what()).find("/proc/station-spool"), std::string::npos) << e.what();
   }
 }

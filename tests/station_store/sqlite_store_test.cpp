@@ -151,7 +151,8 @@ TEST_F(SqliteStoreTest, UpgradesWithTheMigrationsItLacks) {
   try {
     open_sqlite_store(path(), v1);
     FAIL() << "no error";
-  } catch (const StoreError& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::store);
     EXPECT_NE(std::string(e.what()).find("migration 2"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(path()), std::string::npos) << e.what();
   }
@@ -160,7 +161,7 @@ TEST_F(SqliteStoreTest, UpgradesWithTheMigrationsItLacks) {
 TEST_F(SqliteStoreTest, AFailedMigrationLeavesTheSchemaAsItWas) {
   std::vector<Migration> bad = builtin_migrations();
   bad.push_back({2, "002_bad.sql", "ALTER TABLE station_runs ADD COLUMN ok TEXT;\nNOT SQL;"});
-  EXPECT_THROW(open_sqlite_store(path(), bad), StoreError);
+  EXPECT_THROW(open_sqlite_store(path(), bad), ahrs::Error);
   open_store(path());
   EXPECT_EQ(column("SELECT number FROM schema_migrations"), std::vector<std::string>{"1"});
   for (const std::string& n : column("SELECT name FROM pragma_table_info('station_runs')"))
@@ -172,7 +173,8 @@ void expect_store_error(const std::string& target, const std::string& what) {
   try {
     open_store(target)->put(full_result("run-1"));
     FAIL() << target << ": no error";
-  } catch (const StoreError& e) {
+  } catch (const ahrs::Error& e) {
+    EXPECT_EQ(e.fault(), ahrs::Fault::store);
     const std::string msg = e.what();
     EXPECT_NE(msg.find(target), std::string::npos) << msg;
     EXPECT_NE(msg.find(what), std::string::npos) << msg;
@@ -185,7 +187,7 @@ TEST_F(SqliteStoreTest, ABadPathOrFileIsAStoreErrorNamingIt) {
   expect_store_error("/proc/station-store-test.sqlite", "cannot open");
   std::ofstream(path()) << "this is not a database, it is a text file\n";
   expect_store_error(path(), "not a database");
-  EXPECT_THROW(open_store(""), StoreError);
+  EXPECT_THROW(open_store(""), ahrs::Error);
 }
 
 TEST(StationResultJson, EveryFieldRoundTripsAndAbsentIsNull) {
@@ -206,18 +208,19 @@ TEST(StationResultJson, WrongTypesNameTheFileAndKey) {
       {
         try {
           result_from_json(j, "boards/SN1/result.json");
-        } catch (const std::runtime_error& e) {
+        } catch (const ahrs::Error& e) {
+          EXPECT_EQ(e.fault(), ahrs::Fault::input);
           EXPECT_STREQ(e.what(),
                        "boards/SN1/result.json: hard_iron_ut: is not an array of 3 numbers");
           throw;
         }
       },
-      std::runtime_error);
+      ahrs::Error);
   j = result_to_json(full_result("run-1"));
   j["step_times_json"] = {{"identify", 1.5}};  // an object is accepted as its text
   EXPECT_EQ(result_from_json(j, "f").step_times_json, R"({"identify":1.5})");
   j["serial"] = 7;
-  EXPECT_THROW(result_from_json(j, "f"), std::runtime_error);
+  EXPECT_THROW(result_from_json(j, "f"), ahrs::Error);
 }
 
 }  // namespace

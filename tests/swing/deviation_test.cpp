@@ -50,9 +50,9 @@ TEST(Circular, MeanAcrossNorth) {
   const std::vector<double> c = {90, 100};
   EXPECT_NEAR(circular_mean(c).mean_deg, 95.0, 1e-9);
   const std::vector<double> none;
-  EXPECT_THROW(circular_mean(none), std::invalid_argument);
+  EXPECT_THROW(circular_mean(none), ahrs::Error);
   const std::vector<double> opposite = {0, 180};
-  EXPECT_THROW(circular_mean(opposite), std::invalid_argument);
+  EXPECT_THROW(circular_mean(opposite), ahrs::Error);
 }
 
 TEST(Deviation, EightEquallySpacedHeadingsByHand) {
@@ -94,13 +94,13 @@ TEST(Deviation, IrregularHeadingsRecoverKnownCoefficients) {
 TEST(Deviation, TooFewOrPoorlySpreadHeadingsAreClearErrors) {
   const std::vector<double> four = {0, 90, 180, 270};
   const std::vector<double> e4 = {1, 1, 1, 1};
-  EXPECT_THROW(fit_deviation(four, e4), std::invalid_argument);
+  EXPECT_THROW(fit_deviation(four, e4), ahrs::Error);
   const std::vector<double> cluster = {10, 12, 14, 16, 18, 20};
   const std::vector<double> e6 = {1, 1, 1, 1, 1, 1};
   try {
     fit_deviation(cluster, e6);
     FAIL() << "a cluster of headings must be refused";
-  } catch (const std::invalid_argument& x) {
+  } catch (const ahrs::Error& x) {
     EXPECT_NE(std::string(x.what()).find("spread"), std::string::npos);
   }
 }
@@ -124,10 +124,10 @@ TEST(Limits, Parse) {
   EXPECT_DOUBLE_EQ(l.rms, 0.5);
   EXPECT_DOUBLE_EQ(l.max, 1.0);
   EXPECT_DOUBLE_EQ(parse_limits("max=2").rms, 1.0);
-  EXPECT_THROW(parse_limits("rms"), std::invalid_argument);
-  EXPECT_THROW(parse_limits("rms=-1"), std::invalid_argument);
-  EXPECT_THROW(parse_limits("mean=1"), std::invalid_argument);
-  EXPECT_THROW(parse_limits("rms=abc"), std::invalid_argument);
+  EXPECT_THROW(parse_limits("rms"), ahrs::Error);
+  EXPECT_THROW(parse_limits("rms=-1"), ahrs::Error);
+  EXPECT_THROW(parse_limits("mean=1"), ahrs::Error);
+  EXPECT_THROW(parse_limits("rms=abc"), ahrs::Error);
 }
 
 TEST(Reference, DefaultIsThePapersTable) {
@@ -147,10 +147,10 @@ TEST(Reference, ReadsCsvAndNamesBadLines) {
   try {
     read_reference(bad);
     FAIL();
-  } catch (const std::runtime_error& x) {
+  } catch (const ahrs::Error& x) {
     EXPECT_NE(std::string(x.what()).find(":3:"), std::string::npos) << x.what();
   }
   const auto nohdr = write_temp("ahrs_ref_nohdr.csv", "heading\n10\n");
-  EXPECT_THROW(read_reference(nohdr), std::runtime_error);
-  EXPECT_THROW(read_reference("/nonexistent/ref.csv"), std::runtime_error);
+  EXPECT_THROW(read_reference(nohdr), ahrs::Error);
+  EXPECT_THROW(read_reference("/nonexistent/ref.csv"), ahrs::Error);
 }

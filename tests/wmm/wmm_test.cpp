@@ -13,7 +13,7 @@
 
 namespace {
 
-using ahrs::wmm::Error;
+using ahrs::Error;
 using ahrs::wmm::Location;
 using ahrs::wmm::Model;
 

@@ -24,7 +24,7 @@ std::string c_float(double v) { return fmt::format("{:#.9g}f", v); }
 
 void require_gauss(const Calibration& cal, const char* format) {
   if (!(cal.gauss_per_unit > 0.0))
-    throw std::invalid_argument(std::string("--format ") + format +
+    throw Error(Fault::usage, std::string("--format ") + format +
                                 " needs the physical unit of the magnetometer data (gauss, "
                                 "mgauss, uT or nT)");
 }
@@ -148,7 +148,7 @@ std::string render(Format f, const Calibration& cal) {
     case Format::c: return render_c(cal, s);
     case Format::json: break;
   }
-  throw std::invalid_argument("render: json is the caller's own result");
+  throw Error(Fault::internal, "render: json is the caller's own result");
 }
 
 }  // namespace ahrs::exportcal

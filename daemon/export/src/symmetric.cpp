@@ -33,7 +33,7 @@ SymmetricForm symmetric_form(const Calibration& cal) {
   const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - to_eigen(cal.K);
   const double det = A.determinant();
   if (!(det > 0.0) || !std::isfinite(det))
-    throw std::invalid_argument("the calibration's I - K is singular or mirrors the frame "
+    throw Error(Fault::input, "the calibration's I - K is singular or mirrors the frame "
                                 "(determinant " + std::to_string(det) + ")");
   const Eigen::Vector3d bias(cal.bias[0], cal.bias[1], cal.bias[2]);
   SymmetricForm s;
@@ -67,19 +67,19 @@ namespace ahrs::exportcal {
 Calibration calibration_from_json(const nlohmann::json& j) {
   auto number = [](const nlohmann::json& v, const std::string& where) {
     if (v.is_null())
-      throw std::invalid_argument(where + " is not calibrated (the reduced yaw-only model): "
+      throw Error(Fault::input, where + " is not calibrated (the reduced yaw-only model): "
                                   "an export needs the full model");
-    if (!v.is_number()) throw std::invalid_argument(where + " is not a number");
+    if (!v.is_number()) throw Error(Fault::input, where + " is not a number");
     return v.get<double>();
   };
   if (!j.is_object() || !j.contains("K") || !j.contains("bias") || !j["K"].is_array() ||
       j["K"].size() != 3 || !j["bias"].is_array() || j["bias"].size() != 3)
-    throw std::invalid_argument("the result has no K [3][3] and bias [3]");
+    throw Error(Fault::input, "the result has no K [3][3] and bias [3]");
   Calibration c;
   for (std::size_t r = 0; r < 3; ++r) {
     const nlohmann::json& row = j["K"][r];
     if (!row.is_array() || row.size() != 3)
-      throw std::invalid_argument("K row " + std::to_string(r) + " is not 3 numbers");
+      throw Error(Fault::input, "K row " + std::to_string(r) + " is not 3 numbers");
     for (std::size_t col = 0; col < 3; ++col)
       c.K[r][col] = number(row[col], "K[" + std::to_string(r) + "][" + std::to_string(col) + "]");
     c.bias[r] = number(j["bias"][r], "bias[" + std::to_string(r) + "]");

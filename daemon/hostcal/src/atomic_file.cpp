@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "ahrs/hostcal/error.hpp"
+#include "ahrs/error.hpp"
 
 namespace ahrs::hostcal {
 namespace {
@@ -49,19 +49,19 @@ void write_file_atomic(const std::string& path, std::string_view content) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
     std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (f == nullptr) throw UserError(path + ": cannot write: " + std::strerror(errno));
+    if (f == nullptr) throw Error(Fault::io, path + ": cannot write: " + std::strerror(errno));
     if (const int err = write_all(f, content, false); err != 0)
-      throw UserError(path + ": cannot write: " + std::strerror(err));
+      throw Error(Fault::io, path + ": cannot write: " + std::strerror(err));
     return;
   }
   const std::string tmp = temporary_of(path, static_cast<long>(getpid()));
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw UserError(path + ": cannot write: " + std::strerror(errno));
+  if (f == nullptr) throw Error(Fault::io, path + ": cannot write: " + std::strerror(errno));
   int err = write_all(f, content, true);
   if (err == 0 && std::rename(tmp.c_str(), path.c_str()) != 0) err = errno;
   if (err != 0) {
     std::remove(tmp.c_str());
-    throw UserError(path + ": cannot write: " + std::strerror(err));
+    throw Error(Fault::io, path + ": cannot write: " + std::strerror(err));
   }
 }
 

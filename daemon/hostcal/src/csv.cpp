@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-#include "ahrs/hostcal/error.hpp"
+#include "ahrs/error.hpp"
 
 namespace ahrs::hostcal {
 namespace {
@@ -75,7 +75,7 @@ bool parse_header(std::string_view line, const std::string& source, uint32_t num
     const int slot = slot_of(lower_name(fields[f]));
     if (slot < 0) continue;
     if (columns.index[slot] >= 0)
-      throw UserError(where(source, number) + "column '" + std::string(kNames[slot]) +
+      throw Error(Fault::input, where(source, number) + "column '" + std::string(kNames[slot]) +
                       "' appears twice in the header");
     columns.index[slot] = static_cast<int>(f);
     any = true;
@@ -83,7 +83,7 @@ bool parse_header(std::string_view line, const std::string& source, uint32_t num
   if (!any) return false;
   for (int s = kMx; s < kMx + 3; ++s)
     if (columns.index[s] < 0)
-      throw UserError(where(source, number) + "header lacks column '" +
+      throw Error(Fault::input, where(source, number) + "header lacks column '" +
                       std::string(kNames[s]) + "' (it needs mx, my and mz)");
   // A partial accelerometer or gyroscope group is a broken header, not an absent sensor.
   for (int group : {kAx, kGx}) {
@@ -92,7 +92,7 @@ bool parse_header(std::string_view line, const std::string& source, uint32_t num
     if (present != 0 && present != 3)
       for (int s = group; s < group + 3; ++s)
         if (columns.index[s] < 0)
-          throw UserError(where(source, number) + "header lacks column '" +
+          throw Error(Fault::input, where(source, number) + "header lacks column '" +
                           std::string(kNames[s]) + "' (its group needs all three axes)");
   }
   return true;
@@ -122,24 +122,24 @@ std::string quoted(std::string_view text) {
 double parse_number(std::string_view text, int slot, const std::string& source,
                     uint32_t number) {
   const std::string field = "field " + std::string(kNames[slot]) + ": ";
-  if (text.empty()) throw UserError(where(source, number) + field + "empty value");
+  if (text.empty()) throw Error(Fault::input, where(source, number) + field + "empty value");
   std::string_view digits = text;
   if (digits.front() == '+') digits.remove_prefix(1);
   double value = 0.0;
   const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
   if (end != digits.data() + digits.size() || ec == std::errc::invalid_argument || digits.empty())
-    throw UserError(where(source, number) + field + quoted(text) + " is not a number");
+    throw Error(Fault::input, where(source, number) + field + quoted(text) + " is not a number");
   if (ec == std::errc::result_out_of_range) {
     // from_chars leaves the value alone: strtod says which way it is out of range. Too large
     // is an error; too small (1e-400) is a number that rounds to zero, as strtod gives it.
     const std::string copy(digits);
     value = std::strtod(copy.c_str(), nullptr);
     if (std::isinf(value))
-      throw UserError(where(source, number) + field + quoted(text) +
+      throw Error(Fault::input, where(source, number) + field + quoted(text) +
                       " is beyond the range of a double (about 1.8e308)");
   }
   if (!std::isfinite(value))
-    throw UserError(where(source, number) + field + quoted(text) + " is not a finite number");
+    throw Error(Fault::input, where(source, number) + field + quoted(text) + " is not a finite number");
   return value;
 }
 
@@ -169,7 +169,7 @@ void check_outliers(const Recording& r, double scale) {
                     "sample (%.6g, %.6g, %.6g) is over 1000 times the median magnitude (%.6g) of "
                     "the samples: a corrupt value?",
                     r.mag[i][0], r.mag[i][1], r.mag[i][2], median * scale);
-      throw UserError(where(r.source, r.line[i]) + text);
+      throw Error(Fault::input, where(r.source, r.line[i]) + text);
     }
 }
 
@@ -194,7 +194,7 @@ void check_spread(const Recording& r) {
       sq += x * x / n;
     }
   if (std::sqrt(var) <= 0.01 * std::sqrt(sq))
-    throw UserError(sample_lines(r) + ": all " + std::to_string(r.mag.size()) +
+    throw Error(Fault::input, sample_lines(r) + ": all " + std::to_string(r.mag.size()) +
                     " samples are (nearly) identical; turn the sensor through many "
                     "orientations while recording");
 }
@@ -238,13 +238,13 @@ void parse_declaration(std::string_view line, const std::string& source, uint32_
   Declared d;
   auto scale = [&](std::size_t k) {  // "counts of S UNIT" from word k
     if (w.size() != k + 4 || w[k] != "counts" || w[k + 1] != "of")
-      throw UserError(at + "expected 'UNIT', 'counts of SCALE UNIT', 'UNIT (counts of SCALE "
+      throw Error(Fault::input, at + "expected 'UNIT', 'counts of SCALE UNIT', 'UNIT (counts of SCALE "
                            "UNIT)' or 'none'");
     double v = 0.0;
     const auto [end, ec] = std::from_chars(w[k + 2].data(), w[k + 2].data() + w[k + 2].size(), v);
     if (ec != std::errc() || end != w[k + 2].data() + w[k + 2].size() || !std::isfinite(v) ||
         !(v > 0.0))
-      throw UserError(at + "count scale " + quoted(w[k + 2]) + " is not a positive number");
+      throw Error(Fault::input, at + "count scale " + quoted(w[k + 2]) + " is not a positive number");
     d.count = v;
     return std::string(w[k + 3]);
   };
@@ -256,12 +256,12 @@ void parse_declaration(std::string_view line, const std::string& source, uint32_
   } else if (w.size() == 5 && scale(1) == w[0]) {
     d.unit = std::string(w[0]);
   } else {
-    throw UserError(at + "the unit " + quoted(w.empty() ? std::string_view() : w[0]) +
+    throw Error(Fault::input, at + "the unit " + quoted(w.empty() ? std::string_view() : w[0]) +
                     " and that of its counts differ, or the line is not 'UNIT', 'counts of "
                     "SCALE UNIT', 'UNIT (counts of SCALE UNIT)' or 'none'");
   }
   if (gi == 1 && d.unit != "g" && d.unit != "none")
-    throw UserError(at + "unit " + quoted(std::string_view(d.unit)) + ": the accelerometer must be in g");
+    throw Error(Fault::input, at + "unit " + quoted(std::string_view(d.unit)) + ": the accelerometer must be in g");
   p.group[gi] = d;
 }
 
@@ -276,7 +276,7 @@ void apply_preamble(const Preamble& p, Recording& r) {
     if (d.unit.empty()) continue;
     if (d.unit == "none") {
       if (present[gi] == nullptr)
-        throw UserError(where(r.source, r.header_line) + "preamble: mag: 'none': the "
+        throw Error(Fault::input, where(r.source, r.header_line) + "preamble: mag: 'none': the "
                         "magnetometer is needed");
       *present[gi] = false;
       values[gi]->clear();
@@ -332,7 +332,7 @@ Recording parse_csv(std::istream& in, const std::string& source) {
       const int f = columns.index[s];
       if (f < 0) continue;
       if (static_cast<std::size_t>(f) >= fields.size())
-        throw UserError(where(source, number) + "missing field " + std::string(kNames[s]) +
+        throw Error(Fault::input, where(source, number) + "missing field " + std::string(kNames[s]) +
                         " (the line has " + std::to_string(fields.size()) + " fields)");
       v[s] = parse_number(fields[f], s, source, number);
     }
@@ -342,15 +342,15 @@ Recording parse_csv(std::istream& in, const std::string& source) {
     if (r.has_gyro) r.gyro.push_back({v[kGx], v[kGx + 1], v[kGx + 2]});
     if (r.has_time) r.t_s.push_back(v[kT]);
   }
-  if (in.bad()) throw UserError(where(source, number + 1) + "read error");
+  if (in.bad()) throw Error(Fault::input, where(source, number + 1) + "read error");
   apply_preamble(preamble, r);
-  if (!any_content) throw UserError(where(source, 1) + "file is empty");
+  if (!any_content) throw Error(Fault::input, where(source, 1) + "file is empty");
   if (!header)
-    throw UserError(where(source, 1) + "no header line naming mx, my and mz in " +
+    throw Error(Fault::input, where(source, 1) + "no header line naming mx, my and mz in " +
                     std::to_string(number) + " lines");
   if (r.mag.size() < kMinSamples) {
     const std::string at = r.mag.empty() ? where(source, r.header_line) : sample_lines(r) + ": ";
-    throw UserError(at + "only " + std::to_string(r.mag.size()) +
+    throw Error(Fault::input, at + "only " + std::to_string(r.mag.size()) +
                     " usable samples; at least " + std::to_string(kMinSamples) +
                     " are needed");
   }
@@ -361,9 +361,9 @@ Recording parse_csv(std::istream& in, const std::string& source) {
 Recording read_csv(const std::string& path) {
   if (path == "-") return parse_csv(std::cin, "<stdin>");
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw UserError(path + ": cannot open: is a directory");
+  if (std::filesystem::is_directory(path, ec)) throw Error(Fault::input, path + ": cannot open: is a directory");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw UserError(path + ": cannot open: " + std::strerror(errno));
+  if (!in) throw Error(Fault::input, path + ": cannot open: " + std::strerror(errno));
   return parse_csv(in, path);
 }
 

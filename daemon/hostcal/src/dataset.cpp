@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "ahrs/core/status.hpp"
-#include "ahrs/hostcal/error.hpp"
+#include "ahrs/error.hpp"
 
 namespace ahrs::hostcal {
 namespace {
@@ -69,7 +69,7 @@ DatasetInfo to_dataset(const Recording& r, core::Dataset& out) {
     info.mag_integer = false;
   }
   if (!(info.mag_unit > 0.0))  // every value zero; parse_csv rejects that already
-    throw UserError(sample_lines(r) + ": every magnetometer value is zero");
+    throw Error(Fault::input, sample_lines(r) + ": every magnetometer value is zero");
   if (r.has_acc) {
     const double u = declared_unit(r.acc_count, r.acc, info.picked);
     info.acc_unit = u > 0.0 ? u : quantisation_unit(r.acc, info.picked);
@@ -95,14 +95,14 @@ core::Normalisation normalise(const core::Dataset& data, const DatasetInfo& info
   if (field) {
     const double counts = *field / info.mag_unit;
     if (!std::isfinite(*field) || !(counts >= 1.0) || !(counts < 3.0e38))
-      throw UserError(fmt::format("{}: field strength {} is not positive or is below one count "
+      throw Error(Fault::input, fmt::format("{}: field strength {} is not positive or is below one count "
                                   "of the data ({} per count)",
                                   r.source, *field, info.mag_unit));
     st = core::normalise_with_field(data, static_cast<float>(counts), n);
   } else {
     st = core::normalise_sphere_fit(data, n);
   }
-  if (st != core::Status::ok) throw UserError(sample_lines(r) + ": " + core::status_text(st));
+  if (st != core::Status::ok) throw Error(Fault::input, sample_lines(r) + ": " + core::status_text(st));
   return n;
 }
 

@@ -1,6 +1,6 @@
 #include "ahrs/hostcal/result.hpp"
 
-#include <stdexcept>
+#include "ahrs/error.hpp"
 
 namespace ahrs::hostcal {
 
@@ -39,7 +39,7 @@ json fit_result_json(const FitReport& r) {
       {"elapsed_ms", r.elapsed_ms},
   };
   for (const auto& [key, value] : r.extra.items()) {
-    if (out.contains(key)) throw std::logic_error("method field '" + key + "' replaces a standard one");
+    if (out.contains(key)) throw Error(Fault::internal, "method field '" + key + "' replaces a standard one");
     out[key] = json(value);
   }
   return out;

@@ -5,8 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/atomic_file.hpp"
-#include "ahrs/hostcal/error.hpp"
 
 namespace ahrs::hostcal {
 namespace {
@@ -30,7 +30,7 @@ class Reader {
   explicit Reader(const std::string& source) : source_(source) {}
 
   [[noreturn]] void fail(const std::string& field, const std::string& what) const {
-    throw UserError(source_ + ": field " + field + ": " + what);
+    throw Error(Fault::input, source_ + ": field " + field + ": " + what);
   }
 
   const json& member(const json& j, const std::string& path, const char* key) const {
@@ -89,10 +89,10 @@ class Reader {
 Truth truth_from_distortion(const Mat3d& K, const Vec3d& bias, double scale) {
   for (int i = 0; i < 3; ++i) {
     for (int j = i + 1; j < 3; ++j)
-      if (K[i][j] != 0.0) throw std::invalid_argument("distortion K is not lower-triangular");
-    if (!(1.0 + K[i][i] > 0.0)) throw std::invalid_argument("distortion 1 + K_ii is not positive");
+      if (K[i][j] != 0.0) throw Error(Fault::input, "distortion K is not lower-triangular");
+    if (!(1.0 + K[i][i] > 0.0)) throw Error(Fault::input, "distortion 1 + K_ii is not positive");
   }
-  if (!(scale > 0.0)) throw std::invalid_argument("distortion scale is not positive");
+  if (!(scale > 0.0)) throw Error(Fault::input, "distortion scale is not positive");
   Truth t;
   t.distortion_K = K;
   t.distortion_bias = bias;
@@ -156,7 +156,7 @@ void write_truth(const std::string& path, const Truth& t) {
 
 Truth read_truth(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw UserError(path + ": cannot open truth file");
+  if (!in) throw Error(Fault::input, path + ": cannot open truth file");
   std::stringstream buffer;
   buffer << in.rdbuf();
   json j;
@@ -166,7 +166,7 @@ Truth read_truth(const std::string& path) {
     // what() is "[json.exception.parse_error.101] parse error at line L, column C: ...".
     std::string what = e.what();
     if (const auto end = what.find("] "); end != std::string::npos) what.erase(0, end + 2);
-    throw UserError(path + ": not valid JSON: " + what);
+    throw Error(Fault::input, path + ": not valid JSON: " + what);
   }
   return truth_from_json(j, path);
 }

@@ -23,11 +23,11 @@ const proto::Info& BlockingClient::connect(double timeout_s) {
     if (Clock::now() >= until || !run_one_until(until)) {
       char within[32];
       std::snprintf(within, sizeof within, " within %g s", timeout_s);
-      throw LinkError("no answer from " + link_.path() + within +
+      throw Error(Fault::link, "no answer from " + link_.path() + within +
                       (link_.last_error().empty() ? "" : ": " + link_.last_error()));
     }
   }
-  if (!other_board_.empty()) throw LinkError(other_board_);
+  if (!other_board_.empty()) throw Error(Fault::link, other_board_);
   return link_.info();
 }
 

@@ -26,7 +26,7 @@ std::vector<PortInfo> list_ports() {
     char* msg = sp_last_error_message();
     const std::string why = text(msg);
     sp_free_error_message(msg);
-    throw std::runtime_error("cannot list serial ports: " + why);
+    throw Error(Fault::io, "cannot list serial ports: " + why);
   }
   std::vector<PortInfo> out;
   for (sp_port** p = ports; *p != nullptr; ++p) {

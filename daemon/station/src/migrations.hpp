@@ -20,7 +20,7 @@ const std::vector<Migration>& builtin_migrations();
 // The table of applied numbers, in the SQL both databases accept.
 extern const char* const k_schema_migrations_sql;
 
-// The migrations of `all` not in `applied`, in number order. Throws StoreError (naming
+// The migrations of `all` not in `applied`, in number order. Throws a store error (naming
 // `where`) when the database has a number this program does not know: a newer program
 // upgraded it, and this one must not write rows it cannot describe.
 std::vector<const Migration*> pending_migrations(const std::vector<Migration>& all,

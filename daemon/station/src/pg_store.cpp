@@ -7,8 +7,8 @@
 #include <mutex>
 #include <set>
 
-#include "fields.hpp"
 #include "ahrs/hostcal/utc_time.hpp"
+#include "fields.hpp"
 #include "store_sql.hpp"
 
 namespace ahrs::station {
@@ -41,7 +41,7 @@ class PgStore final : public ResultStore {
     const char* keys[] = {"connect_timeout", "dbname", nullptr};
     const char* values[] = {"10", url.c_str(), nullptr};
     conn_.reset(PQconnectdbParams(keys, values, 1));
-    if (conn_ == nullptr) throw StoreError(where_ + ": cannot connect: out of memory");
+    if (conn_ == nullptr) throw Error(Fault::store, where_ + ": cannot connect: out of memory");
     if (PQstatus(conn_.get()) != CONNECTION_OK) fail("cannot connect");
     migrate(migrations);
   }
@@ -91,7 +91,7 @@ class PgStore final : public ResultStore {
     if (!password_.empty())
       for (size_t at; (at = msg.find(password_)) != std::string::npos;)
         msg.replace(at, password_.size(), "***");
-    throw StoreError(where_ + ": " + what + ": " + msg);
+    throw Error(Fault::store, where_ + ": " + what + ": " + msg);
   }
 
   // A connection lost since the last call (the server restarted) is re-made first.

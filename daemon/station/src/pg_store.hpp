@@ -13,7 +13,7 @@ namespace ahrs::station {
 std::string postgres_where(const std::string& url);
 
 // Connects and applies the migrations the database lacks (under an advisory lock, so stations
-// starting at once migrate one after the other). Throws StoreError naming postgres_where(url).
+// starting at once migrate one after the other). Throws a store error naming postgres_where(url).
 std::unique_ptr<ResultStore> open_pg_store(
     const std::string& url, const std::vector<Migration>& migrations = builtin_migrations());
 

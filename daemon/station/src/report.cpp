@@ -30,9 +30,9 @@ namespace {
 // Runs python3 SCRIPT BATCH OUT; returns its exit status and its stderr.
 int run_script(const std::vector<std::string>& argv, std::string& err) {
   int pipe_fd[2];
-  if (::pipe2(pipe_fd, O_CLOEXEC) != 0) throw ReportError("report: cannot make a pipe");
+  if (::pipe2(pipe_fd, O_CLOEXEC) != 0) throw Error(Fault::io, "report: cannot make a pipe");
   const pid_t pid = ::fork();
-  if (pid < 0) throw ReportError("report: cannot fork");
+  if (pid < 0) throw Error(Fault::io, "report: cannot fork");
   if (pid == 0) {
     ::dup2(pipe_fd[1], 2);
     std::vector<char*> args;
@@ -68,17 +68,17 @@ std::string python() {
 void write_report(const std::string& batch_dir, const std::string& out_dir) {
   const std::string script = report_script();
   if (!fs::exists(script))
-    throw ReportError("report: " + script + ": the report script is missing");
+    throw Error(Fault::io, "report: " + script + ": the report script is missing");
   std::error_code ec;
   fs::create_directories(out_dir, ec);
-  if (ec) throw ReportError("report: " + out_dir + ": cannot create: " + ec.message());
+  if (ec) throw Error(Fault::io, "report: " + out_dir + ": cannot create: " + ec.message());
   std::string err;
   const int rc = run_script({python(), script, batch_dir, out_dir}, err);
   while (!err.empty() && err.back() == '\n') err.pop_back();
-  if (rc == 127) throw ReportError("report: cannot run python3 (Debian python3)");
+  if (rc == 127) throw Error(Fault::io, "report: cannot run python3 (Debian python3)");
   if (rc != 0)
-    throw ReportError(err.empty() ? "report: " + script + " exited " + std::to_string(rc) : err,
-                      rc == 2 ? 2 : 1);
+    throw Error(rc == 2 ? Fault::input : Fault::failed,
+                err.empty() ? "report: " + script + " exited " + std::to_string(rc) : err);
 }
 
 }  // namespace ahrs::station

@@ -1,6 +1,6 @@
 #include "ahrs/station/result_json.hpp"
 
-#include <stdexcept>
+#include "ahrs/error.hpp"
 
 #include "fields.hpp"
 
@@ -16,7 +16,7 @@ json array_json(const std::optional<std::array<double, N>>& a) {
 }
 
 [[noreturn]] void bad(const std::string& where, const char* key, const char* what) {
-  throw std::runtime_error(where + ": " + key + ": " + what);
+  throw Error(Fault::input, where + ": " + key + ": " + what);
 }
 
 double real_of(const json& v, const std::string& where, const char* key) {
@@ -49,7 +49,7 @@ json result_to_json(const StationResult& r) {
 }
 
 StationResult result_from_json(const json& j, const std::string& where) {
-  if (!j.is_object()) throw std::runtime_error(where + ": not a JSON object");
+  if (!j.is_object()) throw Error(Fault::input, where + ": not a JSON object");
   StationResult r;
   for (const TextField& f : text_fields()) {
     if (!j.contains(f.name) || j[f.name].is_null()) continue;

@@ -119,7 +119,7 @@ SpoolStore::SpoolStore(std::string spool_dir, std::string where, Connect connect
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec || !fs::is_directory(dir_))
-    throw StoreError("spool " + dir_ +
+    throw Error(Fault::store, "spool " + dir_ +
                      ": cannot create: " + (ec ? ec.message() : "not a directory"));
   recover_temporaries(dir_);
 }
@@ -138,8 +138,8 @@ bool SpoolStore::put(const StationResult& r) {
     const json j = {{"spooled_ns", now}, {"result", result_to_json(r)}};
     try {
       hostcal::write_file_atomic(path.string(), j.dump(1) + "\n");
-    } catch (const std::exception& e) {
-      throw StoreError(std::string("spool: ") + e.what());
+    } catch (const Error& e) {
+      throw Error(Fault::store, std::string("spool: ") + e.what());
     }
     sync_dir(dir_);
   }
@@ -159,7 +159,8 @@ size_t SpoolStore::send(const std::string* watch, bool* fresh) {
     bool is_new = false;
     try {
       is_new = db().put(s.result);
-    } catch (const StoreError& e) {
+    } catch (const Error& e) {
+      if (e.fault() != Fault::store) throw;
       // Unreachable (or refusing): everything from here on waits for the next put or flush.
       db_.reset();
       const size_t waiting = spooled.size() - sent;

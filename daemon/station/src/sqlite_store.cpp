@@ -5,8 +5,8 @@
 #include <mutex>
 #include <set>
 
-#include "fields.hpp"
 #include "ahrs/hostcal/utc_time.hpp"
+#include "fields.hpp"
 #include "store_sql.hpp"
 
 namespace ahrs::station {
@@ -52,7 +52,7 @@ class Stmt {
 
  private:
   [[noreturn]] void fail(const char* what) {
-    throw StoreError(where_ + ": " + what + ": " + sqlite3_errmsg(db_));
+    throw Error(Fault::store, where_ + ": " + what + ": " + sqlite3_errmsg(db_));
   }
   sqlite3* db_;
   std::string where_;
@@ -68,7 +68,7 @@ class SqliteStore final : public ResultStore {
     if (rc != SQLITE_OK) {
       const std::string msg = db_ != nullptr ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
       sqlite3_close(db_);
-      throw StoreError(where_ + ": cannot open: " + msg);
+      throw Error(Fault::store, where_ + ": cannot open: " + msg);
     }
     try {
       // Several processes may share the file (a station and `history`): wait for a lock rather
@@ -130,7 +130,7 @@ class SqliteStore final : public ResultStore {
     if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
       const std::string msg = err != nullptr ? err : sqlite3_errmsg(db_);
       sqlite3_free(err);
-      throw StoreError(where_ + ": " + what + ": " + msg);
+      throw Error(Fault::store, where_ + ": " + what + ": " + msg);
     }
   }
 

@@ -44,7 +44,7 @@ double heading_error(double reference_deg, double ahrs_deg) {
 }
 
 CircularStats circular_mean(std::span<const double> angles_deg) {
-  if (angles_deg.empty()) throw std::invalid_argument("no headings to average");
+  if (angles_deg.empty()) throw Error(Fault::input, "no headings to average");
   double s = 0, c = 0;
   for (double a : angles_deg) {
     s += std::sin(a * kRad);
@@ -52,7 +52,7 @@ CircularStats circular_mean(std::span<const double> angles_deg) {
   }
   const double n = static_cast<double>(angles_deg.size());
   const double r = std::hypot(s, c) / n;
-  if (r < 1e-6) throw std::invalid_argument("headings spread round the whole circle: no mean");
+  if (r < 1e-6) throw Error(Fault::input, "headings spread round the whole circle: no mean");
   const double spread = std::sqrt(std::max(0.0, -2.0 * std::log(std::min(1.0, r)))) / kRad;
   return {wrap360(std::atan2(s, c) / kRad), spread};
 }
@@ -60,10 +60,10 @@ CircularStats circular_mean(std::span<const double> angles_deg) {
 Coefficients fit_deviation(std::span<const double> reference_deg,
                            std::span<const double> error_deg) {
   if (reference_deg.size() != error_deg.size())
-    throw std::invalid_argument("reference and error lists differ in length");
+    throw Error(Fault::input, "reference and error lists differ in length");
   const auto n = static_cast<Eigen::Index>(reference_deg.size());
   if (n < 5)
-    throw std::invalid_argument("the deviation fit needs at least five headings, got " +
+    throw Error(Fault::input, "the deviation fit needs at least five headings, got " +
                                 std::to_string(n));
   Eigen::MatrixXd m(n, 5);
   Eigen::VectorXd y(n);
@@ -77,7 +77,7 @@ Coefficients fit_deviation(std::span<const double> reference_deg,
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const auto& sv = svd.singularValues();
   if (!(sv(4) > 0) || sv(0) / sv(4) > 10.0)
-    throw std::invalid_argument(
+    throw Error(Fault::input, 
         "the reference headings are too poorly spread round the circle to determine the five "
         "deviation coefficients (use at least five headings spread over 360 degrees)");
   const Eigen::VectorXd x = svd.solve(y);
@@ -98,26 +98,26 @@ Limits parse_limits(const std::string& text) {
     item = trim(item);
     const auto eq = item.find('=');
     if (eq == std::string::npos)
-      throw std::invalid_argument("--limits: '" + item + "' is not key=value (rms=1,max=3)");
+      throw Error(Fault::input, "--limits: '" + item + "' is not key=value (rms=1,max=3)");
     const std::string key = trim(item.substr(0, eq));
     const std::string value = trim(item.substr(eq + 1));
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
     if (value.empty() || *end != '\0' || !(v > 0) || !std::isfinite(v))
-      throw std::invalid_argument("--limits: " + key + " needs a positive number, got '" + value +
+      throw Error(Fault::input, "--limits: " + key + " needs a positive number, got '" + value +
                                   "'");
     if (key == "rms")
       out.rms = v;
     else if (key == "max")
       out.max = v;
     else
-      throw std::invalid_argument("--limits: unknown key '" + key + "' (rms, max)");
+      throw Error(Fault::input, "--limits: unknown key '" + key + "' (rms, max)");
   }
   return out;
 }
 
 Summary summarise(std::span<const Row> rows, const Limits& limits) {
-  if (rows.empty()) throw std::invalid_argument("no swing rows");
+  if (rows.empty()) throw Error(Fault::input, "no swing rows");
   double sum = 0, sum2 = 0, worst = 0;
   std::vector<double> ref, err;
   for (const Row& r : rows) {
@@ -146,7 +146,7 @@ std::vector<Reference> default_reference() {
 
 std::vector<Reference> read_reference(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the reference table");
+  if (!in) throw Error(Fault::input, path + ": cannot open the reference table");
   std::string line;
   int lineno = 0;
   int col_ref = -1, col_label = -1;
@@ -162,25 +162,25 @@ std::vector<Reference> read_reference(const std::string& path) {
         if (cells[i] == "label") col_label = static_cast<int>(i);
       }
       if (col_ref < 0)
-        throw std::runtime_error(path + ":" + std::to_string(lineno) +
+        throw Error(Fault::input, path + ":" + std::to_string(lineno) +
                                  ": header has no reference_deg column");
       continue;
     }
     if (static_cast<int>(cells.size()) <= col_ref)
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": missing reference_deg");
+      throw Error(Fault::input, path + ":" + std::to_string(lineno) + ": missing reference_deg");
     const std::string& v = cells[static_cast<size_t>(col_ref)];
     char* end = nullptr;
     const double h = std::strtod(v.c_str(), &end);
     if (v.empty() || *end != '\0' || !std::isfinite(h) || h < 0 || h >= 360)
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": reference_deg '" + v +
+      throw Error(Fault::input, path + ":" + std::to_string(lineno) + ": reference_deg '" + v +
                                "' is not a heading in [0, 360)");
     std::string label;
     if (col_label >= 0 && static_cast<int>(cells.size()) > col_label)
       label = cells[static_cast<size_t>(col_label)];
     out.push_back({h, label});
   }
-  if (col_ref < 0) throw std::runtime_error(path + ": empty reference table (no header)");
-  if (out.empty()) throw std::runtime_error(path + ": the reference table has no headings");
+  if (col_ref < 0) throw Error(Fault::input, path + ": empty reference table (no header)");
+  if (out.empty()) throw Error(Fault::input, path + ": the reference table has no headings");
   return out;
 }
 

@@ -30,7 +30,7 @@ double number(const std::string& s, bool& ok) {
 
 double decimal_year(int year, int month, int day) {
   if (month < 1 || month > 12 || day < 1 || day > days_in_month(year, month))
-    throw Error("date " + std::to_string(year) + "-" + std::to_string(month) + "-" +
+    throw Error(Fault::input, "date " + std::to_string(year) + "-" + std::to_string(month) + "-" +
                 std::to_string(day) + " is not a calendar date");
   int doy = day;
   for (int m = 1; m < month; ++m) doy += days_in_month(year, m);
@@ -47,17 +47,17 @@ Location parse_location(const std::string& text) {
   }
   const std::string form = "location '" + text + "': expected LAT,LON[,HEIGHT] (degrees north, "
                            "degrees east, metres above the WGS-84 ellipsoid)";
-  if (parts.size() < 2 || parts.size() > 3) throw Error(form);
+  if (parts.size() < 2 || parts.size() > 3) throw Error(Fault::input, form);
   double v[3] = {0.0, 0.0, 0.0};
   for (std::size_t i = 0; i < parts.size(); ++i) {
     bool ok = false;
     v[i] = number(parts[i], ok);
-    if (!ok) throw Error(form);
+    if (!ok) throw Error(Fault::input, form);
   }
   if (std::fabs(v[0]) > 90.0)
-    throw Error("location '" + text + "': latitude must be in [-90, 90] degrees");
+    throw Error(Fault::input, "location '" + text + "': latitude must be in [-90, 90] degrees");
   if (std::fabs(v[1]) > 360.0)
-    throw Error("location '" + text + "': longitude must be in [-360, 360] degrees");
+    throw Error(Fault::input, "location '" + text + "': longitude must be in [-360, 360] degrees");
   return Location{v[0], v[1], v[2] / 1000.0};
 }
 
@@ -75,7 +75,7 @@ double parse_date(const std::string& text) {
   bool ok = false;
   const double v = number(text, ok);
   if (!ok || v < 1000.0 || v > 9999.0)
-    throw Error("date '" + text + "': expected YYYY-MM-DD, a decimal year such as 2027.5, "
+    throw Error(Fault::input, "date '" + text + "': expected YYYY-MM-DD, a decimal year such as 2027.5, "
                 "or today");
   return v;
 }

@@ -99,7 +99,7 @@ std::string apply_location(EmuOptions& o) {
     o.field_ut = static_cast<float>(f.f_nt / 1000.0);
     o.inclination_deg = static_cast<float>(f.inclination_deg);
     o.declination_deg = static_cast<float>(f.declination_deg);
-  } catch (const ahrs::wmm::Error& ex) {
+  } catch (const ahrs::Error& ex) {
     return std::string("--location: ") + ex.what();
   }
   return "";

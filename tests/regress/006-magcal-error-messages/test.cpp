@@ -7,18 +7,18 @@
 #include <sstream>
 #include <string>
 
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/csv.hpp"
-#include "ahrs/hostcal/error.hpp"
 
 namespace {
 
 using ahrs::hostcal::read_csv;
-using ahrs::hostcal::UserError;
+
 
 std::string error_of(const std::string& path) {
   try {
     read_csv(path);
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     return e.what();
   }
   return "";
@@ -28,7 +28,7 @@ std::string error_of_text(const std::string& text) {
   std::istringstream in(text);
   try {
     ahrs::hostcal::parse_csv(in, "mem.csv");
-  } catch (const UserError& e) {
+  } catch (const ahrs::Error& e) {
     return e.what();
   }
   return "";

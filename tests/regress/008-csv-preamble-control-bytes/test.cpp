@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include "ahrs/error.hpp"
 #include "ahrs/hostcal/csv.hpp"
-#include "ahrs/hostcal/error.hpp"
 
 namespace {
 
@@ -19,7 +19,7 @@ std::string message_of(const char* file) {
   std::istringstream in(bytes.str());
   try {
     (void)ahrs::hostcal::parse_csv(in, file);
-  } catch (const ahrs::hostcal::UserError& e) {
+  } catch (const ahrs::Error& e) {
     return e.what();
   }
   return "";

@@ -25,6 +25,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ahrs/error.hpp"
+
 #include "ahrs/hostcal/types.hpp"
 
 namespace ahrs::exportcal {
@@ -61,18 +63,18 @@ struct SymmetricForm {
   double scale = 0;        // gauss per unit of c (or D's units per unit when gauss is unknown)
 };
 
-// Throws std::invalid_argument when I - K is singular or flips the frame (det <= 0).
+// Throws ahrs::Error (input) when I - K is singular or flips the frame (det <= 0).
 SymmetricForm symmetric_form(const Calibration& cal);
 
 // The text of the file in that format (not json: that is the caller's own result JSON).
-// ardupilot and px4 throw std::invalid_argument when cal.gauss_per_unit is not > 0.
+// ardupilot and px4 throw ahrs::Error (input) when cal.gauss_per_unit is not > 0.
 std::string render(Format f, const Calibration& cal);
 
 // One line for standard error: the rotation the symmetric forms drop, in degrees.
 std::string rotation_note(const SymmetricForm& s);
 
 // K and bias from a result object ({"K": [[3],[3],[3]], "bias": [3]}, as magcal fit prints and
-// ahrsd's input_units). Throws std::invalid_argument naming what is missing; null entries (the
+// ahrsd's input_units). Throws ahrs::Error (input) naming what is missing; null entries (the
 // reduced yaw-only model leaves the vertical axis uncalibrated) are refused, since an autopilot
 // would take them for calibrated values.
 Calibration calibration_from_json(const nlohmann::json& j);

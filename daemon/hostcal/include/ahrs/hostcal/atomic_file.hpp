@@ -8,7 +8,7 @@
 
 namespace ahrs::hostcal {
 
-// Throws UserError "path: cannot write: reason" and leaves no temporary file behind on failure.
+// Throws ahrs::Error "path: cannot write: reason" and leaves no temporary file behind on failure.
 void write_file_atomic(const std::string& path, std::string_view content);
 
 // The temporary a writer with process id `pid` writes `path` to first: PATH.tmp.PID, beside the

@@ -19,7 +19,7 @@
 // Recording is in physical units; the accelerometer's unit must be g. A declared count scale
 // makes to_dataset take exactly the sensor's counts (dataset.hpp).
 //
-// Every problem throws UserError naming the source, the line and the problem, e.g.
+// Every problem throws ahrs::Error naming the source, the line and the problem, e.g.
 //   "run.csv:7: field my: 'abc' is not a number"
 //   "run.csv:2-9: only 8 usable samples; at least 9 are needed"
 // including: cannot open, empty file, no header, missing column, missing field, non-numeric or

@@ -40,7 +40,7 @@ std::vector<uint32_t> subsample_indices(std::size_t n, uint32_t capacity = core:
 DatasetInfo to_dataset(const Recording& r, core::Dataset& out);
 
 // The core's sphere-fit normalisation, or with a field strength in input units (--field).
-// Throws UserError naming the recording's lines when the samples do not span three dimensions
+// Throws ahrs::Error naming the recording's lines when the samples do not span three dimensions
 // or the field is below one count.
 core::Normalisation normalise(const core::Dataset& data, const DatasetInfo& info,
                               std::optional<double> field, const Recording& r);

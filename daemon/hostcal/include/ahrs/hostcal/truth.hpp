@@ -43,20 +43,20 @@ struct Truth {
 };
 
 // Fills the distortion, field strength and both corrections from D = scale·(I + K)·X̂ + bias;
-// the other fields keep their defaults. Throws std::invalid_argument unless K is
+// the other fields keep their defaults. Throws ahrs::Error (input) unless K is
 // lower-triangular with 1 + K_ii > 0 and scale > 0.
 Truth truth_from_distortion(const Mat3d& K, const Vec3d& bias, double scale);
 
 // Fields in the order shown above.
 nlohmann::ordered_json truth_to_json(const Truth& t);
 
-// Throws UserError "source: field correction.K: expected ..." naming the first bad field.
+// Throws ahrs::Error "source: field correction.K: expected ..." naming the first bad field.
 Truth truth_from_json(const nlohmann::json& j, const std::string& source);
 
-// Atomic write (temporary file and rename); throws UserError.
+// Atomic write (temporary file and rename); throws ahrs::Error.
 void write_truth(const std::string& path, const Truth& t);
 
-// Throws UserError naming the file and the bad field, or the JSON syntax error.
+// Throws ahrs::Error naming the file and the bad field, or the JSON syntax error.
 Truth read_truth(const std::string& path);
 
 }  // namespace ahrs::hostcal

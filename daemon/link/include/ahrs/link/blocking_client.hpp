@@ -2,7 +2,7 @@
 // image): the daemon's BoardLink, the project's one implementation of PROTOCOL.md section 8
 // (sessions, retries, offline judgement, the reply timeout it measures), on an io_context of
 // its own that runs only inside this class's calls. Events are queued until asked for. Every
-// failure is a LinkError naming the request and what the board or the link said.
+// failure is an ahrs::Error (Fault::link; a nack has the code "nack") naming the request and what the board or the link said.
 #pragma once
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp needs std::exchange
 
@@ -16,13 +16,11 @@
 #include <string>
 #include <vector>
 
+#include "ahrs/error.hpp"
+
 #include "ahrs/link/board_link.hpp"
 
 namespace ahrs::link {
-
-struct LinkError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 // An event frame as it arrived (valid CRC and header; decode it with frame()).
 struct Event {
@@ -43,7 +41,7 @@ class BlockingClient final : private LinkObserver {
   BlockingClient& operator=(const BlockingClient&) = delete;
 
   // Waits until the board has answered hello (the link sends one every hello_interval while it
-  // does not) and returns its info. LinkError after timeout_s, with the link's last error, or
+  // does not) and returns its info. ahrs::Error after timeout_s, with the link's last error, or
   // at once when the port answers as another board than the one this client has known.
   const proto::Info& connect(double timeout_s = 20.0);
 
@@ -55,17 +53,17 @@ class BlockingClient final : private LinkObserver {
     auto done = std::make_shared<std::optional<Response>>();
     link_.request(req, [done](Response r) { *done = std::move(r); });
     run_until([&done] { return done->has_value(); });
-    if (!*done) throw LinkError(std::string(Req::kName) + ": the link stopped");
+    if (!*done) throw Error(Fault::link, std::string(Req::kName) + ": the link stopped");
     return std::move(**done);
   }
-  // The reply, decoded; LinkError on a nack (its code, offset and detail) or no reply.
+  // The reply, decoded; ahrs::Error on a nack (its code, offset and detail) or no reply.
   template <class Req, class Rep>
   Rep get(const Req& req) {
     const Response r = request(req);
-    if (r.outcome == Outcome::nack) throw LinkError(nack_text(Req::kName, r.nack));
+    if (r.outcome == Outcome::nack) throw Error(Fault::link, nack_text(Req::kName, r.nack), "nack");
     Rep out{};
     std::string why;
-    if (!r.decode(out, &why)) throw LinkError(std::string(Req::kName) + ": " + why);
+    if (!r.decode(out, &why)) throw Error(Fault::link, std::string(Req::kName) + ": " + why);
     return out;
   }
   // A request answered by ack: its value.
@@ -75,7 +73,7 @@ class BlockingClient final : private LinkObserver {
   }
 
   // The first queued or arriving event of type E within timeout_s, removed from the queue
-  // (other events stay queued); false on timeout. LinkError when it does not decode.
+  // (other events stay queued); false on timeout. ahrs::Error when it does not decode.
   template <class E>
   bool wait_event(E& out, double timeout_s) {
     const auto until = Clock::now() + seconds(timeout_s);
@@ -90,7 +88,7 @@ class BlockingClient final : private LinkObserver {
         if (!proto::frame_is<E>(it->header)) continue;
         const bool ok = proto::decode_message(it->frame(), out) == proto::Status::ok;
         events_.erase(it);
-        if (!ok) throw LinkError(std::string(E::kName) + ": the event does not decode");
+        if (!ok) throw Error(Fault::link, std::string(E::kName) + ": the event does not decode");
         return true;
       }
       if (Clock::now() >= until || !run_one_until(until)) return false;

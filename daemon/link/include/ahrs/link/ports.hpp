@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "ahrs/error.hpp"
+
 namespace ahrs::link {
 
 struct PortInfo {
@@ -20,7 +22,7 @@ struct PortInfo {
   std::string serial;
 };
 
-// Every port libserialport finds, sorted by name. Throws std::runtime_error with
+// Every port libserialport finds, sorted by name. Throws ahrs::Error (io) with
 // libserialport's message when listing fails.
 std::vector<PortInfo> list_ports();
 

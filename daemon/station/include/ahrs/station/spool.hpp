@@ -13,25 +13,25 @@ namespace ahrs::station {
 
 class SpoolStore final : public ResultStore {
  public:
-  // Makes (or re-makes, after a failure) the database's store; throws StoreError when it
+  // Makes (or re-makes, after a failure) the database's store; throws a store error when it
   // cannot be reached.
   using Connect = std::function<std::unique_ptr<ResultStore>()>;
 
   // `where` names the database for messages (no password). Creates spool_dir; throws
-  // StoreError naming it when it cannot. A temporary a killed station left there is taken
+  // a store error naming it when it cannot. A temporary a killed station left there is taken
   // into the spool when it holds a whole entry, else removed (logged either way).
   SpoolStore(std::string spool_dir, std::string where, Connect connect);
 
   // Spools r (a run_id already spooled keeps its first file), then flushes. Succeeds while the
   // database is unreachable (the result waits in the spool, logged). True unless the database
-  // already had this run_id. Throws StoreError only when the spool itself cannot be written.
+  // already had this run_id. Throws a store error only when the spool itself cannot be written.
   bool put(const StationResult& r) override;
   // Sends the spool, oldest first, deleting each file once its row is committed. Returns how
   // many results still wait (0: all sent). Never throws for an unreachable database.
   size_t flush();
   // The results waiting in the spool.
   size_t pending() const;
-  // Flush, then the database's answer; throws StoreError when it cannot be reached.
+  // Flush, then the database's answer; throws a store error when it cannot be reached.
   std::vector<StationResult> history(const std::string& serial) override;
   std::vector<StationResult> batch(const std::string& batch_id) override;
   std::string where() const override { return where_; }

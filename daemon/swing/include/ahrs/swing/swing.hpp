@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "ahrs/error.hpp"
+
 namespace ahrs::swing {
 
 // Wraps an angle in degrees to [0, 360).
@@ -22,7 +24,7 @@ double heading_error(double reference_deg, double ahrs_deg);
 
 // Mean of angles on the circle (so 359° and 1° average to 0°, not 180°), in [0, 360), and the
 // circular spread (degrees, the angular standard deviation sqrt(-2 ln R)). Throws
-// std::invalid_argument for an empty set or angles whose mean direction is undefined (R ~ 0).
+// ahrs::Error (input) for an empty set or angles whose mean direction is undefined (R ~ 0).
 struct CircularStats {
   double mean_deg;
   double spread_deg;
@@ -34,7 +36,7 @@ struct Coefficients {
 };
 
 // Least-squares fit of the deviation model to (reference heading, error) pairs. Exact for eight
-// equally spaced headings. Throws std::invalid_argument, with the reason, for fewer than five
+// equally spaced headings. Throws ahrs::Error (input), with the reason, for fewer than five
 // headings or headings too poorly spread to determine the five coefficients.
 Coefficients fit_deviation(std::span<const double> reference_deg, std::span<const double> error_deg);
 
@@ -61,7 +63,7 @@ struct Limits {
   double max = 3.0;  // degrees, on |error|
 };
 
-// Parses "rms=1,max=3" (either key may be left out). Throws std::invalid_argument naming the bad
+// Parses "rms=1,max=3" (either key may be left out). Throws ahrs::Error (input) naming the bad
 // field.
 Limits parse_limits(const std::string& text);
 
@@ -82,7 +84,7 @@ struct Reference {
 std::vector<Reference> default_reference();
 
 // Reads a reference table: CSV with a header naming `reference_deg` and optionally `label`.
-// Errors (std::runtime_error) name the file, the line and the problem.
+// Errors (ahrs::Error, input) name the file, the line and the problem.
 std::vector<Reference> read_reference(const std::string& path);
 
 }  // namespace ahrs::swing

@@ -10,18 +10,16 @@
 // The coefficients (data/WMM.COF) are compiled in; Model::parse reads another .COF text.
 #pragma once
 #include <array>
-#include <stdexcept>
 #include <string>
 #include <string_view>
+
+#include "ahrs/error.hpp"
 
 namespace ahrs::wmm {
 
 // Bad input (a date outside the model's validity, a position it does not cover, a malformed
-// coefficient file or option): one sentence naming what and why.
-class Error : public std::invalid_argument {
- public:
-  explicit Error(const std::string& m) : std::invalid_argument(m) {}
-};
+// coefficient file or option) throws ahrs::Error with Fault::input: one sentence naming what
+// and why.
 
 // A geodetic position on WGS-84: latitude north +, longitude east + (degrees), height above the
 // ellipsoid in km.
