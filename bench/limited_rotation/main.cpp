@@ -128,7 +128,7 @@ Outcome with_vertical(const bench::Scenario& sc, Outcome o) {
 }
 
 Outcome from_fit(const est::Fit& f) {
-  Outcome o{f.ok(), f.error, f.genes, std::nullopt};
+  Outcome o{f.ok(), f.why(), f.genes, std::nullopt};
   if (f.ok() && f.extra.contains("std_error")) {
     Genes9 se{};
     for (std::size_t i = 0; i < 9; ++i) {
@@ -316,11 +316,11 @@ Outcome run_lm_vertical(const bench::Scenario& sc, bool joint, double joint_dip_
   if (!o.ok) return o;
   est::YawVerticalFit v = est::fit_yaw_vertical(sc.normalised, sc.gravity, o.genes,
                                                 sc.settings.inclination_deg);
-  if (joint && v.error.empty())
+  if (joint && v.ok())
     v = est::fit_yaw_joint(sc.normalised, sc.gravity, v.genes, sc.settings.inclination_deg,
                            joint_dip_weight);
-  o.ok = v.error.empty();
-  o.error = v.error;
+  o.ok = v.ok();
+  o.error = v.why();
   o.genes = v.genes;
   return o;
 }

@@ -13,7 +13,8 @@ Scenario make_scenario(const sim::VehicleSettings& s) {
   Scenario sc;
   sc.settings = s;
   sim::VehicleSim gen;
-  if (gen.start(s) != core::Status::ok) throw ahrs::Error(ahrs::Fault::usage, "invalid vehicle settings");
+  if (gen.start(s) != core::Status::ok)
+    throw ahrs::Error(ahrs::Fault::usage, "invalid vehicle settings");
   hostcal::Recording& r = sc.recording;
   r.source = "vehicle(envelope " + std::to_string(s.envelope_deg) + ", seed " +
              std::to_string(s.seed) + ")";

@@ -136,7 +136,8 @@ LoopMix inner_loop(const std::string& elf) {
       best = mix;
   }
   if (best.mnemonics.empty())
-    throw ahrs::Error(ahrs::Fault::input, "no residual loop found in evaluate_population_scalar of " + elf);
+    throw ahrs::Error(ahrs::Fault::input,
+                      "no residual loop found in evaluate_population_scalar of " + elf);
   return best;
 }
 
@@ -187,7 +188,8 @@ Row run_preset(const QemuPaths& paths, const std::string& preset, uint32_t gener
   row.result = calibrate(link, row.start, row.sin_inclination, timeout_s);
   row.verify = "-";
   const Download d = download(link);
-  if (d.crc != row.result.dataset_crc) throw ahrs::Error(ahrs::Fault::failed, preset + ": dataset CRC mismatch");
+  if (d.crc != row.result.dataset_crc)
+    throw ahrs::Error(ahrs::Fault::failed, preset + ": dataset CRC mismatch");
   if (link.dropped_events() > 0)
     std::fprintf(stderr, "onboard: %s: warning: %llu events dropped unread (the queue was full)\n",
                  preset.c_str(), static_cast<unsigned long long>(link.dropped_events()));

@@ -28,7 +28,8 @@ double since(Clock::time_point t0) {
 QemuBoard::QemuBoard(const QemuPaths& paths, const std::vector<std::string>& args) {
   char tmpl[] = "/tmp/qemu-board-stderr-XXXXXX";
   const int err_fd = ::mkstemp(tmpl);
-  if (err_fd < 0) throw ahrs::Error(ahrs::Fault::io, "cannot create a temporary file for run-qemu's stderr");
+  if (err_fd < 0)
+    throw ahrs::Error(ahrs::Fault::io, "cannot create a temporary file for run-qemu's stderr");
   err_path_ = tmpl;
   int out[2];
   if (::pipe2(out, O_CLOEXEC) != 0) {

@@ -85,7 +85,9 @@ proto::CalResult calibrate(Client& link, const proto::CalStart& start,
   for (;;) {
     const double left =
         timeout_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (left <= 0) throw ahrs::Error(ahrs::Fault::link, "no cal_result for run " + std::to_string(id) + " in time");
+    if (left <= 0)
+      throw ahrs::Error(ahrs::Fault::link,
+                        "no cal_result for run " + std::to_string(id) + " in time");
     proto::CalResult r;
     if (link.wait_event(r, std::min(left, 1.0))) {
       if (r.dataset_id == id) return r;

@@ -166,7 +166,7 @@ Run run_estimator(F fit, const ahrs::core::Dataset& data, const ahrs::core::Norm
   const auto t0 = Clock::now();
   const ahrs::est::Fit f = fit(samples);
   const double ms = ms_since(t0);
-  if (!f.ok()) return failed(f.error);
+  if (!f.ok()) return failed(f.why());
   return evaluate(f.genes, norm, data, unit, ms);
 }
 

@@ -44,7 +44,8 @@ uint32_t gene_mask_of(const std::string& v) {
     if (used == v.size() && m <= core::kAllGenes) return static_cast<uint32_t>(m);
   } catch (const std::exception&) {
   }
-  throw Error(Fault::usage, "calibrate: --genes '" + v + "' is not all, auto, yaw or a mask up to 0x1ff");
+  throw Error(Fault::usage,
+              "calibrate: --genes '" + v + "' is not all, auto, yaw or a mask up to 0x1ff");
 }
 
 // The genes a gene_mask fits, by name ("all nine" for 0x1ff).
@@ -133,8 +134,9 @@ ojson calibrate_params(const Globals& g, const CalibrateOptions& o) {
   if (o.on_device == o.on_host)
     throw Error(Fault::usage, "calibrate: give exactly one of --on-device and --host");
   if (o.on_device && o.method_given)
-    throw Error(Fault::usage, "calibrate: --method is for --host (on the device the board always "
-                               "runs the GA)");
+    throw Error(Fault::usage,
+                "calibrate: --method is for --host (on the device the board always "
+                "runs the GA)");
   location_declination(o.place);  // a bad --location fails before the board is busy
   ojson p = board_params(g);
   p["mode"] = o.on_host ? "host" : "device";
@@ -180,8 +182,10 @@ int cancel_after_interrupt(const Globals& g, Client& c, long id, const ojson& st
   ojson concerns{{"run_id", run.empty() ? ojson(nullptr) : ojson(run)}};
   if (run.empty()) {
     // Not started yet: closing the connection lets the daemon cancel it as it starts.
-    throw Error(Fault::interrupted, "calibrate: interrupted before the run started: it is cancelled "
-                                    "(nothing is applied)", "interrupted");
+    throw Error(Fault::interrupted,
+                "calibrate: interrupted before the run started: it is cancelled "
+                "(nothing is applied)",
+                "interrupted");
   }
   std::fprintf(stderr, "ahrsctl: interrupted: cancelling run %s on %s\n", run.c_str(), board.c_str());
   ojson q = ojson::object();
@@ -201,8 +205,9 @@ int cancel_after_interrupt(const Globals& g, Client& c, long id, const ojson& st
     return 0;
   } catch (const Error& e) {
     if (e.code() != "cancelled") return report_failure(g, e, concerns);
-    return report_failure(g, Error(Fault::interrupted, std::string("calibrate: ") + e.what(), "interrupted"),
-                          concerns);
+    return report_failure(
+        g, Error(Fault::interrupted, std::string("calibrate: ") + e.what(), "interrupted"),
+        concerns);
   }
 }
 
@@ -341,7 +346,8 @@ int cmd_verify(const Globals& g) {
   } else {
     print_device_verification(r);
   }
-  if (!identical) return report_failure_after_document(g, Error(Fault::refused, message, "different"));
+  if (!identical)
+    return report_failure_after_document(g, Error(Fault::refused, message, "different"));
   return 0;
 }
 

@@ -29,8 +29,8 @@ bool write_export(const ExportOptions& o, const ojson& r) {
     text = r.dump(2) + "\n";
   } else {
     if (!r.contains("input_units"))
-      throw Error(Fault::failed, "board " + r.value("board", std::string("?")) +
-                                      " has no calibration to export");
+      throw Error(Fault::failed,
+                  "board " + r.value("board", std::string("?")) + " has no calibration to export");
     try {
       const ojson& u = r["input_units"];
       exportcal::Calibration cal = exportcal::calibration_from_json(nlohmann::json::parse(u.dump()));

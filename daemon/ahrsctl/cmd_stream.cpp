@@ -136,8 +136,8 @@ int cmd_stream(const Globals& g, const StreamOptions& o) {
   }
   if (r.value("received", 0ull) < o.count) {
     return report_failure_after_document(
-        g, Error(Fault::failed, "stream: only " + std::to_string(r.value("received", 0ull)) + " of " +
-                                    std::to_string(o.count) + " samples"));
+        g, Error(Fault::failed, "stream: only " + std::to_string(r.value("received", 0ull)) +
+                                    " of " + std::to_string(o.count) + " samples"));
   }
   return 0;
 }
@@ -155,8 +155,9 @@ int cmd_heading(const Globals& g, const HeadingOptions& o) {
   // A declination means true north: refused without --true rather than silently ignored (a
   // heading labelled magnetic that the technician believes true would be off by it).
   if (o.declination_given && !o.true_north)
-    throw Error(Fault::usage, "heading: --declination applies to the true heading: add --true "
-                               "(without it the heading is magnetic)");
+    throw Error(Fault::usage,
+                "heading: --declination applies to the true heading: add --true "
+                "(without it the heading is magnetic)");
   Client c(g.socket);
   ojson p = board_params(g);
   p["count"] = o.count;

@@ -106,7 +106,8 @@ int main(int argc, char** argv) {
     bool known = word.empty();
     for (const Command& c : registry) known = known || c.app->get_name() == word;
     if (!known)
-      return print_failure(kExitUsage, "unknown command '" + word + "' (see ahrsctl --help for the commands)",
+      return print_failure(kExitUsage,
+                           "unknown command '" + word + "' (see ahrsctl --help for the commands)",
                            "usage", g);
     return print_failure(kExitUsage, std::string(e.what()) + " (see ahrsctl --help)", "usage", g);
   }

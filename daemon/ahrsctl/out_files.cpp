@@ -19,7 +19,7 @@ void check_out_dir(const std::string& dir, const std::string& option) {
     throw Error(Fault::usage, option + " " + dir + ": " + p.string() + " is not a directory");
   if (::access(p.c_str(), W_OK | X_OK) != 0)
     throw Error(Fault::usage, option + " " + dir + ": cannot write in " + p.string() + ": " +
-                                   std::strerror(errno));
+                                  std::strerror(errno));
 }
 
 ojson write_out_files(const std::string& dir,
@@ -27,8 +27,8 @@ ojson write_out_files(const std::string& dir,
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
-    throw Error(Fault::io, dir + ": cannot create the directory" +
-                                    (ec ? ": " + ec.message() : std::string()));
+    throw Error(Fault::io,
+                dir + ": cannot create the directory" + (ec ? ": " + ec.message() : std::string()));
   ojson written = ojson::array();
   for (const auto& [name, content] : files) {
     const fs::path path = (fs::path(dir) / name).lexically_normal();

@@ -10,7 +10,9 @@ int print_failure(int exit_code, std::string message, const std::string& code, c
   for (char& c : message)
     if (c == '\n' || c == '\r') c = ' ';
   if (g.json) {
-    ojson e{{"code", code}, {"message", message}, {"exit_code", exit_code},
+    ojson e{{"code", code},
+            {"message", message},
+            {"exit_code", exit_code},
             {"command", g.command.empty() ? ojson(nullptr) : ojson(g.command)},
             {"board", g.board.empty() ? ojson(nullptr) : ojson(g.board)}};
     for (auto& [k, v] : concerns.items()) e[k] = v;

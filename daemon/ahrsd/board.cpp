@@ -106,8 +106,9 @@ Board::Claim Board::claim(std::string what) {
 asio::awaitable<Board::Subscription<proto::RawSample>> Board::subscribe_raw(uint16_t divider) {
   prune(raw_subs_);
   if (!raw_subs_.empty() && divider != raw_divider_)
-    throw control::error("board_busy", "board " + id() + ": the raw stream is in use with divider " +
-                                         std::to_string(raw_divider_));
+    throw control::error("board_busy", "board " + id() +
+                                           ": the raw stream is in use with divider " +
+                                           std::to_string(raw_divider_));
   auto m = std::make_shared<Mailbox<proto::RawSample>>(io_.get_executor());
   const bool first = raw_subs_.empty();
   raw_subs_.push_back(m);
@@ -120,7 +121,7 @@ asio::awaitable<Board::Subscription<proto::RawSample>> Board::subscribe_raw(uint
     if (!r.ok()) {
       release(m);
       throw control::error(r.outcome == link::Outcome::nack ? "nack" : "board_offline",
-                         "board " + id() + ": cannot start the raw stream: " + r.error);
+                           "board " + id() + ": cannot start the raw stream: " + r.error);
     }
   }
   co_return Subscription<proto::RawSample>(*this, std::move(m));
@@ -138,7 +139,7 @@ asio::awaitable<Board::Subscription<proto::HeadingSample>> Board::subscribe_head
   prune(heading_subs_);
   if (!heading_subs_.empty() && !(options == heading_options_))
     throw control::error("board_busy",
-                       "board " + id() + ": the heading stream is in use with other settings");
+                         "board " + id() + ": the heading stream is in use with other settings");
   auto m = std::make_shared<Mailbox<proto::HeadingSample>>(io_.get_executor());
   const bool first = heading_subs_.empty();
   heading_subs_.push_back(m);
@@ -153,7 +154,7 @@ asio::awaitable<Board::Subscription<proto::HeadingSample>> Board::subscribe_head
     if (!r.ok()) {
       release(m);
       throw control::error(r.outcome == link::Outcome::nack ? "nack" : "board_offline",
-                         "board " + id() + ": cannot start the heading stream: " + r.error);
+                           "board " + id() + ": cannot start the heading stream: " + r.error);
     }
   }
   co_return Subscription<proto::HeadingSample>(*this, std::move(m));

@@ -143,7 +143,8 @@ asio::awaitable<ojson> cmd_store(CommandContext& ctx) {
   const bool force = ctx.get_bool("force", false);
   const std::string reason = ctx.get_string("reason", "");
   if (force && reason.find_first_not_of(" \t") == std::string::npos)
-    throw control::error("bad_parameter", "store: force needs a reason (it is recorded with the run)");
+    throw control::error("bad_parameter",
+                         "store: force needs a reason (it is recorded with the run)");
   auto b = ctx.online_board(true);
   Records& records = ctx.daemon.records();
   const AppliedRun applied = co_await applied_run(records, *b);
@@ -151,7 +152,7 @@ asio::awaitable<ojson> cmd_store(CommandContext& ctx) {
   if (!refusal.empty() && (!force || applied.state.state == proto::CalState::none)) {
     spdlog::info("board {}: store refused: {}", b->id(), refusal);
     throw control::error("not_verified", "board " + b->id() + ": store refused: " + refusal +
-                                           " (store --force --reason TEXT overrides, recorded)");
+                                             " (store --force --reason TEXT overrides, recorded)");
   }
   proto::CalStore req;
   req.slot = slot;
@@ -213,8 +214,9 @@ asio::awaitable<ojson> cmd_cancel(CommandContext& ctx) {
   if (b->busy_with() == "on-device calibration") b->request_cancel(reason);
   const link::Response r = co_await b->call_patiently(proto::CalCancel{}, kPatience);
   if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::not_running)
-    throw control::error("failed", "board " + b->id() + ": nothing to cancel: no calibration is "
-                                 "collecting or fitting on it");
+    throw control::error("failed", "board " + b->id() +
+                                       ": nothing to cancel: no calibration is "
+                                       "collecting or fitting on it");
   require_reply(*b, "cannot cancel", r);
   proto::Ack ack;
   (void)r.decode(ack);

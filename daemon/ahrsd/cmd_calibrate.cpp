@@ -48,16 +48,16 @@ core::GaSettings ga_request(CommandContext& ctx, uint32_t samples, uint32_t gene
   g.noise_weighted = true;
   if (g.subset > samples)
     throw control::error("bad_parameter", "calibrate: subset " + std::to_string(g.subset) +
-                                            " is larger than samples " + std::to_string(samples));
+                                              " is larger than samples " + std::to_string(samples));
   if (g.elite + 2 > g.population)
     throw control::error("bad_parameter", "calibrate: elite " + std::to_string(g.elite) +
-                                            " must be at most population - 2 (" +
-                                            std::to_string(g.population - 2) + ")");
+                                              " must be at most population - 2 (" +
+                                              std::to_string(g.population - 2) + ")");
   if (g.generations < g.archive_interval)
     throw control::error("bad_parameter", "calibrate: generations " +
-                                            std::to_string(g.generations) +
-                                            " must be at least the archive interval (" +
-                                            std::to_string(g.archive_interval) + ")");
+                                              std::to_string(g.generations) +
+                                              " must be at least the archive interval (" +
+                                              std::to_string(g.archive_interval) + ")");
   if (core::validate(g) != core::Status::ok)
     throw control::error("bad_parameter", "calibrate: the GA settings are out of range");
   return g;
@@ -125,7 +125,8 @@ asio::awaitable<StartedRun> start_run(Board& b, const Start& start) {
       co_return StartedRun{ack.value, b.info().boot_id};
     }
     if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::busy)
-      throw control::error("board_busy", "board " + b.id() + ": a calibration is already running on it");
+      throw control::error("board_busy",
+                           "board " + b.id() + ": a calibration is already running on it");
     if (r.outcome != link::Outcome::offline && r.outcome != link::Outcome::closed)
       require_reply(b, "cannot start the calibration", r);
     if (!co_await b.wait_online(kPatience)) require_reply(b, "cannot start the calibration", r);
@@ -158,11 +159,11 @@ asio::awaitable<proto::CalResult> await_result(CommandContext& ctx, Board& b, ui
     auto ev = co_await watcher.pop(ending ? Millis(150) : Millis(1000));
     if (watcher.closed() && b.retired())
       throw control::error("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
-                                              " is lost: " + b.gone_reason());
+                                                " is lost: " + b.gone_reason());
     if (watcher.closed())
       throw control::error("shutting_down", "ahrsd is shutting down: board " + b.id() +
-                                              " goes on with run " + std::to_string(id) +
-                                              "; ahrsctl verify fetches it after a restart");
+                                                " goes on with run " + std::to_string(id) +
+                                                "; ahrsctl verify fetches it after a restart");
     if (ev) {
       if (const auto* p = std::get_if<proto::CalProgress>(&*ev)) {
         if (p->dataset_id == id) {
@@ -179,17 +180,18 @@ asio::awaitable<proto::CalResult> await_result(CommandContext& ctx, Board& b, ui
     ending = false;
     if (!b.online() && !co_await b.wait_online(kRebootWait) && b.retired())
       throw control::error("board_offline", "board " + b.id() + ": run " + std::to_string(id) +
-                                              " is lost: " + b.gone_reason());
+                                                " is lost: " + b.gone_reason());
     if (!b.online())
       throw control::error("board_offline", "board " + b.id() + ": the link was lost during run " +
-                                              std::to_string(id) + " (offline for " +
-                                              std::to_string(kRebootWait.count() / 1000) + " s)");
+                                                std::to_string(id) + " (offline for " +
+                                                std::to_string(kRebootWait.count() / 1000) + " s)");
     if (b.info().boot_id != boot)
       throw control::error("board_rebooted", "board " + b.id() + " rebooted during run " +
-                                               std::to_string(id) + ": the run is lost");
+                                                 std::to_string(id) + ": the run is lost");
     const proto::CalProgress p = co_await cal_status(b);
     if (p.dataset_id != id)
-      throw control::error("failed", "board " + b.id() + ": another run replaced run " + std::to_string(id));
+      throw control::error("failed",
+                           "board " + b.id() + ": another run replaced run " + std::to_string(id));
     ctx.event("progress", progress_json(p));
     if (ended(p.phase)) {
       const link::Response r = co_await b.call_patiently(proto::CalResultGet{}, kPatience);
@@ -313,12 +315,13 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
               {"dataset_file", fetched ? ojson("dataset.csv") : ojson(nullptr)},
               {"dataset_error", fetch_error.empty() ? ojson(nullptr) : ojson(fetch_error)}});
   if (!ok)
-    throw control::error(failure_code(res.status), "board " + b.id() + ": calibration failed: " + why +
-                                                     " (run " + rec.run_id + ")");
+    throw control::error(failure_code(res.status), "board " + b.id() + ": calibration failed: " +
+                                                       why + " (run " + rec.run_id + ")");
   if (!implausible.empty())
-    throw control::error("gate_refused", "board " + b.id() + ": " + implausible + " (run " + rec.run_id +
-                                           "; the board applies it until it is reset, it cannot be "
-                                           "stored): check the place, the date and for iron nearby");
+    throw control::error("gate_refused",
+                         "board " + b.id() + ": " + implausible + " (run " + rec.run_id +
+                             "; the board applies it until it is reset, it cannot be "
+                             "stored): check the place, the date and for iron nearby");
   ojson out{{"board", b.id()}, {"mode", "device"}, {"run_id", rec.run_id}, {"record", rec.dir},
             {"dataset_id", id}, {"status", "ok"}, {"result", result_file}};
   if (!fetch_error.empty()) out["dataset_error"] = fetch_error;
@@ -378,7 +381,8 @@ asio::awaitable<ojson> calibrate_on_device(CommandContext& ctx) {
 
   auto b = ctx.online_board(true);
   if (start.use_accelerometer && (b->info().capabilities & proto::capability::accel_term) == 0)
-    throw control::error("unsupported", "board " + b->id() + " has no accelerometer term in its GA");
+    throw control::error("unsupported",
+                         "board " + b->id() + " has no accelerometer term in its GA");
   if (start.min_angle_deg > 0.0f &&
       (b->info().capabilities & proto::capability::sample_acceptance) == 0)
     throw control::error("unsupported", "board " + b->id() + " does not accept min_angle_deg");

@@ -36,7 +36,7 @@ void stop_if_cancelled(CommandContext& ctx, Board& b, const HostRequest& q, cons
     b.request_cancel("the client went away (the run was not started detached)");
   if (b.cancel_requested())
     throw control::error("cancelled", "board " + b.id() + ": host calibration cancelled " + when +
-                                        " (" + b.cancel_reason() + "): nothing was uploaded");
+                                          " (" + b.cancel_reason() + "): nothing was uploaded");
 }
 
 asio::awaitable<std::unique_ptr<core::Dataset>> host_collect(CommandContext& ctx, Board& b,
@@ -55,10 +55,11 @@ asio::awaitable<std::unique_ptr<core::Dataset>> host_collect(CommandContext& ctx
     if (!s)
     {
       if (mb->closed())
-        throw control::error(b.gone_code(), "board " + b.id() + ": stopped while collecting: " + b.gone_reason());
+        throw control::error(b.gone_code(),
+                             "board " + b.id() + ": stopped while collecting: " + b.gone_reason());
       throw control::error("board_offline", "board " + b.id() + ": no samples for " +
-                                              std::to_string(static_cast<int>(q.timeout_s)) +
-                                              " s while collecting");
+                                                std::to_string(static_cast<int>(q.timeout_s)) +
+                                                " s while collecting");
     }
     core::RawSample& d = data->samples[data->count++];
     for (int k = 0; k < 3; ++k) {
@@ -93,7 +94,8 @@ asio::awaitable<proto::CalStateReply> upload(Board& b, const proto::CalSet& set)
                     proto::encode_payload(echo, got, sizeof got, ng) == proto::Status::ok &&
                     ns == ng && std::equal(sent, sent + ns, got);
   if (!same)
-    throw control::error("failed", "board " + b.id() + ": the calibration read back differs from the one uploaded");
+    throw control::error(
+        "failed", "board " + b.id() + ": the calibration read back differs from the one uploaded");
   co_return back;
 }
 
@@ -118,7 +120,8 @@ asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, cons
     log.finish(status, why);
     throw control::error(code, "board " + b.id() + ": " + why + " (run " + rec.run_id + ")");
   };
-  if (!fit.error.empty()) fail("fit_failed", "calibration_failed", "host " + method + " fit failed: " + fit.error);
+  if (fit.error)
+    fail("fit_failed", "calibration_failed", "host " + method + " fit failed: " + fit.why());
   const uint16_t mask = host_gene_mask(method);
   // The board's gates, with the accelerometer rows when the GA used them.
   const GateResult gate = check_host_calibration(fit.genes, fit.norm, *data, mask,
@@ -146,8 +149,8 @@ asio::awaitable<ojson> host_run(CommandContext& ctx, Board& b, RunLog& log, cons
       const std::string why = "the calibration is not plausible at " + q.place->location + ": " + p.refusal;
       log.finish("implausible", why);
       throw control::error("gate_refused", "board " + b.id() + ": " + why + " (run " + rec.run_id +
-                                             "): nothing was uploaded; check the place, the date "
-                                             "and for iron nearby");
+                                               "): nothing was uploaded; check the place, the date "
+                                               "and for iron nearby");
     }
   }
   const proto::CalStateReply back = co_await upload(b, set);
@@ -198,7 +201,8 @@ asio::awaitable<ojson> calibrate_on_host(CommandContext& ctx) {
   try {
     co_return co_await host_run(ctx, *b, log, q);
   } catch (const Error& e) {
-    if (e.code() != "shutting_down") log.finish(e.code().empty() ? "failed" : e.code(), e.what());
+    if (e.code() != "shutting_down")
+      log.finish(e.code().empty() ? "failed" : e.code(), e.what());
     else log.finish("interrupted", e.what());
     throw;
   } catch (const std::exception& e) {

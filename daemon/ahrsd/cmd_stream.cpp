@@ -54,10 +54,11 @@ struct LinkSnapshot {
 };
 
 [[noreturn]] void no_samples(const Board& b, const char* what, double timeout_s, bool closed) {
-  if (closed) throw control::error(b.gone_code(), "board " + b.id() + ": stopped: " + b.gone_reason());
+  if (closed)
+    throw control::error(b.gone_code(), "board " + b.id() + ": stopped: " + b.gone_reason());
   throw control::error("board_offline", "board " + b.id() + ": no " + what + " for " +
-                                          std::to_string(static_cast<int>(timeout_s)) +
-                                          " s (board " + link::state_name(b.state()) + ")");
+                                            std::to_string(static_cast<int>(timeout_s)) +
+                                            " s (board " + link::state_name(b.state()) + ")");
 }
 
 asio::awaitable<ojson> cmd_stream(CommandContext& ctx) {

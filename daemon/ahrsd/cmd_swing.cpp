@@ -50,8 +50,8 @@ Params read_params(CommandContext& ctx) {
   // could make it write where the client itself cannot.
   if (ctx.has("out"))
     throw control::error("bad_parameter",
-                       "swing: parameter out: ahrsd writes only in its data directory (the run's "
-                       "record); `ahrsctl swing --out DIR` writes the files itself");
+                         "swing: parameter out: ahrsd writes only in its data directory (the run's "
+                         "record); `ahrsctl swing --out DIR` writes the files itself");
   ctx.allow({"reference", "settle_s", "average", "limits", "declination", "nmea",
              "interactive", "use_turntable", "timeout_s", "max_rate", "max_spread"});
   Params p;
@@ -67,10 +67,14 @@ Params read_params(CommandContext& ctx) {
   const nlohmann::json& req = ctx.request();
   if (ctx.has("limits")) {
     const auto& l = req.at("limits");
-    if (!l.is_object()) throw control::error("bad_parameter", "swing: parameter limits: expected {\"rms\": DEG, \"max\": DEG}");
+    if (!l.is_object())
+      throw control::error("bad_parameter",
+                           "swing: parameter limits: expected {\"rms\": DEG, \"max\": DEG}");
     for (const auto& [k, v] : l.items()) {
       if ((k != "rms" && k != "max") || !v.is_number() || !(v.get<double>() > 0))
-        throw control::error("bad_parameter", "swing: parameter limits: '" + k + "' must be rms or max with a positive number of degrees");
+        throw control::error("bad_parameter",
+                             "swing: parameter limits: '" + k +
+                                 "' must be rms or max with a positive number of degrees");
       (k == "rms" ? p.limits.rms : p.limits.max) = v.get<double>();
     }
   }
@@ -79,7 +83,8 @@ Params read_params(CommandContext& ctx) {
   } else {
     const auto& t = req.at("reference");
     if (!t.is_array() || t.empty())
-      throw control::error("bad_parameter", "swing: parameter reference: expected a non-empty list of headings");
+      throw control::error("bad_parameter",
+                           "swing: parameter reference: expected a non-empty list of headings");
     for (size_t i = 0; i < t.size(); ++i) {
       const auto& e = t[i];
       const auto& h = e.is_object() ? e.value("heading", nlohmann::json()) : e;
@@ -88,7 +93,8 @@ Params read_params(CommandContext& ctx) {
         throw control::error("bad_parameter", where + "expected a heading in [0, 360)");
       std::string label;
       if (e.is_object() && e.contains("label")) {
-        if (!e["label"].is_string()) throw control::error("bad_parameter", where + "label must be a string");
+        if (!e["label"].is_string())
+          throw control::error("bad_parameter", where + "label must be a string");
         label = e["label"].get<std::string>();
       }
       p.table.push_back({h.get<double>(), label});
@@ -170,10 +176,12 @@ class Swing {
     if (!h) {
       if (headings->closed())
         throw control::error(b_.gone_code(), "board " + b_.id() + ": stopped: " + b_.gone_reason());
-      throw control::error("board_offline", "board " + b_.id() + ": swing: no heading sample for 5 s (board " +
-                                              link::state_name(b_.state()) + ")");
+      throw control::error("board_offline", "board " + b_.id() +
+                                                ": swing: no heading sample for 5 s (board " +
+                                                link::state_name(b_.state()) + ")");
     }
-    if (ctx_.client_gone()) throw control::error("failed", "board " + b_.id() + ": swing: the client went away");
+    if (ctx_.client_gone())
+      throw control::error("failed", "board " + b_.id() + ": swing: the client went away");
     if (nmea && !nmea->error().empty()) throw control::error("failed", nmea->error());
     co_return *h;
   }
@@ -204,9 +212,11 @@ class Swing {
               10.0)
         co_return;
       if (!p_.interactive && (h.device_time_us - t0) * 1e-6 > p_.timeout_s)
-        throw control::error("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) + " (" +
-                                         deg_text(ref.heading_deg) + "): the reference compass did not come within 10° of it in " +
-                                         std::to_string(static_cast<int>(p_.timeout_s)) + " s");
+        throw control::error("failed",
+                             "board " + b_.id() + ": swing entry " + std::to_string(i + 1) + " (" +
+                                 deg_text(ref.heading_deg) +
+                                 "): the reference compass did not come within 10° of it in " +
+                                 std::to_string(static_cast<int>(p_.timeout_s)) + " s");
     }
   }
 
@@ -239,8 +249,9 @@ class Swing {
         std::snprintf(buf, sizeof buf, "the board was not still for %.1f s within %.0f s of device time "
                       "(last gyro rate %.2f °/s, heading spread %.2f°; limits %.2f °/s, %.2f°)",
                       p_.settle_s, p_.timeout_s, still.last_rate(), still.spread(), p_.max_rate, p_.max_spread);
-        throw control::error("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) + " (" +
-                                         deg_text(ref.heading_deg) + "): " + buf);
+        throw control::error("failed", "board " + b_.id() + ": swing entry " +
+                                           std::to_string(i + 1) + " (" +
+                                           deg_text(ref.heading_deg) + "): " + buf);
       }
     }
     // Average while still; the compass readings that arrive meanwhile are the live reference.
@@ -250,9 +261,10 @@ class Swing {
     while (samples.size() < p_.average) {
       const proto::HeadingSample h = co_await next();
       if (h.gyro_rate_dps > p_.max_rate)
-        throw control::error("failed", "board " + b_.id() + ": swing entry " + std::to_string(i + 1) +
-                                         ": the board moved while its heading was averaged (" +
-                                         std::to_string(h.gyro_rate_dps) + " °/s)");
+        throw control::error("failed", "board " + b_.id() + ": swing entry " +
+                                           std::to_string(i + 1) +
+                                           ": the board moved while its heading was averaged (" +
+                                           std::to_string(h.gyro_rate_dps) + " °/s)");
       samples.push_back(h.heading_deg);
       calibrated = calibrated && h.calibrated;
     }
@@ -272,8 +284,9 @@ class Swing {
       }
       if (refs.empty())
         throw control::error("failed", "nmea " + nmea->path() +
-                                         ": no heading sentence within 3 s of averaging the "
-                                         "board's heading" + nmea->rejected_text());
+                                           ": no heading sentence within 3 s of averaging the "
+                                           "board's heading" +
+                                           nmea->rejected_text());
       const swing::CircularStats r = swing::circular_mean(refs);
       row.reference_deg = r.mean_deg;
       extra["nmea_sentences"] = refs.size();
@@ -392,11 +405,12 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
   sw.turntable = p.use_turntable && (b->info().capabilities & proto::capability::turntable) != 0;
   if (!sw.turntable && p.nmea.empty() && !p.interactive) {
     const bool has_table = (b->info().capabilities & proto::capability::turntable) != 0;
-    throw control::error("failed", "board " + b->id() + ": swing: nobody can turn the board: " +
-                                     std::string(has_table ? "its turntable is not to be used (manual swing), "
-                                                           : "it has no turntable, ") +
-                                     "no nmea reference compass was given and the client cannot "
-                                     "answer prompts (not a terminal)");
+    throw control::error(
+        "failed", "board " + b->id() + ": swing: nobody can turn the board: " +
+                      std::string(has_table ? "its turntable is not to be used (manual swing), "
+                                            : "it has no turntable, ") +
+                      "no nmea reference compass was given and the client cannot "
+                      "answer prompts (not a terminal)");
   }
   const Board::Claim claim = b->claim("swing");
 
@@ -425,8 +439,8 @@ asio::awaitable<ojson> cmd_swing(CommandContext& ctx) {
     if (!sw.nmea->error().empty()) throw control::error("failed", sw.nmea->error());
     if (sw.nmea->good() == 0)
       throw control::error("failed", "nmea " + p.nmea +
-                                       ": no valid heading sentence (HDG, HDM, HDT) within 5 s" +
-                                       sw.nmea->rejected_text());
+                                         ": no valid heading sentence (HDG, HDM, HDT) within 5 s" +
+                                         sw.nmea->rejected_text());
   }
 
   std::exception_ptr error;
@@ -457,7 +471,8 @@ asio::awaitable<ojson> cmd_swing_continue(CommandContext& ctx) {
   std::shared_ptr<SwingPrompt> w = it == prompts.end() ? nullptr : it->second.lock();
   if (!w) throw control::error("failed", "board " + b->id() + ": no swing is running");
   if (ctx.has("token") && ctx.get_string("token", "") != w->token)
-    throw control::error("failed", "board " + b->id() + ": swing_continue: token does not match the running swing");
+    throw control::error(
+        "failed", "board " + b->id() + ": swing_continue: token does not match the running swing");
   if (!w->waiting)
     throw control::error("failed", "board " + b->id() + ": the swing is not waiting at a prompt");
   w->continued = true;

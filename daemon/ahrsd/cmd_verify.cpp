@@ -50,9 +50,10 @@ ojson compare_floats(const std::string& name, const ojson& board, const ojson& r
 // ones recorded as uploaded.
 ojson verify_host_run(CommandContext& ctx, Board& b, const AppliedRun& a) {
   if (!a.run)
-    throw control::error("failed", "board " + b.id() + " applies a host upload (number " +
-                                     std::to_string(a.state.params.dataset_id) +
-                                     ") this daemon has no record of: nothing to check it against");
+    throw control::error("failed",
+                         "board " + b.id() + " applies a host upload (number " +
+                             std::to_string(a.state.params.dataset_id) +
+                             ") this daemon has no record of: nothing to check it against");
   ojson result;
   try {
     std::ifstream in(a.run->dir + "/result.json");
@@ -107,15 +108,15 @@ asio::awaitable<proto::CalResult> applied_result(Board& b, const AppliedRun& app
   std::string why;
   if (!r.decode(res, &why)) throw control::error("internal", "board " + b.id() + ": " + why);
   if (res.dataset_id != applied.state.params.dataset_id)
-    throw control::error("failed", "board " + b.id() + " applies the calibration of its run " +
-                                     std::to_string(applied.state.params.dataset_id) +
-                                     ", but its dataset is of run " + std::to_string(res.dataset_id) +
-                                     " (" + enum_name(res.status) +
-                                     "): the applied run cannot be replayed any more");
+    throw control::error(
+        "failed", "board " + b.id() + " applies the calibration of its run " +
+                      std::to_string(applied.state.params.dataset_id) +
+                      ", but its dataset is of run " + std::to_string(res.dataset_id) + " (" +
+                      enum_name(res.status) + "): the applied run cannot be replayed any more");
   if (!(res.scale > 0.0f))
     throw control::error("failed", "board " + b.id() + ": run " + std::to_string(res.dataset_id) +
-                                     " ended with " + enum_name(res.status) +
-                                     " before the GA produced a result: nothing to verify");
+                                       " ended with " + enum_name(res.status) +
+                                       " before the GA produced a result: nothing to verify");
   co_return res;
 }
 
@@ -188,7 +189,8 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   // Exactly the run whose calibration the board applies.
   const AppliedRun applied = co_await applied_run(ctx.daemon.records(), *b);
   if (applied.state.state == proto::CalState::none)
-    throw control::error("no_dataset", "board " + b->id() + " applies no calibration: nothing to verify");
+    throw control::error("no_dataset",
+                         "board " + b->id() + " applies no calibration: nothing to verify");
   if (applied.state.params.source == proto::CalSource::host_upload) {
     ojson report = verify_host_run(ctx, *b, applied);
     spdlog::info("board {}: verify host run {}: {}", b->id(), report.value("run_id", ""),
@@ -210,9 +212,9 @@ asio::awaitable<ojson> cmd_verify(CommandContext& ctx) {
   const std::optional<float> sin_inclination = run_sin_inclination(applied);
   if (!sin_inclination && res.gene_mask == core::kYawVerticalGenes)
     throw control::error("failed", "board " + b->id() + ": run " + std::to_string(res.dataset_id) +
-                                     " fitted its vertical axis from an inclination this daemon "
-                                     "has no record of (settings.json 'vertical'): it cannot be "
-                                     "replayed");
+                                       " fitted its vertical axis from an inclination this daemon "
+                                       "has no record of (settings.json 'vertical'): it cannot be "
+                                       "replayed");
   const auto job = [&data, &info, &res, sin_inclination]() {
     return verify_run(data, info, res, sin_inclination);
   };

@@ -52,7 +52,8 @@ void CommandContext::allow(std::initializer_list<const char*> names) const {
     if (key == "id" || key == "cmd" || key == "board") continue;
     bool known = false;
     for (const char* n : names) known = known || key == n;
-    if (!known) throw control::error("bad_parameter", command_ + ": unknown parameter '" + key + "'");
+    if (!known)
+      throw control::error("bad_parameter", command_ + ": unknown parameter '" + key + "'");
   }
 }
 
@@ -66,13 +67,14 @@ uint64_t CommandContext::get_uint(const char* name, uint64_t fallback, uint64_t 
   if (!has(name)) return fallback;
   const auto& v = request_.at(name);
   if (!v.is_number_integer() || (v.is_number_integer() && !v.is_number_unsigned() && v.get<int64_t>() < 0))
-    throw control::error("bad_parameter", command_ + ": parameter " + name +
-                                            ": expected a non-negative integer");
+    throw control::error("bad_parameter",
+                         command_ + ": parameter " + name + ": expected a non-negative integer");
   const uint64_t x = v.get<uint64_t>();
   if (x < min || x > max)
     throw control::error("bad_parameter", command_ + ": parameter " + name + ": " +
-                                            std::to_string(x) + " is outside [" +
-                                            std::to_string(min) + ", " + std::to_string(max) + "]");
+                                              std::to_string(x) + " is outside [" +
+                                              std::to_string(min) + ", " + std::to_string(max) +
+                                              "]");
   return x;
 }
 
@@ -85,8 +87,8 @@ double CommandContext::get_number(const char* name, double fallback, double min,
   const double x = v.get<double>();
   if (!std::isfinite(x) || x < min || x > max)
     throw control::error("bad_parameter", command_ + ": parameter " + name + ": " + v.dump() +
-                                            " is outside [" + std::to_string(min) + ", " +
-                                            std::to_string(max) + "]");
+                                              " is outside [" + std::to_string(min) + ", " +
+                                              std::to_string(max) + "]");
   return x;
 }
 
@@ -94,7 +96,8 @@ bool CommandContext::get_bool(const char* name, bool fallback) const {
   if (!has(name)) return fallback;
   const auto& v = request_.at(name);
   if (!v.is_boolean())
-    throw control::error("bad_parameter", command_ + ": parameter " + name + ": expected true or false");
+    throw control::error("bad_parameter",
+                         command_ + ": parameter " + name + ": expected true or false");
   return v.get<bool>();
 }
 
@@ -112,7 +115,7 @@ std::string CommandContext::get_string(const char* name, const std::string& fall
     list += (list.empty() ? "" : ", ") + std::string(a);
   }
   throw control::error("bad_parameter",
-                     command_ + ": parameter " + name + ": '" + s + "' is not one of " + list);
+                       command_ + ": parameter " + name + ": '" + s + "' is not one of " + list);
 }
 
 std::optional<std::string> CommandContext::board_id() const {
@@ -132,8 +135,8 @@ std::shared_ptr<Board> CommandContext::online_board(bool exclusive) const {
     std::string state = "offline";
     if (b->state() == link::LinkState::closed) state = "offline: its port is not open";
     if (b->state() == link::LinkState::connecting) state = "offline: not answering yet";
-    throw control::error("board_offline",
-                       "board " + b->id() + " is " + state + (why.empty() ? "" : " (" + why + ")"));
+    throw control::error("board_offline", "board " + b->id() + " is " + state +
+                                              (why.empty() ? "" : " (" + why + ")"));
   }
   if (exclusive && b->busy())
     throw control::error("board_busy", "board " + b->id() + " is busy: " + b->busy_with());
@@ -151,7 +154,7 @@ void require_reply(const Board& board, const std::string& what, const link::Resp
       if (r.nack.code == proto::ErrorCode::bad_value && r.nack.offset != proto::kNoOffset)
         text += " (field at byte " + std::to_string(r.nack.offset) + ")";
       throw control::error(proto::is_quality_gate(r.nack.code) ? "gate_refused" : "nack",
-                         where + "the board refused: " + text);
+                           where + "the board refused: " + text);
     }
     case link::Outcome::offline:
     case link::Outcome::closed: throw control::error("board_offline", where + r.error);

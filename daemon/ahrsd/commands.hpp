@@ -1,6 +1,7 @@
 // The control commands (daemon/CONTROL.md). Each is a coroutine taking its request's context
-// and returning the reply's `result` object, or throwing ahrs::Error (with a code of ahrs/control_codes.hpp). They are registered by
-// name in one table (commands.cpp); a new command is one new cmd_*.cpp and one line there.
+// and returning the reply's `result` object, or throwing ahrs::Error (with a code of
+// ahrs/control_codes.hpp). They are registered by name in one table (commands.cpp); a new command
+// is one new cmd_*.cpp and one line there.
 #pragma once
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp needs std::exchange
 

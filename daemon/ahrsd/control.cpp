@@ -42,7 +42,8 @@ asio::awaitable<void> run_command(CommandFn fn, std::shared_ptr<CommandContext> 
     reply = ojson{{"id", id}, {"ok", true}, {"result", std::move(result)}};
   } catch (const Error& e) {
     if (e.fault() == Fault::internal) spdlog::error("command {}: {}", ctx->command(), e.what());
-    reply = error_reply(id, e.code().empty() ? std::string(control::code_of(e.fault())) : e.code(), e.what());
+    reply = error_reply(id, e.code().empty() ? std::string(control::code_of(e.fault())) : e.code(),
+                        e.what());
   } catch (const std::exception& e) {
     spdlog::error("command {}: {}", ctx->command(), e.what());
     reply = error_reply(id, "internal", std::string("internal error: ") + e.what());

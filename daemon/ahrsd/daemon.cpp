@@ -173,7 +173,7 @@ std::shared_ptr<Board> Daemon::select(const std::optional<std::string>& id) cons
     std::string names;
     for (const auto& b : boards_) names += (names.empty() ? "" : ", ") + b->id();
     throw control::error("ambiguous_board",
-                       "several boards (" + names + "): choose one with --board ID");
+                         "several boards (" + names + "): choose one with --board ID");
   }
   for (const auto& b : boards_)
     if (!b->retired() && b->matches(*id)) return b;

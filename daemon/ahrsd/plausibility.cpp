@@ -35,8 +35,8 @@ std::optional<PlaceCheck> place_check_of(CommandContext& ctx) {
     p.year = wmm::parse_date(date);
     p.field = wmm::Model::wmm2025().at(wmm::parse_location(p.location), p.year);
   } catch (const Error& e) {
-    throw control::error("bad_parameter", std::string("calibrate: location ") + p.location + ", date " +
-                                            date + ": " + e.what());
+    throw control::error("bad_parameter", std::string("calibrate: location ") + p.location +
+                                              ", date " + date + ": " + e.what());
   }
   p.field_tolerance_pct = ctx.get_number("wmm_field_tolerance", 30.0, 0.1, 100.0);
   p.dip_tolerance_deg = ctx.get_number("wmm_dip_tolerance", 3.0, 0.01, 90.0);

@@ -144,7 +144,7 @@ ojson reference_of(const core::Dataset& data, const core::Normalisation& norm,
   const est::Fit lm = est::fit_lm(samples, est::LmOptions{});
   ojson ref{{"method", "lm"}, {"elapsed_ms", elapsed_ms(t1)}};
   if (!lm.ok()) {
-    ref["error"] = lm.error;
+    ref["error"] = lm.why();
     return ref;
   }
   const double board_sse = static_cast<double>(board.sse);
@@ -210,14 +210,15 @@ HostFit host_fit(const core::Dataset& data, const std::string& method, const cor
   const auto t0 = std::chrono::steady_clock::now();
   const core::Status ns = core::normalise_sphere_fit(data, f.norm);
   if (ns != core::Status::ok) {
-    f.error = std::string("cannot normalise the samples: ") + core::status_text(ns);
+    f.error =
+        Error(Fault::failed, std::string("cannot normalise the samples: ") + core::status_text(ns));
     return f;
   }
   if (method == "ga") {
     core::GaResult r{};
     const core::Status st = fastga::run_ga(data, f.norm, ga, r);
     if (st != core::Status::ok) {
-      f.error = std::string("the GA failed: ") + core::status_text(st);
+      f.error = Error(Fault::failed, std::string("the GA failed: ") + core::status_text(st));
       return f;
     }
     f.genes = r.genes;
@@ -228,7 +229,7 @@ HostFit host_fit(const core::Dataset& data, const std::string& method, const cor
     const est::Fit fit = method == "lm" ? est::fit_lm(samples, est::LmOptions{})
                                         : est::fit_rls(samples, est::RlsOptions{});
     if (!fit.ok()) {
-      f.error = method + " failed: " + fit.error;
+      f.error = Error(Fault::failed, method + " failed: " + fit.why());
       return f;
     }
     for (int i = 0; i < core::kGeneCount; ++i) f.genes.s[i] = static_cast<float>(fit.genes[i]);

@@ -11,6 +11,7 @@
 #include "ahrs/app/run_settings.hpp"
 #include "ahrs/core/dataset.hpp"
 #include "ahrs/core/ga.hpp"
+#include "ahrs/error.hpp"
 #include "ahrs/fastga/replay.hpp"
 #include "ahrs/protocol/protocol.hpp"
 
@@ -45,9 +46,9 @@ Verification verify_run(const core::Dataset& data, const proto::DatasetInfo& inf
                         const proto::CalResult& board,
                         std::optional<float> sin_inclination = std::nullopt);
 
-struct HostFit {
+// error (Failable): why the fit gave no result (Fault::failed).
+struct HostFit : Failable {
   std::string method;  // ga, lm, rls
-  std::string error;   // empty on success
   core::Genes genes{};
   core::Normalisation norm{};
   core::FitnessSummary fitness{};  // of the float genes the board will apply

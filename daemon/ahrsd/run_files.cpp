@@ -58,8 +58,10 @@ asio::awaitable<FetchedDataset> fetch_dataset(
   FetchedDataset out;
   const link::Response r = co_await b.call_patiently(proto::DatasetInfoGet{}, kPatience);
   if (r.outcome == link::Outcome::nack && r.nack.code == proto::ErrorCode::no_dataset)
-    throw control::error("no_dataset", "board " + b.id() + " has no dataset: run a calibration first");
-  if (!r.ok()) throw control::error("board_offline", "board " + b.id() + ": dataset_info: " + r.error);
+    throw control::error("no_dataset",
+                         "board " + b.id() + " has no dataset: run a calibration first");
+  if (!r.ok())
+    throw control::error("board_offline", "board " + b.id() + ": dataset_info: " + r.error);
   std::string why;
   if (!r.decode(out.info, &why)) throw control::error("internal", "board " + b.id() + ": " + why);
   fastga::DatasetDownload dl;
@@ -74,15 +76,16 @@ asio::awaitable<FetchedDataset> fetch_dataset(
     ++out.requests;
     if (c.outcome == link::Outcome::nack && c.nack.code == proto::ErrorCode::no_dataset)
       throw control::error("no_dataset", "board " + b.id() + ": a new run replaced dataset " +
-                                           std::to_string(req.dataset_id) + " during the download");
+                                             std::to_string(req.dataset_id) +
+                                             " during the download");
     if (!c.ok())
       throw control::error(c.outcome == link::Outcome::nack ? "nack" : "board_offline",
-                         "board " + b.id() + ": dataset_read at sample " +
-                             std::to_string(req.offset) + ": " + c.error);
+                           "board " + b.id() + ": dataset_read at sample " +
+                               std::to_string(req.offset) + ": " + c.error);
     proto::DatasetChunk ch;
     if (!c.decode(ch, &why))
       throw control::error("internal", "board " + b.id() + ": bad dataset_chunk at sample " +
-                                         std::to_string(req.offset) + ": " + why);
+                                           std::to_string(req.offset) + ": " + why);
     check(dl.accept(req, ch));
     if (progress) progress(dl.received(), out.info.count);
   }
@@ -140,9 +143,10 @@ std::optional<float> run_sin_inclination(const AppliedRun& a) {
   if (v == settings.end()) return std::nullopt;
   const auto s = v->is_object() ? v->find("sin_inclination") : v->end();
   if (!v->is_object() || s == v->end() || !s->is_number())
-    throw control::error("failed", "run " + a.row.value("run_id", std::string("?")) +
-                                     ": settings.json's 'vertical' has no sin_inclination number: "
-                                     "the run cannot be replayed");
+    throw control::error("failed",
+                         "run " + a.row.value("run_id", std::string("?")) +
+                             ": settings.json's 'vertical' has no sin_inclination number: "
+                             "the run cannot be replayed");
   return static_cast<float>(s->get<double>());  // written from the float: exact
 }
 

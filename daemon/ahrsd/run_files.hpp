@@ -75,8 +75,8 @@ asio::awaitable<AppliedRun> applied_run(Records& records, Board& board);
 ojson run_json(const AppliedRun& a, const char* name);
 
 // The sine of the inclination the run's cal_start_vertical carried (settings.json "vertical"),
-// for the replay; nullopt for a run started by cal_start. ahrs::Error, code failed, when the record is
-// there but malformed.
+// for the replay; nullopt for a run started by cal_start. ahrs::Error, code failed, when the record
+// is there but malformed.
 std::optional<float> run_sin_inclination(const AppliedRun& a);
 
 // board.json: what the board said about itself, its port and link state.

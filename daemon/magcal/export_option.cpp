@@ -41,7 +41,7 @@ std::string fit_output(const ExportOptions& o, const nlohmann::ordered_json& res
     return text;
   } catch (const Error& e) {
     throw Error(Fault::input, std::string("fit --format ") + o.format + ": " + e.what() +
-                (o.units.empty() ? " (give --units)" : ""));
+                                  (o.units.empty() ? " (give --units)" : ""));
   }
 }
 

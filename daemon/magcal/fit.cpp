@@ -175,10 +175,10 @@ std::vector<hostcal::Vec3d> gravity_of(const hostcal::Recording& rec, const core
   std::vector<core::Vec3f> g(data.count);
   if (core::dataset_gravity(data, o.accel_tolerance, g.data()) == 0)
     throw Error(Fault::input, hostcal::sample_lines(rec) +
-                             fmt::format(": no sample has an accelerometer reading within "
-                                         "1 g +- {:g} g (columns ax, ay, az must be in g); "
-                                         "use --no-accel",
-                                         o.accel_tolerance));
+                                  fmt::format(": no sample has an accelerometer reading within "
+                                              "1 g +- {:g} g (columns ax, ay, az must be in g); "
+                                              "use --no-accel",
+                                              o.accel_tolerance));
   for (const core::Vec3f& v : g) gravity.push_back({v.x, v.y, v.z});
   return gravity;
 }
@@ -231,8 +231,9 @@ ModelFit fit_with_fallback(const FitOptions& o, uint16_t mask, const FitModel& f
   try {
     out.report = fit_model(mask);
   } catch (const Error& e) {
-    const bool undetermined = e.fault() == Fault::failed ||
-                              (e.fault() == Fault::refused && e.code() == core::gate_name(core::Gate::coverage));
+    const bool undetermined =
+        e.fault() == Fault::failed ||
+        (e.fault() == Fault::refused && e.code() == core::gate_name(core::Gate::coverage));
     if (!may_reduce || !undetermined) throw;
     out.not_full = e.what();
   }
@@ -272,7 +273,8 @@ void write_output(const FitOptions& o, const std::string& text) {
 void run_fit(const FitOptions& o) {
   const Method* method = find_method(o.method);
   if (method == nullptr)
-    throw Error(Fault::usage, "fit: unknown method '" + o.method + "' (known: " + method_names() + ")");
+    throw Error(Fault::usage,
+                "fit: unknown method '" + o.method + "' (known: " + method_names() + ")");
   const std::optional<LocationField> place = location_field(o);
   const hostcal::Recording rec = hostcal::read_csv(o.file);
   // 48 KB: on the heap, not the stack.

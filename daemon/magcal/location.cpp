@@ -114,8 +114,9 @@ nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
                              *dip, off, f.inclination_deg, o.wmm_dip_tolerance_deg);
   }
   if (!refused.empty())
-    throw Error(Fault::refused, fmt::format("{}: plausibility against {} at {}: {}", rep.method,
-                                 wmm::Model::wmm2025().name(), o.location, refused),
+    throw Error(Fault::refused,
+                fmt::format("{}: plausibility against {} at {}: {}", rep.method,
+                            wmm::Model::wmm2025().name(), o.location, refused),
                 // The nearest of the core's gates, for the messages only.
                 core::gate_name(field_check.value("ok", true) ? core::Gate::dip_spread
                                                               : core::Gate::field_radius));
@@ -143,12 +144,13 @@ uint16_t fit_vertical(const LocationField& lf, std::span<const hostcal::Vec3d> n
   // fitted apart, the horizontal genes are pulled by the vertical reading left uncorrected).
   const est::YawVerticalFit first =
       est::fit_yaw_vertical(normalised, gravity, rep.genes, lf.field.inclination_deg);
-  if (!first.error.empty())
-    throw Error(Fault::failed, rep.method + ": vertical axis from WMM's inclination: " + first.error);
+  if (first.error)
+    throw Error(Fault::failed,
+                rep.method + ": vertical axis from WMM's inclination: " + first.why());
   const est::YawVerticalFit v =
       est::fit_yaw_joint(normalised, gravity, first.genes, lf.field.inclination_deg);
-  if (!v.error.empty())
-    throw Error(Fault::failed, rep.method + ": the yaw and vertical genes together: " + v.error);
+  if (v.error)
+    throw Error(Fault::failed, rep.method + ": the yaw and vertical genes together: " + v.why());
   rep.genes = v.genes;
   rep.extra["model"] = "yaw+vertical";
   rep.extra["fixed"] = nlohmann::json::array();

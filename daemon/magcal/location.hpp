@@ -27,13 +27,13 @@ struct LocationField {
   wmm::Field field;
 };
 
-// WMM's field at --location and --date; nullopt without --location. Throws ahrs::Error (usage) naming
-// the option (bad form, date outside the model's validity).
+// WMM's field at --location and --date; nullopt without --location. Throws ahrs::Error (usage)
+// naming the option (bad form, date outside the model's validity).
 std::optional<LocationField> location_field(const FitOptions& o);
 
 // The "location" object of the result: the model's field and declination, and the two checks
-// (each with its figures, or "not checked" and why). Throws ahrs::Error (refused: exit 4, nothing written)
-// when a check is outside its tolerance.
+// (each with its figures, or "not checked" and why). Throws ahrs::Error (refused: exit 4, nothing
+// written) when a check is outside its tolerance.
 nlohmann::json check_location(const LocationField& lf, const FitOptions& o,
                               const hostcal::FitReport& rep, const core::Dataset& data,
                               uint16_t mask);

@@ -67,7 +67,8 @@ int main(int argc, char** argv) {
     if (sim_cmd->parsed()) run_simulate(sim);
     if (fit_cmd->parsed()) run_fit(fit);
   } catch (const ahrs::Error& e) {
-    if (e.fault() == ahrs::Fault::internal) return fail(1, std::string("internal error: ") + e.what());
+    if (e.fault() == ahrs::Fault::internal)
+      return fail(1, std::string("internal error: ") + e.what());
     return fail(exit_code_of(e.fault()), e.what());
   } catch (const std::exception& e) {
     return fail(1, std::string("internal error: ") + e.what());

@@ -30,8 +30,9 @@ std::string status_reason(core::Status st) {
 MethodResult method_rls(const MethodInput& in) {
   if (in.gene_mask != core::kAllGenes) {
     MethodResult r;
-    r.error = "rls fits only its own 6-coefficient model; use --method lm or ga for a reduced "
-              "model";
+    r.error = Error(Fault::usage,
+                    "rls fits only its own 6-coefficient model; use --method lm or ga "
+                    "for a reduced model");
     return r;
   }
   // The linearised model has no accelerometer term; the report says it was not used.
@@ -54,11 +55,13 @@ MethodResult method_lm(const MethodInput& in) {
   MethodResult r = from_estimator(est::fit_lm(in.normalised, o));
   r.extra["lm_noise"] = variant;  // noise_sigma (normalised units) comes from fit_lm when on
   // fit_lm's message says which descent did not converge; add what the user can do about it.
-  if (r.error.find("did not converge") != std::string::npos)
-    r.error += variant == "off"
-                   ? "; the data may not determine all nine genes (--model auto or yaw)"
-                   : "; the data may not determine all nine genes (--model auto or yaw), or "
-                     "--plain-lm fits without the noise correction";
+  if (r.why().find("did not converge") != std::string::npos)
+    r.error = Error(
+        r.error->fault(),
+        r.why() + (variant == "off"
+                       ? "; the data may not determine all nine genes (--model auto or yaw)"
+                       : "; the data may not determine all nine genes (--model auto or yaw), or "
+                         "--plain-lm fits without the noise correction"));
   return r;
 }
 
@@ -97,7 +100,7 @@ MethodResult fit_ga(const MethodInput& in) {
   const FitOptions& o = in.options;
   MethodResult r;
   if (o.preset != "paper") {
-    r.error = "unknown GA preset '" + o.preset + "' (known: paper)";
+    r.error = Error(Fault::usage, "unknown GA preset '" + o.preset + "' (known: paper)");
     return r;
   }
   core::GaSettings s = core::preset_paper();
@@ -113,14 +116,17 @@ MethodResult fit_ga(const MethodInput& in) {
   s.noise_weighted = true;  // the term's noise-weighted form, as the board's GA alone
   s.accel_tolerance = o.accel_tolerance;
   if (!set_gene_mask(s, in.gene_mask)) {
-    r.error = "this build's GA has no reduced model (GaSettings::gene_mask); use --method lm";
+    r.error =
+        Error(Fault::failed,
+              "this build's GA has no reduced model (GaSettings::gene_mask); use --method lm");
     return r;
   }
   // A dataset smaller than the subset is evaluated whole every generation.
   if (s.subset > in.data.count) s.subset = in.data.count;
   if (const core::Status st = core::validate(s); st != core::Status::ok) {
-    r.error = "invalid GA settings (population 4.." + std::to_string(core::kMaxPopulation) +
-              ", subset 9.." + std::to_string(core::kMaxSubset) + ")";
+    r.error = Error(Fault::usage, "invalid GA settings (population 4.." +
+                                      std::to_string(core::kMaxPopulation) + ", subset 9.." +
+                                      std::to_string(core::kMaxSubset) + ")");
     return r;
   }
   // GaRun holds the population, the subset and the draw tables: about 15 KB, kept off the stack.
@@ -134,7 +140,7 @@ MethodResult fit_ga(const MethodInput& in) {
     r.generations = result.generations;
   }
   if (st != core::Status::ok) {
-    r.error = status_reason(st);
+    r.error = Error(Fault::failed, status_reason(st));
     return r;
   }
   // A gene held at its bound means the search range was too small for this sensor: say so.
@@ -164,7 +170,8 @@ hostcal::FitReport run_method(const Method& m, const MethodInput& in,
   const auto t0 = std::chrono::steady_clock::now();
   MethodResult res = m.run(in);
   const auto t1 = std::chrono::steady_clock::now();
-  if (!res.error.empty()) throw Error(Fault::failed, where + res.error);
+  // Every method's failure is a failed calibration (exit 3), whatever its cause.
+  if (res.error) throw Error(Fault::failed, where + res.why());
   core::Genes g{};
   for (int j = 0; j < core::kGeneCount; ++j) {
     if (!std::isfinite(res.genes[j]) || std::fabs(res.genes[j]) > 3.0e38)
@@ -183,14 +190,16 @@ hostcal::FitReport run_method(const Method& m, const MethodInput& in,
   // Genes outside the model must come back as exactly 0 from every method.
   for (int j = 0; j < core::kGeneCount; ++j)
     if (!(in.gene_mask & (1u << j)) && res.genes[j] != 0.0)
-      throw Error(Fault::failed, where + "gene " + std::to_string(j) +
-                              " is outside the model fitted but not 0");
+      throw Error(Fault::failed,
+                  where + "gene " + std::to_string(j) + " is outside the model fitted but not 0");
   const bool accel = in.dip_weight > 0.0f;
   const core::GateLimits limits = gate_limits(in.options);
   const core::GateVerdict verdict =
       core::check_gates(g, in.gene_mask, in.data, in.norm, limits, in.dip_weight,
                         in.options.accel_tolerance);
-  if (!verdict.ok) throw Error(Fault::refused, where + gate_message(verdict, limits), core::gate_name(verdict.first));
+  if (!verdict.ok)
+    throw Error(Fault::refused, where + gate_message(verdict, limits),
+                core::gate_name(verdict.first));
   rep.fitness = core::dataset_fitness(g, in.data, in.norm, in.dip_weight,
                                       accel ? in.options.accel_tolerance : 0.0f);
   rep.samples = in.data.count;

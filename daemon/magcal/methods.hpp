@@ -86,8 +86,8 @@ struct MethodInput {
   std::span<const hostcal::Vec3d> gravity = {};
 };
 
-struct MethodResult {
-  std::string error;             // empty on success, else one sentence
+// error (Failable): the method's failure, one sentence.
+struct MethodResult : Failable {
   hostcal::GeneVector genes{};   // normalised units, paper order
   uint32_t generations = 0;      // GA generations (0 for methods without)
   nlohmann::json extra = nlohmann::json::object();  // method-specific output fields

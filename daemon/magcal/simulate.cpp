@@ -73,8 +73,9 @@ void run_simulate(const SimulateOptions& o) {
   s.integer = o.unit == "counts";
   sim::MagSim gen;
   if (gen.start(s) != core::Status::ok)
-    throw Error(Fault::usage, "simulate: invalid settings: every value must be finite, 1 + k_ii > 0, "
-                     "--field-scale > 0 and --noise >= 0");
+    throw Error(Fault::usage,
+                "simulate: invalid settings: every value must be finite, 1 + k_ii > 0, "
+                "--field-scale > 0 and --noise >= 0");
 
   hostcal::Mat3d K{};
   hostcal::Vec3d bias{};

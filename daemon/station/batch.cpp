@@ -26,7 +26,6 @@
 namespace ahrs::station {
 namespace {
 
-
 std::string batch_id_now() {
   std::string t = utc_now();  // 2026-12-17T08:30:41.123Z -> 20261217T083041Z-xxxxxx
   std::string compact;
@@ -56,7 +55,9 @@ std::map<std::string, std::string> read_scans(const std::string& path) {
     std::string serial, label;
     if (!(s >> serial)) continue;
     std::getline(s >> std::ws, label);
-    if (label.empty()) throw Error(Fault::input, "--scan " + path + ":" + std::to_string(n) + ": no label after the serial");
+    if (label.empty())
+      throw Error(Fault::input,
+                  "--scan " + path + ":" + std::to_string(n) + ": no label after the serial");
     scans[serial] = label;
   }
   return scans;
@@ -244,8 +245,10 @@ int exit_code(const Batch& b) {
 
 int run_batch(const RunOptions& o) {
   const bool tty = !o.json && ::isatty(1) != 0;
-  Batch b(o, load_profile(o.profile), o.json ? Console::Mode::json : tty ? Console::Mode::tty
-                                                                         : Console::Mode::plain);
+  Batch b(o, load_profile(o.profile),
+          o.json ? Console::Mode::json
+          : tty  ? Console::Mode::tty
+                 : Console::Mode::plain);
   b.scans = read_scans(o.scan_file);
   const std::string data_dir = o.data_dir.empty() ? default_data_dir() : o.data_dir;
   std::filesystem::create_directories(data_dir);

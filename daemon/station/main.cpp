@@ -115,8 +115,12 @@ int main(int argc, char** argv) {
       if (const int code = c(); code >= 0) return code;
   } catch (const ahrs::Error& e) {
     std::fprintf(stderr, "ahrs-station: %s\n", e.what());
-    if (g.json) std::printf("%s\n", nlohmann::ordered_json{{"event", "error"}, {"message", e.what()},
-                                                            {"exit_code", exit_code_of(e)}}.dump().c_str());
+    if (g.json)
+      std::printf("%s\n",
+                  nlohmann::ordered_json{
+                      {"event", "error"}, {"message", e.what()}, {"exit_code", exit_code_of(e)}}
+                      .dump()
+                      .c_str());
     return exit_code_of(e);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ahrs-station: %s\n", e.what());

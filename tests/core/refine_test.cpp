@@ -93,7 +93,7 @@ TEST(Refine, ReachesTheHostLmOptimumOfTheMagnitudeFitness) {
   const core::RefineResult r = refine(*pd.data, n, ga.genes, core::RefineSettings{});
   const Host h = host_samples(*pd.data, n, 0.1f);
   const est::Fit lm = est::fit_lm(h.samples, est::LmOptions{});
-  ASSERT_TRUE(lm.ok()) << lm.error;
+  ASSERT_TRUE(lm.ok()) << lm.why();
   const double before = max_difference(ga.genes, lm.genes);
   const double after = max_difference(r.genes, lm.genes);
   std::printf("paper data: GA (300 generations) %.2e from lm, refined %.2e, %u trials, F %.6f -> %.6f\n",
@@ -122,7 +122,7 @@ TEST(Refine, ReachesTheHostNoiseWeightedLmOptimumWithTheAccelerometerTerm) {
     const core::RefineResult r = refine(*d, n, ga.genes, rs);
     const Host h = host_samples(*d, n, gs.accel_tolerance);
     const est::Fit lm = noise_weighted_lm(h, gs.dip_weight);
-    ASSERT_TRUE(lm.ok()) << lm.error;
+    ASSERT_TRUE(lm.ok()) << lm.why();
     const double after = max_difference(r.genes, lm.genes);
     std::printf("+-%.0f deg: GA %.2e from noise-weighted lm, refined %.2e (%u trials); heading "
                 "RMS GA %.3f deg, refined %.3f deg\n",
@@ -167,7 +167,7 @@ TEST(Refine, TheWeightedGaMinimisesTheRefinementsObjective) {
                                   .total);
   const Host h = host_samples(*d, n, weighted.accel_tolerance);
   const est::Fit lm = noise_weighted_lm(h, weighted.dip_weight);
-  ASSERT_TRUE(lm.ok()) << lm.error;
+  ASSERT_TRUE(lm.ok()) << lm.why();
   const double hw = board.heading_rms(gw.genes, n, 30.0), hp = board.heading_rms(gp.genes, n, 30.0);
   std::printf("+-30 deg: GA weighted %.2e from noise-weighted lm, heading %.3f deg; plain %.2e, "
               "%.3f deg\n",
@@ -193,7 +193,7 @@ TEST(Refine, TheOnDeviceMethodConvergesInAFewTrials) {
             core::Status::ok);
   const Host h = host_samples(*pd.data, n, 0.1f);
   const est::Fit lm = est::fit_lm(h.samples, est::LmOptions{});
-  ASSERT_TRUE(lm.ok()) << lm.error;
+  ASSERT_TRUE(lm.ok()) << lm.why();
   std::printf("paper data, on-device method: %.2e from lm after %u trials (%u accepted)\n",
               max_difference(r.genes, lm.genes), r.iterations, r.accepted);
   EXPECT_LT(max_difference(r.genes, lm.genes), 2e-5);

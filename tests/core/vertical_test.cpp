@@ -157,7 +157,7 @@ TEST(Vertical, AgreesWithTheHostsDoublePrecisionTwins) {
   core::VerticalResult r;
   ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), stage1(), r), core::Status::ok);
   const est::YawVerticalFit twin = est::fit_yaw_vertical(n, g, h, kInclination);
-  ASSERT_EQ(twin.error, "");
+  ASSERT_EQ(twin.why(), "");
   EXPECT_EQ(static_cast<int>(r.samples), twin.samples);
   for (int j : {core::kDx2, core::kK20, core::kK21})
     EXPECT_NEAR(r.genes.s[j], twin.genes[j], 1e-5) << core::kGeneNames[j];
@@ -168,7 +168,7 @@ TEST(Vertical, AgreesWithTheHostsDoublePrecisionTwins) {
   core::VerticalResult both;
   ASSERT_EQ(core::fit_vertical(*data, kNorm, horizontal(), settings(), both), core::Status::ok);
   const est::YawVerticalFit joint = est::fit_yaw_joint(n, g, twin.genes, kInclination);
-  ASSERT_EQ(joint.error, "");
+  ASSERT_EQ(joint.why(), "");
   EXPECT_GT(both.joint_passes, 1u);
   EXPECT_EQ(both.passes, r.passes + both.joint_passes);
   for (int j = 0; j < 8; ++j)

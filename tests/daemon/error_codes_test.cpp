@@ -18,8 +18,9 @@ using ahrs::Error;
 using ahrs::Fault;
 namespace control = ahrs::control;
 
-constexpr Fault kFaults[] = {Fault::usage, Fault::input, Fault::refused,     Fault::failed,  Fault::link,
-                             Fault::store, Fault::io,    Fault::interrupted, Fault::internal};
+constexpr Fault kFaults[] = {Fault::usage,  Fault::input,       Fault::refused,
+                             Fault::failed, Fault::link,        Fault::store,
+                             Fault::io,     Fault::interrupted, Fault::internal};
 static_assert(std::size(kFaults) == ahrs::kFaultCount);
 
 std::string trim(const std::string& s) {
@@ -69,7 +70,8 @@ TEST(ControlCodes, TheDocumentListsEveryCodeOfTheTableAndNoOther) {
     ASSERT_EQ(codes_in(row.at(0)).size(), 1u) << row.at(0);
     documented.insert(codes_in(row[0])[0]);
   }
-  for (const control::Code& c : control::kCodes) EXPECT_TRUE(coded.insert(std::string(c.name)).second) << c.name;
+  for (const control::Code& c : control::kCodes)
+    EXPECT_TRUE(coded.insert(std::string(c.name)).second) << c.name;
   EXPECT_EQ(documented, coded);
 }
 
@@ -109,7 +111,8 @@ TEST(AhrsctlExitCodes, AnErrorWithoutACodeExitsAsTheCodeItIsReportedWith) {
   }
   EXPECT_EQ(ahrs::ahrsctl::exit_code_of(Error(Fault::usage, "m")), ahrs::ahrsctl::kExitUsage);
   EXPECT_EQ(ahrs::ahrsctl::exit_code_of(Error(Fault::link, "m")), ahrs::ahrsctl::kExitNoDaemon);
-  EXPECT_EQ(ahrs::ahrsctl::exit_code_of(Error(Fault::interrupted, "m")), ahrs::ahrsctl::kExitInterrupted);
+  EXPECT_EQ(ahrs::ahrsctl::exit_code_of(Error(Fault::interrupted, "m")),
+            ahrs::ahrsctl::kExitInterrupted);
 }
 
 }  // namespace

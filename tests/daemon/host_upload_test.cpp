@@ -31,7 +31,7 @@ TEST(HostUpload, TheBoardAppliesTheHostsFloatsBitForBit) {
     core::GaSettings g = core::preset_paper();
     g.generations = 300;
     const HostFit fit = host_fit(*d, method, g);
-    ASSERT_TRUE(fit.error.empty()) << fit.error;
+    ASSERT_TRUE(fit.why().empty()) << fit.why();
     const proto::CalSet set = host_upload_of(fit, 42);
 
     fw_test::Bench board([](uint64_t) { return ahrs::app::SensorReading{}; });
@@ -72,7 +72,7 @@ TEST(HostUpload, TheBoardAppliesTheHostsFloatsBitForBit) {
 TEST(HostUpload, RlsUploadsItsSixGenesOnly) {
   const auto d = counts_dataset(1000, 9);
   const HostFit fit = host_fit(*d, "rls", core::preset_paper());
-  ASSERT_TRUE(fit.error.empty()) << fit.error;
+  ASSERT_TRUE(fit.why().empty()) << fit.why();
   const proto::CalSet set = host_upload_of(fit, 1);
   EXPECT_EQ(set.params.gene_mask, 0x12f);
   for (int gene : {core::kK10, core::kK20, core::kK21}) EXPECT_EQ(set.params.genes[gene], 0.0f);

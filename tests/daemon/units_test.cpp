@@ -116,7 +116,7 @@ TEST(Replay, HostFitsFindThePapersHardIron) {
     core::GaSettings g = core::preset_paper();
     g.generations = 300;
     const HostFit f = host_fit(*d, method, g);
-    ASSERT_TRUE(f.error.empty()) << method << ": " << f.error;
+    ASSERT_TRUE(f.why().empty()) << method << ": " << f.why();
     // The paper's distortion (isotropic K = 0.2·I, which the sphere fit's scale takes up, and
     // 0.5 of the field as hard iron: 1500 counts): the corrected samples are on the unit
     // sphere up to the noise (0.024 / 1.2 = 0.02), and the zero of the correction is the hard
@@ -129,10 +129,10 @@ TEST(Replay, HostFitsFindThePapersHardIron) {
       EXPECT_NEAR(zero, 1500.0, 20.0) << method << " axis " << i;
     }
   }
-  EXPECT_FALSE(host_fit(*d, "lm", core::preset_paper()).error.size() > 0);
+  EXPECT_FALSE(host_fit(*d, "lm", core::preset_paper()).why().size() > 0);
   auto flat = make_dataset();
   flat->count = 50;  // every sample identical: no sphere to fit
-  EXPECT_FALSE(host_fit(*flat, "lm", core::preset_paper()).error.empty());
+  EXPECT_FALSE(host_fit(*flat, "lm", core::preset_paper()).why().empty());
 }
 
 TEST(Records, RunsAreFoldersPerBoardWithAnIndex) {

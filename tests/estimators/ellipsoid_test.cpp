@@ -15,7 +15,7 @@ TEST(Ellipsoid, RecoversTheLowerTriangularCorrectionExactly) {
     s.truth = random_truth(seed);
     s.seed = seed;
     const est::Fit fit = est::fit_ellipsoid(simulate(s));
-    ASSERT_TRUE(fit.ok()) << fit.error;
+    ASSERT_TRUE(fit.ok()) << fit.why();
     // Only the triangular factor with a positive diagonal matches the truth gene for gene.
     for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], s.truth[i], 1e-9) << "gene " << i;
   }
@@ -23,7 +23,7 @@ TEST(Ellipsoid, RecoversTheLowerTriangularCorrectionExactly) {
 
 TEST(Ellipsoid, CloseToTheTruthOnThePapersData) {
   const est::Fit fit = est::fit_ellipsoid(paper_data(4096, 1));
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   const Genes9 truth = paper_truth();
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], truth[i], 0.01) << "gene " << i;
 }
@@ -31,7 +31,7 @@ TEST(Ellipsoid, CloseToTheTruthOnThePapersData) {
 TEST(Ellipsoid, HyperboloidIsNotAnEllipsoid) {
   const est::Fit fit = est::fit_ellipsoid(hyperboloid(500, 1));
   ASSERT_FALSE(fit.ok());
-  EXPECT_NE(fit.error.find("not an ellipsoid"), std::string::npos) << fit.error;
+  EXPECT_NE(fit.why().find("not an ellipsoid"), std::string::npos) << fit.why();
 }
 
 TEST(Ellipsoid, PlanarRingIsNotAnEllipsoid) {

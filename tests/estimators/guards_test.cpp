@@ -55,7 +55,7 @@ TEST(Guards, LmRejectsAMirrorOptimum) {
   o.start = start;
   const est::Fit fit = est::fit_lm(simulate(s), o);
   ASSERT_FALSE(fit.ok());
-  EXPECT_EQ(fit.error.rfind("mirror solution: 1 - k00 = ", 0), 0u) << fit.error;
+  EXPECT_EQ(fit.why().rfind("mirror solution: 1 - k00 = ", 0), 0u) << fit.why();
 }
 
 // Started near the collapse, LM follows F down to I - K ≈ 0 and the guard rejects it.
@@ -66,7 +66,7 @@ TEST(Guards, LmRejectsACollapsedOptimum) {
   o.start = Genes9{-1.0, 0, 0, 0.99, 0, 0.99, 0, 0, 0.99};
   const est::Fit fit = est::fit_lm(simulate(s), o);
   ASSERT_FALSE(fit.ok());
-  EXPECT_NE(fit.error.find("degenerate solution"), std::string::npos) << fit.error;
+  EXPECT_NE(fit.why().find("degenerate solution"), std::string::npos) << fit.why();
 }
 
 // A single great circle leaves directions of the nine parameters in which F does not change.
@@ -76,7 +76,7 @@ TEST(Guards, LmRejectsPlanarData) {
   s.min_z = s.max_z = 0.0;
   const est::Fit fit = est::fit_lm(simulate(s), {});
   ASSERT_FALSE(fit.ok());
-  EXPECT_NE(fit.error.find("degenerate"), std::string::npos) << fit.error;
+  EXPECT_NE(fit.why().find("degenerate"), std::string::npos) << fit.why();
   for (double v : fit.genes) EXPECT_TRUE(std::isfinite(v));
 }
 

@@ -82,7 +82,7 @@ TEST(LmAccel, RecoversTheTruthExactlyOnNoiseFreeLimitedRotation) {
   // ±30°: magnitude alone does not determine the calibration; with the dip it is exact.
   const Data d = vehicle(30, 1, 0.0);
   const est::Fit fit = est::fit_lm(d.mag, with_accel(d, 4.0));
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], truth()[i], 1e-7) << "gene " << i;
   EXPECT_LT(fit.extra.at("dip_spread").get<double>(), 1e-7);
   EXPECT_EQ(fit.extra.at("dip_count").get<std::size_t>(), d.mag.size());
@@ -94,11 +94,12 @@ TEST(LmAccel, FixesTheHeadingWhereTheMagnitudeAloneCannot) {
   const Data d = vehicle(30, 2);
   const est::Fit magnitude = est::fit_lm(d.mag, {});
   const est::Fit dip = est::fit_lm(d.mag, with_accel(d, 64.0));
-  ASSERT_TRUE(dip.ok()) << dip.error;
+  ASSERT_TRUE(dip.ok()) << dip.why();
   EXPECT_LT(heading_rms_deg(d, dip.genes, 15), 1.0);
   // Magnitude only: either the fit refuses (degenerate) or its heading is far off.
   if (magnitude.ok()) EXPECT_GT(heading_rms_deg(d, magnitude.genes, 15), 3.0);
-  else EXPECT_EQ(magnitude.error.rfind("degenerate solution", 0), 0u) << magnitude.error;
+  else
+    EXPECT_EQ(magnitude.why().rfind("degenerate solution", 0), 0u) << magnitude.why();
 }
 
 // F in double, written out plainly (two passes, so the spread has no cancellation).
@@ -124,7 +125,7 @@ TEST(LmAccel, MinimisesTheSameFitnessAsTheCore) {
   const Data d = vehicle(45, 3);
   const double weight = 4.0;
   const est::Fit fit = est::fit_lm(d.mag, with_accel(d, weight));
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   double sse = 0;
   const double total = plain_f(d, d.mag.size(), fit.genes, weight, &sse);
   EXPECT_NEAR(total, fit.extra.at("total").get<double>(), 1e-9 * total);
@@ -148,7 +149,7 @@ TEST(LmAccel, CoreFloatFitnessAgreesOnASubset) {
   small.mag.resize(n);
   small.gravity.resize(n);
   const est::Fit fit = est::fit_lm(small.mag, with_accel(small, weight));
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   std::vector<core::Vec3f> field, grav;
   for (std::size_t i = 0; i < n; ++i) {
     field.push_back({static_cast<float>(d.mag[i][0]), static_cast<float>(d.mag[i][1]),
@@ -186,7 +187,7 @@ TEST(LmMask, FixedGenesStayZeroAndHaveNoStandardError) {
   est::LmOptions o;
   o.gene_mask = est::kYawGenes;
   const est::Fit fit = est::fit_lm(d.mag, o);
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   for (int i : {2, 6, 7, 8}) {
     EXPECT_EQ(fit.genes[i], 0.0) << "gene " << i;
     EXPECT_TRUE(fit.extra.at("std_error")[static_cast<std::size_t>(i)].is_null());
@@ -208,7 +209,7 @@ TEST(LmMask, ReducedModelRecoversTheHorizontalGenesWithoutNoise) {
   est::LmOptions o;
   o.gene_mask = est::kYawGenes;
   const est::Fit fit = est::fit_lm(d.mag, o);
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   // The reduced correction maps the circle to the unit circle: a00 = a11 = 1/r, Δx = 0.5·a00.
   const double a = 1.0 / r;
   EXPECT_NEAR(fit.genes[3], 1.0 - a, 1e-7);
@@ -224,25 +225,25 @@ TEST(LmOptionsCheck, BadMaskWeightOrGravityAreErrors) {
   const Data d = vehicle(30, 6);
   est::LmOptions o;
   o.gene_mask = 0;
-  EXPECT_NE(est::fit_lm(d.mag, o).error.find("gene mask 0"), std::string::npos);
+  EXPECT_NE(est::fit_lm(d.mag, o).why().find("gene mask 0"), std::string::npos);
   o.gene_mask = 0x200;
   EXPECT_FALSE(est::fit_lm(d.mag, o).ok());
   o = with_accel(d, -1.0);
-  EXPECT_NE(est::fit_lm(d.mag, o).error.find("accelerometer weight"), std::string::npos);
+  EXPECT_NE(est::fit_lm(d.mag, o).why().find("accelerometer weight"), std::string::npos);
   o = with_accel(d, 4.0);
   o.gravity = std::span(d.gravity).first(10);
-  EXPECT_EQ(est::fit_lm(d.mag, o).error, "gravity has 10 entries for 4096 samples");
+  EXPECT_EQ(est::fit_lm(d.mag, o).why(), "gravity has 10 entries for 4096 samples");
   std::vector<Vec3d> g = d.gravity;
   g[12][2] = NAN;
   o.gravity = g;
-  EXPECT_EQ(est::fit_lm(d.mag, o).error, "gravity of sample 12 axis 2 is not finite");
+  EXPECT_EQ(est::fit_lm(d.mag, o).why(), "gravity of sample 12 axis 2 is not finite");
 }
 
 TEST(LmAccel, SamplesWithoutGravityAreLeftOutOfTheTerm) {
   Data d = vehicle(30, 7);
   for (std::size_t i = 0; i < d.gravity.size(); i += 3) d.gravity[i] = {0, 0, 0};
   const est::Fit fit = est::fit_lm(d.mag, with_accel(d, 4.0));
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   EXPECT_EQ(fit.extra.at("dip_count").get<std::size_t>(), d.mag.size() - (d.mag.size() + 2) / 3);
 }
 
@@ -265,12 +266,12 @@ TEST(LmNoiseAware, RemovesTheNoiseBiasOfTheVerticalGenes) {
     const Data d = vehicle(15, static_cast<uint64_t>(seed));
     const est::Fit plain = est::fit_lm(d.mag, with_accel(d, 64.0));
     const est::Fit aware = est::fit_lm(d.mag, noise_aware(d));
-    ASSERT_TRUE(plain.ok()) << plain.error;
-    ASSERT_TRUE(aware.ok()) << aware.error;
+    ASSERT_TRUE(plain.ok()) << plain.why();
+    ASSERT_TRUE(aware.ok()) << aware.why();
     est::LmOptions wo = with_accel(d, 64.0);
     wo.noise_weighted = true;
     const est::Fit weighted = est::fit_lm(d.mag, wo);
-    ASSERT_TRUE(weighted.ok()) << weighted.error;
+    ASSERT_TRUE(weighted.ok()) << weighted.why();
     weighted_k22 += (weighted.genes[8] - truth()[8]) / kSeeds;
     weighted_dx2 += (weighted.genes[2] - truth()[2]) / kSeeds;
     weighted_rms += heading_rms_deg(d, weighted.genes, 15) / kSeeds;
@@ -304,15 +305,15 @@ TEST(LmNoiseAware, BothNoiseModelsOrABadSigmaAreErrors) {
   const Data d = vehicle(30, 7);
   est::LmOptions o = noise_aware(d);
   o.noise_weighted = true;
-  EXPECT_NE(est::fit_lm(d.mag, o).error.find("choose one"), std::string::npos);
+  EXPECT_NE(est::fit_lm(d.mag, o).why().find("choose one"), std::string::npos);
   o = noise_aware(d, -0.1);
-  EXPECT_NE(est::fit_lm(d.mag, o).error.find("noise_sigma"), std::string::npos);
+  EXPECT_NE(est::fit_lm(d.mag, o).why().find("noise_sigma"), std::string::npos);
 }
 
 TEST(LmNoiseAware, EstimatesTheNoiseFromTheResidual) {
   const Data d = vehicle(30, 5);
   const est::Fit fit = est::fit_lm(d.mag, noise_aware(d));
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   EXPECT_EQ(fit.extra.at("noise_sigma_source"), "estimated");
   // The simulator's σ is 0.024 per axis in these units (scale 1).
   EXPECT_NEAR(fit.extra.at("noise_sigma").get<double>(), 0.024, 0.024 * 0.03);
@@ -326,7 +327,7 @@ TEST(LmNoiseAware, EstimatesTheNoiseFromTheResidual) {
   est::LmOptions wo = with_accel(d, 64.0);
   wo.noise_weighted = true;
   const est::Fit weighted = est::fit_lm(d.mag, wo);
-  ASSERT_TRUE(weighted.ok()) << weighted.error;
+  ASSERT_TRUE(weighted.ok()) << weighted.why();
   EXPECT_NE(weighted.extra.at("noise_sigma_source").get<std::string>().find("not used"),
             std::string::npos);
   EXPECT_NEAR(weighted.extra.at("noise_sigma").get<double>(), 0.024, 0.024 * 0.03);
@@ -335,19 +336,19 @@ TEST(LmNoiseAware, EstimatesTheNoiseFromTheResidual) {
 TEST(LmNoiseAware, GivenSigmaIsUsedAndNoiseFreeDataStayExact) {
   const Data noisy = vehicle(30, 6);
   const est::Fit given = est::fit_lm(noisy.mag, noise_aware(noisy, 0.024));
-  ASSERT_TRUE(given.ok()) << given.error;
+  ASSERT_TRUE(given.ok()) << given.why();
   EXPECT_EQ(given.extra.at("noise_sigma_source"), "given");
   EXPECT_EQ(given.extra.at("noise_sigma").get<double>(), 0.024);
   // Without noise the estimated σ is (nearly) 0 and the truth is still found.
   const Data clean = vehicle(30, 1, 0.0);
   const est::Fit fit = est::fit_lm(clean.mag, noise_aware(clean));
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   EXPECT_LT(fit.extra.at("noise_sigma").get<double>(), 1e-6);
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], truth()[i], 1e-6) << "gene " << i;
   est::LmOptions wo = with_accel(clean, 64.0);
   wo.noise_weighted = true;
   const est::Fit weighted = est::fit_lm(clean.mag, wo);
-  ASSERT_TRUE(weighted.ok()) << weighted.error;
+  ASSERT_TRUE(weighted.ok()) << weighted.why();
   for (int i = 0; i < 9; ++i)
     EXPECT_NEAR(weighted.genes[i], truth()[i], 1e-6) << "noise-weighted gene " << i;
 }

@@ -20,7 +20,7 @@ TEST(Lm, RecoversAllNineParametersOnNoiseFreeData) {
     s.seed = seed;
     const auto data = simulate(s);
     const est::Fit fit = est::fit_lm(data, {});
-    ASSERT_TRUE(fit.ok()) << fit.error;
+    ASSERT_TRUE(fit.ok()) << fit.why();
     for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], s.truth[i], 1e-9) << "gene " << i;
     EXPECT_LT(fit.rms, 1e-9);
     EXPECT_EQ(fit.extra.at("start"), "ellipsoid fit");
@@ -34,7 +34,7 @@ TEST(Lm, RecoversTheIdentityFromAFarStart) {
   est::LmOptions o;
   o.start = Genes9{0.3, -0.2, 0.1, 0.2, 0.05, -0.2, -0.05, 0.05, 0.1};
   const est::Fit fit = est::fit_lm(data, o);
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], 0.0, 1e-9) << "gene " << i;
   EXPECT_EQ(fit.extra.at("start"), "given");
 }
@@ -45,7 +45,7 @@ TEST(Lm, PaperDataWithinItsStatisticalPrecision) {
   const Genes9 truth = paper_truth();
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     const est::Fit fit = est::fit_lm(paper_data(4096, seed), {});
-    ASSERT_TRUE(fit.ok()) << fit.error;
+    ASSERT_TRUE(fit.ok()) << fit.why();
     const Genes9 se = std_error(fit);
     for (int i = 0; i < 9; ++i) {
       EXPECT_GT(se[i], 0.0);
@@ -66,7 +66,7 @@ TEST(Lm, StandardErrorsMatchTheSpreadOverSeeds) {
   const int seeds = 12;
   for (int seed = 1; seed <= seeds; ++seed) {
     const est::Fit fit = est::fit_lm(paper_data(2048, 100 + seed), {});
-    ASSERT_TRUE(fit.ok()) << fit.error;
+    ASSERT_TRUE(fit.ok()) << fit.why();
     const Genes9 se = std_error(fit);
     for (int i = 0; i < 9; ++i) {
       sq[i] += (fit.genes[i] - truth[i]) * (fit.genes[i] - truth[i]);
@@ -84,7 +84,7 @@ TEST(Lm, HemisphereNoiseFreeIsExact) {
   s.truth = random_truth(7);
   s.min_z = 0.0;
   const est::Fit fit = est::fit_lm(simulate(s), {});
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], s.truth[i], 1e-9) << "gene " << i;
 }
 
@@ -97,8 +97,8 @@ TEST(Lm, HemisphereWithNoiseIsWithinItsLargerStandardErrors) {
   const est::Fit full = est::fit_lm(simulate(s), {});
   s.min_z = 0.0;
   const est::Fit half = est::fit_lm(simulate(s), {});
-  ASSERT_TRUE(full.ok()) << full.error;
-  ASSERT_TRUE(half.ok()) << half.error;
+  ASSERT_TRUE(full.ok()) << full.why();
+  ASSERT_TRUE(half.ok()) << half.why();
   const Genes9 se_full = std_error(full), se_half = std_error(half);
   EXPECT_GT(se_half[2], 2.0 * se_full[2]);  // Δx2: the axis along which coverage is missing
   for (int i = 0; i < 9; ++i)
@@ -114,7 +114,8 @@ TEST(Lm, NarrowCapWithNoiseIsAnErrorNotAnAnswer) {
   s.min_z = 0.8;
   const est::Fit fit = est::fit_lm(simulate(s), {});
   ASSERT_FALSE(fit.ok());
-  EXPECT_EQ(fit.error.rfind("degenerate solution: ", 0), 0u) << fit.error;
+  EXPECT_EQ(fit.error->fault(), ahrs::Fault::failed);
+  EXPECT_EQ(fit.why().rfind("degenerate solution: ", 0), 0u) << fit.why();
   for (double g : fit.genes) EXPECT_TRUE(std::isfinite(g));
 }
 
@@ -126,7 +127,7 @@ TEST(Lm, NonConvergenceIsReported) {
   o.max_iterations = 1;
   const est::Fit fit = est::fit_lm(simulate(s), o);
   ASSERT_FALSE(fit.ok());
-  EXPECT_NE(fit.error.find("did not converge in 1 iterations"), std::string::npos) << fit.error;
+  EXPECT_NE(fit.why().find("did not converge in 1 iterations"), std::string::npos) << fit.why();
 }
 
 TEST(Lm, RejectsBadInputNamingTheSample) {
@@ -134,9 +135,9 @@ TEST(Lm, RejectsBadInputNamingTheSample) {
   auto data = simulate(s);
   data[17][1] = NAN;
   est::Fit fit = est::fit_lm(data, {});
-  EXPECT_EQ(fit.error, "sample 17 axis 1 is not finite");
+  EXPECT_EQ(fit.why(), "sample 17 axis 1 is not finite");
   fit = est::fit_lm(std::span(data).first(8), {});
-  EXPECT_EQ(fit.error, "too few samples: 8 given, at least 9 needed");
+  EXPECT_EQ(fit.why(), "too few samples: 8 given, at least 9 needed");
   est::LmOptions o;
   o.max_iterations = 0;
   EXPECT_FALSE(est::fit_lm(simulate(s), o).ok());

@@ -22,7 +22,7 @@ TEST(Rls, RecoversBiasAndGainsOnDiagonalDistortion) {
     s.seed = seed;
     // A vague prior (P0 = 1e8·I) leaves the recursive estimate at the batch least-squares one.
     const est::Fit fit = est::fit_rls(simulate(s), {1e8, 1.0});
-    ASSERT_TRUE(fit.ok()) << fit.error;
+    ASSERT_TRUE(fit.ok()) << fit.why();
     for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], s.truth[i], 1e-9) << "gene " << i;
     EXPECT_EQ(fit.iterations, 2000);
   }
@@ -32,7 +32,7 @@ TEST(Rls, DefaultPriorOnlyPullsSlightlyTowardsTheIdentity) {
   Scenario s;
   s.truth = diagonal_truth(3);
   const est::Fit fit = est::fit_rls(simulate(s), {});
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   // P0 = 1e3: the prior weighs like 1e-3 of one sample against 2000 samples.
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], s.truth[i], 1e-4) << "gene " << i;
 }
@@ -41,7 +41,7 @@ TEST(Rls, ForgettingFactorStillConvergesOnConsistentData) {
   Scenario s;
   s.truth = diagonal_truth(4);
   const est::Fit fit = est::fit_rls(simulate(s), {1e3, 0.99});
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], s.truth[i], 1e-9) << "gene " << i;
   EXPECT_EQ(fit.extra.at("forgetting"), 0.99);
 }
@@ -50,7 +50,7 @@ TEST(Rls, SaysMisalignmentIsNotEstimated) {
   Scenario s;
   s.truth = random_truth(1);  // with misalignment, which the model cannot represent
   const est::Fit fit = est::fit_rls(simulate(s), {});
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   EXPECT_EQ(fit.genes[4], 0.0);
   EXPECT_EQ(fit.genes[6], 0.0);
   EXPECT_EQ(fit.genes[7], 0.0);
@@ -68,7 +68,7 @@ TEST(Rls, PaperDataBiasWithinAFewThousandths) {
   const Genes9 truth = paper_truth();
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     const est::Fit fit = est::fit_rls(paper_data(4096, seed), {});
-    ASSERT_TRUE(fit.ok()) << fit.error;
+    ASSERT_TRUE(fit.ok()) << fit.why();
     for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(fit.genes[i] - truth[i]), 0.005) << i;
     for (int i : {3, 5, 8}) EXPECT_LT(std::abs(fit.genes[i] - truth[i]), 0.01) << i;
   }
@@ -79,7 +79,7 @@ TEST(Rls, HemisphereNoiseFreeIsExact) {
   s.truth = diagonal_truth(6);
   s.min_z = 0.0;
   const est::Fit fit = est::fit_rls(simulate(s), {1e8, 1.0});
-  ASSERT_TRUE(fit.ok()) << fit.error;
+  ASSERT_TRUE(fit.ok()) << fit.why();
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit.genes[i], s.truth[i], 1e-9) << "gene " << i;
 }
 
@@ -120,26 +120,28 @@ TEST(Rls, ConversionReportsDivisionByZeroAndNegativeRoots) {
 TEST(Rls, HyperboloidDataIsAConversionErrorNotNaN) {
   const est::Fit fit = est::fit_rls(hyperboloid(500, 3), {});
   ASSERT_FALSE(fit.ok());
-  EXPECT_NE(fit.error.find("cannot convert the linearised coefficients: root of a negative "
+  EXPECT_NE(fit.why().find("cannot convert the linearised coefficients: root of a negative "
                            "number: a1"),
             std::string::npos)
-      << fit.error;
+      << fit.why();
   for (double v : fit.genes) EXPECT_TRUE(std::isfinite(v));
 }
 
 TEST(Rls, RejectsBadOptionsAndSamples) {
   Scenario s;
   auto data = simulate(s);
-  EXPECT_EQ(est::fit_rls(data, {0.0, 1.0}).error,
+  EXPECT_EQ(est::fit_rls(data, {0.0, 1.0}).why(),
             "the initial covariance must be positive and finite, not 0");
-  EXPECT_EQ(est::fit_rls(data, {1e3, 0.0}).error,
-            "the forgetting factor must be in (0, 1], not 0");
-  EXPECT_EQ(est::fit_rls(data, {1e3, 1.5}).error,
+  EXPECT_EQ(est::fit_rls(data, {1e3, 0.0}).why(), "the forgetting factor must be in (0, 1], not 0");
+  EXPECT_EQ(est::fit_rls(data, {1e3, 1.5}).why(),
             "the forgetting factor must be in (0, 1], not 1.5");
   data[3][2] = INFINITY;
-  EXPECT_EQ(est::fit_rls(data, {}).error, "sample 3 axis 2 is not finite");
-  EXPECT_EQ(est::fit_rls(std::span(data).first(5), {}).error,
+  EXPECT_EQ(est::fit_rls(data, {}).why(), "sample 3 axis 2 is not finite");
+  EXPECT_EQ(est::fit_rls(std::span(data).first(5), {}).why(),
             "too few samples: 5 given, at least 6 needed");
+  // What the caller gave cannot be used: an input fault, not a failed fit.
+  EXPECT_EQ(est::fit_rls(data, {0.0, 1.0}).error->fault(), ahrs::Fault::input);
+  EXPECT_EQ(est::fit_rls(data, {}).error->fault(), ahrs::Fault::input);
 }
 
 }  // namespace

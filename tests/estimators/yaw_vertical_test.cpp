@@ -62,7 +62,7 @@ TEST(YawVertical, RecoversTheVerticalGenesFromTheDip) {
   Genes9 horizontal = truth;
   horizontal[2] = horizontal[6] = horizontal[7] = 0.0;
   const auto f = ahrs::est::fit_yaw_vertical(n, g, horizontal, incl);
-  ASSERT_EQ(f.error, "");
+  ASSERT_EQ(f.why(), "");
   EXPECT_EQ(f.samples, 720);
   EXPECT_NEAR(f.genes[2], truth[2], 1e-6);
   EXPECT_NEAR(f.genes[6], truth[6], 1e-6);
@@ -86,12 +86,12 @@ TEST(YawVertical, RecoversTheVerticalGenesFromTheDip) {
   shortened[5] = 1.0 - q * (1.0 - shortened[5]);
   shortened[4] *= q;
   const auto s = ahrs::est::fit_yaw_vertical(n, g, shortened, incl);
-  ASSERT_EQ(s.error, "");
+  ASSERT_EQ(s.why(), "");
   EXPECT_LT(s.dip_rms_deg, 0.2);
 
   // Bad input is refused with a sentence.
-  EXPECT_NE(ahrs::est::fit_yaw_vertical(n, {}, horizontal, incl).error, "");
-  EXPECT_NE(ahrs::est::fit_yaw_vertical(n, g, horizontal, 90.0).error, "");
+  EXPECT_NE(ahrs::est::fit_yaw_vertical(n, {}, horizontal, incl).why(), "");
+  EXPECT_NE(ahrs::est::fit_yaw_vertical(n, g, horizontal, 90.0).why(), "");
 }
 
 }  // namespace
@@ -126,11 +126,11 @@ TEST(YawJoint, FittedTogetherTheHorizontalGenesAreNotPulledByTheVerticalReading)
   ahrs::est::LmOptions o;
   o.gene_mask = ahrs::est::kYawGenes;
   const ahrs::est::Fit level = ahrs::est::fit_lm(n, o);
-  ASSERT_TRUE(level.ok()) << level.error;
+  ASSERT_TRUE(level.ok()) << level.why();
   const auto apart = ahrs::est::fit_yaw_vertical(n, g, level.genes, kInclination);
-  ASSERT_EQ(apart.error, "");
+  ASSERT_EQ(apart.why(), "");
   const auto together = ahrs::est::fit_yaw_joint(n, g, apart.genes, kInclination);
-  ASSERT_EQ(together.error, "");
+  ASSERT_EQ(together.why(), "");
   double apart_worst = 0.0;
   for (int j = 0; j < 8; ++j) {
     EXPECT_NEAR(together.genes[j], truth[j], 1e-6) << "gene " << j;
@@ -139,7 +139,7 @@ TEST(YawJoint, FittedTogetherTheHorizontalGenesAreNotPulledByTheVerticalReading)
   EXPECT_EQ(together.genes[8], 0.0);
   EXPECT_LT(together.dip_rms_deg, 1e-5);
   EXPECT_GT(apart_worst, 1e-3);  // fitted one after the other they were pulled
-  EXPECT_NE(ahrs::est::fit_yaw_joint(n, {}, apart.genes, kInclination).error, "");
-  EXPECT_NE(ahrs::est::fit_yaw_joint(n, g, apart.genes, 89.5).error, "");
-  EXPECT_NE(ahrs::est::fit_yaw_joint(n, g, apart.genes, kInclination, 0.0).error, "");
+  EXPECT_NE(ahrs::est::fit_yaw_joint(n, {}, apart.genes, kInclination).why(), "");
+  EXPECT_NE(ahrs::est::fit_yaw_joint(n, g, apart.genes, 89.5).why(), "");
+  EXPECT_NE(ahrs::est::fit_yaw_joint(n, g, apart.genes, kInclination, 0.0).why(), "");
 }

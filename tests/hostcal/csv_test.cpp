@@ -12,7 +12,6 @@ namespace {
 using ahrs::hostcal::parse_csv;
 using ahrs::hostcal::Recording;
 
-
 // Twelve integer points well spread over a sphere of radius 500 around (100, -50, 200).
 const char* kRows[] = {"100,-50,700",  "600,-50,200", "100,450,200",  "-400,-50,200",
                        "100,-550,200", "100,-50,-300", "389,239,608", "-189,-339,608",

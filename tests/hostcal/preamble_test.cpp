@@ -15,7 +15,6 @@ namespace {
 using ahrs::hostcal::parse_csv;
 using ahrs::hostcal::Recording;
 
-
 // Twelve integer magnetometer points well spread over a sphere, with an accelerometer of 1 g
 // along z in counts of 1/4096 g.
 std::string body() {

@@ -1,7 +1,7 @@
 // BlockingClient (daemon/link) against the scripted fake board, which runs on a thread of its
 // own (the client runs its io_context only inside its calls, as a bench does): a session, a
-// reply, an ack's value, a nack and silence as ahrs::Errors (Fault::link) that say what failed, and events
-// queued by type until asked for.
+// reply, an ack's value, a nack and silence as ahrs::Errors (Fault::link) that say what failed, and
+// events queued by type until asked for.
 #include <gtest/gtest.h>
 
 #include <boost/asio/executor_work_guard.hpp>

@@ -47,8 +47,8 @@ MethodResult returns_genes(const hostcal::GeneVector& g) {
   return r;
 }
 
-// Runs m and returns the message of its Fault::failed error ("" when it did not fail that way), so that
-// each case checks which guard refused, not only that something did.
+// Runs m and returns the message of its Fault::failed error ("" when it did not fail that way), so
+// that each case checks which guard refused, not only that something did.
 std::string failure_of(const Method& m, const MethodInput& in, const hostcal::DatasetInfo& info,
                        const std::string& source) {
   try {
@@ -114,7 +114,7 @@ TEST(MagcalMethods, MethodErrorsAndNonFiniteGenesAreFailures) {
   const Prepared p;
   const Method err{"err", "test", [](const MethodInput&) {
                      MethodResult r;
-                     r.error = "did not converge";
+                     r.error = ahrs::Error(ahrs::Fault::failed, "did not converge");
                      return r;
                    }};
   try {
@@ -133,14 +133,15 @@ TEST(MagcalMethods, MethodErrorsAndNonFiniteGenesAreFailures) {
 
 TEST(MagcalMethods, EstimatorResultsAdaptWithOneCall) {
   // Any type shaped like ahrs::est::Fit.
-  struct FakeFit {
-    std::string error;
+  struct FakeFit : ahrs::Failable {
     std::array<double, 9> genes{1, 2, 3, 4, 5, 6, 7, 8, 9};
     int iterations = 12;
     nlohmann::json extra = {{"model", "six coefficients"}};
   } f;
   const MethodResult r = from_estimator(f);
-  EXPECT_EQ(r.error, "");
+  EXPECT_EQ(r.why(), "");
+  f.error = ahrs::Error(ahrs::Fault::failed, "diverged");
+  EXPECT_EQ(from_estimator(f).why(), "diverged");
   EXPECT_EQ(r.genes[8], 9.0);
   EXPECT_EQ(r.extra["iterations"], 12);
   EXPECT_EQ(r.extra["model"], "six coefficients");

@@ -66,7 +66,9 @@ class SpoolTest : public ::testing::Test {
     return std::make_unique<SpoolStore>(dir_.string(), "fake",
                                         [this]() -> std::unique_ptr<ResultStore> {
                                           ++db_.connects;
-                                          if (!db_.up) throw ahrs::Error(ahrs::Fault::store, "fake: cannot connect");
+                                          if (!db_.up)
+                                            throw ahrs::Error(ahrs::Fault::store,
+                                                              "fake: cannot connect");
                                           return std::make_unique<FakeStore>(db_);
                                         });
   }

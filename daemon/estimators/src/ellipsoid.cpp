@@ -23,7 +23,7 @@ namespace ahrs::est {
 Fit fit_ellipsoid(std::span<const Vec3d> samples) {
   Fit fit;
   if (auto e = detail::check_samples(samples, 9); !e.empty()) {
-    fit.error = e;
+    fit.error = Error(Fault::input, e);
     return fit;
   }
   using Vec10 = Eigen::Matrix<double, 10, 1>;
@@ -37,7 +37,7 @@ Fit fit_ellipsoid(std::span<const Vec3d> samples) {
   scatter = scatter.selfadjointView<Eigen::Lower>();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 10, 10>> eig(scatter);
   if (eig.info() != Eigen::Success) {
-    fit.error = "the eigen-decomposition of the quadric fit failed";
+    fit.error = Error(Fault::failed, "the eigen-decomposition of the quadric fit failed");
     return fit;
   }
   const Vec10 th = eig.eigenvectors().col(0);  // eigenvalues ascend
@@ -51,22 +51,24 @@ Fit fit_ellipsoid(std::span<const Vec3d> samples) {
   // plane pair for practical purposes.
   if (!(sign * mev[0] > 0.0 && sign * mev[2] > 0.0) ||
       std::min(std::abs(mev[0]), std::abs(mev[2])) < 1e-9 * mev.cwiseAbs().maxCoeff()) {
-    fit.error = "the fitted quadric is not an ellipsoid (shape eigenvalues " +
-                detail::num(mev[0]) + ", " + detail::num(mev[1]) + ", " + detail::num(mev[2]) +
-                "): the samples do not cover enough of the sphere";
+    fit.error = Error(Fault::failed, "the fitted quadric is not an ellipsoid (shape eigenvalues " +
+                                         detail::num(mev[0]) + ", " + detail::num(mev[1]) + ", " +
+                                         detail::num(mev[2]) +
+                                         "): the samples do not cover enough of the sphere");
     return fit;
   }
   const Eigen::Vector3d c = -m.ldlt().solve(p);
   const double r = c.dot(m * c) - q;
   if (!(sign * r > 0.0)) {
-    fit.error = "the fitted quadric is an imaginary ellipsoid (no real points)";
+    fit.error =
+        Error(Fault::failed, "the fitted quadric is an imaginary ellipsoid (no real points)");
     return fit;
   }
   const Eigen::Matrix3d shape = m / r;
   const Eigen::Matrix3d j = Eigen::Matrix3d::Identity().rowwise().reverse();
   const Eigen::LLT<Eigen::Matrix3d> llt(j * shape * j);
   if (llt.info() != Eigen::Success) {
-    fit.error = "the shape matrix is not positive definite";
+    fit.error = Error(Fault::failed, "the shape matrix is not positive definite");
     return fit;
   }
   const Eigen::Matrix3d l = llt.matrixL();
@@ -77,12 +79,12 @@ Fit fit_ellipsoid(std::span<const Vec3d> samples) {
   for (double g : fit.genes)
     if (!std::isfinite(g)) {
       fit.genes = Genes9{};
-      fit.error = "the solution is not finite";
+      fit.error = Error(Fault::failed, "the solution is not finite");
       return fit;
     }
   fit.iterations = 1;
   detail::summarise(fit, samples);
-  if (auto e = check_genes(fit.genes, samples); !e.empty()) fit.error = e;
+  if (auto e = check_genes(fit.genes, samples); !e.empty()) fit.error = Error(Fault::failed, e);
   return fit;
 }
 

@@ -292,7 +292,7 @@ Genes9 choose_start(std::span<const Vec3d> samples, const LmOptions& options, Fi
       fit.extra["start"] = "ellipsoid fit";
     } else {
       // Normalised samples lie near the unit sphere, so the identity is a reasonable start.
-      fit.extra["start"] = "identity (ellipsoid fit failed: " + ell.error + ")";
+      fit.extra["start"] = "identity (ellipsoid fit failed: " + ell.why() + ")";
     }
   }
   for (int i = 0; i < 9; ++i)
@@ -422,12 +422,12 @@ std::string check_determined(const Run& run, const Problem& prob, const std::vec
 Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   Fit fit;
   if (auto e = bad_options(options); !e.empty()) {
-    fit.error = e;
+    fit.error = Error(Fault::input, e);
     return fit;
   }
   const std::vector<int> idx = fitted_indices(options.gene_mask);
   if (auto e = bad_input(samples, options, idx.size()); !e.empty()) {
-    fit.error = e;
+    fit.error = Error(Fault::input, e);
     return fit;
   }
   Problem prob{samples, options.gravity, options.dip_weight, options.gene_mask};
@@ -442,7 +442,7 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   const Genes9 start = choose_start(samples, options, fit);
   for (double v : start)
     if (!std::isfinite(v)) {
-      fit.error = "the start is not finite";
+      fit.error = Error(Fault::failed, "the start is not finite");
       return fit;
     }
   fit.extra["start_genes"] = start;
@@ -458,18 +458,18 @@ Fit fit_lm(std::span<const Vec3d> samples, const LmOptions& options) {
   fit.extra["mu"] = run.mu;
   report_dip(prob, run.ne, options, fit);
   if (auto e = unconverged_error(run, prob, fit.iterations); !e.empty()) {
-    fit.error = e;
+    fit.error = Error(Fault::failed, e);
     detail::summarise(fit, samples);
     return fit;
   }
   fit.extra["termination"] = run.termination;
   detail::summarise(fit, samples);
   if (auto e = check_genes(fit.genes, samples); !e.empty()) {
-    fit.error = e;
+    fit.error = Error(Fault::failed, e);
     return fit;
   }
   if (auto e = check_determined(run, prob, idx, samples.size(), fit); !e.empty())
-    fit.error = e;
+    fit.error = Error(Fault::failed, e);
   return fit;
 }
 

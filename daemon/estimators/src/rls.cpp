@@ -66,17 +66,17 @@ Fit fit_rls(std::span<const Vec3d> samples, const RlsOptions& options) {
   fit.extra["initial_covariance"] = options.initial_covariance;
   fit.extra["forgetting"] = options.forgetting;
   if (!(options.initial_covariance > 0.0) || !std::isfinite(options.initial_covariance)) {
-    fit.error = "the initial covariance must be positive and finite, not " +
-                detail::num(options.initial_covariance);
+    fit.error = Error(Fault::input, "the initial covariance must be positive and finite, not " +
+                                        detail::num(options.initial_covariance));
     return fit;
   }
   if (!(options.forgetting > 0.0 && options.forgetting <= 1.0)) {
-    fit.error =
-        "the forgetting factor must be in (0, 1], not " + detail::num(options.forgetting);
+    fit.error = Error(Fault::input, "the forgetting factor must be in (0, 1], not " +
+                                        detail::num(options.forgetting));
     return fit;
   }
   if (auto e = detail::check_samples(samples, 6); !e.empty()) {
-    fit.error = e;
+    fit.error = Error(Fault::input, e);
     return fit;
   }
   using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -104,11 +104,11 @@ Fit fit_rls(std::span<const Vec3d> samples, const RlsOptions& options) {
   fit.extra["coefficients"] = a;
   if (auto e = rls_coefficients_to_genes(a, fit.genes); !e.empty()) {
     fit.genes = Genes9{};
-    fit.error = "cannot convert the linearised coefficients: " + e;
+    fit.error = Error(Fault::failed, "cannot convert the linearised coefficients: " + e);
     return fit;
   }
   detail::summarise(fit, samples);
-  if (auto e = check_genes(fit.genes, samples); !e.empty()) fit.error = e;
+  if (auto e = check_genes(fit.genes, samples); !e.empty()) fit.error = Error(Fault::failed, e);
   return fit;
 }
 

@@ -31,11 +31,11 @@ YawVerticalFit fit_yaw_vertical(std::span<const Vec3d> normalised, std::span<con
   YawVerticalFit out;
   out.genes = horizontal;
   if (gravity.size() != normalised.size()) {
-    out.error = "one gravity direction per sample needed";
+    out.error = Error(Fault::input, "one gravity direction per sample needed");
     return out;
   }
   if (!(std::fabs(inclination_deg) < 89.0)) {
-    out.error = "the inclination must be within +-89 degrees";
+    out.error = Error(Fault::input, "the inclination must be within +-89 degrees");
     return out;
   }
   const double sin_i = std::sin(inclination_deg * 3.14159265358979323846 / 180.0);
@@ -44,7 +44,7 @@ YawVerticalFit fit_yaw_vertical(std::span<const Vec3d> normalised, std::span<con
   for (const Vec3d& g : gravity)
     if (g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0) ++out.samples;
   if (out.samples < 9) {
-    out.error = "fewer than 9 samples with an accelerometer reading near 1 g";
+    out.error = Error(Fault::input, "fewer than 9 samples with an accelerometer reading near 1 g");
     return out;
   }
   // Gauss-Newton with step halving (as the board's core::fit_vertical): a pass that lowers the
@@ -76,7 +76,7 @@ YawVerticalFit fit_yaw_vertical(std::span<const Vec3d> normalised, std::span<con
       jtj.diagonal().array() += 1e-9 * (1.0 + jtj.diagonal().array());
       step = jtj.ldlt().solve(-jtr);
       if (!step.allFinite()) {
-        out.error = "the vertical fit diverged";
+        out.error = Error(Fault::failed, "the vertical fit diverged");
         return out;
       }
     } else {
@@ -89,7 +89,9 @@ YawVerticalFit fit_yaw_vertical(std::span<const Vec3d> normalised, std::span<con
   }
   out.genes = best;
   if (!converged) {
-    out.error = "the vertical fit did not converge (the dip does not settle the vertical axis)";
+    out.error =
+        Error(Fault::failed,
+              "the vertical fit did not converge (the dip does not settle the vertical axis)");
     return out;
   }
   const double sse = best_sse;
@@ -162,22 +164,22 @@ YawVerticalFit fit_yaw_joint(std::span<const Vec3d> normalised, std::span<const 
   out.genes = start;
   out.genes[8] = 0.0;
   if (gravity.size() != normalised.size()) {
-    out.error = "one gravity direction per sample needed";
+    out.error = Error(Fault::input, "one gravity direction per sample needed");
     return out;
   }
   if (!(std::fabs(inclination_deg) < 89.0)) {
-    out.error = "the inclination must be within +-89 degrees";
+    out.error = Error(Fault::input, "the inclination must be within +-89 degrees");
     return out;
   }
   if (!(dip_weight > 0.0 && dip_weight < 1e6)) {
-    out.error = "the dip weight must be above 0 and below 1e6";
+    out.error = Error(Fault::input, "the dip weight must be above 0 and below 1e6");
     return out;
   }
   const double sin_i = std::sin(inclination_deg * 3.14159265358979323846 / 180.0);
   for (const Vec3d& g : gravity)
     if (g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0) ++out.samples;
   if (out.samples < 9) {
-    out.error = "fewer than 9 samples with an accelerometer reading near 1 g";
+    out.error = Error(Fault::input, "fewer than 9 samples with an accelerometer reading near 1 g");
     return out;
   }
   // Gauss-Newton with step halving, as fit_yaw_vertical.
@@ -194,7 +196,7 @@ YawVerticalFit fit_yaw_joint(std::span<const Vec3d> normalised, std::span<const 
       s.jtj.diagonal().array() += 1e-9 * (1.0 + s.jtj.diagonal().array());
       step = s.jtj.ldlt().solve(-s.jtr);
       if (!step.allFinite()) {
-        out.error = "the joint fit diverged";
+        out.error = Error(Fault::failed, "the joint fit diverged");
         return out;
       }
     } else {
@@ -207,7 +209,7 @@ YawVerticalFit fit_yaw_joint(std::span<const Vec3d> normalised, std::span<const 
   }
   out.genes = best;
   if (!converged) {
-    out.error = "the joint fit did not converge";
+    out.error = Error(Fault::failed, "the joint fit did not converge");
     return out;
   }
   out.dip_rms_deg = std::sqrt(at_best.dip_sse / out.samples) / std::cos(std::asin(sin_i)) *

@@ -25,8 +25,8 @@ std::string c_float(double v) { return fmt::format("{:#.9g}f", v); }
 void require_gauss(const Calibration& cal, const char* format) {
   if (!(cal.gauss_per_unit > 0.0))
     throw Error(Fault::usage, std::string("--format ") + format +
-                                " needs the physical unit of the magnetometer data (gauss, "
-                                "mgauss, uT or nT)");
+                                  " needs the physical unit of the magnetometer data (gauss, "
+                                  "mgauss, uT or nT)");
 }
 
 // What the symmetric form costs, as comment lines after `lead`.

@@ -33,8 +33,10 @@ SymmetricForm symmetric_form(const Calibration& cal) {
   const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - to_eigen(cal.K);
   const double det = A.determinant();
   if (!(det > 0.0) || !std::isfinite(det))
-    throw Error(Fault::input, "the calibration's I - K is singular or mirrors the frame "
-                                "(determinant " + std::to_string(det) + ")");
+    throw Error(Fault::input,
+                "the calibration's I - K is singular or mirrors the frame "
+                "(determinant " +
+                    std::to_string(det) + ")");
   const Eigen::Vector3d bias(cal.bias[0], cal.bias[1], cal.bias[2]);
   SymmetricForm s;
   // A·D - bias = A·(D - o): the offset form is exact.
@@ -67,8 +69,9 @@ namespace ahrs::exportcal {
 Calibration calibration_from_json(const nlohmann::json& j) {
   auto number = [](const nlohmann::json& v, const std::string& where) {
     if (v.is_null())
-      throw Error(Fault::input, where + " is not calibrated (the reduced yaw-only model): "
-                                  "an export needs the full model");
+      throw Error(Fault::input, where +
+                                    " is not calibrated (the reduced yaw-only model): "
+                                    "an export needs the full model");
     if (!v.is_number()) throw Error(Fault::input, where + " is not a number");
     return v.get<double>();
   };

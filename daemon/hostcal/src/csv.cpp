@@ -76,7 +76,7 @@ bool parse_header(std::string_view line, const std::string& source, uint32_t num
     if (slot < 0) continue;
     if (columns.index[slot] >= 0)
       throw Error(Fault::input, where(source, number) + "column '" + std::string(kNames[slot]) +
-                      "' appears twice in the header");
+                                    "' appears twice in the header");
     columns.index[slot] = static_cast<int>(f);
     any = true;
   }
@@ -84,7 +84,7 @@ bool parse_header(std::string_view line, const std::string& source, uint32_t num
   for (int s = kMx; s < kMx + 3; ++s)
     if (columns.index[s] < 0)
       throw Error(Fault::input, where(source, number) + "header lacks column '" +
-                      std::string(kNames[s]) + "' (it needs mx, my and mz)");
+                                    std::string(kNames[s]) + "' (it needs mx, my and mz)");
   // A partial accelerometer or gyroscope group is a broken header, not an absent sensor.
   for (int group : {kAx, kGx}) {
     const int present = (columns.index[group] >= 0) + (columns.index[group + 1] >= 0) +
@@ -93,7 +93,8 @@ bool parse_header(std::string_view line, const std::string& source, uint32_t num
       for (int s = group; s < group + 3; ++s)
         if (columns.index[s] < 0)
           throw Error(Fault::input, where(source, number) + "header lacks column '" +
-                          std::string(kNames[s]) + "' (its group needs all three axes)");
+                                        std::string(kNames[s]) +
+                                        "' (its group needs all three axes)");
   }
   return true;
 }
@@ -136,10 +137,11 @@ double parse_number(std::string_view text, int slot, const std::string& source,
     value = std::strtod(copy.c_str(), nullptr);
     if (std::isinf(value))
       throw Error(Fault::input, where(source, number) + field + quoted(text) +
-                      " is beyond the range of a double (about 1.8e308)");
+                                    " is beyond the range of a double (about 1.8e308)");
   }
   if (!std::isfinite(value))
-    throw Error(Fault::input, where(source, number) + field + quoted(text) + " is not a finite number");
+    throw Error(Fault::input,
+                where(source, number) + field + quoted(text) + " is not a finite number");
   return value;
 }
 
@@ -195,8 +197,8 @@ void check_spread(const Recording& r) {
     }
   if (std::sqrt(var) <= 0.01 * std::sqrt(sq))
     throw Error(Fault::input, sample_lines(r) + ": all " + std::to_string(r.mag.size()) +
-                    " samples are (nearly) identical; turn the sensor through many "
-                    "orientations while recording");
+                                  " samples are (nearly) identical; turn the sensor through many "
+                                  "orientations while recording");
 }
 
 // The preamble (csv.hpp): one group's declaration, "# GROUP: UNIT", "# GROUP: counts of S UNIT",
@@ -238,13 +240,15 @@ void parse_declaration(std::string_view line, const std::string& source, uint32_
   Declared d;
   auto scale = [&](std::size_t k) {  // "counts of S UNIT" from word k
     if (w.size() != k + 4 || w[k] != "counts" || w[k + 1] != "of")
-      throw Error(Fault::input, at + "expected 'UNIT', 'counts of SCALE UNIT', 'UNIT (counts of SCALE "
-                           "UNIT)' or 'none'");
+      throw Error(Fault::input,
+                  at + "expected 'UNIT', 'counts of SCALE UNIT', 'UNIT (counts of SCALE "
+                       "UNIT)' or 'none'");
     double v = 0.0;
     const auto [end, ec] = std::from_chars(w[k + 2].data(), w[k + 2].data() + w[k + 2].size(), v);
     if (ec != std::errc() || end != w[k + 2].data() + w[k + 2].size() || !std::isfinite(v) ||
         !(v > 0.0))
-      throw Error(Fault::input, at + "count scale " + quoted(w[k + 2]) + " is not a positive number");
+      throw Error(Fault::input,
+                  at + "count scale " + quoted(w[k + 2]) + " is not a positive number");
     d.count = v;
     return std::string(w[k + 3]);
   };
@@ -256,12 +260,14 @@ void parse_declaration(std::string_view line, const std::string& source, uint32_
   } else if (w.size() == 5 && scale(1) == w[0]) {
     d.unit = std::string(w[0]);
   } else {
-    throw Error(Fault::input, at + "the unit " + quoted(w.empty() ? std::string_view() : w[0]) +
+    throw Error(Fault::input,
+                at + "the unit " + quoted(w.empty() ? std::string_view() : w[0]) +
                     " and that of its counts differ, or the line is not 'UNIT', 'counts of "
                     "SCALE UNIT', 'UNIT (counts of SCALE UNIT)' or 'none'");
   }
   if (gi == 1 && d.unit != "g" && d.unit != "none")
-    throw Error(Fault::input, at + "unit " + quoted(std::string_view(d.unit)) + ": the accelerometer must be in g");
+    throw Error(Fault::input, at + "unit " + quoted(std::string_view(d.unit)) +
+                                  ": the accelerometer must be in g");
   p.group[gi] = d;
 }
 
@@ -276,8 +282,9 @@ void apply_preamble(const Preamble& p, Recording& r) {
     if (d.unit.empty()) continue;
     if (d.unit == "none") {
       if (present[gi] == nullptr)
-        throw Error(Fault::input, where(r.source, r.header_line) + "preamble: mag: 'none': the "
-                        "magnetometer is needed");
+        throw Error(Fault::input, where(r.source, r.header_line) +
+                                      "preamble: mag: 'none': the "
+                                      "magnetometer is needed");
       *present[gi] = false;
       values[gi]->clear();
       continue;
@@ -332,8 +339,9 @@ Recording parse_csv(std::istream& in, const std::string& source) {
       const int f = columns.index[s];
       if (f < 0) continue;
       if (static_cast<std::size_t>(f) >= fields.size())
-        throw Error(Fault::input, where(source, number) + "missing field " + std::string(kNames[s]) +
-                        " (the line has " + std::to_string(fields.size()) + " fields)");
+        throw Error(Fault::input, where(source, number) + "missing field " +
+                                      std::string(kNames[s]) + " (the line has " +
+                                      std::to_string(fields.size()) + " fields)");
       v[s] = parse_number(fields[f], s, source, number);
     }
     r.mag.push_back({v[kMx], v[kMx + 1], v[kMx + 2]});
@@ -347,12 +355,12 @@ Recording parse_csv(std::istream& in, const std::string& source) {
   if (!any_content) throw Error(Fault::input, where(source, 1) + "file is empty");
   if (!header)
     throw Error(Fault::input, where(source, 1) + "no header line naming mx, my and mz in " +
-                    std::to_string(number) + " lines");
+                                  std::to_string(number) + " lines");
   if (r.mag.size() < kMinSamples) {
     const std::string at = r.mag.empty() ? where(source, r.header_line) : sample_lines(r) + ": ";
     throw Error(Fault::input, at + "only " + std::to_string(r.mag.size()) +
-                    " usable samples; at least " + std::to_string(kMinSamples) +
-                    " are needed");
+                                  " usable samples; at least " + std::to_string(kMinSamples) +
+                                  " are needed");
   }
   check_spread(r);
   return r;
@@ -361,7 +369,8 @@ Recording parse_csv(std::istream& in, const std::string& source) {
 Recording read_csv(const std::string& path) {
   if (path == "-") return parse_csv(std::cin, "<stdin>");
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw Error(Fault::input, path + ": cannot open: is a directory");
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(Fault::input, path + ": cannot open: is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(Fault::input, path + ": cannot open: " + std::strerror(errno));
   return parse_csv(in, path);

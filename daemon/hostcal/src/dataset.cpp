@@ -95,14 +95,16 @@ core::Normalisation normalise(const core::Dataset& data, const DatasetInfo& info
   if (field) {
     const double counts = *field / info.mag_unit;
     if (!std::isfinite(*field) || !(counts >= 1.0) || !(counts < 3.0e38))
-      throw Error(Fault::input, fmt::format("{}: field strength {} is not positive or is below one count "
-                                  "of the data ({} per count)",
-                                  r.source, *field, info.mag_unit));
+      throw Error(Fault::input,
+                  fmt::format("{}: field strength {} is not positive or is below one count "
+                              "of the data ({} per count)",
+                              r.source, *field, info.mag_unit));
     st = core::normalise_with_field(data, static_cast<float>(counts), n);
   } else {
     st = core::normalise_sphere_fit(data, n);
   }
-  if (st != core::Status::ok) throw Error(Fault::input, sample_lines(r) + ": " + core::status_text(st));
+  if (st != core::Status::ok)
+    throw Error(Fault::input, sample_lines(r) + ": " + core::status_text(st));
   return n;
 }
 

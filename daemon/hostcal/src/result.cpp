@@ -39,7 +39,8 @@ json fit_result_json(const FitReport& r) {
       {"elapsed_ms", r.elapsed_ms},
   };
   for (const auto& [key, value] : r.extra.items()) {
-    if (out.contains(key)) throw Error(Fault::internal, "method field '" + key + "' replaces a standard one");
+    if (out.contains(key))
+      throw Error(Fault::internal, "method field '" + key + "' replaces a standard one");
     out[key] = json(value);
   }
   return out;

@@ -24,7 +24,7 @@ const proto::Info& BlockingClient::connect(double timeout_s) {
       char within[32];
       std::snprintf(within, sizeof within, " within %g s", timeout_s);
       throw Error(Fault::link, "no answer from " + link_.path() + within +
-                      (link_.last_error().empty() ? "" : ": " + link_.last_error()));
+                                   (link_.last_error().empty() ? "" : ": " + link_.last_error()));
     }
   }
   if (!other_board_.empty()) throw Error(Fault::link, other_board_);

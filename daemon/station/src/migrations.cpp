@@ -18,8 +18,9 @@ std::vector<const Migration*> pending_migrations(const std::vector<Migration>& a
   for (const int64_t n : applied)
     if (std::none_of(all.begin(), all.end(), [n](const Migration& m) { return m.number == n; }))
       throw Error(Fault::store, where + ": the schema has migration " + std::to_string(n) +
-                       ", which this program does not know (it knows up to " +
-                       std::to_string(known) + "): a newer station program upgraded it");
+                                    ", which this program does not know (it knows up to " +
+                                    std::to_string(known) +
+                                    "): a newer station program upgraded it");
   std::vector<const Migration*> out;
   for (const Migration& m : all)
     if (applied.count(m.number) == 0) out.push_back(&m);

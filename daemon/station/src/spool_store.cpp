@@ -119,8 +119,8 @@ SpoolStore::SpoolStore(std::string spool_dir, std::string where, Connect connect
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec || !fs::is_directory(dir_))
-    throw Error(Fault::store, "spool " + dir_ +
-                     ": cannot create: " + (ec ? ec.message() : "not a directory"));
+    throw Error(Fault::store,
+                "spool " + dir_ + ": cannot create: " + (ec ? ec.message() : "not a directory"));
   recover_temporaries(dir_);
 }
 

@@ -63,8 +63,8 @@ Coefficients fit_deviation(std::span<const double> reference_deg,
     throw Error(Fault::input, "reference and error lists differ in length");
   const auto n = static_cast<Eigen::Index>(reference_deg.size());
   if (n < 5)
-    throw Error(Fault::input, "the deviation fit needs at least five headings, got " +
-                                std::to_string(n));
+    throw Error(Fault::input,
+                "the deviation fit needs at least five headings, got " + std::to_string(n));
   Eigen::MatrixXd m(n, 5);
   Eigen::VectorXd y(n);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -77,7 +77,8 @@ Coefficients fit_deviation(std::span<const double> reference_deg,
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const auto& sv = svd.singularValues();
   if (!(sv(4) > 0) || sv(0) / sv(4) > 10.0)
-    throw Error(Fault::input, 
+    throw Error(
+        Fault::input,
         "the reference headings are too poorly spread round the circle to determine the five "
         "deviation coefficients (use at least five headings spread over 360 degrees)");
   const Eigen::VectorXd x = svd.solve(y);
@@ -104,8 +105,8 @@ Limits parse_limits(const std::string& text) {
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
     if (value.empty() || *end != '\0' || !(v > 0) || !std::isfinite(v))
-      throw Error(Fault::input, "--limits: " + key + " needs a positive number, got '" + value +
-                                  "'");
+      throw Error(Fault::input,
+                  "--limits: " + key + " needs a positive number, got '" + value + "'");
     if (key == "rms")
       out.rms = v;
     else if (key == "max")
@@ -162,8 +163,8 @@ std::vector<Reference> read_reference(const std::string& path) {
         if (cells[i] == "label") col_label = static_cast<int>(i);
       }
       if (col_ref < 0)
-        throw Error(Fault::input, path + ":" + std::to_string(lineno) +
-                                 ": header has no reference_deg column");
+        throw Error(Fault::input,
+                    path + ":" + std::to_string(lineno) + ": header has no reference_deg column");
       continue;
     }
     if (static_cast<int>(cells.size()) <= col_ref)
@@ -173,7 +174,7 @@ std::vector<Reference> read_reference(const std::string& path) {
     const double h = std::strtod(v.c_str(), &end);
     if (v.empty() || *end != '\0' || !std::isfinite(h) || h < 0 || h >= 360)
       throw Error(Fault::input, path + ":" + std::to_string(lineno) + ": reference_deg '" + v +
-                               "' is not a heading in [0, 360)");
+                                    "' is not a heading in [0, 360)");
     std::string label;
     if (col_label >= 0 && static_cast<int>(cells.size()) > col_label)
       label = cells[static_cast<size_t>(col_label)];

@@ -31,7 +31,7 @@ double number(const std::string& s, bool& ok) {
 double decimal_year(int year, int month, int day) {
   if (month < 1 || month > 12 || day < 1 || day > days_in_month(year, month))
     throw Error(Fault::input, "date " + std::to_string(year) + "-" + std::to_string(month) + "-" +
-                std::to_string(day) + " is not a calendar date");
+                                  std::to_string(day) + " is not a calendar date");
   int doy = day;
   for (int m = 1; m < month; ++m) doy += days_in_month(year, m);
   return year + (doy - 1) / (leap(year) ? 366.0 : 365.0);
@@ -75,8 +75,9 @@ double parse_date(const std::string& text) {
   bool ok = false;
   const double v = number(text, ok);
   if (!ok || v < 1000.0 || v > 9999.0)
-    throw Error(Fault::input, "date '" + text + "': expected YYYY-MM-DD, a decimal year such as 2027.5, "
-                "or today");
+    throw Error(Fault::input, "date '" + text +
+                                  "': expected YYYY-MM-DD, a decimal year such as 2027.5, "
+                                  "or today");
   return v;
 }
 

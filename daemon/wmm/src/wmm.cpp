@@ -77,17 +77,19 @@ Legendre legendre(double mu, double s) {
 void check(const Location& w, double year, const Model& m) {
   if (!std::isfinite(year) || year < m.valid_from() || year > m.valid_to())
     throw Error(Fault::input, "date " + num(year) + " is outside " + m.name() + "'s validity " +
-                num(m.valid_from()) + " to " + num(m.valid_to()) + " (decimal years)");
+                                  num(m.valid_from()) + " to " + num(m.valid_to()) +
+                                  " (decimal years)");
   if (!std::isfinite(w.lat_deg) || std::fabs(w.lat_deg) > 90.0)
     throw Error(Fault::input, "latitude " + num(w.lat_deg) + " is not in [-90, 90] degrees");
   if (std::fabs(w.lat_deg) > 90.0 - kPoleMarginDeg)
-    throw Error(Fault::input, "latitude " + num(w.lat_deg) +
-                ": at a geographic pole north, and so the declination, is undefined");
+    throw Error(Fault::input,
+                "latitude " + num(w.lat_deg) +
+                    ": at a geographic pole north, and so the declination, is undefined");
   if (!std::isfinite(w.lon_deg) || std::fabs(w.lon_deg) > 360.0)
     throw Error(Fault::input, "longitude " + num(w.lon_deg) + " is not in [-360, 360] degrees");
   if (!std::isfinite(w.height_km) || w.height_km < kMinHeightKm || w.height_km > kMaxHeightKm)
     throw Error(Fault::input, "height " + num(w.height_km * 1000.0) + " m is outside " + m.name() +
-                "'s range -1 km to 850 km above the WGS-84 ellipsoid");
+                                  "'s range -1 km to 850 km above the WGS-84 ellipsoid");
 }
 
 }  // namespace
@@ -168,8 +170,9 @@ Model Model::parse(std::string_view text, const std::string& source) {
     ++rows;
   }
   if (rows != kTerms - 1)
-    throw Error(Fault::input, source + ": " + std::to_string(rows) + " coefficient rows, expected " +
-                std::to_string(kTerms - 1) + " (degrees 1 to 12)");
+    throw Error(Fault::input, source + ": " + std::to_string(rows) +
+                                  " coefficient rows, expected " + std::to_string(kTerms - 1) +
+                                  " (degrees 1 to 12)");
   return model;
 }
 

@@ -14,7 +14,6 @@ namespace {
 
 using ahrs::hostcal::read_csv;
 
-
 std::string error_of(const std::string& path) {
   try {
     read_csv(path);

@@ -16,17 +16,17 @@ struct Code {
 };
 
 inline constexpr Code kCodes[] = {
-    {"bad_request", Fault::usage},        {"too_many_clients", Fault::refused},
-    {"oversize", Fault::usage},           {"unknown_command", Fault::usage},
-    {"bad_parameter", Fault::usage},      {"no_board", Fault::link},
-    {"board_not_found", Fault::input},    {"ambiguous_board", Fault::usage},
-    {"board_offline", Fault::link},       {"board_busy", Fault::refused},
-    {"gate_refused", Fault::refused},     {"cancelled", Fault::interrupted},
-    {"not_verified", Fault::refused},     {"board_rebooted", Fault::link},
-    {"nack", Fault::refused},             {"no_dataset", Fault::failed},
-    {"dataset_corrupt", Fault::link},     {"calibration_failed", Fault::failed},
-    {"unsupported", Fault::refused},      {"failed", Fault::failed},
-    {"shutting_down", Fault::link},       {"internal", Fault::internal},
+    {"bad_request", Fault::usage},     {"too_many_clients", Fault::refused},
+    {"oversize", Fault::usage},        {"unknown_command", Fault::usage},
+    {"bad_parameter", Fault::usage},   {"no_board", Fault::link},
+    {"board_not_found", Fault::input}, {"ambiguous_board", Fault::usage},
+    {"board_offline", Fault::link},    {"board_busy", Fault::refused},
+    {"gate_refused", Fault::refused},  {"cancelled", Fault::interrupted},
+    {"not_verified", Fault::refused},  {"board_rebooted", Fault::link},
+    {"nack", Fault::refused},          {"no_dataset", Fault::failed},
+    {"dataset_corrupt", Fault::link},  {"calibration_failed", Fault::failed},
+    {"unsupported", Fault::refused},   {"failed", Fault::failed},
+    {"shutting_down", Fault::link},    {"internal", Fault::internal},
 };
 
 // The fault of a daemon error code; nullopt for a code not in the table.

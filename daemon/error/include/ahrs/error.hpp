@@ -7,6 +7,7 @@
 // field mz: 'abc' is not a number"). A tool prints it prefixed by its name and nothing else.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -56,6 +57,18 @@ class Error : public std::runtime_error {
  private:
   Fault fault_;
   std::string code_;
+};
+
+// The base of a result that holds its failure instead of throwing it: a fit that fails is an
+// outcome its callers tally (the benches count failed fits per method) or fall back from (lm
+// from its ellipsoid start, magcal's auto model from the full one). The failure is the same
+// type as a thrown one, with its fault: input when the samples or options cannot be used,
+// failed when the work ran and gave nothing usable.
+struct Failable {
+  std::optional<Error> error;  // empty on success
+  [[nodiscard]] bool ok() const { return !error; }
+  // The failure's sentence; "" on success.
+  [[nodiscard]] std::string why() const { return error ? error->what() : std::string(); }
 };
 
 }  // namespace ahrs

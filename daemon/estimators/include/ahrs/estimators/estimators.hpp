@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ahrs/core/model.hpp"
+#include "ahrs/error.hpp"
 
 namespace ahrs::est {
 
@@ -20,15 +21,15 @@ using Genes9 = std::array<double, 9>;
 
 // Result of one estimator, in normalised units. genes follow the paper's order
 // {Δx0, Δx1, Δx2, k00, k10, k11, k20, k21, k22}; corrected = n - K·n - ΔX.
-struct Fit {
-  std::string error;  // empty on success; otherwise one sentence saying what went wrong
+// error (Failable): Fault::input when the samples or options cannot be used, Fault::failed
+// when the fit gave no usable result; one sentence saying what went wrong.
+struct Fit : Failable {
   std::array<double, 9> genes{};
   double sse = 0;       // Σ (1 - |corrected|)² over the samples given
   double rms = 0;       // sqrt(sse / n)
   double mean_abs = 0;  // Σ |1 - |corrected|| / n
   int iterations = 0;
   nlohmann::json extra = nlohmann::json::object();  // method-specific fields, added to the output
-  [[nodiscard]] bool ok() const { return error.empty(); }
 };
 
 struct RlsOptions {

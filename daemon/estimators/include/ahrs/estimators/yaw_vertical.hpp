@@ -11,8 +11,8 @@
 
 namespace ahrs::est {
 
-struct YawVerticalFit {
-  std::string error;   // empty on success
+// error (Failable): Fault::input for unusable inputs, Fault::failed when the fit diverged.
+struct YawVerticalFit : Failable {
   Genes9 genes{};      // the horizontal genes as given, with Δx2, k20, k21 fitted (k22 stays 0)
   int iterations = 0;
   double dip_rms_deg = 0.0;  // rms of (dip - inclination) over the samples used

@@ -2,7 +2,8 @@
 // image): the daemon's BoardLink, the project's one implementation of PROTOCOL.md section 8
 // (sessions, retries, offline judgement, the reply timeout it measures), on an io_context of
 // its own that runs only inside this class's calls. Events are queued until asked for. Every
-// failure is an ahrs::Error (Fault::link; a nack has the code "nack") naming the request and what the board or the link said.
+// failure is an ahrs::Error (Fault::link; a nack has the code "nack") naming the request and what
+// the board or the link said.
 #pragma once
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp needs std::exchange
 

@@ -14,10 +14,10 @@ namespace ahrs::station {
 std::string report_script();
 
 // Writes the report with $AHRS_PYTHON, else /usr/bin/python3 (Debian's, with
-// python3-matplotlib), else python3; the script's summary line goes to stdout. A report that could not be written
-// throws ahrs::Error with the script's own message (it names the file): Fault::input for a batch
-// folder that cannot be read, Fault::failed when the script failed, Fault::io when it could
-// not be started.
+// python3-matplotlib), else python3; the script's summary line goes to stdout. A report that could
+// not be written throws ahrs::Error with the script's own message (it names the file): Fault::input
+// for a batch folder that cannot be read, Fault::failed when the script failed, Fault::io when it
+// could not be started.
 void write_report(const std::string& batch_dir, const std::string& out_dir);
 
 }  // namespace ahrs::station
