@@ -168,7 +168,7 @@ ojson Client::wait(long id, const std::function<void(const ojson&)>& on_event) {
     const std::string text = read_line();
     ojson msg = ojson::parse(text, nullptr, false);
     if (msg.is_discarded() || !msg.is_object())
-      throw Error(Fault::link, "the daemon sent a line that is not a JSON object", "failed");
+      throw Error(Fault::failed, "the daemon sent a line that is not a JSON object");
     if (msg.value("id", ojson()) != ojson(id)) continue;  // another request's
     if (msg.contains("event")) {
       if (on_event) on_event(msg);

@@ -288,10 +288,11 @@ asio::awaitable<ojson> follow_device_run(CommandContext& ctx, Board& b, RunLog& 
         ctx.event("progress", {{"phase", "download"}, {"samples", n}, {"samples_target", total}});
     };
     fetched = co_await fetch_dataset(b, id, report);
-    records.write_text(rec, "dataset.csv", dataset_csv(*fetched->data));
   } catch (const Error& e) {
     fetch_error = e.what();
   }
+  // Outside the try: a record that cannot be written fails the run, it is no download error.
+  if (fetched) records.write_text(rec, "dataset.csv", dataset_csv(*fetched->data));
   ojson result_file = device_result_file(b, res, start, fetched ? fetched->data.get() : nullptr);
   std::string implausible;
   std::string status = ok ? "ok" : enum_name(res.status);

@@ -24,6 +24,16 @@
 namespace ahrs::ahrsd {
 namespace {
 
+// The mean of one swing entry's headings. Headings spread round the whole circle have none: the
+// swing fails there (a measurement gone wrong, not a bad parameter).
+swing::CircularStats entry_mean(const std::vector<double>& deg, const std::string& what) {
+  try {
+    return swing::circular_mean(deg);
+  } catch (const Error& e) {
+    throw control::error("failed", what + ": " + e.what());
+  }
+}
+
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 constexpr Millis kPatience{5000};
@@ -269,7 +279,8 @@ class Swing {
       calibrated = calibrated && h.calibrated;
     }
     all_calibrated = all_calibrated && calibrated;
-    const swing::CircularStats ahrs = swing::circular_mean(samples);
+    const std::string entry = "board " + b_.id() + ": swing entry " + std::to_string(i + 1);
+    const swing::CircularStats ahrs = entry_mean(samples, entry + ": the board's headings");
     swing::Row row{ref.heading_deg, ahrs.mean_deg, 0, ahrs.spread_deg, ref.label};
     extra = {{"target", ref.heading_deg}, {"samples", samples.size()}, {"calibrated", calibrated}};
     if (nmea) {
@@ -287,7 +298,7 @@ class Swing {
                                            ": no heading sentence within 3 s of averaging the "
                                            "board's heading" +
                                            nmea->rejected_text());
-      const swing::CircularStats r = swing::circular_mean(refs);
+      const swing::CircularStats r = entry_mean(refs, entry + ": nmea " + nmea->path());
       row.reference_deg = r.mean_deg;
       extra["nmea_sentences"] = refs.size();
       extra["nmea_spread"] = r.spread_deg;

@@ -41,9 +41,12 @@ asio::awaitable<void> run_command(CommandFn fn, std::shared_ptr<CommandContext> 
     ojson result = co_await fn(*ctx);
     reply = ojson{{"id", id}, {"ok", true}, {"result", std::move(result)}};
   } catch (const Error& e) {
-    if (e.fault() == Fault::internal) spdlog::error("command {}: {}", ctx->command(), e.what());
+    // An error with a code is the command's answer; one without came from below it (a record
+    // that cannot be written, a bug) and goes to the log as well.
+    if (e.code().empty()) spdlog::error("command {}: {}", ctx->command(), e.what());
+    const bool bug = e.code().empty() && e.fault() == Fault::internal;
     reply = error_reply(id, e.code().empty() ? std::string(control::code_of(e.fault())) : e.code(),
-                        e.what());
+                        (bug ? "internal error: " : "") + std::string(e.what()));
   } catch (const std::exception& e) {
     spdlog::error("command {}: {}", ctx->command(), e.what());
     reply = error_reply(id, "internal", std::string("internal error: ") + e.what());

@@ -84,7 +84,7 @@ class ControlServer {
   ControlServer(asio::io_context& io, Daemon& daemon, std::string path, ControlLimits limits);
   ~ControlServer();
   // Binds the socket (a stale socket file is replaced; a live daemon on it is an error) with
-  // mode 0660. Throws std::runtime_error "control socket PATH: reason".
+  // mode 0660. Throws ahrs::Error (io) "control socket PATH: reason".
   void start();
   // Shutdown, first step: no new connections, the socket file removed.
   void stop_accepting();

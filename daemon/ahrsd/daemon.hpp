@@ -40,7 +40,7 @@ class Daemon final : public BoardSink {
   Daemon(asio::io_context& io, DaemonOptions options);
   ~Daemon();
 
-  // Opens the records, the control socket and the boards. Throws std::runtime_error.
+  // Opens the records, the control socket and the boards. Throws ahrs::Error naming what failed.
   void start();
   // Stops accepting, stops the boards (their pending requests fail), closes the connections.
   // The io_context then runs out of work and returns.

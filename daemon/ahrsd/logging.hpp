@@ -5,7 +5,7 @@
 
 namespace ahrs::ahrsd {
 
-// Throws std::runtime_error "log FILE: reason" when the file cannot be opened.
+// Throws ahrs::Error (io) "log FILE: reason" when the file cannot be opened.
 void start_log(const std::string& file, const std::string& level);
 void reopen_log();
 

@@ -54,7 +54,7 @@ struct RunUpdate {
 
 class Records {
  public:
-  // Creates the directory and the index when missing. Throws std::runtime_error naming the path.
+  // Creates the directory and the index when missing. Throws ahrs::Error (io) naming the path.
   explicit Records(std::string data_dir);
   ~Records();
   Records(const Records&) = delete;
@@ -75,7 +75,7 @@ class Records {
   RunRecord begin_run(const std::string& serial, const std::string& kind);
   void update(const RunRecord& r, const RunUpdate& u);
 
-  // Atomic writes into the run's folder. Throw std::runtime_error "PATH: cannot write: reason".
+  // Atomic writes into the run's folder. Throw ahrs::Error (io) "PATH: cannot write: reason".
   void write_json(const RunRecord& r, const std::string& name, const ojson& j);
   void write_text(const RunRecord& r, const std::string& name, const std::string& text);
 

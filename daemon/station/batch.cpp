@@ -301,7 +301,8 @@ int run_batch(const RunOptions& o) {
 }
 
 int exit_code_of(const Error& e) {
-  if (e.code() == "no_board") return kExitNoBoard;
+  // The daemon's codes that have an exit of their own here (the others go by their fault).
+  if (e.code() == "no_board" || e.code() == "board_not_found") return kExitNoBoard;
   switch (e.fault()) {
     case Fault::usage:
     case Fault::input: return kExitUsage;

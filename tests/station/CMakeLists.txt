@@ -1,7 +1,7 @@
 # The production station's flow: its profile and verdicts on their own, and a batch end to end
 # (ahrs-station driving ahrsd over emulated boards on emulated fixtures, scripts/emu-fixture).
 ahrs_test(station_flow_test SOURCES profile_test.cpp verdict_test.cpp store_select_test.cpp
-          batch_files_test.cpp
+          batch_files_test.cpp exit_codes_test.cpp
           LIBS ahrs_station_flow)
 target_include_directories(station_flow_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/station_store)
 daemon_e2e_test(station_e2e_test SOURCES e2e_test.cpp LIBS ahrs_station_flow)
